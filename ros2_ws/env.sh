@@ -1,0 +1,25 @@
+# Source me: `source ros2_ws/env.sh` puts this shell in the workspace environment
+# (venv, ROS 2 Jazzy, the built packages). Run ros2_ws/setup.sh once before.
+_fdi_ws="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+if [ ! -x "$_fdi_ws/.venv/bin/python" ]; then
+  echo "env.sh: no environment yet; run $_fdi_ws/setup.sh first" >&2
+  return 1 2>/dev/null || exit 1
+fi
+if [ -f /opt/ros/jazzy/setup.bash ] && [ -z "${ROS_DISTRO:-}" ]; then
+  # shellcheck disable=SC1091
+  source /opt/ros/jazzy/setup.bash
+fi
+# shellcheck disable=SC1091
+VIRTUAL_ENV_DISABLE_PROMPT=${VIRTUAL_ENV_DISABLE_PROMPT:-1} source "$_fdi_ws/.venv/bin/activate"
+# The ROS wheels keep their ament index (message packages, rmw) under the venv prefix.
+case ":${AMENT_PREFIX_PATH:-}:" in
+  *":$VIRTUAL_ENV:"*) ;;
+  *) export AMENT_PREFIX_PATH="$VIRTUAL_ENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}" ;;
+esac
+if [ -f "$_fdi_ws/install/setup.bash" ]; then
+  # shellcheck disable=SC1091
+  source "$_fdi_ws/install/setup.bash"
+fi
+export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
+export FDI_WS="$_fdi_ws"
+unset _fdi_ws

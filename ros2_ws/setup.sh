@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# Set up (or update) the workspace on this machine; safe to run again, and quick when nothing changed.
+#
+#   1. a Python environment in ros2_ws/.venv with the pinned requirements
+#      (ROS 2 Jazzy from /opt/ros/jazzy when it exists, else from the pinned PyPI wheels);
+#   2. `colcon build` of src/* into ros2_ws/install (skipped when no source file changed).
+#
+# Environment: PYTHON (interpreter for the venv, default python3), SETUP_FORCE=1 (redo both steps).
+set -euo pipefail
+
+WS="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+ROOT="$(cd "$WS/.." && pwd)"
+VENV="$WS/.venv"
+STAMPS="$WS/.stamps"
+JAZZY=/opt/ros/jazzy
+PYTHON="${PYTHON:-python3}"
+mkdir -p "$STAMPS"
+log() { printf '[setup] %s\n' "$*" >&2; }
+
+if [ -f "$JAZZY/setup.bash" ]; then
+  mode=system
+  # shellcheck disable=SC1091
+  set +u; source "$JAZZY/setup.bash"; set -u
+  PYTHON=python3
+else
+  mode=wheels
+fi
+
+# ---- 1. Python environment -------------------------------------------------------------------
+req_hash=$( { echo "$mode"; "$PYTHON" -c 'import sys; print(sys.version)';
+              cat "$WS/requirements.txt"; [ "$mode" = wheels ] && cat "$WS/requirements-ros.txt"; } \
+            | sha256sum | cut -d' ' -f1)
+if [ "${SETUP_FORCE:-0}" != 1 ] && [ -x "$VENV/bin/python" ] \
+   && [ "$(cat "$STAMPS/requirements" 2>/dev/null)" = "$req_hash" ]; then
+  log "python environment up to date ($VENV, ROS 2 from $mode)"
+else
+  log "creating/updating python environment in $VENV (ROS 2 from $mode)"
+  if [ "$mode" = system ]; then
+    "$PYTHON" -m venv --system-site-packages "$VENV"
+  else
+    "$PYTHON" -m venv "$VENV"
+  fi
+  reqs=(-r "$WS/requirements.txt")
+  [ "$mode" = wheels ] && reqs+=(-r "$WS/requirements-ros.txt")
+  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check "${reqs[@]}"
+  echo "$req_hash" > "$STAMPS/requirements"
+fi
+
+# ---- 2. colcon build -------------------------------------------------------------------------
+# shellcheck disable=SC1091
+source "$VENV/bin/activate"
+export AMENT_PREFIX_PATH="$VENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
+src_hash=$(cd "$ROOT" && find src -type f ! -path '*/__pycache__/*' ! -name '*.pyc' -print0 \
+           | sort -z | xargs -0 sha256sum | sha256sum | cut -d' ' -f1)
+if [ "${SETUP_FORCE:-0}" != 1 ] && [ -f "$WS/install/setup.bash" ] \
+   && [ "$(cat "$STAMPS/build" 2>/dev/null)" = "$src_hash" ]; then
+  log "colcon build up to date ($WS/install)"
+else
+  log "colcon build of $ROOT/src"
+  (cd "$WS" && colcon --log-base "$WS/log" build --base-paths "$ROOT/src" \
+      --build-base "$WS/build" --install-base "$WS/install" \
+      --event-handlers console_cohesion- summary+ status- >"$WS/log/last_build.txt" 2>&1) \
+    || { mkdir -p "$WS/log"; cat "$WS/log/last_build.txt" >&2; log "colcon build failed"; exit 1; }
+  # colcon silently builds a package as plain python when its package.xml does not validate:
+  # every package must be ros.ament_python.
+  bad=$(cd "$WS" && colcon list --base-paths "$ROOT/src" | awk '$3 != "(ros.ament_python)"')
+  if [ -n "$bad" ]; then
+    log "these packages are not recognised as ros.ament_python (check package.xml):"
+    echo "$bad" >&2
+    exit 1
+  fi
+  echo "$src_hash" > "$STAMPS/build"
+  log "built: $(cd "$WS" && colcon list --base-paths "$ROOT/src" --names-only | tr '\n' ' ')"
+fi

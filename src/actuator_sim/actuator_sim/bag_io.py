@@ -1,0 +1,149 @@
+"""rosbag2 bags (metadata version 9; MCAP by default, sqlite3 on request) through ``rosbags``.
+
+ROS-free: the offline ``simulate`` tool writes bags with it, ``bag_recorder`` writes the raw CDR
+it receives with it, and the analysis tools read frames back with it. Types come from
+``Stores.ROS2_JAZZY`` (``Stores.LATEST`` is Kilted).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.rosbag2.metadata import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+from rosbags.typesys import Stores, get_typestore
+
+JOINT_STATE = "sensor_msgs/msg/JointState"
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
+
+_JS = TYPESTORE.types[JOINT_STATE]
+_HEADER = TYPESTORE.types["std_msgs/msg/Header"]
+_TIME = TYPESTORE.types["builtin_interfaces/msg/Time"]
+_EMPTY = np.zeros(0)
+
+
+class BagError(RuntimeError):
+    """A bag that cannot be read or written; the message says why."""
+
+
+def qos(reliable: bool = True, transient_local: bool = False, depth: int = 50) -> Qos:
+    """The offered QoS recorded in metadata.yaml (what `ros2 bag play` re-offers)."""
+    never = QosTime(sec=0, nsec=0)
+    return Qos(QosHistory.KEEP_LAST, depth,
+               QosReliability.RELIABLE if reliable else QosReliability.BEST_EFFORT,
+               QosDurability.TRANSIENT_LOCAL if transient_local else QosDurability.VOLATILE,
+               never, never, QosLiveliness.AUTOMATIC, never, False)
+
+
+def serialize_frame(stamp_ns: int, names: Sequence[str], values: np.ndarray | Sequence[float],
+                    frame_id: str = "") -> bytes:
+    """CDR bytes of a named-channel frame (sensor_msgs/JointState, name[k] <-> position[k])."""
+    sec, nsec = divmod(int(stamp_ns), 1_000_000_000)
+    msg = _JS(header=_HEADER(stamp=_TIME(sec=sec, nanosec=nsec), frame_id=frame_id), name=list(names),
+              position=np.asarray(values, dtype=float), velocity=_EMPTY, effort=_EMPTY)
+    return TYPESTORE.serialize_cdr(msg, JOINT_STATE)
+
+
+def deserialize(data: bytes, msgtype: str):
+    return TYPESTORE.deserialize_cdr(data, msgtype)
+
+
+@dataclass
+class Frame:
+    stamp_ns: int  # header.stamp
+    received_ns: int  # bag timestamp
+    names: list[str]
+    values: np.ndarray
+
+    def as_dict(self) -> dict[str, float]:
+        return dict(zip(self.names, self.values.tolist()))
+
+
+class BagWriter:
+    """Thin wrapper of rosbags' Writer with topic bookkeeping and message counts."""
+
+    def __init__(self, path: str | Path, storage: str = "mcap") -> None:
+        if storage not in STORAGES:
+            raise BagError(f"storage must be one of {', '.join(STORAGES)}, got {storage!r}")
+        self.path = Path(path)
+        if self.path.exists():
+            raise BagError(f"{self.path} already exists: refusing to overwrite a bag")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._writer = Writer(self.path, version=9, storage_plugin=STORAGES[storage])
+        self._writer.open()
+        self._conns: dict[str, object] = {}
+        self.counts: dict[str, int] = {}
+
+    def add_topic(self, topic: str, msgtype: str, offered_qos: Qos | None = None) -> None:
+        if topic in self._conns:
+            return
+        if msgtype not in TYPESTORE.types:
+            raise BagError(f"{topic}: message type {msgtype} is not known to the Jazzy type store")
+        self._conns[topic] = self._writer.add_connection(
+            topic, msgtype, typestore=TYPESTORE, serialization_format="cdr",
+            offered_qos_profiles=[offered_qos or qos()])
+        self.counts[topic] = 0
+
+    def write(self, topic: str, timestamp_ns: int, data: bytes | memoryview) -> None:
+        self._writer.write(self._conns[topic], int(timestamp_ns), bytes(data))
+        self.counts[topic] += 1
+
+    def write_frame(self, topic: str, stamp_ns: int, names: Sequence[str], values) -> None:
+        self.write(topic, stamp_ns, serialize_frame(stamp_ns, names, values))
+
+    def close(self) -> None:
+        if self._writer is not None:
+            self._writer.close()
+            self._writer = None
+
+    def __enter__(self) -> BagWriter:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def open_reader(path: str | Path) -> Reader:
+    """Open a rosbag2 directory for reading, or raise BagError saying what is wrong."""
+    path = Path(path)
+    if not path.exists():
+        raise BagError(f"{path}: no such bag")
+    if not path.is_dir() or not (path / "metadata.yaml").is_file():
+        raise BagError(f"{path}: not a rosbag2 directory (no metadata.yaml)")
+    try:
+        reader = Reader(path)
+        reader.open()
+    except Exception as e:  # rosbags raises several types for damaged bags
+        raise BagError(f"{path}: cannot open bag: {e}") from None
+    return reader
+
+
+def read_frames(path: str | Path, topic: str) -> Iterator[Frame]:
+    """Named-channel frames of one topic, in bag order."""
+    reader = open_reader(path)
+    try:
+        conns = [c for c in reader.connections if c.topic == topic]
+        if not conns:
+            have = ", ".join(sorted({c.topic for c in reader.connections})) or "none"
+            raise BagError(f"{path}: no topic {topic} (topics: {have})")
+        if conns[0].msgtype != JOINT_STATE:
+            raise BagError(f"{path}: {topic} has type {conns[0].msgtype}, expected {JOINT_STATE}")
+        for conn, t_ns, raw in reader.messages(connections=conns):
+            msg = TYPESTORE.deserialize_cdr(raw, conn.msgtype)
+            st = msg.header.stamp
+            yield Frame(st.sec * 1_000_000_000 + st.nanosec, t_ns, list(msg.name), np.asarray(msg.position))
+    finally:
+        reader.close()
+
+
+def topic_counts(path: str | Path) -> dict[str, tuple[str, int]]:
+    """{topic: (msgtype, message count)} from the bag's metadata."""
+    reader = open_reader(path)
+    try:
+        return {c.topic: (c.msgtype, c.msgcount) for c in reader.connections}
+    finally:
+        reader.close()

@@ -1,0 +1,57 @@
+"""Channel names of the topic contract: the one place every package takes them from.
+
+Frames travel as ``sensor_msgs/JointState`` used as a named-channel frame: ``name[k]`` is the
+channel, ``position[k]`` its value in SI units (V, A, m, m/s, Pa); ``header.stamp`` is the
+sample instant. ``U_j`` in the sample stamped t_k is the coil voltage the electronics holds over
+[t_k, t_k + T); all sensor channels are read at t_k.
+"""
+
+from __future__ import annotations
+
+from .parameters import COILS, CYLINDER, DDV, HYDRAULIC_SYSTEMS, RAM
+
+COIL_VOLTAGES = tuple(f"U{j}" for j in range(1, COILS + 1))  # V, commanded (held over the sample)
+COIL_CURRENTS = tuple(f"i{j}" for j in range(1, COILS + 1))  # A, measured
+SPOOL_SENSORS = tuple(f"yS{j}" for j in range(1, COILS + 1))  # V, LVDT signals (+-10 V)
+CHAMBER_PRESSURES = tuple(f"p{c}{s}" for s in range(1, HYDRAULIC_SYSTEMS + 1) for c in "AB")  # Pa
+SUPPLY = tuple(f"p{c}{s}" for s in range(1, HYDRAULIC_SYSTEMS + 1) for c in "SR")  # Pa: pS1 pR1 pS2 pR2
+RAM_CHANNELS = ("x_ram", "v_ram")  # m, m/s
+DEMAND = ("x_cmd",)  # m, ram position demand
+
+MEASUREMENT_CHANNELS: tuple[str, ...] = (
+    COIL_VOLTAGES + COIL_CURRENTS + SPOOL_SENSORS + CHAMBER_PRESSURES + SUPPLY + RAM_CHANNELS + DEMAND
+)
+MEASUREMENT_INDEX = {n: k for k, n in enumerate(MEASUREMENT_CHANNELS)}
+
+UNITS = {
+    **{n: "V" for n in COIL_VOLTAGES + SPOOL_SENSORS},
+    **{n: "A" for n in COIL_CURRENTS},
+    **{n: "Pa" for n in CHAMBER_PRESSURES + SUPPLY},
+    "x_ram": "m", "v_ram": "m/s", "x_cmd": "m",
+}
+
+
+def system_prefix(j: int) -> str:
+    """Prefix of hydraulic system j (1-based) in ground-truth names: ``cyl1``, ``cyl2``."""
+    return f"cyl{j}"
+
+
+def ground_truth_parameter_names() -> tuple[str, ...]:
+    """Names of the true parameters in /actuator/ground_truth (``ddv.<name>``, ``cylJ.<name>``...)."""
+    names = [f"ddv.{n}" for n in DDV.names]
+    for j in range(1, HYDRAULIC_SYSTEMS + 1):
+        names += [f"{system_prefix(j)}.{n}" for n in CYLINDER.names]
+    names += [f"ram.{n}" for n in RAM.names]
+    return tuple(names)
+
+
+def fault_channel(kind: str, lane: int | None) -> str:
+    """Ground-truth channel of an active fault: ``fault.<kind>.<lane>`` (lane 0 = not per lane)."""
+    return f"fault.{kind}.{lane or 0}"
+
+
+# Topic names (the contract, README "Topics")
+TOPIC_MEASUREMENTS = "/actuator/measurements"
+TOPIC_GROUND_TRUTH = "/actuator/ground_truth"
+TOPIC_DEMAND = "/actuator/demand"
+TOPIC_DIAGNOSTICS = "/diagnostics"

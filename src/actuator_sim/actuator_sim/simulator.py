@@ -1,0 +1,144 @@
+"""The simulated actuator, one sample at a time: plant + faults + sensors + electronics.
+
+``Simulator.step()`` returns the measurement frame at t_k (channel order
+:data:`actuator_sim.channels.MEASUREMENT_CHANNELS`) and advances the plant to t_k+1: sensors are
+read at t_k, the electronics computes the coil voltages held over [t_k, t_k+1), the plant is
+integrated with ``substeps`` ROS2 steps. ROS-free: the node, the offline ``simulate`` tool and
+the tests all drive this class.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import faults as faults_mod
+from . import plant
+from .channels import MEASUREMENT_CHANNELS, MEASUREMENT_INDEX, ground_truth_parameter_names, system_prefix
+from .electronics import Electronics, ElectronicsGains
+from .faults import FAULT_KINDS, Fault
+from .integrator import ros2_integrate
+from .parameters import COILS, HYDRAULIC_SYSTEMS, SensorSpec
+from .profiles import Profile
+from .scenario import Scenario
+from .sensors import SensorModel
+
+_U = slice(MEASUREMENT_INDEX["U1"], MEASUREMENT_INDEX["U1"] + COILS)
+
+
+class SimulationError(RuntimeError):
+    """The plant state became non-finite (a parameter set or fault the model cannot integrate)."""
+
+
+class Simulator:
+    def __init__(self, scenario: Scenario, sensors: SensorSpec | None = None,
+                 gains: ElectronicsGains | None = None) -> None:
+        self.scenario = scenario
+        self.dt = 1.0 / scenario.rate
+        self.h = self.dt / scenario.substeps
+        self.k = 0
+        self.base = scenario.parameters.copy()
+        self.base.validate()
+        self.faults: list[Fault] = list(scenario.faults)
+        self.runtime_faults: dict[tuple[str, int], Fault] = {}
+        self.drifts = list(scenario.drifts)
+        rng = np.random.default_rng(scenario.seed)
+        self.sensors = SensorModel(sensors or SensorSpec(), rng)
+        self.electronics = Electronics(gains or ElectronicsGains(), self.dt)
+        self.profile = Profile(scenario.profile, scenario.seed, self.dt)
+        self.x = plant.equilibrium(self.base)
+        self.measurement = np.zeros(len(MEASUREMENT_CHANNELS))
+        self._key: tuple | None = None
+        self.params = self.base
+        self.signals = faults_mod.SignalFaults()
+        self.active: dict[str, float] = {}
+        self._applied_prev = np.zeros(COILS)
+        self.transient_voltage_jump = 2.0  # V
+        self.transient_refinement = 8
+
+    @property
+    def t(self) -> float:
+        """Time of the next sample (s)."""
+        return self.k * self.dt
+
+    # -- faults at run time -----------------------------------------------------------------
+    def set_runtime_fault(self, kind: str, lane: int, magnitude: float, ramp: float = 0.0) -> None:
+        """Start (or change, or with the neutral magnitude clear) a fault from now on."""
+        k = FAULT_KINDS[kind]
+        neutral = (kind == "sensor_hard" and np.isnan(magnitude)) or magnitude == k.neutral
+        if neutral:
+            self.runtime_faults.pop((kind, lane), None)
+            return
+        self.runtime_faults[(kind, lane)] = Fault(kind=kind, lane=lane, magnitude=float(magnitude),
+                                                  onset=self.t, ramp=ramp if k.ramp_allowed else 0.0)
+
+    def all_faults(self) -> list[Fault]:
+        return self.faults + list(self.runtime_faults.values())
+
+    def _update_parameters(self, t: float) -> None:
+        fl = self.all_faults()
+        key = (tuple(f.value(t) for f in fl), tuple(d.temperature_rise(t) for d in self.drifts), len(fl))
+        if key != self._key:
+            self.params, self.signals, self.active = faults_mod.apply(self.base, fl, self.drifts, t)
+            self._key = key
+
+    # -- one sample -------------------------------------------------------------------------
+    def step(self, demand: float | None = None) -> np.ndarray:
+        """Measurement frame at t_k; advances the plant to t_k+1. Returns an internal buffer."""
+        t = self.t
+        self._update_parameters(t)
+        m = self.measurement
+        sig = self.signals
+        self.sensors.measure(self.x, self.params, m, sig.current_offset, sig.spool_offset, sig.stuck)
+        if demand is not None:
+            self.profile.external = demand
+        x_cmd = self.profile.value(t)
+        m[MEASUREMENT_INDEX["x_cmd"]] = x_cmd
+        u = self.electronics.voltages(m, x_cmd)
+        m[_U] = u
+        applied = u + sig.coil_voltage
+        # Voltage jumps excite the fast electrical and spool modes: refine the step there.
+        jump = float(np.max(np.abs(applied - self._applied_prev)))
+        self._applied_prev = applied
+        if jump > self.transient_voltage_jump:
+            x = self.integrate(self.x, applied, self.params, self.dt,
+                               self.scenario.substeps * self.transient_refinement, shared_jacobian=False)
+        else:
+            x = self.integrate(self.x, applied, self.params, self.dt, self.scenario.substeps)
+        if not np.all(np.isfinite(x)):
+            raise SimulationError(f"plant state became non-finite at t = {t + self.dt:.6f} s "
+                                  f"(active faults: {self.active or 'none'})")
+        self.x = x
+        self.k += 1
+        return m
+
+    def integrate(self, x: np.ndarray, voltages: np.ndarray, params: plant.PlantParameters,
+                  dt: float, substeps: int, shared_jacobian: bool = True) -> np.ndarray:
+        """Advance the plant over one sample with the voltages held (``substeps`` ROS2 steps)."""
+
+        def f(z):
+            return plant.derivatives(z, voltages, params)
+
+        def jac(z):
+            return plant.jacobian(z, voltages, params)
+
+        return ros2_integrate(x, dt, substeps, f, jac, shared_jacobian)
+
+    # -- evaluation-only truth --------------------------------------------------------------
+    def ground_truth(self) -> tuple[list[str], list[float]]:
+        """True parameters, true plant state and active faults (names, values) at the last sample."""
+        p = self.params
+        values = list(p.ddv) + [v for c in p.cylinders for v in c] + list(p.ram)
+        names = list(ground_truth_parameter_names())
+        names += [f"state.{n}" for n in plant.STATE_NAMES]
+        values += list(self.x)
+        names += [f"{system_prefix(j)}.supply_pressure" for j in range(1, HYDRAULIC_SYSTEMS + 1)]
+        values += list(p.supply_pressure)
+        names.append("electronics.spool_command")
+        values.append(self.electronics.spool_command)
+        for d_k, d in enumerate(self.drifts):
+            names.append(f"drift.coil_temperature.{d_k}")
+            values.append(d.temperature_rise(self.t - self.dt))
+        for ch, v in sorted(self.active.items()):
+            names.append(ch)
+            values.append(float(v))
+        return names, [float(v) for v in values]
