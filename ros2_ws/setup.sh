@@ -42,7 +42,9 @@ else
   fi
   reqs=(-r "$WS/requirements.txt")
   [ "$mode" = wheels ] && reqs+=(-r "$WS/requirements-ros.txt")
-  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check "${reqs[@]}"
+  # (this machine's pip config lists local indexes that may not exist: drop those warnings)
+  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check "${reqs[@]}" 2>&1 \
+    | { grep -v "^WARNING: Location '.*' is ignored" || true; } >&2
   echo "$req_hash" > "$STAMPS/requirements"
 fi
 
@@ -57,10 +59,11 @@ if [ "${SETUP_FORCE:-0}" != 1 ] && [ -f "$WS/install/setup.bash" ] \
   log "colcon build up to date ($WS/install)"
 else
   log "colcon build of $ROOT/src"
+  mkdir -p "$WS/log"
   (cd "$WS" && colcon --log-base "$WS/log" build --base-paths "$ROOT/src" \
       --build-base "$WS/build" --install-base "$WS/install" \
       --event-handlers console_cohesion- summary+ status- >"$WS/log/last_build.txt" 2>&1) \
-    || { mkdir -p "$WS/log"; cat "$WS/log/last_build.txt" >&2; log "colcon build failed"; exit 1; }
+    || { cat "$WS/log/last_build.txt" >&2; log "colcon build failed"; exit 1; }
   # colcon silently builds a package as plain python when its package.xml does not validate:
   # every package must be ros.ament_python.
   bad=$(cd "$WS" && colcon list --base-paths "$ROOT/src" | awk '$3 != "(ros.ament_python)"')

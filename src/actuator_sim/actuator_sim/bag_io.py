@@ -11,6 +11,8 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import struct
+
 import numpy as np
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.rosbag2.metadata import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
@@ -24,6 +26,7 @@ _JS = TYPESTORE.types[JOINT_STATE]
 _HEADER = TYPESTORE.types["std_msgs/msg/Header"]
 _TIME = TYPESTORE.types["builtin_interfaces/msg/Time"]
 _EMPTY = np.zeros(0)
+_STAMP = struct.Struct("<iI")
 
 
 class BagError(RuntimeError):
@@ -46,6 +49,33 @@ def serialize_frame(stamp_ns: int, names: Sequence[str], values: np.ndarray | Se
     msg = _JS(header=_HEADER(stamp=_TIME(sec=sec, nanosec=nsec), frame_id=frame_id), name=list(names),
               position=np.asarray(values, dtype=float), velocity=_EMPTY, effort=_EMPTY)
     return TYPESTORE.serialize_cdr(msg, JOINT_STATE)
+
+
+class FrameSerializer:
+    """Fast CDR serialization of frames whose channel names do not change.
+
+    The bytes up to ``position`` depend only on the names, so they are built once (by rosbags)
+    and only the stamp and the values are written per message. Identical output to
+    :func:`serialize_frame` (checked by a test).
+    """
+
+    def __init__(self, names: Sequence[str], frame_id: str = "") -> None:
+        self.names = tuple(names)
+        n = len(self.names)
+        template = serialize_frame(0, self.names, np.zeros(n), frame_id)
+        # layout tail: position data (8n bytes, 8-aligned), velocity count (4), effort count (4)
+        self._data = len(template) - 8 - 8 * n
+        self._template = bytearray(template)
+        self._n = n
+
+    def __call__(self, stamp_ns: int, values: np.ndarray) -> bytes:
+        if len(values) != self._n:
+            raise ValueError(f"expected {self._n} values, got {len(values)}")
+        buf = self._template[:]
+        sec, nsec = divmod(int(stamp_ns), 1_000_000_000)
+        _STAMP.pack_into(buf, 4, sec, nsec)
+        buf[self._data:self._data + 8 * self._n] = np.asarray(values, dtype="<f8").tobytes()
+        return bytes(buf)
 
 
 def deserialize(data: bytes, msgtype: str):

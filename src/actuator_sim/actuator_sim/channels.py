@@ -55,3 +55,21 @@ TOPIC_MEASUREMENTS = "/actuator/measurements"
 TOPIC_GROUND_TRUTH = "/actuator/ground_truth"
 TOPIC_DEMAND = "/actuator/demand"
 TOPIC_DIAGNOSTICS = "/diagnostics"
+
+# Types of the project's topics (the recorder subscribes to these before a publisher appears)
+TOPIC_TYPES = {
+    TOPIC_MEASUREMENTS: "sensor_msgs/msg/JointState",
+    TOPIC_GROUND_TRUTH: "sensor_msgs/msg/JointState",
+    TOPIC_DEMAND: "std_msgs/msg/Float64",
+    TOPIC_DIAGNOSTICS: "diagnostic_msgs/msg/DiagnosticArray",
+    "/ekf/ddv/estimates": "sensor_msgs/msg/JointState",
+    "/ekf/cyl1/estimates": "sensor_msgs/msg/JointState",
+    "/ekf/cyl2/estimates": "sensor_msgs/msg/JointState",
+    "/parity/residuals": "sensor_msgs/msg/JointState",
+    "/fdi/parity_model": "sensor_msgs/msg/JointState",
+    "/fdi/ekf_gating": "sensor_msgs/msg/JointState",
+    "/fdi/decisions": "diagnostic_msgs/msg/DiagnosticArray",
+    "/clock": "rosgraph_msgs/msg/Clock",
+}
+# Topics published transient-local (latched): a late subscriber still gets the last message
+TRANSIENT_LOCAL_TOPICS = frozenset({"/fdi/parity_model", "/fdi/ekf_gating", "/fdi/decisions"})

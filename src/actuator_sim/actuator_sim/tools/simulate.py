@@ -13,7 +13,7 @@ import argparse
 import sys
 import time
 
-from ..bag_io import JOINT_STATE, BagError, BagWriter, qos
+from ..bag_io import JOINT_STATE, BagError, BagWriter, FrameSerializer, qos
 from ..channels import MEASUREMENT_CHANNELS, TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
 from ..progress import Progress
 from ..scenario import ScenarioError, load
@@ -30,11 +30,11 @@ def run(scenario_path: str, out: str, storage: str = "mcap", ground_truth_rate: 
         bag.add_topic(TOPIC_MEASUREMENTS, JOINT_STATE, qos(depth=50))
         if every:
             bag.add_topic(TOPIC_GROUND_TRUTH, JOINT_STATE, qos(depth=10))
-        names = list(MEASUREMENT_CHANNELS)
+        frame = FrameSerializer(MEASUREMENT_CHANNELS)
         for k in range(sc.samples):
             stamp = int(round(k * 1e9 / sc.rate))
             m = sim.step()
-            bag.write_frame(TOPIC_MEASUREMENTS, stamp, names, m)
+            bag.write(TOPIC_MEASUREMENTS, stamp, frame(stamp, m))
             if every and k % every == 0:
                 gn, gv = sim.ground_truth()
                 bag.write_frame(TOPIC_GROUND_TRUTH, stamp, gn, gv)

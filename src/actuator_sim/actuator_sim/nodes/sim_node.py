@@ -1,0 +1,245 @@
+"""sim_node: the simulated actuator as a ROS 2 node.
+
+Publishes ``/actuator/measurements`` (every sample), ``/actuator/ground_truth`` (evaluation only,
+at ``ground_truth_rate``) and its health on ``/diagnostics``; takes ram demands from
+``/actuator/demand`` (std_msgs/Float64, used by ``topic`` profile segments); faults are injected at
+run time through the ``fault.*`` parameters. Real-time paced by default; ``real_time_factor``
+N runs N times faster, 0 as fast as possible, and then (or with ``publish_clock``) stamps are sim
+time and ``/clock`` is published for nodes started with ``use_sim_time:=true``.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+from .. import ros_main
+from ..bag_io import FrameSerializer
+from ..channels import (MEASUREMENT_CHANNELS, TOPIC_DEMAND, TOPIC_DIAGNOSTICS, TOPIC_GROUND_TRUTH,
+                        TOPIC_MEASUREMENTS)
+from ..fault_params import FAULT_PARAMS, HARD_FAULT_VALUES
+from ..profiles import SEGMENT_FIELDS, make_segment
+from ..ros_params import Param, check, config_defaults, declare
+from ..scenario import Scenario, ScenarioError, load
+from ..simulator import SimulationError, Simulator
+
+NODE_NAME = "sim_node"
+PROFILES = tuple(SEGMENT_FIELDS)
+
+PARAMS = [
+    Param("scenario", "", "Scenario YAML file; empty = built-in scenario (profile below, no faults)",
+          read_only=True),
+    Param("rate", 1000.0, "Output sample rate (Hz)", 10.0, 20000.0, read_only=True),
+    Param("seed", 0, "Noise and pilot-demand seed (when no scenario file)", 0, 2**31 - 1, read_only=True),
+    Param("substeps", 2, "Integrator steps per sample (ROS2 Rosenbrock)", 1, 50, read_only=True),
+    Param("profile", "pilot", "Demand profile when no scenario file; changeable at run time",
+          choices=PROFILES),
+    Param("profile_amplitude", 0.008, "Demand amplitude (m) of the built-in profile", 0.0, 0.022),
+    Param("duration", 0.0, "Stop after this sim time (s); 0 = scenario duration, or forever without one",
+          0.0, 1e7, read_only=True),
+    Param("exit_at_end", True, "Exit (code 0) when the duration is reached", read_only=True),
+    Param("real_time_factor", 1.0, "1 = real time, N = N times faster, 0 = as fast as possible",
+          0.0, 1000.0, read_only=True),
+    Param("publish_clock", False, "Publish /clock and stamp with sim time (implied by factor != 1)",
+          read_only=True),
+    Param("ground_truth_rate", 100.0, "Rate of /actuator/ground_truth (Hz), 0 = off", 0.0, 20000.0,
+          read_only=True),
+    Param("diagnostics_rate", 1.0, "Rate of /diagnostics (Hz)", 0.1, 100.0, read_only=True),
+    Param("qos_depth", 100, "History depth of the measurement publisher", 1, 100000, read_only=True),
+    Param("wait_for_subscribers", 0, "Start only when this many subscribers match the measurements",
+          0, 1000, read_only=True),
+    Param("fault_ramp", 0.0, "Ramp time (s) of faults set at run time; 0 = abrupt", 0.0, 3600.0),
+]
+for _fp in FAULT_PARAMS.values():
+    from ..faults import FAULT_KINDS as _K
+
+    _k = _K[_fp.kind]
+    if _fp.kind == "sensor_hard":
+        PARAMS.append(Param(_fp.name, _fp.default, _k.doc, choices=tuple(HARD_FAULT_VALUES)))
+    elif _fp.kind == "coil_break":
+        PARAMS.append(Param(_fp.name, _fp.default, _k.doc))
+    else:
+        PARAMS.append(Param(_fp.name, _fp.default, f"{_k.doc} [{_k.unit}]", _k.low, _k.high))
+PARAM_BY_NAME = {p.name: p for p in PARAMS}
+
+
+class SimNode(Node):
+    def __init__(self) -> None:
+        super().__init__(NODE_NAME)
+        v = declare(self, PARAMS, config_defaults("actuator_sim", "sim.yaml", NODE_NAME))
+        self.scenario = self._scenario(v)
+        self.sim = Simulator(self.scenario)
+        self.factor = v["real_time_factor"]
+        self.sim_time_stamps = v["publish_clock"] or self.factor != 1.0
+        end = v["duration"] or (self.scenario.duration if v["scenario"] else 0.0)
+        self.end_sample = int(round(end * self.scenario.rate)) if end > 0 else None
+        self.exit_at_end = v["exit_at_end"]
+        self.fault_ramp = v["fault_ramp"]
+        self.wait_for = v["wait_for_subscribers"]
+        for name, fp in FAULT_PARAMS.items():  # faults given at start-up
+            if v[name] != fp.default:
+                self.sim.set_runtime_fault(fp.kind, fp.lane, fp.magnitude(v[name]), self.fault_ramp)
+
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=v["qos_depth"],
+                         reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+        self.pub_meas = self.create_publisher(JointState, TOPIC_MEASUREMENTS, qos)
+        self.pub_truth = self.create_publisher(JointState, TOPIC_GROUND_TRUTH, 10)
+        self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
+        self.pub_clock = self.create_publisher(Clock, "/clock", 10) if self.sim_time_stamps else None
+        self.create_subscription(Float64, TOPIC_DEMAND, self._on_demand, 10)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.frame = FrameSerializer(MEASUREMENT_CHANNELS)
+        gt = v["ground_truth_rate"]
+        self.truth_every = max(1, int(round(self.scenario.rate / gt))) if gt > 0 else 0
+        self.demand: float | None = None
+        self.done = False
+        self.error: str | None = None
+        self.published = 0
+        self.max_lag = 0.0
+        self._diag_count = 0
+        self._diag_t = time.monotonic()
+        self._t0_wall = time.monotonic()
+        self._t0_ros = self.get_clock().now().nanoseconds
+        self.create_timer(min(1.0 / self.scenario.rate, 1e-3), self._tick)
+        self.create_timer(1.0 / v["diagnostics_rate"], self._publish_diagnostics)
+        self.get_logger().info(
+            f"simulating '{self.scenario.name}' at {self.scenario.rate:g} Hz, "
+            f"{'as fast as possible' if self.factor == 0 else f'{self.factor:g}x real time'}"
+            + (f", until t = {self.end_sample / self.scenario.rate:g} s" if self.end_sample else ""))
+
+    # -- set-up --------------------------------------------------------------------------------
+    def _scenario(self, v: dict) -> Scenario:
+        if v["scenario"]:
+            return load(v["scenario"])
+        sc = Scenario(name="built-in", rate=v["rate"], seed=v["seed"], substeps=v["substeps"])
+        sc.profile = [self._segment(v["profile"], v["profile_amplitude"])]
+        sc.duration = v["duration"] or 1e7
+        return sc
+
+    @staticmethod
+    def _segment(kind: str, amplitude: float):
+        spec = {"type": kind}
+        if "amplitude" in SEGMENT_FIELDS[kind]:
+            spec["amplitude"] = amplitude
+        return make_segment(spec)
+
+    # -- callbacks -----------------------------------------------------------------------------
+    def _on_demand(self, msg: Float64) -> None:
+        if msg.data != msg.data or abs(msg.data) > 0.022:
+            self.get_logger().warning(f"ignoring demand {msg.data!r}: must be finite and within +-0.022 m")
+            return
+        self.demand = float(msg.data)
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        changes = []
+        for p in params:
+            spec = PARAM_BY_NAME.get(p.name)
+            if spec is None:
+                continue
+            reason = check(spec, p.value)
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
+            changes.append((p.name, p.value))
+        ramp = next((val for n, val in changes if n == "fault_ramp"), self.fault_ramp)
+        for name, value in changes:
+            if name == "fault_ramp":
+                self.fault_ramp = value
+            elif name == "profile":
+                self.sim.profile.segments = [self._segment(value, self.get_parameter("profile_amplitude").value)]
+                self.sim.profile._k = 0
+                self.sim.profile._t0 = self.sim.t
+            elif name == "profile_amplitude":
+                kind = self.get_parameter("profile").value
+                self.sim.profile.segments = [self._segment(kind, value)]
+            elif name in FAULT_PARAMS:
+                fp = FAULT_PARAMS[name]
+                self.sim.set_runtime_fault(fp.kind, fp.lane, fp.magnitude(value), ramp)
+                self.get_logger().info(f"fault parameter {name} = {value} at t = {self.sim.t:.3f} s")
+        return SetParametersResult(successful=True)
+
+    def _tick(self) -> None:
+        if self.done:
+            return
+        if self.published == 0 and self.pub_meas.get_subscription_count() < self.wait_for:
+            self._t0_wall = time.monotonic()
+            self._t0_ros = self.get_clock().now().nanoseconds
+            return
+        dt = self.sim.dt
+        if self.factor > 0:
+            elapsed = (time.monotonic() - self._t0_wall) * self.factor
+            due = int(elapsed / dt) + 1
+            self.max_lag = max(self.max_lag, (due - self.sim.k) * dt / self.factor)
+            due = min(due, self.sim.k + 1000)  # burst bound: keep the executor responsive
+        else:
+            due = self.sim.k + 100
+        while self.sim.k < due:
+            if self.end_sample is not None and self.sim.k >= self.end_sample:
+                self.done = True
+                return
+            k = self.sim.k
+            try:
+                m = self.sim.step(self.demand)
+            except SimulationError as e:
+                self.error = str(e)
+                self.get_logger().error(self.error)
+                self.done = True
+                return
+            stamp = int(round(k * 1e9 / self.scenario.rate))
+            if not self.sim_time_stamps:
+                stamp += self._t0_ros
+            self.pub_meas.publish(self.frame(stamp, m))
+            self.published += 1
+            if self.pub_clock is not None:
+                c = Clock()
+                c.clock.sec, c.clock.nanosec = divmod(stamp, 1_000_000_000)
+                self.pub_clock.publish(c)
+            if self.truth_every and k % self.truth_every == 0:
+                names, values = self.sim.ground_truth()
+                js = JointState(name=names, position=values)
+                js.header.stamp.sec, js.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
+                self.pub_truth.publish(js)
+
+    def _publish_diagnostics(self) -> None:
+        now = time.monotonic()
+        rate = (self.published - self._diag_count) / max(now - self._diag_t, 1e-9)
+        self._diag_count, self._diag_t = self.published, now
+        st = DiagnosticStatus(name=f"{NODE_NAME}: simulation", hardware_id="actuator_sim")
+        lagging = self.factor > 0 and self.max_lag > 0.1
+        if self.error:
+            st.level, st.message = DiagnosticStatus.ERROR, self.error
+        elif lagging:
+            st.level, st.message = DiagnosticStatus.WARN, f"behind real time by up to {self.max_lag * 1e3:.0f} ms"
+        else:
+            st.level, st.message = DiagnosticStatus.OK, "running" if not self.done else "finished"
+        faults = sorted(self.sim.active)
+        st.values = [KeyValue(key=k, value=str(v)) for k, v in (
+            ("sim_time_s", f"{self.sim.t:.3f}"), ("samples_published", self.published),
+            ("publish_rate_hz", f"{rate:.1f}"), ("max_lag_ms", f"{self.max_lag * 1e3:.2f}"),
+            ("active_faults", ", ".join(faults) or "none"))]
+        self.max_lag = 0.0
+        arr = DiagnosticArray(status=[st])
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self.pub_diag.publish(arr)
+
+
+def _stop(node: SimNode) -> None:
+    node._publish_diagnostics()
+    node.get_logger().info(f"stopped at t = {node.sim.t:.3f} s after {node.published} samples")
+
+
+def main(argv: list[str] | None = None) -> int:
+    return ros_main.run(NODE_NAME, SimNode, config_errors=(ScenarioError, ValueError),
+                        done=lambda n: n.done and n.exit_at_end, failed=lambda n: n.error is not None,
+                        on_stop=_stop, argv=argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,101 @@
+"""Declaring node parameters with descriptors and ranges, defaults from the package's config YAML.
+
+Used by every node of the project (the other packages import it): the YAML file under
+``share/<pkg>/config/`` holds the values, the node's code holds the descriptors (type, range,
+description, read-only). Values given on the command line (``--ros-args -p`` or
+``--params-file``) override both. Out-of-range values set at run time are refused by rclpy with
+the range in the reason; :func:`check` adds the project's own checks.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    default: Any
+    description: str
+    low: float | None = None
+    high: float | None = None
+    read_only: bool = False
+    choices: tuple[str, ...] | None = None
+
+
+def config_defaults(package: str, filename: str, node_name: str) -> dict[str, Any]:
+    """Flattened ``ros__parameters`` of ``/**`` and of ``node_name`` in the installed config file."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        path = Path(get_package_share_directory(package)) / "config" / filename
+    except Exception:
+        return {}
+    if not path.is_file():
+        return {}
+    data = yaml.safe_load(path.read_text()) or {}
+    out: dict[str, Any] = {}
+    for key in ("/**", node_name, f"/{node_name}"):
+        section = (data.get(key) or {}).get("ros__parameters") or {}
+        out.update(_flatten(section))
+    return out
+
+
+def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        name = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flatten(v, name + "."))
+        else:
+            out[name] = v
+    return out
+
+
+def descriptor(p: Param, value: Any) -> ParameterDescriptor:
+    d = ParameterDescriptor(description=p.description, read_only=p.read_only)
+    if p.choices:
+        d.additional_constraints = "one of: " + ", ".join(p.choices)
+    if p.low is not None or p.high is not None:
+        lo = -math.inf if p.low is None else p.low
+        hi = math.inf if p.high is None else p.high
+        if isinstance(value, bool):
+            pass
+        elif isinstance(value, int):
+            d.integer_range = [IntegerRange(from_value=int(max(lo, -2**63)), to_value=int(min(hi, 2**63 - 1)), step=0)]
+        elif isinstance(value, float):
+            d.floating_point_range = [FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)]
+    return d
+
+
+def declare(node, params: list[Param], defaults: dict[str, Any]) -> dict[str, Any]:
+    """Declare all parameters (YAML value over code default) and return their current values."""
+    values = {}
+    for p in params:
+        value = defaults.get(p.name, p.default)
+        if isinstance(p.default, float) and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        values[p.name] = node.declare_parameter(p.name, value, descriptor(p, value)).value
+    return values
+
+
+def check(p: Param, value: Any) -> str | None:
+    """Project-level validation beyond rclpy's ranges; returns a reason or None."""
+    if p.choices and value not in p.choices:
+        return f"{p.name}: {value!r} is not one of {', '.join(p.choices)}"
+    if isinstance(value, float) and not math.isfinite(value):
+        return f"{p.name}: must be finite, got {value}"
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        if p.low is not None and value < p.low or p.high is not None and value > p.high:
+            return f"{p.name}: {value} outside [{p.low}, {p.high}]"
+    return None
+
+
+def parameter_type_name(t: int) -> str:
+    return {ParameterType.PARAMETER_BOOL: "bool", ParameterType.PARAMETER_INTEGER: "integer",
+            ParameterType.PARAMETER_DOUBLE: "double", ParameterType.PARAMETER_STRING: "string"}.get(t, str(t))
