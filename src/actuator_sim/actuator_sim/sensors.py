@@ -14,6 +14,7 @@ _CUR = slice(_I["i1"], _I["i1"] + COILS)
 _LVDT = slice(_I["yS1"], _I["yS1"] + COILS)
 _PRESS = slice(_I["pA1"], _I["pA1"] + 4)
 _SUP = slice(_I["pS1"], _I["pS1"] + 4)
+_CHAMBERS = slice(CYL_SLICES[0].start, CYL_SLICES[-1].stop)  # pA1 pB1 pA2 pB2 are contiguous
 
 
 class SensorModel:
@@ -31,6 +32,18 @@ class SensorModel:
         self.noise_sd[_SUP] = s.pressure_noise
         self.noise_sd[_I["x_ram"]] = s.ram_position_noise
         self.noise_sd[_I["v_ram"]] = s.ram_velocity_noise
+        self._block = np.empty((0, 0))
+        self._block_pos = self.NOISE_BLOCK
+
+    NOISE_BLOCK = 1000  # samples of noise drawn per call of the generator
+
+    def _noise(self) -> np.ndarray:
+        if self._block_pos >= self.NOISE_BLOCK:
+            self._block = self.rng.standard_normal((self.NOISE_BLOCK, self.noise_sd.shape[0])) * self.noise_sd
+            self._block_pos = 0
+        row = self._block[self._block_pos]
+        self._block_pos += 1
+        return row
 
     def measure(self, xp: np.ndarray, params: PlantParameters, out: np.ndarray,
                 current_offset: np.ndarray, spool_offset: np.ndarray, stuck: np.ndarray) -> None:
@@ -40,18 +53,21 @@ class SensorModel:
         lane; ``stuck`` holds a hard-fault voltage per spool sensor lane or NaN where healthy.
         """
         s = self.spec
-        noise = self.rng.standard_normal(out.shape[0]) * self.noise_sd
+        noise = self._noise()
         y_true = ddv.outputs(xp[:ddv.N_STATES], params.ddv)
         out[_CUR] = y_true[:COILS] + current_offset + noise[_CUR]
-        scale = params.ddv[ddv.SENSOR_SCALE]
-        lv = y_true[COILS:] + scale * spool_offset + noise[_LVDT]
+        lv = y_true[COILS:] + params.ddv[ddv.SENSOR_SCALE] * spool_offset + noise[_LVDT]
         np.clip(lv, -s.spool_sensor_limit, s.spool_sensor_limit, out=lv)
-        out[_LVDT] = np.where(np.isnan(stuck), lv, stuck)
+        if self.any_stuck(stuck):
+            lv = np.where(np.isnan(stuck), lv, stuck)
+        out[_LVDT] = lv
         lo, hi = s.pressure_range
-        press = np.concatenate([xp[sl] for sl in CYL_SLICES]) + noise[_PRESS]
-        out[_PRESS] = np.clip(press, lo, hi)
-        sup = np.array([params.supply_pressure[0], params.return_pressure[0],
-                        params.supply_pressure[1], params.return_pressure[1]]) + noise[_SUP]
-        out[_SUP] = np.clip(sup, lo, hi)
+        out[_PRESS] = np.clip(xp[_CHAMBERS] + noise[_PRESS], lo, hi)
+        ps, pr = params.supply_pressure, params.return_pressure
+        out[_SUP] = np.clip(np.array((ps[0], pr[0], ps[1], pr[1])) + noise[_SUP], lo, hi)
         out[_I["x_ram"]] = xp[I_RAM_X] + noise[_I["x_ram"]]
         out[_I["v_ram"]] = xp[I_RAM_V] + noise[_I["v_ram"]]
+
+    @staticmethod
+    def any_stuck(stuck: np.ndarray) -> bool:
+        return not np.isnan(stuck).all()

@@ -11,6 +11,7 @@ time and ``/clock`` is published for nodes started with ``use_sim_time:=true``.
 from __future__ import annotations
 
 import sys
+import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -54,6 +55,8 @@ PARAMS = [
           read_only=True),
     Param("diagnostics_rate", 1.0, "Rate of /diagnostics (Hz)", 0.1, 100.0, read_only=True),
     Param("qos_depth", 100, "History depth of the measurement publisher", 1, 100000, read_only=True),
+    Param("publish_batch", 2, "Samples produced per wake-up (stamps stay exact; adds (batch-1)/rate latency)",
+          1, 1000, read_only=True),
     Param("wait_for_subscribers", 0, "Start only when this many subscribers match the measurements",
           0, 1000, read_only=True),
     Param("fault_ramp", 0.0, "Ramp time (s) of faults set at run time; 0 = abrupt", 0.0, 3600.0),
@@ -84,6 +87,7 @@ class SimNode(Node):
         self.exit_at_end = v["exit_at_end"]
         self.fault_ramp = v["fault_ramp"]
         self.wait_for = v["wait_for_subscribers"]
+        self.batch = v["publish_batch"]
         for name, fp in FAULT_PARAMS.items():  # faults given at start-up
             if v[name] != fp.default:
                 self.sim.set_runtime_fault(fp.kind, fp.lane, fp.magnitude(v[name]), self.fault_ramp)
@@ -108,8 +112,13 @@ class SimNode(Node):
         self._diag_t = time.monotonic()
         self._t0_wall = time.monotonic()
         self._t0_ros = self.get_clock().now().nanoseconds
-        self.create_timer(min(1.0 / self.scenario.rate, 1e-3), self._tick)
         self.create_timer(1.0 / v["diagnostics_rate"], self._publish_diagnostics)
+        # Samples are produced by a thread that sleeps until each is due: a 1 kHz executor timer
+        # would cost far more CPU in wait-set handling than the simulation itself.
+        self.lock = threading.Lock()
+        self.stop_event = threading.Event()
+        self.thread = threading.Thread(target=self._run, name="sim_loop", daemon=True)
+        self.thread.start()
         self.get_logger().info(
             f"simulating '{self.scenario.name}' at {self.scenario.rate:g} Hz, "
             f"{'as fast as possible' if self.factor == 0 else f'{self.factor:g}x real time'}"
@@ -149,6 +158,11 @@ class SimNode(Node):
                 return SetParametersResult(successful=False, reason=reason)
             changes.append((p.name, p.value))
         ramp = next((val for n, val in changes if n == "fault_ramp"), self.fault_ramp)
+        with self.lock:
+            self._apply(changes, ramp)
+        return SetParametersResult(successful=True)
+
+    def _apply(self, changes: list, ramp: float) -> None:
         for name, value in changes:
             if name == "fault_ramp":
                 self.fault_ramp = value
@@ -163,49 +177,73 @@ class SimNode(Node):
                 fp = FAULT_PARAMS[name]
                 self.sim.set_runtime_fault(fp.kind, fp.lane, fp.magnitude(value), ramp)
                 self.get_logger().info(f"fault parameter {name} = {value} at t = {self.sim.t:.3f} s")
-        return SetParametersResult(successful=True)
 
-    def _tick(self) -> None:
-        if self.done:
-            return
+    def _run(self) -> None:
+        try:
+            while not self.stop_event.is_set() and not self.done:
+                wait = self._produce()
+                if wait > 0:
+                    self.stop_event.wait(wait)
+        except Exception as e:  # report, do not die silently in a thread
+            self.error = f"simulation loop failed: {e!r}"
+            self.get_logger().error(self.error)
+            self.done = True
+
+    def _produce(self) -> float:
+        """Publish every sample that is due; return the time (s) until the next one."""
         if self.published == 0 and self.pub_meas.get_subscription_count() < self.wait_for:
             self._t0_wall = time.monotonic()
             self._t0_ros = self.get_clock().now().nanoseconds
-            return
+            return 0.01
         dt = self.sim.dt
         if self.factor > 0:
             elapsed = (time.monotonic() - self._t0_wall) * self.factor
             due = int(elapsed / dt) + 1
-            self.max_lag = max(self.max_lag, (due - self.sim.k) * dt / self.factor)
-            due = min(due, self.sim.k + 1000)  # burst bound: keep the executor responsive
+            self.max_lag = max(self.max_lag, (due - 1 - self.sim.k) * dt / self.factor)
+            due = min(due, self.sim.k + 1000)
+            if due - self.sim.k < self.batch and (self.end_sample is None or due < self.end_sample):
+                return self._t0_wall + (self.sim.k + self.batch - 1) * dt / self.factor - time.monotonic()
         else:
             due = self.sim.k + 100
-        while self.sim.k < due:
-            if self.end_sample is not None and self.sim.k >= self.end_sample:
-                self.done = True
-                return
-            k = self.sim.k
-            try:
-                m = self.sim.step(self.demand)
-            except SimulationError as e:
-                self.error = str(e)
-                self.get_logger().error(self.error)
-                self.done = True
-                return
-            stamp = int(round(k * 1e9 / self.scenario.rate))
-            if not self.sim_time_stamps:
-                stamp += self._t0_ros
-            self.pub_meas.publish(self.frame(stamp, m))
-            self.published += 1
-            if self.pub_clock is not None:
-                c = Clock()
-                c.clock.sec, c.clock.nanosec = divmod(stamp, 1_000_000_000)
-                self.pub_clock.publish(c)
-            if self.truth_every and k % self.truth_every == 0:
-                names, values = self.sim.ground_truth()
-                js = JointState(name=names, position=values)
-                js.header.stamp.sec, js.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
-                self.pub_truth.publish(js)
+        with self.lock:
+            while self.sim.k < due:
+                if self.end_sample is not None and self.sim.k >= self.end_sample:
+                    self.done = True
+                    return 0.0
+                self._publish_sample()
+                if self.done:
+                    return 0.0
+        if self.factor == 0:
+            return 0.0
+        return self._t0_wall + (self.sim.k + self.batch - 1) * dt / self.factor - time.monotonic()
+
+    def _publish_sample(self) -> None:
+        k = self.sim.k
+        try:
+            m = self.sim.step(self.demand)
+        except SimulationError as e:
+            self.error = str(e)
+            self.get_logger().error(self.error)
+            self.done = True
+            return
+        stamp = int(round(k * 1e9 / self.scenario.rate))
+        if not self.sim_time_stamps:
+            stamp += self._t0_ros
+        self.pub_meas.publish(self.frame(stamp, m))
+        self.published += 1
+        if self.pub_clock is not None:
+            c = Clock()
+            c.clock.sec, c.clock.nanosec = divmod(stamp, 1_000_000_000)
+            self.pub_clock.publish(c)
+        if self.truth_every and k % self.truth_every == 0:
+            names, values = self.sim.ground_truth()
+            js = JointState(name=names, position=values)
+            js.header.stamp.sec, js.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
+            self.pub_truth.publish(js)
+
+    def shutdown(self) -> None:
+        self.stop_event.set()
+        self.thread.join(timeout=5.0)
 
     def _publish_diagnostics(self) -> None:
         now = time.monotonic()
@@ -231,6 +269,7 @@ class SimNode(Node):
 
 
 def _stop(node: SimNode) -> None:
+    node.shutdown()
     node._publish_diagnostics()
     node.get_logger().info(f"stopped at t = {node.sim.t:.3f} s after {node.published} samples")
 
