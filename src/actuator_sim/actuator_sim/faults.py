@@ -67,12 +67,16 @@ FAULT_KINDS: dict[str, FaultKind] = {k.name: k for k in (
 class Fault:
     kind: str
     lane: int = 0
-    magnitude: float = 0.0
+    magnitude: float | None = None  # None: the kind's default (coil_break: 1), else required
     onset: float = 0.0
     ramp: float = 0.0
     duration: float | None = None
 
     def __post_init__(self) -> None:
+        if self.magnitude is None and self.kind == "coil_break":
+            object.__setattr__(self, "magnitude", 1.0)
+        if self.magnitude is None:
+            raise ValueError("magnitude: required")
         validate_fault(self)
 
     @property

@@ -95,21 +95,27 @@ class Simulator:
         m[MEASUREMENT_INDEX["x_cmd"]] = x_cmd
         u = self.electronics.voltages(m, x_cmd)
         m[_U] = u
-        applied = u + sig.coil_voltage
-        # Voltage jumps excite the fast electrical and spool modes: refine the step there.
-        jump = float(np.max(np.abs(applied - self._applied_prev)))
-        self._applied_prev = applied
-        if jump > self.transient_voltage_jump:
-            x = self.integrate(self.x, applied, self.params, self.dt,
-                               self.scenario.substeps * self.transient_refinement, shared_jacobian=False)
-        else:
-            x = self.integrate(self.x, applied, self.params, self.dt, self.scenario.substeps)
+        x = self.advance(self.x, u + sig.coil_voltage, self.params)
         if not np.all(np.isfinite(x)):
             raise SimulationError(f"plant state became non-finite at t = {t + self.dt:.6f} s "
                                   f"(active faults: {self.active or 'none'})")
         self.x = x
         self.k += 1
         return m
+
+    def advance(self, x: np.ndarray, applied: np.ndarray, params: plant.PlantParameters) -> np.ndarray:
+        """Plant state one sample later with ``applied`` coil voltages held.
+
+        A voltage jump (> ``transient_voltage_jump``) excites the fast electrical and spool modes
+        and drives the spool through the steep friction knee: that sample is integrated with
+        ``transient_refinement`` times more steps and a fresh Jacobian per step.
+        """
+        jump = float(np.max(np.abs(applied - self._applied_prev)))
+        self._applied_prev = applied
+        if jump > self.transient_voltage_jump:
+            return self.integrate(x, applied, params, self.dt, self.scenario.substeps * self.transient_refinement,
+                                  shared_jacobian=False)
+        return self.integrate(x, applied, params, self.dt, self.scenario.substeps)
 
     def integrate(self, x: np.ndarray, voltages: np.ndarray, params: plant.PlantParameters,
                   dt: float, substeps: int, shared_jacobian: bool = True) -> np.ndarray:
