@@ -83,23 +83,24 @@ class Fault:
     def channel(self) -> str:
         return f"fault.{self.kind}.{self.lane}"
 
+    def active(self, t: float) -> bool:
+        """True from onset until the end of its duration (if any)."""
+        return self.onset <= t and (self.duration is None or t < self.onset + self.duration)
+
     def progress(self, t: float) -> float:
-        """0 before onset and after the end, 1 when fully developed, linear in between."""
-        if t < self.onset or (self.duration is not None and t >= self.onset + self.duration):
-            return 0.0
+        """Development of an active fault: 0 at onset, 1 once the ramp is over (abrupt: 1)."""
         if self.ramp <= 0.0:
             return 1.0
-        return min(1.0, (t - self.onset) / self.ramp)
+        return min(1.0, max(0.0, (t - self.onset) / self.ramp))
 
     def value(self, t: float) -> float | None:
         """Effective magnitude at t, or None while the fault is not active."""
-        s = self.progress(t)
-        if s <= 0.0:
+        if not self.active(t):
             return None
         k = FAULT_KINDS[self.kind]
         if math.isnan(k.neutral):
             return self.magnitude
-        return k.neutral + (self.magnitude - k.neutral) * s
+        return k.neutral + (self.magnitude - k.neutral) * self.progress(t)
 
 
 def validate_fault(f: Fault) -> None:
