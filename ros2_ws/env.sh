@@ -1,8 +1,11 @@
 # Source me: `source ros2_ws/env.sh` puts this shell in the workspace environment
 # (venv, ROS 2 Jazzy, the built packages). Run ros2_ws/setup.sh once before.
 _fdi_ws="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+_fdi_flags=$-  # the setup scripts of ROS and colcon are not 'set -u' clean
+set +u
 if [ ! -x "$_fdi_ws/.venv/bin/python" ]; then
   echo "env.sh: no environment yet; run $_fdi_ws/setup.sh first" >&2
+  case $_fdi_flags in *u*) set -u ;; esac
   return 1 2>/dev/null || exit 1
 fi
 if [ -f /opt/ros/jazzy/setup.bash ] && [ -z "${ROS_DISTRO:-}" ]; then
@@ -23,3 +26,5 @@ fi
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 export FDI_WS="$_fdi_ws"
 unset _fdi_ws
+case $_fdi_flags in *u*) set -u ;; esac
+unset _fdi_flags

@@ -3,11 +3,13 @@
 rclpy's own signal handlers shut the context down at once, which would drop messages still
 queued in subscriptions. We install ours: a signal sets a flag, the loop stops, the node may
 drain its queues (``drain_s``), then ``on_stop`` runs (close bags, print counts) and the node
-is destroyed. Exit codes: 0 clean stop, 1 the node reported an error, 2 bad configuration.
+is destroyed. ``quiet_s``: after the stop, keep taking messages until none arrived for that
+long (a recorder must not lose what is still queued). Exit codes: 0 clean stop, 1 the node reported an error, 2 bad configuration.
 """
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import time
@@ -18,10 +20,23 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 
+def make_executor():
+    """rclpy's C++ EventsExecutor (Jazzy: rclpy.experimental), about ten times less overhead per
+    callback than the SingleThreadedExecutor, which a 1 kHz stream needs; ``FDI_EXECUTOR=single``
+    selects the classic one."""
+    if os.environ.get("FDI_EXECUTOR", "events") != "single":
+        try:
+            from rclpy.experimental import EventsExecutor
+            return EventsExecutor()
+        except ImportError:
+            pass
+    return SingleThreadedExecutor()
+
+
 def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[BaseException], ...] = (ValueError,),
         done: Callable[[object], bool] = lambda n: False, failed: Callable[[object], bool] = lambda n: False,
-        on_stop: Callable[[object], None] = lambda n: None, drain_s: float = 0.0,
-        argv: list[str] | None = None) -> int:
+        on_stop: Callable[[object], None] = lambda n: None, activity: Callable[[object], int] | None = None,
+        quiet_s: float = 0.5, max_drain_s: float = 30.0, argv: list[str] | None = None) -> int:
     rclpy.init(args=argv if argv is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = factory()
@@ -36,14 +51,19 @@ def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[B
 
     signal.signal(signal.SIGINT, handler)
     signal.signal(signal.SIGTERM, handler)
-    executor = SingleThreadedExecutor()
+    executor = make_executor()
     executor.add_node(node)
     try:
         while rclpy.ok() and not stop and not done(node):
             executor.spin_once(timeout_sec=0.05)
-        end = time.monotonic() + drain_s
-        while rclpy.ok() and time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.01)
+        if activity is not None:  # drain: take messages until none came for quiet_s
+            give_up = time.monotonic() + max_drain_s
+            last, quiet_since = activity(node), time.monotonic()
+            while rclpy.ok() and time.monotonic() - quiet_since < quiet_s and time.monotonic() < give_up:
+                executor.spin_once(timeout_sec=0.02)
+                now = activity(node)
+                if now != last:
+                    last, quiet_since = now, time.monotonic()
     except ExternalShutdownException:
         pass
     finally:

@@ -102,7 +102,7 @@ def _report(node: BagRecorder) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     return ros_main.run(NODE_NAME, BagRecorder, config_errors=(BagError, ValueError), on_stop=_report,
-                        drain_s=0.3, argv=argv)
+                        activity=lambda n: sum(n.bag.counts.values()), argv=argv)
 
 
 if __name__ == "__main__":

@@ -54,7 +54,8 @@ PARAMS = [
     Param("ground_truth_rate", 100.0, "Rate of /actuator/ground_truth (Hz), 0 = off", 0.0, 20000.0,
           read_only=True),
     Param("diagnostics_rate", 1.0, "Rate of /diagnostics (Hz)", 0.1, 100.0, read_only=True),
-    Param("qos_depth", 100, "History depth of the measurement publisher", 1, 100000, read_only=True),
+    Param("qos_depth", 1000, "History depth of the measurement publisher (a subscriber may lag this much)",
+          1, 100000, read_only=True),
     Param("publish_batch", 2, "Samples produced per wake-up (stamps stay exact; adds (batch-1)/rate latency)",
           1, 1000, read_only=True),
     Param("wait_for_subscribers", 0, "Start only when this many subscribers match the measurements",
@@ -214,7 +215,7 @@ class SimNode(Node):
                 if self.done:
                     return 0.0
         if self.factor == 0:
-            return 0.0
+            return 0.0  # as fast as possible (subscribers may lag by qos_depth samples)
         return self._t0_wall + (self.sim.k + self.batch - 1) * dt / self.factor - time.monotonic()
 
     def _publish_sample(self) -> None:

@@ -1,0 +1,78 @@
+# Shared helpers of the launch-free shell integration tests. Source it from a test script.
+#  - isolation: a free ROS_DOMAIN_ID per test run, discovery on localhost only
+#  - processes: start NAME cmd... / stop NAME [SIG] (exit code) / wait_log NAME REGEX [TIMEOUT]
+#  - checks: check "description" cmd... ; summary prints "N passed, N failed" and sets the exit code
+#  - cleanup on exit, also when a test fails: SIGINT, then SIGKILL, then stale Fast DDS shm files
+set -uo pipefail
+IT_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+ROOT="$(cd "$IT_DIR/../.." && pwd)"
+RUN="$ROOT/ros2_ws/run"
+# shellcheck disable=SC1091
+source "$ROOT/ros2_ws/env.sh"
+IT_START=$(date +%s)
+IT_TMP=$(mktemp -d "${TMPDIR:-/tmp}/fdi_it.XXXXXX")
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+# domain ids 1..100, from the PID so that concurrent runs rarely collide
+export ROS_DOMAIN_ID=$(( 1 + ($$ % 100) ))
+declare -A IT_PIDS=()
+IT_PASS=0
+IT_FAIL=0
+
+log() { printf '[%s] %s\n' "$(basename "$0")" "$*" >&2; }
+
+start() {  # start NAME cmd args...: background process, output in $IT_TMP/NAME.log
+  local name=$1; shift
+  "$@" >"$IT_TMP/$name.log" 2>&1 &
+  IT_PIDS[$name]=$!
+  log "started $name (pid ${IT_PIDS[$name]}): $*"
+}
+
+stop() {  # stop NAME [SIGNAL]: signal, wait up to 15 s; the exit code is left in IT_RC
+  local name=$1 sig=${2:-INT} pid=${IT_PIDS[$1]}
+  kill -s "$sig" "$pid" 2>/dev/null
+  for _ in $(seq 150); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+  if kill -0 "$pid" 2>/dev/null; then
+    log "$name did not stop on SIG$sig within 15 s: killing"
+    kill -KILL "$pid" 2>/dev/null
+  fi
+  wait "$pid" 2>/dev/null; IT_RC=$?
+  unset "IT_PIDS[$name]"
+  log "$name exited with code $IT_RC"
+}
+
+wait_log() {  # wait_log NAME REGEX [TIMEOUT]: wait until the log of NAME matches
+  local name=$1 re=$2 timeout=${3:-20} t=0
+  while ! grep -Eq "$re" "$IT_TMP/$name.log" 2>/dev/null; do
+    t=$((t + 1)); [ "$t" -gt $((timeout * 10)) ] && return 1
+    sleep 0.1
+  done
+}
+
+probe() { python3 "$IT_DIR/probe.py" "$@"; }
+
+check() {  # check "what" cmd args...
+  local what=$1; shift
+  if "$@"; then IT_PASS=$((IT_PASS + 1)); log "PASS $what"
+  else IT_FAIL=$((IT_FAIL + 1)); log "FAIL $what"; fi
+}
+
+it_cleanup() {
+  local name
+  for name in "${!IT_PIDS[@]}"; do kill -INT "${IT_PIDS[$name]}" 2>/dev/null; done
+  for name in "${!IT_PIDS[@]}"; do
+    for _ in $(seq 50); do kill -0 "${IT_PIDS[$name]}" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "${IT_PIDS[$name]}" 2>/dev/null
+  done
+  python3 "$IT_DIR/shm_clean.py" --since "$IT_START" || true
+  if [ "$IT_FAIL" -gt 0 ] || [ "${IT_KEEP:-0}" = 1 ]; then
+    log "logs kept in $IT_TMP"; for f in "$IT_TMP"/*.log; do [ -f "$f" ] && { echo "--- $f"; tail -n 30 "$f"; } >&2; done
+  else
+    rm -rf "$IT_TMP"
+  fi
+}
+trap it_cleanup EXIT
+
+summary() {
+  echo "$(basename "$0"): $IT_PASS passed, $IT_FAIL failed"
+  [ "$IT_FAIL" -eq 0 ]
+}
