@@ -4,14 +4,14 @@ import math
 
 import numpy as np
 import pytest
-
-from actuator_sim import faults
 from actuator_sim.channels import MEASUREMENT_INDEX as M
 from actuator_sim.faults import FAULT_KINDS, CoilTemperatureDrift, Fault
 from actuator_sim.parameters import CYLINDER, DDV
 from actuator_sim.plant import PlantParameters
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
+
+from actuator_sim import faults
 
 BASE = PlantParameters()
 
@@ -29,7 +29,8 @@ def at(fault, t=1.0):
     ("valve_friction", 0, 3.0, lambda p, s: p.ddv[DDV.idx("coulomb_friction")] == pytest.approx(15.0)),
     ("inner_leakage", 1, 10.0, lambda p, s: p.cylinders[0][CYLINDER.idx("inner_leakage")] == pytest.approx(1e-12)
      and p.cylinders[1][CYLINDER.idx("inner_leakage")] == pytest.approx(1e-13)),
-    ("edge_wear", 2, 1e-5, lambda p, s: np.allclose(p.cylinders[1][3:7], 1e-5) and np.allclose(p.cylinders[0][3:7], 2e-5)),
+    ("edge_wear", 2, 1e-5, lambda p, s: np.allclose(p.cylinders[1][3:7], 1e-5)
+     and np.allclose(p.cylinders[0][3:7], 2e-5)),
     ("coil_voltage", 3, 2.0, lambda p, s: s.coil_voltage[2] == 2.0),
     ("current_sensor", 4, 0.1, lambda p, s: s.current_offset[3] == 0.1),
     ("spool_sensor", 1, 1e-4, lambda p, s: s.spool_offset[0] == 1e-4),

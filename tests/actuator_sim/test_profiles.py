@@ -1,6 +1,5 @@
 import numpy as np
 import pytest
-
 from actuator_sim.profiles import Profile, make_segment
 
 
@@ -15,7 +14,8 @@ def test_step_alternates_between_plus_and_minus_amplitude():
 
 
 def test_hold_is_constant_and_segments_follow_each_other_and_repeat():
-    v = values([{"type": "hold", "duration": 0.5, "value": 0.002}, {"type": "hold", "duration": 0.5, "value": -0.001}], 2.0)
+    v = values([{"type": "hold", "duration": 0.5, "value": 0.002},
+                {"type": "hold", "duration": 0.5, "value": -0.001}], 2.0)
     assert np.all(v[:500] == 0.002) and np.all(v[500:1000] == -0.001) and np.all(v[1000:1500] == 0.002)
 
 

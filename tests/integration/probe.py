@@ -44,7 +44,8 @@ def main() -> int:
         frames.append(list(msg.position))
         stamps.append(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
 
-    node.create_subscription(JointState, a.topic, on_msg, QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    node.create_subscription(JointState, a.topic, on_msg, qos)
     deadline = time.monotonic() + a.timeout
     try:
         while time.monotonic() < deadline and state["count"] == 0:

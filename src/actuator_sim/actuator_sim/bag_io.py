@@ -7,11 +7,10 @@ it receives with it, and the analysis tools read frames back with it. Types come
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-
-import struct
 
 import numpy as np
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer

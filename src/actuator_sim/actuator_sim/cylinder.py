@@ -137,7 +137,7 @@ def jacobian_params(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
     """Analytic d(dx/dt)/dp (2 x CYLINDER.size); the first 7 columns are the EKF's (eq. 5)."""
     t = _terms(x, u, p)
     c, a, s, sm, ka, kb, w = t["c"], t["a"], t["s"], t["sm"], t["ka"], t["kb"], t["w"]
-    area, va, vb, fa, fb, qa, qb, xd, xr = t["area"], t["va"], t["vb"], t["fa"], t["fb"], t["qa"], t["qb"], t["xd"], t["xr"]
+    va, vb, fa, fb, qa, qb, xd, xr = t["va"], t["vb"], t["fa"], t["fb"], t["qa"], t["qb"], t["xd"], t["xr"]
     dab = t["pa"] - t["pb"]
     ix = CYLINDER.index
     G = np.zeros((2, CYLINDER.size))
@@ -153,6 +153,8 @@ def jacobian_params(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
     G[:, ix["dead_volume_b"]] = (0.0, -fb / vb)
     G[:, ix["port_width"]] = (ka * qa / w, kb * qb / w)
     de = [w * m[2] for m in sm]
-    G[:, ix["null_opening"]] = (ka * c * (s[0][0] * de[0] - s[1][0] * de[1]), kb * c * (s[2][0] * de[2] - s[3][0] * de[3]))
-    G[:, ix["transition_pressure"]] = (ka * c * (a[0] * s[0][2] - a[1] * s[1][2]), kb * c * (a[2] * s[2][2] - a[3] * s[3][2]))
+    G[:, ix["null_opening"]] = (ka * c * (s[0][0] * de[0] - s[1][0] * de[1]),
+                                kb * c * (s[2][0] * de[2] - s[3][0] * de[3]))
+    G[:, ix["transition_pressure"]] = (ka * c * (a[0] * s[0][2] - a[1] * s[1][2]),
+                                       kb * c * (a[2] * s[2][2] - a[3] * s[3][2]))
     return G

@@ -1,10 +1,11 @@
 """Process life cycle shared by all nodes of the project: init, spin, clean stop on SIGINT/SIGTERM.
 
 rclpy's own signal handlers shut the context down at once, which would drop messages still
-queued in subscriptions. We install ours: a signal sets a flag, the loop stops, the node may
-drain its queues (``drain_s``), then ``on_stop`` runs (close bags, print counts) and the node
-is destroyed. ``quiet_s``: after the stop, keep taking messages until none arrived for that
-long (a recorder must not lose what is still queued). Exit codes: 0 clean stop, 1 the node reported an error, 2 bad configuration.
+queued in subscriptions. We install ours: a signal sets a flag, the loop stops; a node that
+passes ``activity`` (a message counter) keeps taking messages until none arrived for
+``quiet_s`` (a recorder must not lose what is still queued); then ``on_stop`` runs (close bags,
+print counts) and the node is destroyed. Exit codes: 0 clean stop, 1 the node reported an
+error, 2 bad configuration.
 """
 
 from __future__ import annotations

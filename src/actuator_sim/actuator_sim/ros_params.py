@@ -91,7 +91,7 @@ def check(p: Param, value: Any) -> str | None:
     if isinstance(value, float) and not math.isfinite(value):
         return f"{p.name}: must be finite, got {value}"
     if isinstance(value, (int, float)) and not isinstance(value, bool):
-        if p.low is not None and value < p.low or p.high is not None and value > p.high:
+        if (p.low is not None and value < p.low) or (p.high is not None and value > p.high):
             return f"{p.name}: {value} outside [{p.low}, {p.high}]"
     return None
 

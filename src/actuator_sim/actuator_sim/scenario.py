@@ -67,7 +67,7 @@ def _number(d: dict, key: str, where: str, default=None, integer: bool = False, 
         raise ScenarioError(f"{where}{key}: must be a {'whole ' if integer else ''}number, got {v!r}")
     if integer and int(v) != v:
         raise ScenarioError(f"{where}{key}: must be an integer, got {v!r}")
-    if low is not None and v < low or high is not None and v > high:
+    if (low is not None and v < low) or (high is not None and v > high):
         raise ScenarioError(f"{where}{key}: {v!r} outside [{low}, {high}]")
     return int(v) if integer else float(v)
 
@@ -163,7 +163,7 @@ def _parameters(over: dict) -> PlantParameters:
     def put(vec, pset, values, where):
         if not isinstance(values, dict):
             raise ScenarioError(f"{where}: must be a mapping of parameter name to value")
-        for n, v in values.items():
+        for n in values:
             if n not in pset.index:
                 raise ScenarioError(f"{where}.{n}: unknown parameter; known: {', '.join(pset.names)}")
             vec[pset.index[n]] = _number(values, n, f"{where}.")

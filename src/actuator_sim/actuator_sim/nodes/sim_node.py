@@ -24,8 +24,7 @@ from std_msgs.msg import Float64
 
 from .. import ros_main
 from ..bag_io import FrameSerializer
-from ..channels import (MEASUREMENT_CHANNELS, TOPIC_DEMAND, TOPIC_DIAGNOSTICS, TOPIC_GROUND_TRUTH,
-                        TOPIC_MEASUREMENTS)
+from ..channels import MEASUREMENT_CHANNELS, TOPIC_DEMAND, TOPIC_DIAGNOSTICS, TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
 from ..fault_params import FAULT_PARAMS, HARD_FAULT_VALUES
 from ..profiles import SEGMENT_FIELDS, make_segment
 from ..ros_params import Param, check, config_defaults, declare

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# The project's test command (README): set-up, lint, unit tests, launch-free integration tests.
+# Works on a fresh clone: ros2_ws/setup.sh installs everything it needs.
+set -uo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+"$ROOT/ros2_ws/setup.sh" || { echo "setup failed"; exit 1; }
+# shellcheck disable=SC1091
+source "$ROOT/ros2_ws/env.sh"
+status=0
+passed=0
+failed=0
+
+echo "== ruff"
+if ruff check --quiet src tests benchmarks; then echo "ruff: clean"; else status=1; echo "ruff: findings above"; fi
+
+echo "== unit tests (pytest)"
+xml=$(mktemp)
+python -m pytest tests -q -p no:cacheprovider --junitxml="$xml"
+rc=$?
+if [ "$rc" -eq 5 ]; then echo "pytest collected no tests: that is a failure"; status=1; fi
+[ "$rc" -ne 0 ] && status=1
+read -r up uf < <(python3 - "$xml" <<'PY'
+import sys, xml.etree.ElementTree as ET
+s = ET.parse(sys.argv[1]).getroot()
+s = s if s.tag == "testsuite" else s.find("testsuite")
+t, f, e, sk = (int(s.get(k, 0)) for k in ("tests", "failures", "errors", "skipped"))
+print(t - f - e - sk, f + e)
+PY
+) || { up=0; uf=1; }
+rm -f "$xml"
+passed=$((passed + up)); failed=$((failed + uf))
+
+echo "== integration tests (launch-free, real processes)"
+for t in "$ROOT"/tests/integration/*_test.sh; do
+  out=$(mktemp)
+  bash "$t" 2>&1 | tee "$out"
+  rc=${PIPESTATUS[0]}
+  line=$(grep -E '^[^ ]+: [0-9]+ passed, [0-9]+ failed$' "$out" | tail -n 1)
+  p=$(echo "$line" | grep -Eo '[0-9]+ passed' | grep -Eo '[0-9]+'); f=$(echo "$line" | grep -Eo '[0-9]+ failed' | grep -Eo '[0-9]+')
+  if [ -z "$line" ]; then f=1; p=0; echo "$(basename "$t"): no result line"; fi
+  [ "$rc" -ne 0 ] && { status=1; [ "${f:-0}" -eq 0 ] && f=1; }
+  passed=$((passed + ${p:-0})); failed=$((failed + ${f:-0}))
+  rm -f "$out"
+done
+
+echo "== done"
+echo "all: $passed passed, $failed failed"
+exit $status
