@@ -24,6 +24,7 @@ setup(
         "console_scripts": [
             "sim_node = actuator_sim.nodes.sim_node:main",
             "bag_recorder = actuator_sim.nodes.bag_recorder:main",
+            "sim_monitor = actuator_sim.nodes.sim_monitor:main",
             "sim_param = actuator_sim.tools.sim_param:main",
             "simulate = actuator_sim.tools.simulate:main",
             "bag_summary = actuator_sim.tools.bag_summary:main",

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# The main job (README): set up, then run the simulated actuator on a fault scenario as a ROS 2
+# node graph, show what happens as it happens, record everything to a bag and summarize it.
+#
+#   ros2_ws/demo.sh [scenario.yaml] [bag directory]
+#
+# Until the EKF, parity and fusion packages land, the graph is sim_node + bag_recorder +
+# sim_monitor (a terminal view of measurements and of the faults the scenario injects).
+set -euo pipefail
+WS="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+ROOT="$(cd "$WS/.." && pwd)"
+"$WS/setup.sh"
+# shellcheck disable=SC1091
+source "$WS/env.sh"
+SCENARIO=${1:-$ROOT/src/actuator_sim/scenarios/demo_faults.yaml}
+BAG=${2:-$ROOT/bags/demo_$(date +%Y%m%d_%H%M%S)}
+export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
+export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-$(( 1 + ($$ % 100) ))}
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; }
+trap cleanup EXIT INT TERM
+
+echo "scenario $SCENARIO -> bag $BAG (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)"
+"$WS/run" actuator_sim bag_recorder --ros-args -p output:="$BAG" \
+  -p topics:="['/actuator/measurements', '/actuator/ground_truth', '/diagnostics']" &
+pids+=($!)
+"$WS/run" actuator_sim sim_monitor --ros-args -p period:=1.0 -p exit_after_idle:=2.0 &
+mon=$!
+pids+=($mon)
+# the simulator starts once the recorder and the monitor are subscribed, and exits at the end
+"$WS/run" actuator_sim sim_node --ros-args -p scenario:="$SCENARIO" -p wait_for_subscribers:=2
+wait "$mon" || true
+kill -INT "${pids[0]}"; wait "${pids[0]}" || true
+pids=()
+echo
+"$WS/run" actuator_sim bag_summary "$BAG"

@@ -1,0 +1,89 @@
+"""sim_monitor: a terminal view of the simulated actuator, one line at a time.
+
+Prints a status line every ``period`` seconds (demand, ram position, LVDT lane spread, coil
+currents, chamber pressures) and a line whenever a fault starts or ends according to
+``/actuator/ground_truth``. With ``exit_after_idle`` > 0 it exits once measurements stopped for
+that long (the end of a scenario).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+
+from .. import ros_main
+from ..channels import MEASUREMENT_INDEX as M
+from ..channels import TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
+from ..ros_params import Param, config_defaults, declare
+
+NODE_NAME = "sim_monitor"
+PARAMS = [
+    Param("period", 1.0, "Seconds (sim time) between status lines", 0.01, 3600.0, read_only=True),
+    Param("exit_after_idle", 0.0, "Exit after this many seconds without measurements (0 = never)", 0.0, 3600.0,
+          read_only=True),
+]
+
+
+class SimMonitor(Node):
+    def __init__(self) -> None:
+        super().__init__(NODE_NAME)
+        v = declare(self, PARAMS, config_defaults("actuator_sim", "sim_monitor.yaml", NODE_NAME))
+        self.period = v["period"]
+        self.idle = v["exit_after_idle"]
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+        self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, qos)
+        self.create_subscription(JointState, TOPIC_GROUND_TRUTH, self._on_truth, 100)
+        self.faults: dict[str, float] = {}
+        self.t0: int | None = None
+        self.next_line = 0.0
+        self.last_rx = time.monotonic()
+        self.count = 0
+        self.started = False
+
+    def _t(self, msg: JointState) -> float:
+        ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        if self.t0 is None:
+            self.t0 = ns
+        return (ns - self.t0) / 1e9
+
+    def _on_measurement(self, msg: JointState) -> None:
+        self.last_rx = time.monotonic()
+        self.started = True
+        self.count += 1
+        t = self._t(msg)
+        if t < self.next_line:
+            return
+        self.next_line = t + self.period
+        v = np.asarray(msg.position)
+        lv = v[M["yS1"]:M["yS1"] + 4]
+        cur = v[M["i1"]:M["i1"] + 4]
+        print(f"t={t:8.3f} s  x_cmd {v[M['x_cmd']] * 1e3:+6.2f} mm  x_ram {v[M['x_ram']] * 1e3:+6.2f} mm  "
+              f"LVDT spread {lv.max() - lv.min():5.2f} V  i [{' '.join(f'{c:+5.2f}' for c in cur)}] A  "
+              f"pA1-pB1 {(v[M['pA1']] - v[M['pB1']]) / 1e5:+6.1f} bar", flush=True)
+
+    def _on_truth(self, msg: JointState) -> None:
+        t = self._t(msg)
+        now = {n: v for n, v in zip(msg.name, msg.position) if n.startswith("fault.")}
+        for n in sorted(set(now) - set(self.faults)):
+            print(f"t={t:8.3f} s  FAULT ON   {n} = {now[n]:g}", flush=True)
+        for n in sorted(set(self.faults) - set(now)):
+            print(f"t={t:8.3f} s  fault off  {n}", flush=True)
+        self.faults = now
+
+    def finished(self) -> bool:
+        return self.idle > 0 and self.started and time.monotonic() - self.last_rx > self.idle
+
+
+def main(argv: list[str] | None = None) -> int:
+    return ros_main.run(NODE_NAME, SimMonitor, done=lambda n: n.finished(),
+                        on_stop=lambda n: print(f"sim_monitor: {n.count} measurement frames seen", flush=True),
+                        argv=argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
