@@ -17,12 +17,13 @@ from .channels import MEASUREMENT_CHANNELS, MEASUREMENT_INDEX, ground_truth_para
 from .electronics import Electronics, ElectronicsGains
 from .faults import FAULT_KINDS, Fault
 from .integrator import ros2_integrate
-from .parameters import COILS, HYDRAULIC_SYSTEMS, SensorSpec
+from .parameters import COILS, DDV, HYDRAULIC_SYSTEMS, SensorSpec
 from .profiles import Profile
 from .scenario import Scenario
 from .sensors import SensorModel
 
 _U = slice(MEASUREMENT_INDEX["U1"], MEASUREMENT_INDEX["U1"] + COILS)
+_SPOOL_STROKE = DDV.idx("spool_stroke")
 
 
 class SimulationError(RuntimeError):
@@ -54,6 +55,7 @@ class Simulator:
         self._applied_prev = np.zeros(COILS)
         self.transient_voltage_jump = 2.0  # V
         self.transient_refinement = 8
+        self.transient_spool_speed = 0.02  # m/s (2 % of the stroke per ms)
 
     @property
     def t(self) -> float:
@@ -106,13 +108,17 @@ class Simulator:
     def advance(self, x: np.ndarray, applied: np.ndarray, params: plant.PlantParameters) -> np.ndarray:
         """Plant state one sample later with ``applied`` coil voltages held.
 
-        A voltage jump (> ``transient_voltage_jump``) excites the fast electrical and spool modes
-        and drives the spool through the steep friction knee: that sample is integrated with
-        ``transient_refinement`` times more steps and a fresh Jacobian per step.
+        Fast transients are integrated with ``transient_refinement`` times more steps and a
+        fresh Jacobian per step: a voltage jump (> ``transient_voltage_jump``) excites the fast
+        electrical and spool modes, and a fast-moving spool (> ``transient_spool_speed``) or
+        one at its end stops runs through the steep friction knee and the stiff contact.
         """
         jump = float(np.max(np.abs(applied - self._applied_prev)))
         self._applied_prev = applied
-        if jump > self.transient_voltage_jump:
+        ymax = params.ddv[_SPOOL_STROKE]
+        fast = (jump > self.transient_voltage_jump or abs(x[plant.I_SPOOL]) > ymax
+                or abs(x[plant.I_SPOOL - 1]) > self.transient_spool_speed)  # I_SPOOL - 1: spool velocity
+        if fast:
             return self.integrate(x, applied, params, self.dt, self.scenario.substeps * self.transient_refinement,
                                   shared_jacobian=False)
         return self.integrate(x, applied, params, self.dt, self.scenario.substeps)
