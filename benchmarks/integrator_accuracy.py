@@ -16,11 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "actuator_sim"))
-from test_integrator import RadauSimulator, trajectory  # noqa: E402
+from actuator_sim import plant
+from actuator_sim.simulator import Simulator
 
-from actuator_sim import plant  # noqa: E402
-from actuator_sim.simulator import Simulator  # noqa: E402
+TESTS = Path(__file__).resolve().parents[1] / "tests" / "actuator_sim"
 
 GROUPS = {"coil flux": slice(0, 5), "spool vel": slice(5, 6), "spool pos": slice(6, 7),
           "pressures": slice(7, 11), "ram vel": slice(11, 12), "ram pos": slice(12, 13)}
@@ -33,6 +32,9 @@ CASES = {
 
 
 def main() -> int:
+    sys.path.insert(0, str(TESTS))  # the Radau reference is the one the tests use
+    from test_integrator import RadauSimulator, trajectory
+
     print(f"{'case':34s} {'substeps':>8s} " + " ".join(f"{g:>10s}" for g in GROUPS))
     for name, (profile, duration, mode) in CASES.items():
         ref, volts, rsim = trajectory(RadauSimulator, profile, duration)

@@ -2,11 +2,11 @@
 
 import numpy as np
 import pytest
-from actuator_sim.bag_io import BagError, BagWriter, FrameSerializer, read_frames, serialize_frame, topic_counts
-from actuator_sim.channels import MEASUREMENT_CHANNELS
 from mcap.reader import make_reader
 
 from actuator_sim import bag_io
+from actuator_sim.bag_io import BagError, BagWriter, FrameSerializer, read_frames, serialize_frame, topic_counts
+from actuator_sim.channels import MEASUREMENT_CHANNELS
 
 
 def test_fast_serializer_is_byte_identical_to_rosbags():

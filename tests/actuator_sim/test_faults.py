@@ -4,14 +4,14 @@ import math
 
 import numpy as np
 import pytest
+
+from actuator_sim import faults
 from actuator_sim.channels import MEASUREMENT_INDEX as M
 from actuator_sim.faults import FAULT_KINDS, CoilTemperatureDrift, Fault
 from actuator_sim.parameters import CYLINDER, DDV
 from actuator_sim.plant import PlantParameters
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
-
-from actuator_sim import faults
 
 BASE = PlantParameters()
 

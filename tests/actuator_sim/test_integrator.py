@@ -1,13 +1,13 @@
 """The plant integrator (ROS2, fixed step) against scipy's Radau at tight tolerances."""
 
 import numpy as np
+from scipy.integrate import solve_ivp
+
+from actuator_sim import plant
 from actuator_sim.faults import Fault
 from actuator_sim.parameters import SensorSpec
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
-from scipy.integrate import solve_ivp
-
-from actuator_sim import plant
 
 NOISELESS = SensorSpec(current_noise=0.0, spool_sensor_noise=0.0, pressure_noise=0.0,
                        ram_position_noise=0.0, ram_velocity_noise=0.0)

@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from actuator_sim.parameters import CYLINDER, DDV
 
 from actuator_sim import cylinder, ddv, plant
+from actuator_sim.parameters import CYLINDER, DDV
 
 
 def numeric(f, x, rel=1e-6, floor=1e-9):

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
-from actuator_sim.parameters import CYLINDER, DDV, RAM, reference_checks
 
 from actuator_sim import ddv
+from actuator_sim.parameters import CYLINDER, DDV, RAM, reference_checks
 
 
 def test_reference_set_meets_the_design_checks():

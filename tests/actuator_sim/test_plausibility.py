@@ -2,14 +2,14 @@
 
 import numpy as np
 import pytest
+
+from actuator_sim import cylinder, ddv, plant
 from actuator_sim.channels import MEASUREMENT_INDEX as M
 from actuator_sim.faults import Fault
 from actuator_sim.integrator import ros2_integrate
 from actuator_sim.parameters import CYLINDER, DDV, RAM, RETURN_PRESSURE, SUPPLY_PRESSURE, reference_checks
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
-
-from actuator_sim import cylinder, ddv, plant
 
 DP = SUPPLY_PRESSURE - RETURN_PRESSURE
 

@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+
 from actuator_sim.profiles import Profile, make_segment
 
 

@@ -4,6 +4,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+
 from actuator_sim.scenario import ScenarioError, from_mapping, load
 
 SCENARIOS = sorted((Path(__file__).resolve().parents[2] / "src/actuator_sim/scenarios").glob("*.yaml"))

@@ -5,6 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+
 from actuator_sim.bag_io import read_frames, topic_counts
 from actuator_sim.channels import MEASUREMENT_CHANNELS, MEASUREMENT_INDEX
 from actuator_sim.fault_params import FAULT_PARAMS
