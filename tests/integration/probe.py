@@ -3,6 +3,7 @@
 
     probe.py wait <topic> [--timeout S]                      first message arrives -> exit 0
     probe.py rate <topic> [--seconds S]                      JSON: count, rate_hz, names, stamp stats
+    probe.py publish <topic> --value V [--seconds S]         std_msgs/Float64 at 50 Hz for S seconds
     probe.py until <topic> --expr EXPR [--window N] [--timeout S]
         exit 0 once EXPR (Python, channel names as variables, each the mean over the last N
         frames) is true; prints the channel means as JSON
@@ -25,7 +26,8 @@ from sensor_msgs.msg import JointState
 
 def main() -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument("cmd", choices=["wait", "rate", "until"])
+    ap.add_argument("cmd", choices=["wait", "rate", "until", "publish"])
+    ap.add_argument("--value", type=float, default=0.0)
     ap.add_argument("topic")
     ap.add_argument("--timeout", type=float, default=20.0)
     ap.add_argument("--seconds", type=float, default=2.0)
@@ -34,6 +36,16 @@ def main() -> int:
     a = ap.parse_args()
     rclpy.init()
     node = rclpy.create_node("probe")
+    if a.cmd == "publish":
+        from std_msgs.msg import Float64
+        pub = node.create_publisher(Float64, a.topic, 10)
+        t_end = time.monotonic() + a.seconds
+        while time.monotonic() < t_end:
+            pub.publish(Float64(data=a.value))
+            time.sleep(0.02)
+        node.destroy_node()
+        rclpy.try_shutdown()
+        return 0
     frames: deque = deque(maxlen=max(a.window, 1))
     stamps: list[int] = []
     state = {"count": 0, "names": None}

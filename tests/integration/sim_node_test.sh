@@ -89,7 +89,19 @@ log "fast mode: ${fast:-0} samples"
 rc=$?
 check "missing scenario: exit 2 with a message" test "$rc" -eq 2 -a -n "$(grep 'does not exist' "$IT_TMP/bad.txt")"
 
-# 9. nothing left running
+# 9. demands from a ROS topic (profile "topic"); bad start-up parameters are refused (exit 2)
+start simtopic "$RUN" actuator_sim sim_node --ros-args -p profile:=topic
+check "topic-driven sim publishes" probe wait /actuator/measurements --timeout 30
+start demand python3 "$IT_DIR/probe.py" publish /actuator/demand --value 0.004 --seconds 20
+check "ram follows the demand topic to 4 mm" probe until /actuator/measurements \
+  --expr "abs(x_cmd - 0.004) < 1e-9 and abs(x_ram - 0.004) < 3e-4" --window 100 --timeout 15
+stop demand INT
+stop simtopic INT; check "topic-driven sim exits 0" test "$IT_RC" -eq 0
+"$RUN" actuator_sim sim_node --ros-args -p rate:=0.0 > "$IT_TMP/bad2.txt" 2>&1
+rc=$?
+check "rate 0 refused at start: exit 2 with the range" test "$rc" -eq 2 -a -n "$(grep 'out of range Min: 10.0' "$IT_TMP/bad2.txt")"
+
+# 10. nothing left running
 left=$(pgrep -f "$IT_TMP" || true)
 check "no leftover processes" test -z "$left"
 summary

@@ -16,6 +16,8 @@ from typing import Any
 
 import yaml
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.parameter import Parameter
 
 
 @dataclass(frozen=True)
@@ -74,13 +76,28 @@ def descriptor(p: Param, value: Any) -> ParameterDescriptor:
 
 
 def declare(node, params: list[Param], defaults: dict[str, Any]) -> dict[str, Any]:
-    """Declare all parameters (YAML value over code default) and return their current values."""
+    """Declare all parameters (YAML value over code default) and return their current values.
+
+    Raises ValueError naming the parameter when a start-up value (YAML or command line) has the
+    wrong type, is out of range or is not one of the choices. An integer given for a double
+    parameter (``-p duration:=10``) is taken as a double.
+    """
+    overrides = getattr(node, "_parameter_overrides", {})
     values = {}
     for p in params:
         value = defaults.get(p.name, p.default)
         if isinstance(p.default, float) and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
-        values[p.name] = node.declare_parameter(p.name, value, descriptor(p, value)).value
+        o = overrides.get(p.name)
+        if isinstance(p.default, float) and o is not None and o.type_ == Parameter.Type.INTEGER:
+            overrides[p.name] = Parameter(p.name, Parameter.Type.DOUBLE, float(o.value))
+        try:
+            values[p.name] = node.declare_parameter(p.name, value, descriptor(p, value)).value
+        except (InvalidParameterValueException, InvalidParameterTypeException) as e:
+            raise ValueError(f"parameter {p.name}: {e}") from None
+        reason = check(p, values[p.name])
+        if reason:
+            raise ValueError(f"parameter {reason}")
     return values
 
 
