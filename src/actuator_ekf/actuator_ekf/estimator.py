@@ -1,0 +1,271 @@
+"""Continuous-discrete EKF with the dynamic states extended by parameters (paper section 3.2).
+
+- state ``x = [x_dyn, x_p]`` (eq. 3); dynamics ``dx_dyn/dt = f(x_dyn, u, p)``, parameters a
+  random walk (eq. 7) whose covariance follows the first-order parameter-variance model
+  (eq. 8-9): ``P_p(k+1|k) = (1 - T_s/T_para)^2 P_p(k|k) + Q_p``, so that without excitation
+  ``P_p`` settles at ``Q_p / (1 - (1 - T_s/T_para)^2)`` instead of growing;
+- transition matrix by implicit Euler ``Phi = (I - T_s F)^-1`` (eq. 6) from the analytic
+  Jacobian; the state is propagated with the same matrix (linearly implicit Euler,
+  ``x+ = x + T_s Phi f(x)``), which stays stable on the stiff electrical modes;
+- P symmetrized after every prediction (the paper mirrors the upper triangle);
+- filterpy's ``ExtendedKalmanFilter.update`` carries the measurement update (Joseph form).
+
+The filter works on scaled states ``xi = x / scale`` so that all entries of P are of order one.
+Bad input never reaches the filter: non-finite samples are rejected and counted, the step is
+taken from the stamps (gaps are predicted across, reordered or duplicated stamps dropped), a
+window chi-square test on the NIS and a positive-definiteness check reset the filter with a
+stated reason instead of publishing nonsense.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+from filterpy.kalman import ExtendedKalmanFilter
+from scipy.stats import chi2
+
+from actuator_sim.integrator import ros2_inverse, ros2_step
+
+
+@dataclass
+class FilterModel:
+    """What a concrete filter (DDV, cylinder) provides to the estimator; all in physical units."""
+
+    state_names: tuple[str, ...]  # dynamic states then parameter states
+    n_dyn: int
+    scale: np.ndarray  # typical magnitude of every state (scaling of the filter)
+    output_names: tuple[str, ...]
+
+    def derivatives(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:  # dx_dyn/dt
+        raise NotImplementedError
+
+    def jacobian(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:  # d(dx_dyn/dt)/dx, n_dyn x n
+        raise NotImplementedError
+
+    def outputs(self, x: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def output_jacobian(self, x: np.ndarray) -> np.ndarray:  # m x n
+        raise NotImplementedError
+
+    def initial_state(self, z: np.ndarray, u: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def clamp(self, x: np.ndarray) -> np.ndarray:
+        """Keep estimates physically meaningful (e.g. positive resistances); default: none."""
+        return x
+
+
+@dataclass
+class Tuning:
+    """Noise and adaptation settings, in physical units (standard deviations)."""
+
+    process_sd: np.ndarray  # per dynamic state, per sqrt(s): Q_dyn = (sd^2) * T_s
+    parameter_sd: np.ndarray  # random-walk sd per sqrt(s) of each parameter: Q_p = sd^2 * T_s
+    measurement_sd: np.ndarray  # per output
+    initial_sd: np.ndarray  # P0 per state
+    t_para: float = 30.0  # s, eq. 8-9: how long missing excitation is tolerated
+    nis_window: int = 500  # samples of the NIS chi-square test
+    nis_alpha: float = 1e-9  # false-reset probability of that test per window
+    max_gap: float = 0.05  # s, longer gaps reset the filter instead of predicting across
+    max_step: float = 2e-3  # s, gaps are predicted in steps no longer than this
+
+
+@dataclass
+class Health:
+    accepted: int = 0
+    rejected_nonfinite: int = 0
+    dropped_stamps: int = 0
+    gaps: int = 0
+    resets: int = 0
+    last_reset_reason: str = ""
+    nis_window_mean: float = float("nan")
+    rejected_outputs: int = 0
+    reasons: list[str] = field(default_factory=list)
+
+
+class ParameterEKF:
+    def __init__(self, model: FilterModel, tuning: Tuning, dt_nominal: float) -> None:
+        self.model = model
+        self.tuning = tuning
+        self.dt_nominal = dt_nominal
+        n, m = len(model.state_names), len(model.output_names)
+        self.n, self.m, self.nd = n, m, model.n_dyn
+        self.scale = np.asarray(model.scale, dtype=float)
+        self.ekf = ExtendedKalmanFilter(dim_x=n, dim_z=m)
+        self.health = Health()
+        self.t_ns: int | None = None
+        self.u_prev: np.ndarray | None = None
+        self.parameters_enabled = True
+        self.output_valid = np.ones(m, dtype=bool)
+        self._nis = deque(maxlen=tuning.nis_window)
+        self._nis_limit = chi2.ppf(1.0 - tuning.nis_alpha, tuning.nis_window * m) / tuning.nis_window
+        self.nis = float("nan")
+        self._I = np.eye(n)
+        self.initialized = False
+        self.p_nodata = self._nodata_variance(dt_nominal)
+
+    # -- configuration --------------------------------------------------------------------------
+    def _nodata_variance(self, dt: float) -> np.ndarray:
+        """Steady parameter variance without updates, eq. 9: Q_p / (1 - a^2), scaled units."""
+        a = 1.0 - dt / self.tuning.t_para
+        qp = (self.tuning.parameter_sd / self.scale[self.nd:]) ** 2 * dt
+        return qp / (1.0 - a * a)
+
+    def reset(self, reason: str, x: np.ndarray | None = None) -> None:
+        """Restart from ``x`` (physical units) or from the model's initial state at the next sample."""
+        self.health.resets += 1
+        self.health.last_reset_reason = reason
+        self.health.reasons.append(reason)
+        self.initialized = False
+        self.t_ns = None
+        self._nis.clear()
+        if x is not None:
+            self._start(x)
+
+    def _start(self, x: np.ndarray) -> None:
+        self.ekf.x = x / self.scale
+        self.ekf.P = np.diag((self.tuning.initial_sd / self.scale) ** 2)
+        self.initialized = True
+
+    # -- estimates --------------------------------------------------------------------------------
+    @property
+    def x(self) -> np.ndarray:
+        """Current estimate in physical units."""
+        return self.ekf.x * self.scale
+
+    @property
+    def sd(self) -> np.ndarray:
+        """Standard deviations in physical units."""
+        return np.sqrt(np.maximum(np.diag(self.ekf.P), 0.0)) * self.scale
+
+    def support(self) -> np.ndarray:
+        """Per parameter, how much the data constrain it: 1 - P / P_nodata, in [0, 1]
+        (0: the variance is what eq. 9 gives without any measurement)."""
+        p = np.diag(self.ekf.P)[self.nd:]
+        return np.clip(1.0 - p / self.p_nodata, 0.0, 1.0)
+
+    # -- one sample -------------------------------------------------------------------------------
+    def step(self, stamp_ns: int, z: np.ndarray, u: np.ndarray) -> bool:
+        """Process one sample: ``z`` measured outputs at the stamp, ``u`` the inputs held from the
+        stamp on (used for the next prediction). Returns True when the sample was used."""
+        h = self.health
+        if not (np.all(np.isfinite(z)) and np.all(np.isfinite(u))):
+            h.rejected_nonfinite += 1
+            return False
+        if self.t_ns is not None and stamp_ns <= self.t_ns:
+            h.dropped_stamps += 1
+            return False
+        if not self.initialized:
+            self._start(self.model.initial_state(z, u))
+            self.t_ns, self.u_prev = stamp_ns, u.copy()
+            h.accepted += 1
+            return True
+        dt = (stamp_ns - self.t_ns) * 1e-9
+        if dt > self.tuning.max_gap:
+            h.gaps += 1
+            self.reset(f"gap of {dt * 1e3:.1f} ms in the measurements (limit {self.tuning.max_gap * 1e3:.0f} ms)")
+            self._start(self.model.initial_state(z, u))
+            self.t_ns, self.u_prev = stamp_ns, u.copy()
+            return True
+        if dt > 1.5 * self.dt_nominal:
+            h.gaps += 1
+        steps = max(1, math.ceil(dt / self.tuning.max_step - 1e-9))
+        for _ in range(steps):
+            self.predict(dt / steps, self.u_prev)
+        self.update(z)
+        self.t_ns, self.u_prev = stamp_ns, u.copy()
+        h.accepted += 1
+        self._check()
+        return True
+
+    def predict(self, dt: float, u: np.ndarray) -> None:
+        """Eq. 6-9: implicit-Euler transition for P, random-walk parameters with limited variance.
+
+        ``F = [[F_dd, F_dp], [0, 0]]`` (parameters are constant in the model), so
+        ``Phi = (I - T_s F)^-1 = [[A, T_s A F_dp], [0, I]]`` with ``A = (I - T_s F_dd)^-1``: only
+        the dynamic block is inverted. The parameter rows then follow eq. 9 (``a = 1 - T_s/T_para``).
+        The state is propagated by one ROS2 step (second order, L-stable) with ``A``'s matrix:
+        first-order implicit Euler would add numerical damping to the 170 Hz spool mode that the
+        filter would then wrongly take out of ``D_vis``.
+        """
+        model, s, nd, n = self.model, self.scale, self.nd, self.n
+        x = self.ekf.x * s
+        J = model.jacobian(x, u) * s / s[:nd, None]  # scaled: diag(1/s) J diag(s), nd x n
+        Fdd, Fdp = J[:, :nd], J[:, nd:]
+        A = np.linalg.inv(self._I[:nd, :nd] - dt * Fdd)
+        phi = np.zeros((n, n))
+        phi[:nd, :nd] = A
+        phi[:nd, nd:] = dt * (A @ Fdp)
+        a = (1.0 - dt / self.tuning.t_para) if self.parameters_enabled else 1.0
+        phi[range(nd, n), range(nd, n)] = a
+        # state: ROS2 step on the dynamic states (W = I - gamma*dt*F_dd)
+        w_inv = ros2_inverse(Fdd, dt)
+        sd = s[:nd]
+
+        def f(xd):
+            full = x.copy()
+            full[:nd] = xd * sd
+            return model.derivatives(full, u) / sd
+
+        xi = self.ekf.x.copy()
+        xi[:nd] = ros2_step(xi[:nd], dt, f, w_inv)
+        Q = np.zeros(n)
+        Q[:nd] = (self.tuning.process_sd / sd) ** 2 * dt
+        if self.parameters_enabled:
+            Q[nd:] = (self.tuning.parameter_sd / s[nd:]) ** 2 * dt
+        P = phi @ self.ekf.P @ phi.T
+        P[range(n), range(n)] += Q
+        self.ekf.P = 0.5 * (P + P.T)
+        self.ekf.x = self.model.clamp(xi * s) / s
+
+    def update(self, z: np.ndarray) -> None:
+        """Measurement update through filterpy (invalid outputs are left out)."""
+        s = self.scale
+        valid = self.output_valid
+        R = np.diag(self.tuning.measurement_sd ** 2)
+        model = self.model
+        if valid.all():
+            zz, RR = z, R
+
+            def hj(xi):
+                return model.output_jacobian(xi * s) * s
+
+            def hx(xi):
+                return model.outputs(xi * s)
+        else:
+            if not valid.any():
+                return
+            zz, RR = z[valid], R[np.ix_(valid, valid)]
+
+            def hj(xi):
+                return (model.output_jacobian(xi * s) * s)[valid]
+
+            def hx(xi):
+                return model.outputs(xi * s)[valid]
+
+        nd = self.nd
+        frozen = None if self.parameters_enabled else (self.ekf.x[nd:].copy(), self.ekf.P[nd:, nd:].copy())
+        self.ekf.update(zz, hj, hx, R=RR)
+        if frozen is not None:  # parameter updates paused: only the dynamic states move
+            self.ekf.x[nd:], self.ekf.P[nd:, nd:] = frozen
+        y = self.ekf.y
+        self.nis = float(y @ self.ekf.SI @ y) * (self.m / max(1, len(zz)))
+        self._nis.append(self.nis)
+        self.ekf.x = model.clamp(self.ekf.x * s) / s
+
+    def _check(self) -> None:
+        """Divergence guard: NIS window test and positive definiteness of P."""
+        if len(self._nis) == self._nis.maxlen:
+            mean = float(np.mean(self._nis))
+            self.health.nis_window_mean = mean
+            if mean > self._nis_limit:
+                self.reset(f"NIS over the last {len(self._nis)} samples is {mean:.1f} per sample, above the "
+                           f"chi-square limit {self._nis_limit:.1f} (m = {self.m}): the filter diverged")
+                return
+        d = np.diag(self.ekf.P)
+        if not np.all(np.isfinite(self.ekf.x)) or not np.all(np.isfinite(d)) or np.any(d <= 0.0):
+            self.reset("covariance lost positive definiteness or the state became non-finite")

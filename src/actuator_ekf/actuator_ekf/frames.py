@@ -1,0 +1,49 @@
+"""From named-channel measurement frames to each filter's outputs and inputs (by channel name)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from actuator_sim.channels import COIL_CURRENTS, COIL_VOLTAGES, SPOOL_SENSORS
+from actuator_sim.parameters import COILS, DDV
+
+
+class FrameMap:
+    """Index lookup for one channel layout (rebuilt only when the names change)."""
+
+    def __init__(self, names: Sequence[str]) -> None:
+        self.names = tuple(names)
+        idx = {n: k for k, n in enumerate(self.names)}
+        missing = [n for n in COIL_VOLTAGES + COIL_CURRENTS + SPOOL_SENSORS + ("pA1", "pB1", "pA2", "pB2", "pS1",
+                                                                             "pR1", "pS2", "pR2", "x_ram", "v_ram")
+                   if n not in idx]
+        if missing:
+            raise ValueError(f"measurement frame lacks channel(s) {', '.join(missing)}")
+        self.u = [idx[n] for n in COIL_VOLTAGES]
+        self.i = [idx[n] for n in COIL_CURRENTS]
+        self.ys = [idx[n] for n in SPOOL_SENSORS]
+        self.p = [[idx[f"pA{j}"], idx[f"pB{j}"]] for j in (1, 2)]
+        self.sup = [[idx[f"pS{j}"], idx[f"pR{j}"]] for j in (1, 2)]
+        self.x, self.v = idx["x_ram"], idx["v_ram"]
+        self.scale = DDV.default()[DDV.idx("sensor_scale_1")]
+
+    def ddv(self, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(z, u) of the DDV filter: z = [i1..i4, yS1..yS4], u = [U1..U4, mean(pS - pR)]."""
+        z = np.concatenate((v[self.i], v[self.ys]))
+        dp = 0.5 * (v[self.sup[0][0]] - v[self.sup[0][1]] + v[self.sup[1][0]] - v[self.sup[1][1]])
+        return z, np.append(v[self.u], dp)
+
+    def spool_position(self, v: np.ndarray, valid: np.ndarray | None = None) -> float:
+        """Spool position (m) for the cylinder filters: mid-value of the valid LVDT lanes."""
+        ys = v[self.ys] if valid is None else v[self.ys][valid[:COILS]]
+        if ys.size == 0:
+            return float("nan")
+        return float(np.median(ys)) / self.scale
+
+    def cylinder(self, v: np.ndarray, system: int, spool: float) -> tuple[np.ndarray, np.ndarray]:
+        """(z, u) of cylinder system ``system`` (1 or 2): z = [pA, pB], u = [y, xdot, x, pS, pR]."""
+        j = system - 1
+        z = v[self.p[j]]
+        return z, np.array([spool, v[self.v], v[self.x], v[self.sup[j][0]], v[self.sup[j][1]]])

@@ -1,0 +1,30 @@
+"""Default tuning of the two filters (physical units; the node's config/ekf.yaml overrides it)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .estimator import Tuning
+
+
+def ddv_tuning() -> Tuning:
+    return Tuning(
+        # Psi_C1..4, Psi_h [Wb/sqrt(s)], ydot [m/s/sqrt(s)], y [m/sqrt(s)]
+        process_sd=np.array([2e-4] * 4 + [2e-4, 0.05, 1e-6]),
+        # R_C1..4 [ohm], F_C [N], D_vis [N s/m], S_b1..4 [V], Skf_1..4 [V/m], per sqrt(s)
+        parameter_sd=np.array([0.05] * 4 + [0.2, 2.0] + [0.002] * 4 + [5.0] * 4),
+        measurement_sd=np.array([1e-3] * 4 + [5e-3] * 4),
+        initial_sd=np.array([1e-3] * 5 + [0.01, 2e-5] + [1.0] * 4 + [2.0, 20.0] + [0.1] * 4 + [500.0] * 4),
+        t_para=30.0,
+    )
+
+
+def cylinder_tuning() -> Tuning:
+    return Tuning(
+        process_sd=np.array([2e6, 2e6]),  # Pa/sqrt(s)
+        # K_Li [m^3/(s Pa)], flow coefficient, E [Pa], y01..y04 [m], per sqrt(s)
+        parameter_sd=np.array([2e-14, 1e-4, 2e7, 1e-7, 1e-7, 1e-7, 1e-7]),
+        measurement_sd=np.array([0.2e5, 0.2e5]),
+        initial_sd=np.array([0.5e5, 0.5e5, 1e-13, 3e-3, 3e8, 1e-5, 1e-5, 1e-5, 1e-5]),
+        t_para=30.0,
+    )
