@@ -105,6 +105,13 @@ class ParameterEKF:
         self._nis_limit = chi2.ppf(1.0 - tuning.nis_alpha, tuning.nis_window * m) / tuning.nis_window
         self.nis = float("nan")
         self._I = np.eye(n)
+        self._Ind = np.eye(model.n_dyn)
+        self._diag = np.arange(n) * (n + 1)  # flat indices of the diagonal
+        self._pdiag = self._diag[model.n_dyn:]
+        self._R = np.diag(tuning.measurement_sd ** 2)
+        self._qd = (tuning.process_sd / self.scale[:model.n_dyn]) ** 2
+        self._qp = (tuning.parameter_sd / self.scale[model.n_dyn:]) ** 2
+        self._nis_sum = 0.0
         self.initialized = False
         self.p_nodata = self._nodata_variance(dt_nominal)
 
@@ -123,6 +130,7 @@ class ParameterEKF:
         self.initialized = False
         self.t_ns = None
         self._nis.clear()
+        self._nis_sum = 0.0
         if x is not None:
             self._start(x)
 
@@ -193,40 +201,40 @@ class ParameterEKF:
         filter would then wrongly take out of ``D_vis``.
         """
         model, s, nd, n = self.model, self.scale, self.nd, self.n
+        sd = s[:nd]
         x = self.ekf.x * s
-        J = model.jacobian(x, u) * s / s[:nd, None]  # scaled: diag(1/s) J diag(s), nd x n
+        J = model.jacobian(x, u) * s / sd[:, None]  # scaled: diag(1/s) J diag(s), nd x n
         Fdd, Fdp = J[:, :nd], J[:, nd:]
-        A = np.linalg.inv(self._I[:nd, :nd] - dt * Fdd)
+        A = np.linalg.inv(self._Ind - dt * Fdd)
         phi = np.zeros((n, n))
         phi[:nd, :nd] = A
         phi[:nd, nd:] = dt * (A @ Fdp)
         a = (1.0 - dt / self.tuning.t_para) if self.parameters_enabled else 1.0
-        phi[range(nd, n), range(nd, n)] = a
+        phi.flat[self._pdiag] = a
         # state: ROS2 step on the dynamic states (W = I - gamma*dt*F_dd)
         w_inv = ros2_inverse(Fdd, dt)
-        sd = s[:nd]
+        work = x.copy()
 
         def f(xd):
-            full = x.copy()
-            full[:nd] = xd * sd
-            return model.derivatives(full, u) / sd
+            work[:nd] = xd * sd
+            return model.derivatives(work, u) / sd
 
         xi = self.ekf.x.copy()
         xi[:nd] = ros2_step(xi[:nd], dt, f, w_inv)
-        Q = np.zeros(n)
-        Q[:nd] = (self.tuning.process_sd / sd) ** 2 * dt
-        if self.parameters_enabled:
-            Q[nd:] = (self.tuning.parameter_sd / s[nd:]) ** 2 * dt
         P = phi @ self.ekf.P @ phi.T
-        P[range(n), range(n)] += Q
-        self.ekf.P = 0.5 * (P + P.T)
+        P.flat[self._diag[:nd]] += self._qd * dt
+        if self.parameters_enabled:
+            P.flat[self._pdiag] += self._qp * dt
+        P += P.T
+        P *= 0.5
+        self.ekf.P = P
         self.ekf.x = self.model.clamp(xi * s) / s
 
     def update(self, z: np.ndarray) -> None:
         """Measurement update through filterpy (invalid outputs are left out)."""
         s = self.scale
         valid = self.output_valid
-        R = np.diag(self.tuning.measurement_sd ** 2)
+        R = self._R
         model = self.model
         if valid.all():
             zz, RR = z, R
@@ -254,18 +262,21 @@ class ParameterEKF:
             self.ekf.x[nd:], self.ekf.P[nd:, nd:] = frozen
         y = self.ekf.y
         self.nis = float(y @ self.ekf.SI @ y) * (self.m / max(1, len(zz)))
+        if len(self._nis) == self._nis.maxlen:
+            self._nis_sum -= self._nis[0]
         self._nis.append(self.nis)
+        self._nis_sum += self.nis
         self.ekf.x = model.clamp(self.ekf.x * s) / s
 
     def _check(self) -> None:
         """Divergence guard: NIS window test and positive definiteness of P."""
         if len(self._nis) == self._nis.maxlen:
-            mean = float(np.mean(self._nis))
+            mean = self._nis_sum / len(self._nis)
             self.health.nis_window_mean = mean
             if mean > self._nis_limit:
                 self.reset(f"NIS over the last {len(self._nis)} samples is {mean:.1f} per sample, above the "
                            f"chi-square limit {self._nis_limit:.1f} (m = {self.m}): the filter diverged")
                 return
-        d = np.diag(self.ekf.P)
-        if not np.all(np.isfinite(self.ekf.x)) or not np.all(np.isfinite(d)) or np.any(d <= 0.0):
+        d = self.ekf.P.flat[self._diag]
+        if not (d.min() > 0.0 and np.isfinite(d.sum() + self.ekf.x.sum())):
             self.reset("covariance lost positive definiteness or the state became non-finite")

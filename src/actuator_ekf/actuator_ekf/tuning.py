@@ -21,9 +21,9 @@ def ddv_tuning() -> Tuning:
 
 def cylinder_tuning() -> Tuning:
     return Tuning(
-        process_sd=np.array([2e6, 2e6]),  # Pa/sqrt(s)
+        process_sd=np.array([2e5, 2e5]),  # Pa/sqrt(s)
         # K_Li [m^3/(s Pa)], flow coefficient, E [Pa], y01..y04 [m], per sqrt(s)
-        parameter_sd=np.array([2e-14, 1e-4, 2e7, 1e-7, 1e-7, 1e-7, 1e-7]),
+        parameter_sd=np.array([3e-13, 1e-4, 1e6, 1e-7, 1e-7, 1e-7, 1e-7]),
         measurement_sd=np.array([0.2e5, 0.2e5]),
         initial_sd=np.array([0.5e5, 0.5e5, 1e-13, 3e-3, 3e8, 1e-5, 1e-5, 1e-5, 1e-5]),
         t_para=30.0,
