@@ -74,6 +74,31 @@ class Tuning:
     max_step: float = 2e-3  # s, gaps are predicted in steps no longer than this
 
 
+class Excitation:
+    """Online excitation measure: exponentially weighted standard deviation of one input signal
+    over ``window`` seconds. Below a filter's threshold the estimates are not backed by data
+    (the fusion stage pauses parameter updates then)."""
+
+    def __init__(self, window: float = 1.0) -> None:
+        self.window = window
+        self.mean = 0.0
+        self.var = 0.0
+        self.started = False
+
+    def update(self, value: float, dt: float) -> float:
+        if not self.started:
+            self.mean, self.started = value, True
+        w = min(1.0, dt / self.window)
+        d = value - self.mean
+        self.mean += w * d
+        self.var = (1.0 - w) * (self.var + w * d * d)
+        return self.value
+
+    @property
+    def value(self) -> float:
+        return math.sqrt(max(self.var, 0.0))
+
+
 @dataclass
 class Health:
     accepted: int = 0

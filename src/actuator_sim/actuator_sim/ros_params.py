@@ -88,6 +88,8 @@ def declare(node, params: list[Param], defaults: dict[str, Any]) -> dict[str, An
         value = defaults.get(p.name, p.default)
         if isinstance(p.default, float) and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
+        if isinstance(p.default, list) and p.default and isinstance(p.default[0], float) and isinstance(value, list):
+            value = [float(x) for x in value]
         o = overrides.get(p.name)
         if isinstance(p.default, float) and o is not None and o.type_ == Parameter.Type.INTEGER:
             overrides[p.name] = Parameter(p.name, Parameter.Type.DOUBLE, float(o.value))

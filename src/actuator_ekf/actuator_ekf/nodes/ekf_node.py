@@ -1,0 +1,152 @@
+"""ekf_node: the paper's EKF parameter estimation (section 3) as a ROS 2 node.
+
+Subscribes ``/actuator/measurements`` and ``/fdi/ekf_gating`` (sensor validity and parameter-update
+enable from the fusion stage; without it all sensors are valid); publishes
+``/ekf/{ddv,cyl1,cyl2}/estimates`` at ``publish_rate`` (named-channel frames: estimates, their
+standard deviations, parameter support, NIS, excitation, counters) and its health on
+``/diagnostics``; ``~/reset`` (std_srvs/Trigger) restarts the filters. It never subscribes to
+``/actuator/ground_truth``.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from actuator_sim import ros_main
+from actuator_sim.channels import TOPIC_DIAGNOSTICS, TOPIC_MEASUREMENTS
+from actuator_sim.ros_params import Param, config_defaults, declare
+
+from ..estimator import Tuning
+from ..filters import FILTERS, FilterBank
+from ..tuning import cylinder_tuning, ddv_tuning
+
+NODE_NAME = "ekf_node"
+TOPIC_GATING = "/fdi/ekf_gating"
+
+
+def _tuning_params(prefix: str, t: Tuning) -> list[Param]:
+    return [
+        Param(f"{prefix}.process_sd", t.process_sd.tolist(), "Process noise sd per dynamic state (per sqrt(s))",
+              read_only=True),
+        Param(f"{prefix}.parameter_sd", t.parameter_sd.tolist(), "Random-walk sd per parameter (per sqrt(s)), eq. 7",
+              read_only=True),
+        Param(f"{prefix}.measurement_sd", t.measurement_sd.tolist(), "Measurement noise sd per output",
+              read_only=True),
+        Param(f"{prefix}.initial_sd", t.initial_sd.tolist(), "Initial sd per state (P0)", read_only=True),
+        Param(f"{prefix}.t_para", t.t_para, "T_para of eq. 8-9 (s): how long missing excitation is tolerated",
+              0.01, 1e5, read_only=True),
+    ]
+
+
+PARAMS = [
+    Param("filters", list(FILTERS), "Filters to run (ddv, cyl1, cyl2)", read_only=True),
+    Param("sample_rate", 1000.0, "Nominal measurement rate (Hz)", 10.0, 20000.0, read_only=True),
+    Param("publish_rate", 50.0, "Rate of the estimate topics (Hz)", 0.1, 1000.0, read_only=True),
+    *_tuning_params("ddv", ddv_tuning()),
+    *_tuning_params("cylinder", cylinder_tuning()),
+]
+
+
+def _tuning(v: dict, prefix: str, base: Tuning) -> Tuning:
+    arrays = {}
+    for key, ref in (("process_sd", base.process_sd), ("parameter_sd", base.parameter_sd),
+                     ("measurement_sd", base.measurement_sd), ("initial_sd", base.initial_sd)):
+        a = np.asarray(v[f"{prefix}.{key}"], dtype=float)
+        if a.shape != ref.shape:
+            raise ValueError(f"parameter {prefix}.{key}: needs {ref.size} values, got {a.size}")
+        if not np.all(np.isfinite(a)) or np.any(a <= 0):
+            raise ValueError(f"parameter {prefix}.{key}: every value must be finite and > 0, got {a.tolist()}")
+        arrays[key] = a
+    return Tuning(**arrays, t_para=v[f"{prefix}.t_para"])
+
+
+class EkfNode(Node):
+    def __init__(self) -> None:
+        super().__init__(NODE_NAME)
+        v = declare(self, PARAMS, config_defaults("actuator_ekf", "ekf.yaml", NODE_NAME))
+        tunings = {"ddv": _tuning(v, "ddv", ddv_tuning())}
+        tunings["cyl1"] = tunings["cyl2"] = _tuning(v, "cylinder", cylinder_tuning())
+        self.bank = FilterBank(v["filters"], 1.0 / v["sample_rate"], tunings)
+        self.bad_frames = 0
+        self.last_bad = ""
+        q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+        self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, q)
+        latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.create_subscription(JointState, TOPIC_GATING, self._on_gating, latched)
+        self.pubs = {name: self.create_publisher(JointState, f"/ekf/{name}/estimates", 10)
+                     for name in self.bank.filters}
+        self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
+        self.create_service(Trigger, "~/reset", self._on_reset)
+        self.create_timer(1.0 / v["publish_rate"], self._publish)
+        self.create_timer(1.0, self._diagnostics)
+        self.processed = 0
+        self.get_logger().info(f"running filters {', '.join(self.bank.filters)}")
+
+    def _on_measurement(self, msg: JointState) -> None:
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        try:
+            if self.bank.process(stamp, msg.name, np.asarray(msg.position, dtype=float)):
+                self.processed += 1
+        except ValueError as e:
+            self.bad_frames += 1
+            if self.bad_frames == 1 or self.bad_frames % 1000 == 0:
+                self.get_logger().warning(f"ignoring measurement frame ({self.bad_frames} so far): {e}")
+            self.last_bad = str(e)
+
+    def _on_gating(self, msg: JointState) -> None:
+        self.bank.set_gating(list(msg.name), list(msg.position))
+
+    def _on_reset(self, _request, response):
+        self.bank.reset("reset requested through ~/reset")
+        response.success = True
+        response.message = f"filters {', '.join(self.bank.filters)} restart at the next sample"
+        return response
+
+    def _publish(self) -> None:
+        if self.bank.stamp_ns is None:
+            return
+        sec, nsec = divmod(self.bank.stamp_ns, 1_000_000_000)
+        for name, pub in self.pubs.items():
+            if not self.bank.filters[name].initialized:
+                continue
+            names, values = self.bank.estimates(name)
+            msg = JointState(name=names, position=values)
+            msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nsec
+            pub.publish(msg)
+
+    def _diagnostics(self) -> None:
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        for name, f in self.bank.filters.items():
+            h = f.health
+            st = DiagnosticStatus(name=f"{NODE_NAME}: {name} filter", hardware_id="actuator_ekf")
+            if not f.initialized and h.accepted == 0:
+                st.level, st.message = DiagnosticStatus.WARN, "no measurements yet"
+            elif h.resets:
+                st.level, st.message = DiagnosticStatus.WARN, f"reset {h.resets}x, last: {h.last_reset_reason}"
+            else:
+                st.level, st.message = DiagnosticStatus.OK, "estimating"
+            st.values = [KeyValue(key=k, value=str(val)) for k, val in (
+                ("accepted", h.accepted), ("rejected_nonfinite", h.rejected_nonfinite),
+                ("dropped_stamps", h.dropped_stamps), ("gaps", h.gaps), ("resets", h.resets),
+                ("nis_window_mean", f"{h.nis_window_mean:.3f}"), ("bad_frames", self.bad_frames),
+                ("parameter_updates", f.parameters_enabled))]
+            arr.status.append(st)
+        self.pub_diag.publish(arr)
+
+
+def main(argv: list[str] | None = None) -> int:
+    return ros_main.run(NODE_NAME, EkfNode, argv=argv,
+                        on_stop=lambda n: n.get_logger().info(f"stopped after {n.processed} samples"))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
