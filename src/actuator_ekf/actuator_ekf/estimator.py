@@ -8,7 +8,10 @@
   Jacobian; the state is propagated with the same matrix (linearly implicit Euler,
   ``x+ = x + T_s Phi f(x)``), which stays stable on the stiff electrical modes;
 - P symmetrized after every prediction (the paper mirrors the upper triangle);
-- filterpy's ``ExtendedKalmanFilter.update`` carries the measurement update (Joseph form).
+- the measurement update: filterpy's ``ExtendedKalmanFilter.update`` (Joseph form) with
+  ``update_method="filterpy"``, or by default the same equations without filterpy's per-call
+  bookkeeping (deep copies of z, x and P, two extra n x n products of the Joseph form): the same
+  estimate to rounding (tested), at a fraction of the cost (benchmarks/ekf_benchmark.py).
 
 The filter works on scaled states ``xi = x / scale`` so that all entries of P are of order one.
 Bad input never reaches the filter: non-finite samples are rejected and counted, the step is
@@ -27,7 +30,16 @@ import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter
 from scipy.stats import chi2
 
-from actuator_sim.integrator import ros2_inverse, ros2_step
+from actuator_sim.integrator import GAMMA, ros2_step
+
+
+def inv_small(M: np.ndarray) -> np.ndarray:
+    """Inverse; closed form for 2x2 (the cylinder filter's dynamic block)."""
+    if M.shape == (2, 2):
+        a, b, c, d = M.ravel().tolist()
+        det = a * d - b * c
+        return np.array([[d / det, -b / det], [-c / det, a / det]])
+    return np.linalg.inv(M)
 
 
 @dataclass
@@ -113,7 +125,10 @@ class Health:
 
 
 class ParameterEKF:
-    def __init__(self, model: FilterModel, tuning: Tuning, dt_nominal: float) -> None:
+    def __init__(self, model: FilterModel, tuning: Tuning, dt_nominal: float, update_method: str = "lean") -> None:
+        if update_method not in ("lean", "filterpy"):
+            raise ValueError(f"update_method: lean or filterpy, got {update_method!r}")
+        self.update_method = update_method
         self.model = model
         self.tuning = tuning
         self.dt_nominal = dt_nominal
@@ -230,14 +245,14 @@ class ParameterEKF:
         x = self.ekf.x * s
         J = model.jacobian(x, u) * s / sd[:, None]  # scaled: diag(1/s) J diag(s), nd x n
         Fdd, Fdp = J[:, :nd], J[:, nd:]
-        A = np.linalg.inv(self._Ind - dt * Fdd)
+        A = inv_small(self._Ind - dt * Fdd)
         phi = np.zeros((n, n))
         phi[:nd, :nd] = A
         phi[:nd, nd:] = dt * (A @ Fdp)
         a = (1.0 - dt / self.tuning.t_para) if self.parameters_enabled else 1.0
         phi.flat[self._pdiag] = a
         # state: ROS2 step on the dynamic states (W = I - gamma*dt*F_dd)
-        w_inv = ros2_inverse(Fdd, dt)
+        w_inv = inv_small(self._Ind - (GAMMA * dt) * Fdd)
         work = x.copy()
 
         def f(xd):
@@ -282,7 +297,20 @@ class ParameterEKF:
 
         nd = self.nd
         frozen = None if self.parameters_enabled else (self.ekf.x[nd:].copy(), self.ekf.P[nd:, nd:].copy())
-        self.ekf.update(zz, hj, hx, R=RR)
+        if self.update_method == "filterpy":
+            self.ekf.update(zz, hj, hx, R=RR)
+        else:
+            e = self.ekf
+            H = hj(e.x)
+            PHt = e.P @ H.T
+            S = H @ PHt + RR
+            SI = inv_small(S)
+            K = PHt @ SI
+            e.y = zz - hx(e.x)
+            e.x = e.x + K @ e.y
+            P = e.P - K @ PHt.T
+            e.P = 0.5 * (P + P.T)
+            e.SI = SI
         if frozen is not None:  # parameter updates paused: only the dynamic states move
             self.ekf.x[nd:], self.ekf.P[nd:, nd:] = frozen
         y = self.ekf.y

@@ -49,7 +49,7 @@ class DdvFilterModel(FilterModel):
     def jacobian(self, x, u):
         p = self.params(x)
         xd = x[:ddv.N_STATES]
-        return np.hstack((ddv.jacobian_state(xd, u, p), ddv.jacobian_params(xd, u, p)[:, self.est]))
+        return np.concatenate((ddv.jacobian_state(xd, u, p), ddv.jacobian_params(xd, u, p)[:, self.est]), axis=1)
 
     def outputs(self, x):
         return ddv.outputs(x[:ddv.N_STATES], self.params(x))
@@ -57,7 +57,8 @@ class DdvFilterModel(FilterModel):
     def output_jacobian(self, x):
         p = self.params(x)
         xd = x[:ddv.N_STATES]
-        return np.hstack((ddv.output_jacobian_state(xd, p), ddv.output_jacobian_params(xd, p)[:, self.est]))
+        return np.concatenate((ddv.output_jacobian_state(xd, p), ddv.output_jacobian_params(xd, p)[:, self.est]),
+                              axis=1)
 
     def initial_state(self, z, u):
         """Static state consistent with the first sample: spool from the LVDTs (nominal sensor
@@ -98,17 +99,16 @@ class CylinderFilterModel(FilterModel):
         return cylinder.derivatives(x[:2], u, self.params(x))
 
     def jacobian(self, x, u):
-        p = self.params(x)
-        F, _ = cylinder.jacobians(x[:2], u, p)
-        return np.hstack((F, cylinder.jacobian_params(x[:2], u, p)[:, :len(self.est)]))
+        F, _, G = cylinder.jacobians(x[:2], u, self.params(x), with_params=True)
+        return np.concatenate((F, G[:, :7]), axis=1)
 
     def outputs(self, x):
         return x[:2].copy()
 
     def output_jacobian(self, x):
-        H = np.zeros((2, len(self.state_names)))
-        H[0, 0] = H[1, 1] = 1.0
-        return H
+        return self._H
+
+    _H = np.eye(2, 9)
 
     def initial_state(self, z, u):
         return np.concatenate((z[:2], self.nominal[self.est]))

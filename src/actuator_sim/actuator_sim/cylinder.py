@@ -31,43 +31,16 @@ STATE_NAMES = ("pA", "pB")
 INPUT_NAMES = ("y", "xdot", "x", "pS", "pR")
 
 
-def _smax(x: float, eps: float) -> tuple[float, float, float]:
-    """Smooth max(0, x) and its derivatives w.r.t. x and eps."""
-    root = math.sqrt(x * x + eps * eps)
-    return 0.5 * (x + root), 0.5 * (1.0 + x / root), 0.5 * eps / root
-
-
-def _sqrt_law(dp: float, pt: float) -> tuple[float, float, float]:
-    """Smoothed orifice law ``s(dp) = dp/(dp^2 + pt^2)^(1/4)`` and its derivatives w.r.t. dp, pt."""
-    base = dp * dp + pt * pt
-    q = base ** -0.25
-    q5 = q / base  # base^(-5/4)
-    return dp * q, (0.5 * dp * dp + pt * pt) * q5, -0.5 * dp * pt * q5
-
-
-def _terms(x: np.ndarray, u: np.ndarray, p: np.ndarray):
-    pa, pb = x.tolist()
-    y, xd, xr, ps, pr = u.tolist()
-    kl, c, e, y01, y02, y03, y04, area, va0, vb0, w, eps, pt = p.tolist()
-    o = (y - y01, -y - y02, -y - y03, y - y04)
-    sm = [_smax(ok, eps) for ok in o]
-    s = (_sqrt_law(ps - pa, pt), _sqrt_law(pa - pr, pt), _sqrt_law(ps - pb, pt), _sqrt_law(pb - pr, pt))
-    a = [w * m[0] for m in sm]
-    qa = c * (a[0] * s[0][0] - a[1] * s[1][0])
-    qb = c * (a[2] * s[2][0] - a[3] * s[3][0])
-    va = va0 + area * xr
-    vb = vb0 - area * xr
-    ka, kb = e / va, e / vb
-    ql = kl * (pa - pb)
-    fa = ka * (qa - area * xd - ql)
-    fb = kb * (qb + area * xd + ql)
-    return locals()
-
-
 def flows(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> tuple[float, float, float]:
     """Flows into chamber A and B through the valve, and the internal leakage A->B (m^3/s)."""
-    t = _terms(x, u, p)
-    return t["qa"], t["qb"], t["ql"]
+    pa, pb = x.tolist()
+    e, kl = p[CYLINDER.index["bulk_modulus"]], p[CYLINDER.index["inner_leakage"]]
+    d = derivatives(x, u, p)
+    va = p[CYLINDER.index["dead_volume_a"]] + p[CYLINDER.index["piston_area"]] * u[2]
+    vb = p[CYLINDER.index["dead_volume_b"]] - p[CYLINDER.index["piston_area"]] * u[2]
+    ql = kl * (pa - pb)
+    area_xd = p[CYLINDER.index["piston_area"]] * u[1]
+    return float(d[0] * va / e + area_xd + ql), float(d[1] * vb / e - area_xd - ql), float(ql)
 
 
 def derivatives(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -93,8 +66,19 @@ def jacobian_state(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
     return jacobians(x, u, p)[0]
 
 
-def jacobians(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """State Jacobian (2x2) and input Jacobian (2x5) together, in scalar arithmetic (hot path)."""
+def jacobian_input(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Analytic d(dx/dt)/du (2x5) for u = [y, xdot, x, pS, pR]."""
+    return jacobians(x, u, p)[1]
+
+
+def jacobian_params(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Analytic d(dx/dt)/dp (2 x CYLINDER.size); the first 7 columns are the EKF's (eq. 5)."""
+    return jacobians(x, u, p, with_params=True)[2]
+
+
+def jacobians(x: np.ndarray, u: np.ndarray, p: np.ndarray, with_params: bool = False):
+    """State (2x2) and input (2x5) Jacobians, and with ``with_params`` the parameter Jacobian
+    (2x13), from one pass of scalar arithmetic (the hot path of simulator and EKF)."""
     pa, pb = x.tolist()
     y, xd, xr, ps, pr = u.tolist()
     kl, c, e, y01, y02, y03, y04, area, va0, vb0, w, eps, pt = p.tolist()
@@ -103,7 +87,8 @@ def jacobians(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, 
     o1, o2, o3, o4 = y - y01, -y - y02, -y - y03, y - y04
     r1, r2, r3, r4 = (math.sqrt(o1 * o1 + e2), math.sqrt(o2 * o2 + e2),
                       math.sqrt(o3 * o3 + e2), math.sqrt(o4 * o4 + e2))
-    a1, a2, a3, a4 = w * 0.5 * (o1 + r1), w * 0.5 * (o2 + r2), w * 0.5 * (o3 + r3), w * 0.5 * (o4 + r4)
+    m1, m2, m3, m4 = 0.5 * (o1 + r1), 0.5 * (o2 + r2), 0.5 * (o3 + r3), 0.5 * (o4 + r4)  # smooth max
+    a1, a2, a3, a4 = w * m1, w * m2, w * m3, w * m4
     g1, g2, g3, g4 = w * 0.5 * (1 + o1 / r1), w * 0.5 * (1 + o2 / r2), w * 0.5 * (1 + o3 / r3), w * 0.5 * (1 + o4 / r4)
     d1, d2, d3, d4 = ps - pa, pa - pr, ps - pb, pb - pr
     b1, b2, b3, b4 = d1 * d1 + pt2, d2 * d2 + pt2, d3 * d3 + pt2, d4 * d4 + pt2
@@ -115,7 +100,8 @@ def jacobians(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, 
     t4 = (0.5 * d4 * d4 + pt2) * q4 / b4
     qa = c * (a1 * s1 - a2 * s2)
     qb = c * (a3 * s3 - a4 * s4)
-    ql = kl * (pa - pb)
+    dab = pa - pb
+    ql = kl * dab
     va, vb = va0 + area * xr, vb0 - area * xr
     ka, kb = e / va, e / vb
     fa, fb = ka * (qa - area * xd - ql), kb * (qb + area * xd + ql)
@@ -125,36 +111,20 @@ def jacobians(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, 
         [ka * c * (s1 * g1 + s2 * g2), -ka * area, -fa * area / va, ka * c * a1 * t1, ka * c * a2 * t2],
         [kb * c * (-s3 * g3 - s4 * g4), kb * area, fb * area / vb, kb * c * a3 * t3, kb * c * a4 * t4],
     ])
-    return F, B
-
-
-def jacobian_input(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Analytic d(dx/dt)/du (2x5) for u = [y, xdot, x, pS, pR]."""
-    return jacobians(x, u, p)[1]
-
-
-def jacobian_params(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Analytic d(dx/dt)/dp (2 x CYLINDER.size); the first 7 columns are the EKF's (eq. 5)."""
-    t = _terms(x, u, p)
-    c, a, s, sm, ka, kb, w = t["c"], t["a"], t["s"], t["sm"], t["ka"], t["kb"], t["w"]
-    va, vb, fa, fb, qa, qb, xd, xr = t["va"], t["vb"], t["fa"], t["fb"], t["qa"], t["qb"], t["xd"], t["xr"]
-    dab = t["pa"] - t["pb"]
-    ix = CYLINDER.index
-    G = np.zeros((2, CYLINDER.size))
-    G[:, ix["inner_leakage"]] = (-ka * dab, kb * dab)
-    G[:, ix["flow_coefficient"]] = (ka * qa / c, kb * qb / c)
-    G[:, ix["bulk_modulus"]] = (fa / t["e"], fb / t["e"])
-    G[0, ix["overlap_1"]] = -ka * c * s[0][0] * w * sm[0][1]
-    G[0, ix["overlap_2"]] = ka * c * s[1][0] * w * sm[1][1]
-    G[1, ix["overlap_3"]] = -kb * c * s[2][0] * w * sm[2][1]
-    G[1, ix["overlap_4"]] = kb * c * s[3][0] * w * sm[3][1]
-    G[:, ix["piston_area"]] = (-fa * xr / va - ka * xd, fb * xr / vb + kb * xd)
-    G[:, ix["dead_volume_a"]] = (-fa / va, 0.0)
-    G[:, ix["dead_volume_b"]] = (0.0, -fb / vb)
-    G[:, ix["port_width"]] = (ka * qa / w, kb * qb / w)
-    de = [w * m[2] for m in sm]
-    G[:, ix["null_opening"]] = (ka * c * (s[0][0] * de[0] - s[1][0] * de[1]),
-                                kb * c * (s[2][0] * de[2] - s[3][0] * de[3]))
-    G[:, ix["transition_pressure"]] = (ka * c * (a[0] * s[0][2] - a[1] * s[1][2]),
-                                       kb * c * (a[2] * s[2][2] - a[3] * s[3][2]))
-    return G
+    if not with_params:
+        return F, B
+    # d/d eps of the smooth max, d/d pt of the orifice law
+    h1, h2, h3, h4 = 0.5 * eps / r1, 0.5 * eps / r2, 0.5 * eps / r3, 0.5 * eps / r4
+    v1 = -0.5 * d1 * pt * q1 / b1
+    v2 = -0.5 * d2 * pt * q2 / b2
+    v3 = -0.5 * d3 * pt * q3 / b3
+    v4 = -0.5 * d4 * pt * q4 / b4
+    G = np.array([
+        [-ka * dab, ka * qa / c, fa / e, -ka * c * s1 * g1, ka * c * s2 * g2, 0.0, 0.0,
+         -fa * xr / va - ka * xd, -fa / va, 0.0, ka * qa / w, ka * c * w * (s1 * h1 - s2 * h2),
+         ka * c * (a1 * v1 - a2 * v2)],
+        [kb * dab, kb * qb / c, fb / e, 0.0, 0.0, -kb * c * s3 * g3, kb * c * s4 * g4,
+         fb * xr / vb + kb * xd, 0.0, -fb / vb, kb * qb / w, kb * c * w * (s3 * h3 - s4 * h4),
+         kb * c * (a3 * v3 - a4 * v4)],
+    ])
+    return F, B, G

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Launch-free integration test of actuator_ekf: sim_node and ekf_node as processes; an inner
+# leakage injected at run time is estimated; the node keeps up; SIGINT exits cleanly.
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+json() { python3 -c "import json,sys; d=json.load(open('$1')); sys.exit(0 if ($2) else 1)"; }
+
+start ekf "$RUN" actuator_ekf ekf_node
+check "ekf_node is up" wait_log ekf "running filters" 30
+start sim "$RUN" actuator_sim sim_node --ros-args -p wait_for_subscribers:=1 -p profile:=pilot \
+  -p profile_amplitude:=0.01
+check "estimates are published" probe wait /ekf/cyl1/estimates --timeout 30
+check "healthy coil resistance near 10 ohm" probe until /ekf/ddv/estimates \
+  --expr "abs(coil_resistance_1 - 10.0) < 0.2 and resets == 0" --window 10 --timeout 20
+probe rate /ekf/ddv/estimates --seconds 3 > "$IT_TMP/rate.json"
+check "estimates at 50 Hz" json "$IT_TMP/rate.json" "40 <= d['rate_hz'] <= 60"
+
+# inject a x10 inner leakage on system 1 at run time
+check "inject inner leakage x10" "$RUN" actuator_sim sim_param set /sim_node fault.inner_leakage.system1 10.0
+t0=$(date +%s.%N)
+check "leakage estimate within 20 % of the injected 1e-12 (within 20 s)" probe until /ekf/cyl1/estimates \
+  --expr "abs(inner_leakage / 1e-12 - 1) < 0.2" --window 25 --timeout 20
+t1=$(date +%s.%N)
+log "leakage estimate within 20 % after $(python3 -c "print(f'{$t1 - $t0:.1f}')") s (wall clock, incl. probe start)"
+check "system 2 leakage stays healthy" probe until /ekf/cyl2/estimates \
+  --expr "inner_leakage < 4e-13" --window 10 --timeout 5
+
+# keeping up with 1 kHz: the filters' stamp advances with the simulation
+probe rate /ekf/ddv/estimates --seconds 2 > "$IT_TMP/rate2.json"
+check "no backlog: estimate stamps advance at real time" json "$IT_TMP/rate2.json" "0.9 <= d['stamp_rate_hz'] / d['rate_hz'] <= 1.1"
+
+stop sim INT; check "sim exits 0 on SIGINT" test "$IT_RC" -eq 0
+stop ekf INT; check "ekf_node exits 0 on SIGINT" test "$IT_RC" -eq 0
+published=$(grep -Eo 'after [0-9]+ samples' "$IT_TMP/sim.log" | grep -Eo '[0-9]+')
+processed=$(grep -Eo 'stopped after [0-9]+ samples' "$IT_TMP/ekf.log" | grep -Eo '[0-9]+')
+log "sim published ${published:-?}, ekf processed ${processed:-?}"
+check "ekf_node processed every published sample" test "${processed:-0}" -eq "${published:-1}"
+
+"$RUN" actuator_ekf ekf_node --ros-args -p cylinder.t_para:=-1.0 > "$IT_TMP/bad.txt" 2>&1
+rc=$?
+check "bad tuning refused at start (exit 2, with the range)" test "$rc" -eq 2 -a -n "$(grep 'cylinder.t_para' "$IT_TMP/bad.txt")"
+left=$(pgrep -f "$IT_TMP" || true)
+check "no leftover processes" test -z "$left"
+summary
