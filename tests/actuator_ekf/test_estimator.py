@@ -104,3 +104,24 @@ def test_filter_jacobians_match_finite_differences(model):
         assert np.allclose(J[:, k], num, rtol=1e-4, atol=1e-6 * np.abs(J).max()), k
         numh = (m.outputs(x + d) - m.outputs(x - d)) / (2 * h)
         assert np.allclose(H[:, k], numh, rtol=1e-5, atol=1e-9), k
+
+
+@pytest.mark.parametrize("model,tuning", [(DdvFilterModel, ddv_tuning), (CylinderFilterModel, cylinder_tuning)])
+def test_lean_update_equals_filterpys_update(model, tuning):
+    """The default measurement update is filterpy's (Joseph form) without its bookkeeping."""
+    from helpers import FRAME
+
+    from actuator_sim.scenario import from_mapping
+    from actuator_sim.simulator import Simulator
+
+    sim = Simulator(from_mapping({"duration": 0.3, "seed": 9, "profile": {"type": "sine", "amplitude": 0.003}}))
+    lean = ParameterEKF(model(), tuning(), 1e-3)
+    ref = ParameterEKF(model(), tuning(), 1e-3, update_method="filterpy")
+    for k in range(300):
+        m = sim.step()
+        z, u = FRAME.ddv(m) if model is DdvFilterModel else FRAME.cylinder(m, 1, FRAME.spool_position(m))
+        lean.step(k * 1_000_000, z, u)
+        ref.step(k * 1_000_000, z, u)
+    assert np.allclose(lean.ekf.x, ref.ekf.x, rtol=1e-8, atol=1e-10)
+    assert np.allclose(lean.ekf.P, ref.ekf.P, rtol=1e-6, atol=1e-12 * np.abs(ref.ekf.P).max())
+    assert lean.nis == pytest.approx(ref.nis, rel=1e-6)

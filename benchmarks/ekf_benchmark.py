@@ -1,0 +1,171 @@
+#!/usr/bin/env python3
+"""Benchmark of the EKF step (actuator_ekf) against a naive baseline, side by side in one run.
+
+    source ros2_ws/env.sh && python benchmarks/ekf_benchmark.py [--repeats 5] [--live-seconds 8]
+
+Ours: analytic Jacobians, eq. 6 implicit-Euler transition with the block inverse, lean update.
+Baseline: the textbook way with filterpy — finite-difference Jacobians (central), transition
+Phi = scipy.linalg.expm(F*T_s), Euler state prediction, filterpy's update. Both run the same
+3 s of simulated 1 kHz data; figures are medians over the repeats (us per filter step).
+Targets (issue 3): DDV step <= 100 us, cylinder step <= 40 us (50x inside the paper's 5 ms /
+2 ms DSP cycle). With --live-seconds, also the CPU of ekf_node on a live 1 kHz stream.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import scipy.linalg
+
+from actuator_ekf.estimator import ParameterEKF
+from actuator_ekf.frames import FrameMap
+from actuator_ekf.models import CylinderFilterModel, DdvFilterModel
+from actuator_ekf.tuning import cylinder_tuning, ddv_tuning
+from actuator_sim.channels import MEASUREMENT_CHANNELS
+from actuator_sim.integrator import GAMMA, ros2_step
+from actuator_sim.scenario import from_mapping
+from actuator_sim.simulator import Simulator
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def fd_jacobian(fun, x, scale):
+    """Central finite differences, step 1e-6 of each state's scale."""
+    f0 = fun(x)
+    J = np.zeros((f0.size, x.size))
+    for k in range(x.size):
+        h = max(abs(x[k]), scale[k]) * 1e-6
+        d = np.zeros_like(x)
+        d[k] = h
+        J[:, k] = (fun(x + d) - fun(x - d)) / (2 * h)
+    return J
+
+
+class FiniteDifferenceModel:
+    """The same model with finite-difference Jacobians instead of the analytic ones."""
+
+    def __init__(self, model):
+        self.inner = model
+        for name in ("state_names", "n_dyn", "scale", "output_names", "derivatives", "outputs",
+                     "initial_state", "clamp"):
+            setattr(self, name, getattr(model, name))
+
+    def jacobian(self, x, u):
+        return fd_jacobian(lambda z: self.inner.derivatives(z, u), x, self.scale)
+
+    def output_jacobian(self, x):
+        return fd_jacobian(self.inner.outputs, x, self.scale)
+
+
+class NaiveEKF(ParameterEKF):
+    """Baseline: finite-difference Jacobians, Phi = expm(F T_s) over the full state, filterpy's
+    update; the state prediction and the scaling are ours (without them the unscaled filter
+    diverges numerically on the stiff DDV, which is no baseline at all)."""
+
+    def __init__(self, model, tuning, dt):
+        super().__init__(FiniteDifferenceModel(model), tuning, dt, update_method="filterpy")
+
+    def predict(self, dt, u):
+        model, s, nd, n = self.model, self.scale, self.nd, self.n
+        x = self.ekf.x * s
+        F = np.zeros((n, n))
+        F[:nd] = model.jacobian(x, u) * s / s[:nd, None]
+        phi = scipy.linalg.expm(F * dt)
+        phi[nd:, nd:] *= 1.0 - dt / self.tuning.t_para
+        sd = s[:nd]
+        work = x.copy()
+
+        def f(xd):
+            work[:nd] = xd * sd
+            return model.derivatives(work, u) / sd
+
+        w_inv = np.linalg.inv(np.eye(nd) - (GAMMA * dt) * F[:nd, :nd])
+        xi = self.ekf.x.copy()
+        xi[:nd] = ros2_step(xi[:nd], dt, f, w_inv)
+        Q = np.concatenate((self._qd, self._qp)) * dt
+        P = phi @ self.ekf.P @ phi.T + np.diag(Q)
+        self.ekf.P = 0.5 * (P + P.T)
+        self.ekf.x = xi
+
+
+def data(seconds=3.0):
+    sc = from_mapping({"duration": seconds, "seed": 3, "profile": {"type": "pilot", "amplitude": 0.01}})
+    sim = Simulator(sc)
+    fm = FrameMap(MEASUREMENT_CHANNELS)
+    frames = [sim.step().copy() for _ in range(sc.samples)]
+    ddv = [fm.ddv(m) for m in frames]
+    cyl = [fm.cylinder(m, 1, fm.spool_position(m)) for m in frames]
+    return ddv, cyl
+
+
+def time_ours(model, tuning, samples):
+    f = ParameterEKF(model(), tuning(), 1e-3)
+    t0 = time.perf_counter()
+    for k, (z, u) in enumerate(samples):
+        f.step(k * 1_000_000, z, u)
+    return (time.perf_counter() - t0) / len(samples) * 1e6
+
+
+def time_naive(model, tuning, samples, n=300):
+    f = NaiveEKF(model(), tuning(), 1e-3)
+    t0 = time.perf_counter()
+    for k, (z, u) in enumerate(samples[:n]):
+        f.step(k * 1_000_000, z, u)
+    return (time.perf_counter() - t0) / n * 1e6
+
+
+def cpu_seconds(pid: int) -> float:
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def live(seconds: float) -> float:
+    env = dict(os.environ, ROS_DOMAIN_ID="71", ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    run = str(ROOT / "ros2_ws/run")
+    ekf = subprocess.Popen([run, "actuator_ekf", "ekf_node"], env=env, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL)
+    sim = subprocess.Popen([run, "actuator_sim", "sim_node", "--ros-args", "-p", "wait_for_subscribers:=1"],
+                           env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        time.sleep(5.0)  # start-up and discovery
+        c0, w0 = cpu_seconds(ekf.pid), time.monotonic()
+        time.sleep(seconds)
+        return (cpu_seconds(ekf.pid) - c0) / (time.monotonic() - w0)
+    finally:
+        for p in (sim, ekf):
+            p.send_signal(signal.SIGINT)
+            p.wait(timeout=20)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--live-seconds", type=float, default=0.0)
+    a = ap.parse_args()
+    ddv, cyl = data()
+    rows = []
+    for name, model, tuning, samples, target, dsp in (("DDV (21 states)", DdvFilterModel, ddv_tuning, ddv, 100, 5000),
+                                                        ("cylinder (9 states)", CylinderFilterModel, cylinder_tuning,
+                                                         cyl, 40, 2000)):
+        ours = statistics.median(time_ours(model, tuning, samples) for _ in range(a.repeats))
+        naive = statistics.median(time_naive(model, tuning, samples) for _ in range(a.repeats))
+        rows.append((name, ours, naive, target, dsp))
+    print(f"EKF step cost, median of {a.repeats} runs over 3 s of 1 kHz data (us per step):")
+    print(f"  {'filter':22s} {'ours':>8s} {'naive':>9s} {'speed-up':>9s} {'target':>7s} {'DSP cycle/ours':>15s}")
+    for name, ours, naive, target, dsp in rows:
+        print(f"  {name:22s} {ours:8.1f} {naive:9.1f} {naive / ours:8.1f}x {target:6d}  {dsp / ours:14.0f}x")
+    if a.live_seconds > 0:
+        print(f"ekf_node CPU on a live 1 kHz stream (3 filters): {live(a.live_seconds):.2f} core")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
