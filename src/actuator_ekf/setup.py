@@ -19,5 +19,6 @@ setup(
     maintainer_email="fdi-team@example.org",
     description="EKF parameter estimation for the actuator (paper section 3)",
     license="Apache-2.0",
-    entry_points={"console_scripts": ["ekf_node = actuator_ekf.nodes.ekf_node:main"]},
+    entry_points={"console_scripts": ["ekf_node = actuator_ekf.nodes.ekf_node:main",
+                                      "ekf_report = actuator_ekf.tools.ekf_report:main"]},
 )
