@@ -17,9 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from ..estimator import ParameterEKF
-from ..models import CYLINDER_ESTIMATED, DDV_ESTIMATED, CylinderFilterModel, DdvFilterModel
+from ..models import CYLINDER_ESTIMATED, DDV_ESTIMATED
 from ..offline import simulate_and_estimate
-from ..tuning import cylinder_tuning, ddv_tuning
 
 PILOT = {"type": "pilot", "amplitude": 0.01}
 
@@ -155,12 +154,11 @@ PROFILES = {
 
 
 def observability() -> int:
-    for filt, names, model, tuning in (("ddv", DDV_ESTIMATED, DdvFilterModel, ddv_tuning),
-                                       ("cyl1", CYLINDER_ESTIMATED, CylinderFilterModel, cylinder_tuning)):
-        del model, tuning
+    for filt, names in (("ddv", DDV_ESTIMATED), ("cyl1", CYLINDER_ESTIMATED)):
         print(f"\n### {filt} filter: Cramer-Rao bound of each parameter over 2 s, relative to its scale\n")
         print("Local observability Gramian of the parameter-extended linearized model along the simulated "
-              "trajectory (after 1 s of settling); rank with relative tolerance 1e-10; CRB = sqrt(diag((G + 1e-8 I)^-1)) "
+              "trajectory (after 1 s of settling); rank with relative tolerance 1e-10; "
+              "CRB = sqrt(diag((G + 1e-8 I)^-1)) "
               "in the filter's scaled units (1 = the parameter's typical magnitude). A parameter is taken as "
               "identifiable when its CRB is below 0.1.\n")
         header = "| parameter | " + " | ".join(PROFILES) + " |"
