@@ -64,9 +64,11 @@ def cpu_seconds(pid: int) -> float:
 
 def live(seconds: float, batch: int, domain: int) -> dict:
     import rclpy
-    from rclpy.experimental import EventsExecutor
+    from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import JointState
+
+    from actuator_sim.ros_main import drain
 
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     os.environ.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
@@ -77,11 +79,17 @@ def live(seconds: float, batch: int, domain: int) -> dict:
     rclpy.init()
     node = rclpy.create_node("sim_benchmark")
     arrivals: list[tuple[int, int]] = []
-    node.create_subscription(JointState, "/actuator/measurements",
-                             lambda m: arrivals.append((time.time_ns(), m.header.stamp.sec * 1_000_000_000
-                                                        + m.header.stamp.nanosec)),
-                             QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
-    ex = EventsExecutor()
+
+    def record(m):
+        arrivals.append((time.time_ns(), m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec))
+
+    def on_message(m):
+        record(m)
+        drain(sub, record)
+
+    sub = node.create_subscription(JointState, "/actuator/measurements", on_message,
+                                   QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+    ex = SingleThreadedExecutor()
     ex.add_node(node)
     stop = threading.Event()
     th = threading.Thread(target=lambda: [ex.spin_once(timeout_sec=0.05) for _ in iter(stop.is_set, True)])

@@ -18,7 +18,7 @@ declare -A IT_PIDS=()
 IT_PASS=0
 IT_FAIL=0
 
-log() { printf '[%s] %s\n' "$(basename "$0")" "$*" >&2; }
+log() { printf '[%s %s] %s\n' "$(basename "$0")" "$(date +%H:%M:%S.%N | cut -c1-12)" "$*" >&2; }
 
 start() {  # start NAME cmd args...: background process, output in $IT_TMP/NAME.log
   local name=$1; shift

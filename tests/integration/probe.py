@@ -20,8 +20,10 @@ import time
 from collections import deque
 
 import rclpy
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
+
+from actuator_sim.ros_main import drain
 
 
 def main() -> int:
@@ -50,14 +52,22 @@ def main() -> int:
     stamps: list[int] = []
     state = {"count": 0, "names": None}
 
+    arrivals: list[float] = []
+
     def on_msg(msg: JointState) -> None:
         state["count"] += 1
+        arrivals.append(time.monotonic())
         state["names"] = list(msg.name)
         frames.append(list(msg.position))
         stamps.append(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
 
-    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-    node.create_subscription(JointState, a.topic, on_msg, qos)
+    qos = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
+    def on_batch(msg: JointState) -> None:  # one wake-up per batch: the probe must keep up with 1 kHz
+        on_msg(msg)
+        drain(sub, on_msg)
+
+    sub = node.create_subscription(JointState, a.topic, on_batch, qos)
     deadline = time.monotonic() + a.timeout
     try:
         while time.monotonic() < deadline and state["count"] == 0:
@@ -70,13 +80,17 @@ def main() -> int:
         if a.cmd == "rate":
             state["count"] = 0
             stamps.clear()
+            arrivals.clear()
             t0 = time.monotonic()
             while time.monotonic() - t0 < a.seconds:
                 rclpy.spin_once(node, timeout_sec=0.05)
             el = time.monotonic() - t0
             d = [b - c for c, b in zip(stamps, stamps[1:])]
             span = (stamps[-1] - stamps[0]) / 1e9 if len(stamps) > 1 else 0.0
-            print(json.dumps({"count": state["count"], "rate_hz": state["count"] / el,
+            # arrival rate over the last two thirds of the window: the first third may still
+            # hold a backlog queued while the probe started
+            late = [x for x in arrivals if x >= t0 + el / 3]
+            print(json.dumps({"count": state["count"], "rate_hz": len(late) / (el * 2 / 3),
                               "stamp_rate_hz": (len(stamps) - 1) / span if span > 0 else 0.0,
                               "names": state["names"],
                               "stamp_steps_ns": sorted(set(d))[:5], "reordered": sum(1 for x in d if x <= 0)}))

@@ -71,5 +71,9 @@ TOPIC_TYPES = {
     "/fdi/decisions": "diagnostic_msgs/msg/DiagnosticArray",
     "/clock": "rosgraph_msgs/msg/Clock",
 }
-# Topics published transient-local (latched): a late subscriber still gets the last message
-TRANSIENT_LOCAL_TOPICS = frozenset({"/fdi/parity_model", "/fdi/ekf_gating", "/fdi/decisions"})
+# Topics published transient-local: a subscriber that asks for it gets the publisher's history on
+# joining (the latched coupling topics; the last seconds of measurements and ground truth, so that
+# a recorder loses nothing to the few seconds DDS may take to complete a match). Volatile
+# subscribers are compatible and get no history.
+TRANSIENT_LOCAL_TOPICS = frozenset({"/fdi/parity_model", "/fdi/ekf_gating", "/fdi/decisions",
+                                    TOPIC_MEASUREMENTS, TOPIC_GROUND_TRUTH})

@@ -22,16 +22,33 @@ from rclpy.signals import SignalHandlerOptions
 
 
 def make_executor():
-    """rclpy's C++ EventsExecutor (Jazzy: rclpy.experimental), about ten times less overhead per
-    callback than the SingleThreadedExecutor, which a 1 kHz stream needs; ``FDI_EXECUTOR=single``
-    selects the classic one."""
-    if os.environ.get("FDI_EXECUTOR", "events") != "single":
-        try:
-            from rclpy.experimental import EventsExecutor
-            return EventsExecutor()
-        except ImportError:
-            pass
+    """The classic SingleThreadedExecutor. (rclpy's experimental EventsExecutor has far less
+    overhead per callback, but in our tests a recorder on it silently stopped receiving after a
+    few seconds; ``FDI_EXECUTOR=events`` still selects it for experiments.) High-rate
+    subscribers avoid the per-message executor cost with :func:`drain` instead."""
+    if os.environ.get("FDI_EXECUTOR") == "events":
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor()
     return SingleThreadedExecutor()
+
+
+def drain(subscription, handler: Callable[[object], None], limit: int = 200) -> int:
+    """Take every message already queued in ``subscription`` and pass each to ``handler``.
+
+    Called from that subscription's own callback, it turns one executor wake-up per message into
+    one per batch: at 1 kHz the executor's wait-set handling would otherwise cost more than the
+    work. At most ``limit`` per call, so that timers and services still run while a subscriber
+    catches up on a backlog. Returns the number of messages taken.
+    """
+    n = 0
+    while n < limit:
+        with subscription.handle:
+            info = subscription.handle.take_message(subscription.msg_type, subscription.raw)
+        if info is None:
+            break
+        handler(info[0])
+        n += 1
+    return n
 
 
 def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[BaseException], ...] = (ValueError,),

@@ -14,7 +14,7 @@
     publish_clock: false  # Publish /clock and stamp with sim time (implied by factor != 1)
     ground_truth_rate: 100.0  # Rate of /actuator/ground_truth (Hz), 0 = off [0, 20000]
     diagnostics_rate: 1.0  # Rate of /diagnostics (Hz) [0.1, 100]
-    qos_depth: 1000  # History depth of the measurement publisher (a subscriber may lag this much) [1, 100000]
+    qos_depth: 5000  # History of the measurement publisher (transient local) [1, 100000]
     publish_batch: 2  # Samples produced per wake-up (stamps stay exact; adds (batch-1)/rate latency) [1, 1000]
     wait_for_subscribers: 0  # Start only when this many subscribers match the measurements [0, 1000]
     fault_ramp: 0.0  # Ramp time (s) of faults set at run time [0, 3600]

@@ -76,8 +76,11 @@ class EkfNode(Node):
         self.bank = FilterBank(v["filters"], 1.0 / v["sample_rate"], tunings)
         self.bad_frames = 0
         self.last_bad = ""
-        q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-        self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, q)
+        # transient local like the publisher: joining late (or while DDS completes the match) the
+        # filters start from the publisher's recent history instead of losing those samples
+        q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.sub_meas = self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurements, q)
         latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.create_subscription(JointState, TOPIC_GATING, self._on_gating, latched)
@@ -89,6 +92,10 @@ class EkfNode(Node):
         self.create_timer(1.0, self._diagnostics)
         self.processed = 0
         self.get_logger().info(f"running filters {', '.join(self.bank.filters)}")
+
+    def _on_measurements(self, msg: JointState) -> None:
+        self._on_measurement(msg)
+        ros_main.drain(self.sub_meas, self._on_measurement)
 
     def _on_measurement(self, msg: JointState) -> None:
         stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec

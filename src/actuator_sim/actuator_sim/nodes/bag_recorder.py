@@ -67,8 +67,12 @@ class BagRecorder(Node):
         self.bag.add_topic(topic, msgtype, qos(transient_local=transient_local, depth=min(self.depth, 1000)))
         clock = self.get_clock()
 
-        def on_message(data: bytes, topic: str = topic) -> None:
+        def write(data: bytes, topic: str = topic) -> None:
             self.bag.write(topic, clock.now().nanoseconds, data)
+
+        def on_message(data: bytes, topic: str = topic) -> None:
+            write(data)
+            ros_main.drain(self.subs[topic], write)  # the rest of the queue, in this wake-up
 
         self.subs[topic] = self.create_subscription(message_class(msgtype), topic, on_message, q, raw=True)
         self.get_logger().info(f"subscribed {topic} [{msgtype}]")

@@ -53,8 +53,8 @@ PARAMS = [
     Param("ground_truth_rate", 100.0, "Rate of /actuator/ground_truth (Hz), 0 = off", 0.0, 20000.0,
           read_only=True),
     Param("diagnostics_rate", 1.0, "Rate of /diagnostics (Hz)", 0.1, 100.0, read_only=True),
-    Param("qos_depth", 1000, "History depth of the measurement publisher (a subscriber may lag this much)",
-          1, 100000, read_only=True),
+    Param("qos_depth", 5000, "History of the measurement publisher (transient local): what a late or lagging "
+          "subscriber can still get", 1, 100000, read_only=True),
     Param("publish_batch", 2, "Samples produced per wake-up (stamps stay exact; adds (batch-1)/rate latency)",
           1, 1000, read_only=True),
     Param("wait_for_subscribers", 0, "Start only when this many subscribers match the measurements",
@@ -93,9 +93,11 @@ class SimNode(Node):
                 self.sim.set_runtime_fault(fp.kind, fp.lane, fp.magnitude(v[name]), self.fault_ramp)
 
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=v["qos_depth"],
-                         reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+                         reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.pub_meas = self.create_publisher(JointState, TOPIC_MEASUREMENTS, qos)
-        self.pub_truth = self.create_publisher(JointState, TOPIC_GROUND_TRUTH, 10)
+        truth_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                               durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.pub_truth = self.create_publisher(JointState, TOPIC_GROUND_TRUTH, truth_qos)
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.pub_clock = self.create_publisher(Clock, "/clock", 10) if self.sim_time_stamps else None
         self.create_subscription(Float64, TOPIC_DEMAND, self._on_demand, 10)
