@@ -75,13 +75,14 @@ def test_reordered_and_duplicate_stamps_are_dropped_gaps_predicted_across():
 def test_divergence_is_detected_by_the_nis_window_test_and_reset_with_a_reason():
     f = started(DdvFilterModel, ddv_tuning, np.array([0.1] * 4 + [1.0] * 4), np.array([1.0] * 4 + [2e7]))
     z = np.array([0.1] * 4 + [1.0] * 4)
-    for k in range(1, 3 * f.tuning.nis_window):
+    for k in range(1, 6 * f.tuning.nis_window):
         zk = z + (np.array([0.0] * 4 + [3.0, -3.0, 2.0, -2.0]) if k % 2 else 0.0)  # jumping sensors
         f.step(k * 1_000_000, zk, np.array([1.0] * 4 + [2e7]))
         if f.health.resets:
             break
     assert f.health.resets >= 1
-    assert "NIS over the last 500 samples" in f.health.last_reset_reason
+    assert "NIS over the last 500 updates" in f.health.last_reset_reason
+    assert k >= f.tuning.nis_window + 1000 * f.tuning.nis_persist  # only once the failure persisted
 
 
 @pytest.mark.parametrize("model", [DdvFilterModel, CylinderFilterModel])
@@ -125,3 +126,25 @@ def test_lean_update_equals_filterpys_update(model, tuning):
     assert np.allclose(lean.ekf.x, ref.ekf.x, rtol=1e-8, atol=1e-10)
     assert np.allclose(lean.ekf.P, ref.ekf.P, rtol=1e-6, atol=1e-12 * np.abs(ref.ekf.P).max())
     assert lean.nis == pytest.approx(ref.nis, rel=1e-6)
+
+
+def test_decimated_update_cycle_matches_the_full_rate_filter_closely():
+    """update_every = N (the paper's DSP cycle): state every sample, covariance and update every
+    N-th; the estimates stay close to the full-rate filter on the same data."""
+    from helpers import FRAME
+
+    from actuator_sim.scenario import from_mapping
+    from actuator_sim.simulator import Simulator
+
+    sim = Simulator(from_mapping({"duration": 2.0, "seed": 3, "profile": {"type": "pilot", "amplitude": 0.01}}))
+    full = ParameterEKF(DdvFilterModel(), ddv_tuning(), 1e-3)
+    t2 = ddv_tuning()
+    t2.update_every = 2
+    half = ParameterEKF(DdvFilterModel(), t2, 1e-3)
+    for k in range(2000):
+        z, u = FRAME.ddv(sim.step())
+        full.step(k * 1_000_000, z, u)
+        half.step(k * 1_000_000, z, u)
+    assert np.allclose(half.x[7:11], full.x[7:11], rtol=5e-3)  # coil resistances
+    assert half.x[11] == pytest.approx(full.x[11], rel=0.05)  # friction
+    assert half.health.accepted == full.health.accepted == 2000 and half.health.resets == 0

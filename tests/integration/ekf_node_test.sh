@@ -12,7 +12,7 @@ check "estimates are published" probe wait /ekf/cyl1/estimates --timeout 30
 check "healthy coil resistance near 10 ohm" probe until /ekf/ddv/estimates \
   --expr "abs(coil_resistance_1 - 10.0) < 0.2 and resets == 0" --window 10 --timeout 20
 probe rate /ekf/ddv/estimates --seconds 3 > "$IT_TMP/rate.json"
-check "estimates at 50 Hz" json "$IT_TMP/rate.json" "40 <= d['rate_hz'] <= 60"
+check "estimates at 50 Hz, stamps strictly increasing" json "$IT_TMP/rate.json" "40 <= d['rate_hz'] <= 60 and d['reordered'] == 0"
 
 # inject a x10 inner leakage on system 1 at run time
 check "inject inner leakage x10" "$RUN" actuator_sim sim_param set /sim_node fault.inner_leakage.system1 10.0

@@ -81,9 +81,13 @@ class Tuning:
     initial_sd: np.ndarray  # P0 per state
     t_para: float = 30.0  # s, eq. 8-9: how long missing excitation is tolerated
     nis_window: int = 500  # samples of the NIS chi-square test
-    nis_alpha: float = 1e-9  # false-reset probability of that test per window
+    nis_alpha: float = 1e-9  # false-alarm probability of that test per window
+    nis_persist: float = 2.0  # s the test must keep failing before the filter counts as diverged
+    #                           (an abrupt fault makes the NIS jump until the estimate follows it)
     max_gap: float = 0.05  # s, longer gaps reset the filter instead of predicting across
     max_step: float = 2e-3  # s, gaps are predicted in steps no longer than this
+    update_every: int = 1  # covariance propagation and measurement update every N samples (the
+    #                        paper's DSP cycle: 5 ms DDV, 2 ms cylinder); the state follows every sample
 
 
 class Excitation:
@@ -152,6 +156,11 @@ class ParameterEKF:
         self._qd = (tuning.process_sd / self.scale[:model.n_dyn]) ** 2
         self._qp = (tuning.parameter_sd / self.scale[model.n_dyn:]) ** 2
         self._nis_sum = 0.0
+        self._count = 0
+        self._pending = 0.0
+        self._over_since: int | None = None
+        self._w_inv: np.ndarray | None = None
+        self._w_dt = 0.0
         self.initialized = False
         self.p_nodata = self._nodata_variance(dt_nominal)
 
@@ -171,6 +180,10 @@ class ParameterEKF:
         self.t_ns = None
         self._nis.clear()
         self._nis_sum = 0.0
+        self._count = 0
+        self._pending = 0.0
+        self._over_since = None
+        self._w_inv = None
         if x is not None:
             self._start(x)
 
@@ -222,15 +235,48 @@ class ParameterEKF:
         if dt > 1.5 * self.dt_nominal:
             h.gaps += 1
         steps = max(1, math.ceil(dt / self.tuning.max_step - 1e-9))
-        for _ in range(steps):
-            self.predict(dt / steps, self.u_prev)
-        self.update(z)
+        self._count += 1
+        if self._count % self.tuning.update_every and self._w_inv is not None:
+            # between update cycles: the state follows the inputs, P waits for the cycle
+            for _ in range(steps):
+                self._predict_state(dt / steps, self.u_prev)
+            self._pending += dt
+        else:
+            total = self._pending + dt
+            self._pending = 0.0
+            if total > dt:  # end of a decimated cycle: one covariance step over the whole cycle
+                for _ in range(steps):
+                    self._predict_state(dt / steps, self.u_prev)
+                self.predict(total, self.u_prev, state=False)
+            else:
+                for _ in range(steps):
+                    self.predict(dt / steps, self.u_prev)
+            self.update(z)
+            self._check()
         self.t_ns, self.u_prev = stamp_ns, u.copy()
         h.accepted += 1
-        self._check()
         return True
 
-    def predict(self, dt: float, u: np.ndarray) -> None:
+    def _predict_state(self, dt: float, u: np.ndarray) -> None:
+        """ROS2 step of the dynamic states only, with the W matrix of the last full prediction
+        (ROS2 keeps order two with any W), rebuilt if the step size changed."""
+        s, nd = self.scale, self.nd
+        if self._w_inv is None or abs(dt - self._w_dt) > 1e-12:
+            self._w_inv = inv_small(self._Ind - (GAMMA * dt) * self._Fdd)
+            self._w_dt = dt
+        sd = s[:nd]
+        work = self.ekf.x * s
+        model, u_ = self.model, u
+
+        def f(xd):
+            work[:nd] = xd * sd
+            return model.derivatives(work, u_) / sd
+
+        xi = self.ekf.x.copy()
+        xi[:nd] = ros2_step(xi[:nd], dt, f, self._w_inv)
+        self.ekf.x = xi
+
+    def predict(self, dt: float, u: np.ndarray, state: bool = True) -> None:
         """Eq. 6-9: implicit-Euler transition for P, random-walk parameters with limited variance.
 
         ``F = [[F_dd, F_dp], [0, 0]]`` (parameters are constant in the model), so
@@ -251,16 +297,20 @@ class ParameterEKF:
         phi[:nd, nd:] = dt * (A @ Fdp)
         a = (1.0 - dt / self.tuning.t_para) if self.parameters_enabled else 1.0
         phi.flat[self._pdiag] = a
-        # state: ROS2 step on the dynamic states (W = I - gamma*dt*F_dd)
-        w_inv = inv_small(self._Ind - (GAMMA * dt) * Fdd)
-        work = x.copy()
+        self._Fdd = Fdd
+        if state:  # state: ROS2 step on the dynamic states (W = I - gamma*dt*F_dd)
+            self._w_inv = inv_small(self._Ind - (GAMMA * dt) * Fdd)
+            self._w_dt = dt
+            work = x.copy()
 
-        def f(xd):
-            work[:nd] = xd * sd
-            return model.derivatives(work, u) / sd
+            def f(xd):
+                work[:nd] = xd * sd
+                return model.derivatives(work, u) / sd
 
-        xi = self.ekf.x.copy()
-        xi[:nd] = ros2_step(xi[:nd], dt, f, w_inv)
+            xi = self.ekf.x.copy()
+            xi[:nd] = ros2_step(xi[:nd], dt, f, self._w_inv)
+        else:
+            xi = self.ekf.x.copy()
         P = phi @ self.ekf.P @ phi.T
         P.flat[self._diag[:nd]] += self._qd * dt
         if self.parameters_enabled:
@@ -327,9 +377,15 @@ class ParameterEKF:
             mean = self._nis_sum / len(self._nis)
             self.health.nis_window_mean = mean
             if mean > self._nis_limit:
-                self.reset(f"NIS over the last {len(self._nis)} samples is {mean:.1f} per sample, above the "
-                           f"chi-square limit {self._nis_limit:.1f} (m = {self.m}): the filter diverged")
-                return
+                if self._over_since is None:
+                    self._over_since = self.t_ns
+                elif (self.t_ns - self._over_since) * 1e-9 >= self.tuning.nis_persist:
+                    self.reset(f"NIS over the last {len(self._nis)} updates is {mean:.1f} per update, above the "
+                               f"chi-square limit {self._nis_limit:.1f} (m = {self.m}) for "
+                               f"{self.tuning.nis_persist:g} s: the filter diverged")
+                    return
+            else:
+                self._over_since = None
         d = self.ekf.P.flat[self._diag]
         if not (d.min() > 0.0 and np.isfinite(d.sum() + self.ekf.x.sum())):
             self.reset("covariance lost positive definiteness or the state became non-finite")

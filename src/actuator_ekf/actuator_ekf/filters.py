@@ -63,12 +63,14 @@ class FilterBank:
         fm = self.frame
         dt = 1e-3 if self.stamp_ns is None else max((stamp_ns - self.stamp_ns) * 1e-9, 0.0)
         used = False
+        spool = None
         for name, f in self.filters.items():
             if name == "ddv":
                 z, u = fm.ddv(values)
                 self.excitation[name].update(float(np.mean(u[:COILS])), dt)
             else:
-                spool = fm.spool_position(values, self.sensor_valid[COILS:])
+                if spool is None:
+                    spool = fm.spool_position(values, self.sensor_valid[COILS:])
                 z, u = fm.cylinder(values, int(name[-1]), spool)
                 self.excitation[name].update(spool, dt)
             used |= f.step(stamp_ns, z, u)

@@ -5,13 +5,16 @@
     filters: ["ddv", "cyl1", "cyl2"]  # Filters to run (ddv, cyl1, cyl2)
     sample_rate: 1000.0  # Nominal measurement rate (Hz)
     publish_rate: 50.0  # Rate of the estimate topics (Hz)
+    batch_period: 0.02  # Measurements are taken from the queue in batches every this many seconds
     ddv.process_sd: [0.0002, 0.0002, 0.0002, 0.0002, 0.0002, 0.05, 1.0e-06]  # Process noise sd per dynamic state (per sqrt(s))
     ddv.parameter_sd: [0.05, 0.05, 0.05, 0.05, 0.2, 2.0, 0.002, 0.002, 0.002, 0.002, 5.0, 5.0, 5.0, 5.0]  # Random-walk sd per parameter (per sqrt(s)), eq. 7
     ddv.measurement_sd: [0.001, 0.001, 0.001, 0.001, 0.005, 0.005, 0.005, 0.005]  # Measurement noise sd per output
     ddv.initial_sd: [0.001, 0.001, 0.001, 0.001, 0.001, 0.01, 2.0e-05, 1.0, 1.0, 1.0, 1.0, 2.0, 20.0, 0.1, 0.1, 0.1, 0.1, 500.0, 500.0, 500.0, 500.0]  # Initial sd per state (P0)
     ddv.t_para: 30.0  # T_para of eq. 8-9 (s): how long missing excitation is tolerated
+    ddv.update_every: 5  # Covariance step and measurement update every N samples (state: every sample)
     cylinder.process_sd: [200000.0, 200000.0]  # Process noise sd per dynamic state (per sqrt(s))
     cylinder.parameter_sd: [3.0e-13, 0.0001, 1.0e+06, 1.0e-07, 1.0e-07, 1.0e-07, 1.0e-07]  # Random-walk sd per parameter (per sqrt(s)), eq. 7
     cylinder.measurement_sd: [20000.0, 20000.0]  # Measurement noise sd per output
     cylinder.initial_sd: [50000.0, 50000.0, 1.0e-13, 0.003, 3.0e+08, 1.0e-05, 1.0e-05, 1.0e-05, 1.0e-05]  # Initial sd per state (P0)
     cylinder.t_para: 30.0  # T_para of eq. 8-9 (s): how long missing excitation is tolerated
+    cylinder.update_every: 2  # Covariance step and measurement update every N samples (state: every sample)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import sys
 
 import numpy as np
+import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -31,7 +32,7 @@ NODE_NAME = "ekf_node"
 TOPIC_GATING = "/fdi/ekf_gating"
 
 
-def _tuning_params(prefix: str, t: Tuning) -> list[Param]:
+def _tuning_params(prefix: str, t: Tuning, update_every: int) -> list[Param]:
     return [
         Param(f"{prefix}.process_sd", t.process_sd.tolist(), "Process noise sd per dynamic state (per sqrt(s))",
               read_only=True),
@@ -42,15 +43,21 @@ def _tuning_params(prefix: str, t: Tuning) -> list[Param]:
         Param(f"{prefix}.initial_sd", t.initial_sd.tolist(), "Initial sd per state (P0)", read_only=True),
         Param(f"{prefix}.t_para", t.t_para, "T_para of eq. 8-9 (s): how long missing excitation is tolerated",
               0.01, 1e5, read_only=True),
+        Param(f"{prefix}.update_every", update_every, "Covariance step and measurement update every N samples "
+              "(state: every sample); the paper's DSP cycle was 5 ms (DDV) and 2 ms (cylinder)", 1, 100,
+              read_only=True),
     ]
 
 
 PARAMS = [
     Param("filters", list(FILTERS), "Filters to run (ddv, cyl1, cyl2)", read_only=True),
     Param("sample_rate", 1000.0, "Nominal measurement rate (Hz)", 10.0, 20000.0, read_only=True),
-    Param("publish_rate", 50.0, "Rate of the estimate topics (Hz)", 0.1, 1000.0, read_only=True),
-    *_tuning_params("ddv", ddv_tuning()),
-    *_tuning_params("cylinder", cylinder_tuning()),
+    Param("publish_rate", 50.0, "Rate of the estimate topics (Hz of sample time; at most one per batch)",
+          0.1, 1000.0, read_only=True),
+    Param("batch_period", 0.02, "Measurements are taken from the queue in batches every this many seconds "
+          "(one wake-up per batch instead of per sample)", 0.0005, 1.0, read_only=True),
+    *_tuning_params("ddv", ddv_tuning(), 5),  # the paper's DSP cycles: 5 ms DDV, 2 ms cylinder
+    *_tuning_params("cylinder", cylinder_tuning(), 2),
 ]
 
 
@@ -64,7 +71,7 @@ def _tuning(v: dict, prefix: str, base: Tuning) -> Tuning:
         if not np.all(np.isfinite(a)) or np.any(a <= 0):
             raise ValueError(f"parameter {prefix}.{key}: every value must be finite and > 0, got {a.tolist()}")
         arrays[key] = a
-    return Tuning(**arrays, t_para=v[f"{prefix}.t_para"])
+    return Tuning(**arrays, t_para=v[f"{prefix}.t_para"], update_every=v[f"{prefix}.update_every"])
 
 
 class EkfNode(Node):
@@ -80,7 +87,11 @@ class EkfNode(Node):
         # filters start from the publisher's recent history instead of losing those samples
         q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.sub_meas = self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurements, q)
+        # The measurement subscription lives on a helper node that no executor spins: a timer takes
+        # the queued samples in batches, so the process wakes 100 times a second, not 1000.
+        self.intake = rclpy.create_node(f"{NODE_NAME}_intake", context=self.context)
+        self.sub_meas = self.intake.create_subscription(JointState, TOPIC_MEASUREMENTS, lambda _m: None, q)
+        self.create_timer(v["batch_period"], self._take_batch)
         latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.create_subscription(JointState, TOPIC_GATING, self._on_gating, latched)
@@ -88,14 +99,30 @@ class EkfNode(Node):
                      for name in self.bank.filters}
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
-        self.create_timer(1.0 / v["publish_rate"], self._publish)
+        self.publish_period_ns = round(1e9 / v["publish_rate"])
+        self.next_publish_ns: int | None = None
+        self.last_published_ns: int | None = None
         self.create_timer(1.0, self._diagnostics)
         self.processed = 0
         self.get_logger().info(f"running filters {', '.join(self.bank.filters)}")
 
-    def _on_measurements(self, msg: JointState) -> None:
-        self._on_measurement(msg)
-        ros_main.drain(self.sub_meas, self._on_measurement)
+    def _take_batch(self) -> None:
+        """Take the queued samples; publish estimates when a publish period of sample time passed
+        (so the estimate rate follows the data: also right for a replay faster than real time)."""
+        ros_main.drain(self.sub_meas, self._on_measurement, limit=5000)
+        st = self.bank.stamp_ns
+        if st is None:
+            return
+        if self.next_publish_ns is None or st - self.next_publish_ns > 10 * self.publish_period_ns:
+            self.next_publish_ns = st  # start, or far behind (a gap): restart the schedule
+        if st >= self.next_publish_ns and st != self.last_published_ns:
+            self.next_publish_ns += self.publish_period_ns
+            self.last_published_ns = st
+            self._publish()
+
+    def destroy_node(self) -> None:
+        self.intake.destroy_node()
+        super().destroy_node()
 
     def _on_measurement(self, msg: JointState) -> None:
         stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
