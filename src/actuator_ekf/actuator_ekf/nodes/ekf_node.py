@@ -54,7 +54,7 @@ PARAMS = [
     Param("sample_rate", 1000.0, "Nominal measurement rate (Hz)", 10.0, 20000.0, read_only=True),
     Param("publish_rate", 50.0, "Rate of the estimate topics (Hz of sample time; at most one per batch)",
           0.1, 1000.0, read_only=True),
-    Param("batch_period", 0.02, "Measurements are taken from the queue in batches every this many seconds "
+    Param("batch_period", 0.01, "Measurements are taken from the queue in batches every this many seconds "
           "(one wake-up per batch instead of per sample)", 0.0005, 1.0, read_only=True),
     *_tuning_params("ddv", ddv_tuning(), 5),  # the paper's DSP cycles: 5 ms DDV, 2 ms cylinder
     *_tuning_params("cylinder", cylinder_tuning(), 2),
@@ -100,7 +100,7 @@ class EkfNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.publish_period_ns = round(1e9 / v["publish_rate"])
-        self.next_publish_ns: int | None = None
+        self.due_ns: int | None = None
         self.last_published_ns: int | None = None
         self.create_timer(1.0, self._diagnostics)
         self.processed = 0
@@ -113,10 +113,11 @@ class EkfNode(Node):
         st = self.bank.stamp_ns
         if st is None:
             return
-        if self.next_publish_ns is None or st - self.next_publish_ns > 10 * self.publish_period_ns:
-            self.next_publish_ns = st  # start, or far behind (a gap): restart the schedule
-        if st >= self.next_publish_ns and st != self.last_published_ns:
-            self.next_publish_ns += self.publish_period_ns
+        # one frame per publish period of sample time, at most one per batch
+        if self.due_ns is None or st - self.due_ns > self.publish_period_ns:
+            self.due_ns = st  # start, or after a gap: restart the schedule
+        if st >= self.due_ns and st != self.last_published_ns:
+            self.due_ns += self.publish_period_ns
             self.last_published_ns = st
             self._publish()
 
