@@ -106,8 +106,10 @@ def data(seconds=3.0):
     return ddv, cyl
 
 
-def time_ours(model, tuning, samples):
-    f = ParameterEKF(model(), tuning(), 1e-3)
+def time_ours(model, tuning, samples, update_every=1):
+    t = tuning()
+    t.update_every = update_every
+    f = ParameterEKF(model(), t, 1e-3)
     t0 = time.perf_counter()
     for k, (z, u) in enumerate(samples):
         f.step(k * 1_000_000, z, u)
@@ -162,6 +164,11 @@ def main() -> int:
     print(f"  {'filter':22s} {'ours':>8s} {'naive':>9s} {'speed-up':>9s} {'target':>7s} {'DSP cycle/ours':>15s}")
     for name, ours, naive, target, dsp in rows:
         print(f"  {name:22s} {ours:8.1f} {naive:9.1f} {naive / ours:8.1f}x {target:6d}  {dsp / ours:14.0f}x")
+    print("per 1 kHz sample with ekf_node's update cycles (state every sample, covariance + update every N):")
+    for name, model, tuning, samples, n in (("DDV, N = 5", DdvFilterModel, ddv_tuning, ddv, 5),
+                                            ("cylinder, N = 2", CylinderFilterModel, cylinder_tuning, cyl, 2)):
+        cost = statistics.median(time_ours(model, tuning, samples, n) for _ in range(a.repeats))
+        print(f"  {name:22s} {cost:8.1f} us per sample")
     if a.live_seconds > 0:
         print(f"ekf_node CPU on a live 1 kHz stream (3 filters): {live(a.live_seconds):.2f} core")
     return 0
