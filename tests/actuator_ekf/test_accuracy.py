@@ -38,8 +38,9 @@ def test_healthy_friction_within_10_percent(healthy):
     assert np.all(np.abs(est / truth(rec, "coulomb_friction")[late] - 1) < 0.10)
 
 
-@pytest.mark.xfail(strict=True, reason="measured: D_vis about 10-12 N s/m against 20 under the pilot profile "
-                                       "(spool speeds of a few mm/s leave D_vis hidden behind back-EMF and friction)")
+@pytest.mark.xfail(strict=True, reason="measured: D_vis 23-24 +- 5 N s/m against 20 (+18 %) under the pilot "
+                                       "profile, where spool speeds of a few mm/s leave D_vis hidden behind the "
+                                       "back-EMF damping and the friction knee (docs/ekf.md, observability)")
 def test_healthy_viscous_damping_within_10_percent(healthy):
     rec, _, _ = healthy
     late = rec["t"] >= 2.0

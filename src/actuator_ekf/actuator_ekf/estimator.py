@@ -86,6 +86,7 @@ class Tuning:
     #                           (an abrupt fault makes the NIS jump until the estimate follows it)
     max_gap: float = 0.05  # s, longer gaps reset the filter instead of predicting across
     max_step: float = 2e-3  # s, gaps are predicted in steps no longer than this
+    state_substeps: int = 1  # ROS2 steps per sample for the state prediction
     update_every: int = 1  # covariance propagation and measurement update every N samples (the
     #                        paper's DSP cycle: 5 ms DDV, 2 ms cylinder); the state follows every sample
 
@@ -133,6 +134,7 @@ class ParameterEKF:
         if update_method not in ("lean", "filterpy"):
             raise ValueError(f"update_method: lean or filterpy, got {update_method!r}")
         self.update_method = update_method
+        self.state_substeps = tuning.state_substeps
         self.model = model
         self.tuning = tuning
         self.dt_nominal = dt_nominal
@@ -262,7 +264,7 @@ class ParameterEKF:
         (ROS2 keeps order two with any W), rebuilt if the step size changed."""
         s, nd = self.scale, self.nd
         if self._w_inv is None or abs(dt - self._w_dt) > 1e-12:
-            self._w_inv = inv_small(self._Ind - (GAMMA * dt) * self._Fdd)
+            self._w_inv = inv_small(self._Ind - (GAMMA * dt / self.state_substeps) * self._Fdd)
             self._w_dt = dt
         sd = s[:nd]
         work = self.ekf.x * s
@@ -273,7 +275,9 @@ class ParameterEKF:
             return model.derivatives(work, u_) / sd
 
         xi = self.ekf.x.copy()
-        xi[:nd] = ros2_step(xi[:nd], dt, f, self._w_inv)
+        h = dt / self.state_substeps
+        for _ in range(self.state_substeps):
+            xi[:nd] = ros2_step(xi[:nd], h, f, self._w_inv)
         self.ekf.x = xi
 
     def predict(self, dt: float, u: np.ndarray, state: bool = True) -> None:
@@ -299,7 +303,7 @@ class ParameterEKF:
         phi.flat[self._pdiag] = a
         self._Fdd = Fdd
         if state:  # state: ROS2 step on the dynamic states (W = I - gamma*dt*F_dd)
-            self._w_inv = inv_small(self._Ind - (GAMMA * dt) * Fdd)
+            self._w_inv = inv_small(self._Ind - (GAMMA * dt / self.state_substeps) * Fdd)
             self._w_dt = dt
             work = x.copy()
 
@@ -308,7 +312,9 @@ class ParameterEKF:
                 return model.derivatives(work, u) / sd
 
             xi = self.ekf.x.copy()
-            xi[:nd] = ros2_step(xi[:nd], dt, f, self._w_inv)
+            h = dt / self.state_substeps
+            for _ in range(self.state_substeps):
+                xi[:nd] = ros2_step(xi[:nd], h, f, self._w_inv)
         else:
             xi = self.ekf.x.copy()
         P = phi @ self.ekf.P @ phi.T

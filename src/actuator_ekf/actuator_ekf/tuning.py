@@ -16,6 +16,10 @@ def ddv_tuning() -> Tuning:
         measurement_sd=np.array([1e-3] * 4 + [5e-3] * 4),
         initial_sd=np.array([1e-3] * 5 + [0.01, 2e-5] + [1.0] * 4 + [2.0, 20.0] + [0.1] * 4 + [500.0] * 4),
         t_para=30.0,
+        # two ROS2 steps per 1 ms sample for the 170 Hz spool mode: with one, the numerical damping
+        # of the prediction is taken out of D_vis (measured: 10 N s/m with one step, 24 with two,
+        # 28 with four, against 20; the simulated plant itself runs two steps per sample)
+        state_substeps=2,
     )
 
 
