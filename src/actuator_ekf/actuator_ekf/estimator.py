@@ -216,7 +216,7 @@ class ParameterEKF:
         """Process one sample: ``z`` measured outputs at the stamp, ``u`` the inputs held from the
         stamp on (used for the next prediction). Returns True when the sample was used."""
         h = self.health
-        if not (np.all(np.isfinite(z)) and np.all(np.isfinite(u))):
+        if not (np.isfinite(z).all() and np.isfinite(u).all()):
             h.rejected_nonfinite += 1
             return False
         if self.t_ns is not None and stamp_ns <= self.t_ns:

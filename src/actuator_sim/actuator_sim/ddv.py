@@ -109,7 +109,7 @@ def jacobian_params(x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
     force = (kf / lm) * ph + km * y - csp * y - dv * yd - fc * phi - kff * dp * y - fstop
     ix = DDV.index
     G = np.zeros((N_STATES, DDV.size))
-    G[range(COILS), range(COILS)] = -i
+    G.flat[_G_R_DIAG] = -i
     G[:COILS, ix["leakage_inductance"]] = r * i / ls
     G[I_PSI_H, ix["leakage_inductance"]] = -lm * isum / (ls * tau)
     G[I_PSI_H, ix["main_inductance"]] = isum / tau
@@ -136,6 +136,11 @@ SENSOR_BIAS = slice(DDV.idx("sensor_bias_1"), DDV.idx("sensor_bias_1") + COILS)
 SENSOR_SCALE = slice(DDV.idx("sensor_scale_1"), DDV.idx("sensor_scale_1") + COILS)
 _BIAS0 = SENSOR_BIAS.start
 _SCALE0 = SENSOR_SCALE.start
+# flat indices of the diagonal blocks the Jacobians fill (numpy fancy indexing is slow)
+_G_R_DIAG = np.array([k * DDV.size + k for k in range(COILS)])
+_H_I_DIAG = np.array([k * N_STATES + k for k in range(COILS)])
+_D_BIAS = np.array([(COILS + k) * DDV.size + _BIAS0 + k for k in range(COILS)])
+_D_SCALE = np.array([(COILS + k) * DDV.size + _SCALE0 + k for k in range(COILS)])
 
 
 def outputs(x: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -148,7 +153,7 @@ def output_jacobian_state(x: np.ndarray, p: np.ndarray) -> np.ndarray:
     """d(outputs)/dx (8x7)."""
     g = 1.0 / p[DDV.index["leakage_inductance"]]
     H = np.zeros((N_OUTPUTS, N_STATES))
-    H[range(COILS), range(COILS)] = g
+    H.flat[_H_I_DIAG] = g
     H[:COILS, I_PSI_H] = -g
     H[COILS:, I_Y] = p[_SCALE0:_SCALE0 + COILS]
     return H
@@ -159,8 +164,8 @@ def output_jacobian_params(x: np.ndarray, p: np.ndarray) -> np.ndarray:
     ls = p[DDV.index["leakage_inductance"]]
     D = np.zeros((N_OUTPUTS, DDV.size))
     D[:COILS, DDV.index["leakage_inductance"]] = -(x[:COILS] - x[I_PSI_H]) / (ls * ls)
-    D[range(COILS, 2 * COILS), range(_BIAS0, _BIAS0 + COILS)] = 1.0
-    D[range(COILS, 2 * COILS), range(_SCALE0, _SCALE0 + COILS)] = x[I_Y]
+    D.flat[_D_BIAS] = 1.0
+    D.flat[_D_SCALE] = x[I_Y]
     return D
 
 
