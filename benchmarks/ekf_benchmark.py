@@ -164,6 +164,19 @@ def main() -> int:
     print(f"  {'filter':22s} {'ours':>8s} {'naive':>9s} {'speed-up':>9s} {'target':>7s} {'DSP cycle/ours':>15s}")
     for name, ours, naive, target, dsp in rows:
         print(f"  {name:22s} {ours:8.1f} {naive:9.1f} {naive / ours:8.1f}x {target:6d}  {dsp / ours:14.0f}x")
+    print("measurement update alone, DDV filter (21 states, 8 outputs), us:")
+    for method in ("lean", "filterpy"):
+        f = ParameterEKF(DdvFilterModel(), ddv_tuning(), 1e-3, update_method=method)
+        for k, (z, u) in enumerate(ddv[:200]):
+            f.step(k * 1_000_000, z, u)
+        z = ddv[200][0]
+        reps = []
+        for _ in range(a.repeats):
+            t0 = time.perf_counter()
+            for _ in range(500):
+                f.update(z)
+            reps.append((time.perf_counter() - t0) / 500 * 1e6)
+        print(f"  {method:22s} {statistics.median(reps):8.1f}")
     print("per 1 kHz sample with ekf_node's update cycles (state every sample, covariance + update every N):")
     for name, model, tuning, samples, n in (("DDV, N = 5", DdvFilterModel, ddv_tuning, ddv, 5),
                                             ("cylinder, N = 2", CylinderFilterModel, cylinder_tuning, cyl, 2)):

@@ -163,6 +163,7 @@ class ParameterEKF:
         self._over_since: int | None = None
         self._w_inv: np.ndarray | None = None
         self._w_dt = 0.0
+        self._w_stale = True
         self.initialized = False
         self.p_nodata = self._nodata_variance(dt_nominal)
 
@@ -263,7 +264,8 @@ class ParameterEKF:
         """ROS2 step of the dynamic states only, with the W matrix of the last full prediction
         (ROS2 keeps order two with any W), rebuilt if the step size changed."""
         s, nd = self.scale, self.nd
-        if self._w_inv is None or abs(dt - self._w_dt) > 1e-12:
+        if self._w_inv is None or abs(dt - self._w_dt) > 1e-12 or self._w_stale:
+            self._w_stale = False
             self._w_inv = inv_small(self._Ind - (GAMMA * dt / self.state_substeps) * self._Fdd)
             self._w_dt = dt
         sd = s[:nd]
@@ -302,21 +304,9 @@ class ParameterEKF:
         a = (1.0 - dt / self.tuning.t_para) if self.parameters_enabled else 1.0
         phi.flat[self._pdiag] = a
         self._Fdd = Fdd
-        if state:  # state: ROS2 step on the dynamic states (W = I - gamma*dt*F_dd)
-            self._w_inv = inv_small(self._Ind - (GAMMA * dt / self.state_substeps) * Fdd)
-            self._w_dt = dt
-            work = x.copy()
-
-            def f(xd):
-                work[:nd] = xd * sd
-                return model.derivatives(work, u) / sd
-
-            xi = self.ekf.x.copy()
-            h = dt / self.state_substeps
-            for _ in range(self.state_substeps):
-                xi[:nd] = ros2_step(xi[:nd], h, f, self._w_inv)
-        else:
-            xi = self.ekf.x.copy()
+        self._w_stale = True  # a fresh Jacobian: rebuild W for the state steps
+        if state:
+            self._predict_state(dt, u)
         P = phi @ self.ekf.P @ phi.T
         P.flat[self._diag[:nd]] += self._qd * dt
         if self.parameters_enabled:
@@ -324,7 +314,7 @@ class ParameterEKF:
         P += P.T
         P *= 0.5
         self.ekf.P = P
-        self.ekf.x = self.model.clamp(xi * s) / s
+        self.ekf.x = self.model.clamp(self.ekf.x * s) / s
 
     def update(self, z: np.ndarray) -> None:
         """Measurement update through filterpy (invalid outputs are left out)."""

@@ -3,6 +3,7 @@
     ekf_report fig2 [--out docs/figures/ekf_fig2_leakage.png]    paper Fig. 2: leakage estimate vs injected
     ekf_report faults                                           plant faults: time to 10 % of the true value
     ekf_report observability                                    local identifiability per operating profile
+    ekf_report substeps                                         D_vis against the prediction's ROS2 steps
 
 Each prints Markdown (the figure command prints where it wrote the PNG); docs/ekf.md holds the
 output of the last run with its date.
@@ -183,6 +184,33 @@ def observability() -> int:
     return 0
 
 
+def substeps() -> int:
+    """How the discretization of the state prediction shows in the damping estimate."""
+    from actuator_sim.channels import MEASUREMENT_CHANNELS
+    from actuator_sim.scenario import from_mapping
+    from actuator_sim.simulator import Simulator
+
+    from ..frames import FrameMap
+    from ..models import DdvFilterModel
+    from ..tuning import ddv_tuning
+
+    sc = from_mapping({"duration": 6.0, "seed": 3, "profile": PILOT})
+    sim = Simulator(sc)
+    fm = FrameMap(MEASUREMENT_CHANNELS)
+    data = [fm.ddv(sim.step()) for _ in range(sc.samples)]
+    k = DdvFilterModel().state_names.index("viscous_damping")
+    print("| ROS2 steps per sample in the DDV prediction | D_vis at 6 s (+-1 sd), truth 20 N s/m |")
+    print("|---|---|")
+    for n in (1, 2, 4):
+        t = ddv_tuning()
+        t.state_substeps = n
+        f = ParameterEKF(DdvFilterModel(), t, 1e-3)
+        for i, (z, u) in enumerate(data):
+            f.step(i * 1_000_000, z, u)
+        print(f"| {n} | {f.x[k]:.1f} +- {f.sd[k]:.1f} |")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="ekf_report", description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -190,11 +218,14 @@ def main(argv: list[str] | None = None) -> int:
     f.add_argument("--out", default="docs/figures/ekf_fig2_leakage.png")
     sub.add_parser("faults")
     sub.add_parser("observability")
+    sub.add_parser("substeps")
     a = ap.parse_args(argv)
     if a.cmd == "fig2":
         return fig2(a.out)
     if a.cmd == "faults":
         return faults()
+    if a.cmd == "substeps":
+        return substeps()
     return observability()
 
 
