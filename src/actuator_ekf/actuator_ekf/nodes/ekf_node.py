@@ -52,7 +52,7 @@ def _tuning_params(prefix: str, t: Tuning, update_every: int) -> list[Param]:
 PARAMS = [
     Param("filters", list(FILTERS), "Filters to run (ddv, cyl1, cyl2)", read_only=True),
     Param("sample_rate", 1000.0, "Nominal measurement rate (Hz)", 10.0, 20000.0, read_only=True),
-    Param("publish_rate", 50.0, "Rate of the estimate topics (Hz of sample time; at most one per batch)",
+    Param("publish_rate", 50.0, "Rate of the estimate topics (Hz of sample time)",
           0.1, 1000.0, read_only=True),
     Param("batch_period", 0.01, "Measurements are taken from the queue in batches every this many seconds "
           "(one wake-up per batch instead of per sample)", 0.0005, 1.0, read_only=True),
@@ -101,24 +101,23 @@ class EkfNode(Node):
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.publish_period_ns = round(1e9 / v["publish_rate"])
         self.due_ns: int | None = None
-        self.last_published_ns: int | None = None
         self.create_timer(1.0, self._diagnostics)
         self.processed = 0
         self.get_logger().info(f"running filters {', '.join(self.bank.filters)}")
 
     def _take_batch(self) -> None:
-        """Take the queued samples; publish estimates when a publish period of sample time passed
-        (so the estimate rate follows the data: also right for a replay faster than real time)."""
         ros_main.drain(self.sub_meas, self._on_measurement, limit=5000)
+
+    def _schedule(self) -> None:
+        """Publish estimates once per publish period of *sample* time (also right for a replay
+        faster than real time, and independent of how the samples were batched)."""
         st = self.bank.stamp_ns
         if st is None:
             return
-        # one frame per publish period of sample time, at most one per batch
-        if self.due_ns is None or st - self.due_ns > self.publish_period_ns:
+        if self.due_ns is None or st - self.due_ns > 10 * self.publish_period_ns:
             self.due_ns = st  # start, or after a gap: restart the schedule
-        if st >= self.due_ns and st != self.last_published_ns:
+        if st >= self.due_ns:
             self.due_ns += self.publish_period_ns
-            self.last_published_ns = st
             self._publish()
 
     def destroy_node(self) -> None:
@@ -130,6 +129,7 @@ class EkfNode(Node):
         try:
             if self.bank.process(stamp, msg.name, np.asarray(msg.position, dtype=float)):
                 self.processed += 1
+                self._schedule()
         except ValueError as e:
             self.bad_frames += 1
             if self.bad_frames == 1 or self.bad_frames % 1000 == 0:

@@ -1,8 +1,10 @@
 """sim_monitor: a terminal view of the simulated actuator, one line at a time.
 
 Prints a status line every ``period`` seconds (demand, ram position, LVDT lane spread, coil
-currents, chamber pressures) and a line whenever a fault starts or ends according to
-``/actuator/ground_truth``. With ``exit_after_idle`` > 0 it exits once measurements stopped for
+currents, chamber pressures), a line whenever a fault starts or ends according to
+``/actuator/ground_truth``, and, when an EKF node runs, its latest parameter estimates
+(``/ekf/ddv/estimates``, ``/ekf/cyl1/estimates``, ``/ekf/cyl2/estimates``; read by channel name).
+With ``exit_after_idle`` > 0 it exits once measurements stopped for
 that long (the end of a scenario).
 """
 
@@ -38,6 +40,10 @@ class SimMonitor(Node):
         qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
         self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, qos)
         self.create_subscription(JointState, TOPIC_GROUND_TRUTH, self._on_truth, 100)
+        self.estimates: dict[str, dict[str, float]] = {}
+        for f in ("ddv", "cyl1", "cyl2"):
+            self.create_subscription(JointState, f"/ekf/{f}/estimates",
+                                     lambda m, f=f: self.estimates.__setitem__(f, dict(zip(m.name, m.position))), 10)
         self.faults: dict[str, float] = {}
         self.t0: int | None = None
         self.next_line = 0.0
@@ -65,6 +71,22 @@ class SimMonitor(Node):
         print(f"t={t:8.3f} s  x_cmd {v[M['x_cmd']] * 1e3:+6.2f} mm  x_ram {v[M['x_ram']] * 1e3:+6.2f} mm  "
               f"LVDT spread {lv.max() - lv.min():5.2f} V  i [{' '.join(f'{c:+5.2f}' for c in cur)}] A  "
               f"pA1-pB1 {(v[M['pA1']] - v[M['pB1']]) / 1e5:+6.1f} bar", flush=True)
+        line = self._estimate_line()
+        if line:
+            print(f"{'':12s}EKF  {line}", flush=True)
+
+    def _estimate_line(self) -> str:
+        d = self.estimates.get("ddv")
+        parts = []
+        if d:
+            r = " ".join(f"{d.get(f'coil_resistance_{j}', float('nan')):5.2f}" for j in range(1, 5))
+            b = " ".join(f"{d.get(f'sensor_bias_{j}', float('nan')):+5.2f}" for j in range(1, 5))
+            parts.append(f"R [{r}] ohm  F_C {d.get('coulomb_friction', float('nan')):5.2f} N  S_b [{b}] V")
+        for f in ("cyl1", "cyl2"):
+            c = self.estimates.get(f)
+            if c:
+                parts.append(f"K_Li{f[-1]} {c.get('inner_leakage', float('nan')):.2e}")
+        return "  ".join(parts)
 
     def _on_truth(self, msg: JointState) -> None:
         t = self._t(msg)
