@@ -4,6 +4,7 @@
     ekf_report faults                                           plant faults: time to 10 % of the true value
     ekf_report observability                                    local identifiability per operating profile
     ekf_report substeps                                         D_vis against the prediction's ROS2 steps
+    ekf_report healthy                                          healthy accuracy of every parameter
 
 Each prints Markdown (the figure command prints where it wrote the PNG); docs/ekf.md holds the
 output of the last run with its date.
@@ -184,6 +185,23 @@ def observability() -> int:
     return 0
 
 
+def healthy() -> int:
+    """Worst error of every estimate from 2 s to 4 s of a healthy pilot run (seed 3, the tests' run)."""
+    tr, bank = simulate_and_estimate({"duration": 4.0, "seed": 3, "profile": PILOT}, ("ddv", "cyl1"), every=50)
+    print("| filter | parameter | truth | worst error from 2 s to 4 s | worst error / truth |")
+    print("|---|---|---|---|---|")
+    for filt, prefix in (("ddv", "ddv"), ("cyl1", "cyl1")):
+        t, x, _ = tr.arrays(filt)
+        f = bank.filters[filt]
+        late = t >= 2.0
+        for k, name in enumerate(f.model.state_names[f.nd:], start=f.nd):
+            true = tr.true(f"{prefix}.{name}")[late]
+            err = np.abs(x[late, k] - true).max()
+            rel = err / abs(true[0]) if true[0] else float("nan")
+            print(f"| {filt} | {name} | {true[0]:.4g} | {err:.3g} | {100 * rel:.2f} % |")
+    return 0
+
+
 def substeps() -> int:
     """How the discretization of the state prediction shows in the damping estimate."""
     from actuator_sim.channels import MEASUREMENT_CHANNELS
@@ -219,6 +237,7 @@ def main(argv: list[str] | None = None) -> int:
     sub.add_parser("faults")
     sub.add_parser("observability")
     sub.add_parser("substeps")
+    sub.add_parser("healthy")
     a = ap.parse_args(argv)
     if a.cmd == "fig2":
         return fig2(a.out)
@@ -226,6 +245,8 @@ def main(argv: list[str] | None = None) -> int:
         return faults()
     if a.cmd == "substeps":
         return substeps()
+    if a.cmd == "healthy":
+        return healthy()
     return observability()
 
 
