@@ -28,6 +28,27 @@ check "system 2 leakage stays healthy" probe until /ekf/cyl2/estimates \
 probe rate /ekf/ddv/estimates --seconds 2 > "$IT_TMP/rate2.json"
 check "no backlog: estimate stamps advance at real time" json "$IT_TMP/rate2.json" "0.9 <= d['stamp_rate_hz'] / d['rate_hz'] <= 1.1"
 
+# the reset service restarts the filters, and they come back
+call_reset() {
+  python3 - <<'PY'
+import sys, rclpy
+from std_srvs.srv import Trigger
+rclpy.init()
+n = rclpy.create_node("reset_client")
+c = n.create_client(Trigger, "/ekf_node/reset")
+if not c.wait_for_service(timeout_sec=10.0):
+    sys.exit("reset service not available")
+f = c.call_async(Trigger.Request())
+rclpy.spin_until_future_complete(n, f, timeout_sec=10.0)
+r = f.result()
+print(r.message)
+sys.exit(0 if r is not None and r.success else 1)
+PY
+}
+check "~/reset answers success" call_reset
+check "filters restarted (resets counted) and estimating again" probe until /ekf/ddv/estimates \
+  --expr "resets >= 1 and abs(coil_resistance_1 - 10.0) < 0.5" --window 5 --timeout 20
+
 stop sim INT; check "sim exits 0 on SIGINT" test "$IT_RC" -eq 0
 stop ekf INT; check "ekf_node exits 0 on SIGINT" test "$IT_RC" -eq 0
 published=$(grep -Eo 'after [0-9]+ samples' "$IT_TMP/sim.log" | grep -Eo '[0-9]+')
