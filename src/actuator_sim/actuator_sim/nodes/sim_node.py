@@ -26,6 +26,7 @@ from .. import ros_main
 from ..bag_io import FrameSerializer
 from ..channels import MEASUREMENT_CHANNELS, TOPIC_DEMAND, TOPIC_DIAGNOSTICS, TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
 from ..fault_params import FAULT_PARAMS, HARD_FAULT_VALUES
+from ..faults import FAULT_KINDS
 from ..profiles import SEGMENT_FIELDS, make_segment
 from ..ros_params import Param, check, config_defaults, declare
 from ..scenario import Scenario, ScenarioError, load
@@ -61,16 +62,19 @@ PARAMS = [
           0, 1000, read_only=True),
     Param("fault_ramp", 0.0, "Ramp time (s) of faults set at run time; 0 = abrupt", 0.0, 3600.0),
 ]
-for _fp in FAULT_PARAMS.values():
-    from ..faults import FAULT_KINDS as _K
 
-    _k = _K[_fp.kind]
-    if _fp.kind == "sensor_hard":
-        PARAMS.append(Param(_fp.name, _fp.default, _k.doc, choices=tuple(HARD_FAULT_VALUES)))
-    elif _fp.kind == "coil_break":
-        PARAMS.append(Param(_fp.name, _fp.default, _k.doc))
-    else:
-        PARAMS.append(Param(_fp.name, _fp.default, f"{_k.doc} [{_k.unit}]", _k.low, _k.high))
+
+def _fault_param(fp) -> Param:
+    """The node parameter of one run-time fault (range and unit from the fault kind)."""
+    k = FAULT_KINDS[fp.kind]
+    if fp.kind == "sensor_hard":
+        return Param(fp.name, fp.default, k.doc, choices=tuple(HARD_FAULT_VALUES))
+    if fp.kind == "coil_break":
+        return Param(fp.name, fp.default, k.doc)
+    return Param(fp.name, fp.default, f"{k.doc} [{k.unit}]", k.low, k.high)
+
+
+PARAMS += [_fault_param(fp) for fp in FAULT_PARAMS.values()]
 PARAM_BY_NAME = {p.name: p for p in PARAMS}
 
 
