@@ -125,7 +125,6 @@ class Health:
     resets: int = 0
     last_reset_reason: str = ""
     nis_window_mean: float = float("nan")
-    rejected_outputs: int = 0
     reasons: list[str] = field(default_factory=list)
 
 

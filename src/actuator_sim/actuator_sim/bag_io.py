@@ -77,10 +77,6 @@ class FrameSerializer:
         return bytes(buf)
 
 
-def deserialize(data: bytes, msgtype: str):
-    return TYPESTORE.deserialize_cdr(data, msgtype)
-
-
 @dataclass
 class Frame:
     stamp_ns: int  # header.stamp

@@ -23,13 +23,6 @@ MEASUREMENT_CHANNELS: tuple[str, ...] = (
 )
 MEASUREMENT_INDEX = {n: k for k, n in enumerate(MEASUREMENT_CHANNELS)}
 
-UNITS = {
-    **{n: "V" for n in COIL_VOLTAGES + SPOOL_SENSORS},
-    **{n: "A" for n in COIL_CURRENTS},
-    **{n: "Pa" for n in CHAMBER_PRESSURES + SUPPLY},
-    "x_ram": "m", "v_ram": "m/s", "x_cmd": "m",
-}
-
 
 def system_prefix(j: int) -> str:
     """Prefix of hydraulic system j (1-based) in ground-truth names: ``cyl1``, ``cyl2``."""

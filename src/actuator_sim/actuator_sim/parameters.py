@@ -51,9 +51,6 @@ class ParameterSet:
         """Reference parameter vector (a fresh copy)."""
         return np.array([s.default for s in self.specs], dtype=float)
 
-    def spec(self, name: str) -> ParameterSpec:
-        return self.specs[self.idx(name)]
-
     def idx(self, name: str) -> int:
         try:
             return self.index[name]

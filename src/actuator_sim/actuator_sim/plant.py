@@ -60,11 +60,6 @@ def _ram_stop(x: float, xd: float, r: np.ndarray) -> tuple[float, float, float]:
     return 0.0, 0.0, 0.0
 
 
-def cylinder_inputs(xp: np.ndarray, params: PlantParameters, j: int) -> np.ndarray:
-    """Inputs ``[y, xdot, x, pS, pR]`` of cylinder system j (0-based)."""
-    return np.array([xp[I_SPOOL], xp[I_RAM_V], xp[I_RAM_X], params.supply_pressure[j], params.return_pressure[j]])
-
-
 def derivatives(xp: np.ndarray, voltages: np.ndarray, params: PlantParameters) -> np.ndarray:
     """dx/dt of the whole plant for coil voltages ``voltages`` (V)."""
     y, xd, x = float(xp[I_SPOOL]), float(xp[I_RAM_V]), float(xp[I_RAM_X])

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
@@ -113,8 +113,3 @@ def check(p: Param, value: Any) -> str | None:
         if (p.low is not None and value < p.low) or (p.high is not None and value > p.high):
             return f"{p.name}: {value} outside [{p.low}, {p.high}]"
     return None
-
-
-def parameter_type_name(t: int) -> str:
-    return {ParameterType.PARAMETER_BOOL: "bool", ParameterType.PARAMETER_INTEGER: "integer",
-            ParameterType.PARAMETER_DOUBLE: "double", ParameterType.PARAMETER_STRING: "string"}.get(t, str(t))
