@@ -84,13 +84,18 @@ def test_inner_leakage_x10_is_estimated_fig2():
                       "faults": [{"kind": "inner_leakage", "lane": 1, "magnitude": 10.0, "onset": 5.0}]},
                      ddv=False, every=50)
     delay = first_within(rec, 2, 1e-12, 0.20, 5.0, which="xc")
-    assert delay is not None and delay < 5.0, delay  # measured 3.6 s to stay within 20 %
+    assert delay is not None and delay < 5.0, delay  # measured 0.05 s to stay within 20 % (to 9 s)
+
+
+def ddv_fault_run(fault: dict, seed: int, duration: float = 3.0):
+    """DDV filter on a pilot run with one fault from t = 1.5 s, estimates every 20 ms."""
+    rec, _, _ = run({"duration": duration, "seed": seed, "profile": PILOT, "faults": [dict(fault, onset=1.5)]},
+                    cyl=False, every=20)
+    return rec
 
 
 def test_coil_short_is_estimated_quantitatively():
-    rec, _, _ = run({"duration": 3.0, "seed": 4, "profile": PILOT,
-                     "faults": [{"kind": "coil_short", "lane": 2, "magnitude": 0.5, "onset": 1.5}]},
-                    cyl=False, every=20)
+    rec = ddv_fault_run({"kind": "coil_short", "lane": 2, "magnitude": 0.5}, seed=4)
     delay = first_within(rec, I["coil_resistance_2"], 5.0, 0.10, 1.5)
     assert delay is not None and delay < 0.5, delay
     late = rec["t"] > 2.5
@@ -99,16 +104,13 @@ def test_coil_short_is_estimated_quantitatively():
 
 
 def test_friction_x3_is_estimated_quantitatively():
-    rec, _, _ = run({"duration": 4.0, "seed": 5, "profile": PILOT,
-                     "faults": [{"kind": "valve_friction", "magnitude": 3.0, "onset": 1.5}]}, cyl=False, every=20)
+    rec = ddv_fault_run({"kind": "valve_friction", "magnitude": 3.0}, seed=5, duration=4.0)
     delay = first_within(rec, I["coulomb_friction"], 15.0, 0.10, 1.5)
     assert delay is not None and delay < 2.0, delay
 
 
 def test_sensor_bias_fault_is_estimated_on_its_lane():
-    rec, _, _ = run({"duration": 3.0, "seed": 6, "profile": PILOT,
-                     "faults": [{"kind": "sensor_bias", "lane": 1, "magnitude": 0.5, "onset": 1.5}]},
-                    cyl=False, every=20)
+    rec = ddv_fault_run({"kind": "sensor_bias", "lane": 1, "magnitude": 0.5}, seed=6)
     delay = first_within(rec, I["sensor_bias_1"], 0.5, 0.10, 1.5)
     assert delay is not None and delay < 1.0, delay
     late = rec["t"] > 2.5
