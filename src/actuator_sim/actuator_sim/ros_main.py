@@ -56,19 +56,21 @@ def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[B
         on_stop: Callable[[object], None] = lambda n: None, activity: Callable[[object], int] | None = None,
         quiet_s: float = 0.5, max_drain_s: float = 30.0, argv: list[str] | None = None) -> int:
     rclpy.init(args=argv if argv is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    stop: list[int] = []
+
+    def handler(signum, _frame):
+        stop.append(signum)
+
+    # before the node exists: a node may start publishing in its constructor (sim_node's sample
+    # thread), and a signal arriving then must still end in a clean stop
+    signal.signal(signal.SIGINT, handler)
+    signal.signal(signal.SIGTERM, handler)
     try:
         node = factory()
     except config_errors as e:
         print(f"{name}: error: {e}", file=sys.stderr, flush=True)
         rclpy.try_shutdown()
         return 2
-    stop: list[int] = []
-
-    def handler(signum, _frame):
-        stop.append(signum)
-
-    signal.signal(signal.SIGINT, handler)
-    signal.signal(signal.SIGTERM, handler)
     executor = make_executor()
     executor.add_node(node)
     try:
