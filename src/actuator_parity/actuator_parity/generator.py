@@ -1,0 +1,213 @@
+"""The on-board residual generator: raw samples in, residuals, statistics and alarms out.
+
+One :class:`ResidualGenerator` runs every enabled family on each sample of the DDV channels. The
+raw window is kept twice in a buffer of ``2*window`` rows, so the newest ``window`` samples are
+always one contiguous slice and a sample costs one matrix-vector product (all linear rows) plus
+the interpolated nonlinear rows. Bad input never reaches the statistics: non-finite samples are
+rejected and counted, stamps that do not advance are dropped and counted, and a gap (missing
+samples) restarts the window, so that no residual is computed across it.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from actuator_sim.channels import COIL_CURRENTS, COIL_VOLTAGES, SPOOL_SENSORS
+
+from .design import FAMILIES, SECONDARY, Design
+from .evaluation import RecursiveStatistics, Threshold
+from .linear_model import N_RAW, RAW_ONE
+
+
+@dataclass
+class Counters:
+    accepted: int = 0
+    rejected_nonfinite: int = 0
+    dropped_stamps: int = 0
+    gaps: int = 0
+    redesigns: int = 0
+    saturated: int = 0
+
+
+@dataclass
+class Sample:
+    """Residuals of one sample (vectors over :attr:`ResidualGenerator.names`)."""
+
+    stamp_ns: int
+    raw: np.ndarray
+    mean: np.ndarray
+    var: np.ndarray
+    alarm_mean: np.ndarray
+    alarm_var: np.ndarray
+    level: np.ndarray  # secondary fault levels (LEVEL_UNITS)
+
+
+@dataclass
+class GeneratorOptions:
+    families: tuple[str, ...] = FAMILIES
+    forgetting: dict[str, float] = field(default_factory=lambda: {
+        "primary": 0.99, "secondary": 0.95, "nonlinear": 0.99, "set_of_models": 0.99})
+    level_forgetting: float = 0.998
+    sample_time: float = 1.0e-3
+    gap_factor: float = 1.5  # a stamp step above gap_factor*Ts is a gap
+    saturation: float = 9.95  # V: LVDT signals beyond are counted as saturated
+
+
+def channel_indices(names: Sequence[str]) -> np.ndarray:
+    """Positions of the raw DDV channels (U, i, yS) in a measurement frame, by name."""
+    idx = {n: k for k, n in enumerate(names)}
+    wanted = COIL_VOLTAGES + COIL_CURRENTS + SPOOL_SENSORS
+    missing = [n for n in wanted if n not in idx]
+    if missing:
+        raise ValueError(f"measurement frame lacks channel(s) {', '.join(missing)}")
+    return np.array([idx[n] for n in wanted])
+
+
+class ResidualGenerator:
+    def __init__(self, design: Design, thresholds: dict[str, Threshold] | None = None,
+                 options: GeneratorOptions | None = None) -> None:
+        self.options = o = options or GeneratorOptions()
+        unknown = set(o.families) - set(FAMILIES)
+        if unknown or not o.families:
+            raise ValueError(f"unknown or no residual families {sorted(unknown)}; known: {', '.join(FAMILIES)}")
+        self.families = tuple(f for f in FAMILIES if f in o.families)
+        self.names: tuple[str, ...] = tuple(f"{f}.{n}" for f in self.families for n in design.names[f])
+        self.family_of = np.array([f for f in self.families for _ in design.names[f]])
+        lam = np.array([o.forgetting[f] for f in self.family_of])
+        self.stats = RecursiveStatistics(lam)
+        self.counters = Counters()
+        self._lock = threading.Lock()
+        self._pending: Design | None = None
+        self._install(design)
+        self.set_thresholds(thresholds or {})
+        self.window = design.window
+        self._buf = np.zeros((2 * self.window, N_RAW))
+        self._buf[:, RAW_ONE] = 1.0
+        self._pos = 0
+        self._filled = 0
+        self._last_stamp: int | None = None
+        self._frame_names: tuple[str, ...] | None = None
+        self._cols = np.zeros(0, dtype=int)
+        n_sec = len(SECONDARY)
+        self._level_num = np.zeros(n_sec)
+        self._level_den = np.zeros(n_sec)
+
+    # -- design and thresholds ------------------------------------------------------------
+    def _install(self, d: Design) -> None:
+        rows = [np.arange(d.linear.shape[0])[d.linear_slices[f]] for f in self.families if f != "nonlinear"]
+        self.design = d
+        self._lin_rows = np.concatenate(rows + [np.arange(d.sensitivity_rows.start, d.sensitivity_rows.stop),
+                                                [d.speed_row]]).astype(int)
+        self._lin = np.ascontiguousarray(d.linear[self._lin_rows])
+        self._n_lin = sum(len(r) for r in rows)
+        self._order = []  # positions in self.names of the linear rows, then the nonlinear rows
+        pos = 0
+        lin_pos, nl_pos = [], []
+        for f in self.families:
+            k = len(d.names[f])
+            (nl_pos if f == "nonlinear" else lin_pos).extend(range(pos, pos + k))
+            pos += k
+        self._lin_pos = np.array(lin_pos, dtype=int)
+        self._nl_pos = np.array(nl_pos, dtype=int)
+        self._sec_pos = np.array([self.names.index(f"secondary.{n}") for n in SECONDARY], dtype=int) \
+            if "secondary" in self.families else np.zeros(0, dtype=int)
+        self._nl = d.nonlinear_table if "nonlinear" in self.families else None
+        self._node0 = float(d.nonlinear_nodes[0])
+        self._node_step = float(d.nonlinear_nodes[1] - d.nonlinear_nodes[0])
+        self._vf = d.friction_velocity
+
+    def set_thresholds(self, thresholds: dict[str, Threshold]) -> None:
+        """Alarm limits by residual name (``family.residual``); residuals without one never alarm."""
+        unknown = set(thresholds) - set(self.names)
+        if unknown:
+            raise ValueError(f"thresholds for unknown residual(s) {sorted(unknown)}")
+        self.mean_limit = np.array([thresholds[n].mean_limit if n in thresholds else math.inf for n in self.names])
+        self.var_limit = np.array([thresholds[n].variance_limit if n in thresholds else math.inf for n in self.names])
+
+    def request_redesign(self, design: Design) -> None:
+        """Install ``design`` at the next sample boundary (thread safe; the window is kept)."""
+        if design.window != self.design.window:
+            raise ValueError(f"a redesign must keep the window length {self.design.window}, got {design.window}")
+        with self._lock:
+            self._pending = design
+
+    def reset(self) -> None:
+        self.stats.reset()
+        self._filled = 0
+        self._last_stamp = None
+        self._level_num[:] = 0.0
+        self._level_den[:] = 0.0
+
+    # -- one sample -------------------------------------------------------------------------
+    def process(self, stamp_ns: int, names: Sequence[str], values: np.ndarray) -> Sample | None:
+        """Feed one measurement frame; returns the residuals once the window is full, else None."""
+        if self._pending is not None:
+            with self._lock:
+                self._install(self._pending)
+                self._pending = None
+            self.counters.redesigns += 1
+        if names is not self._frame_names and tuple(names) != self._frame_names:
+            self._cols = channel_indices(names)
+            self._frame_names = tuple(names)
+        raw = np.asarray(values, dtype=float)[self._cols]
+        if not np.all(np.isfinite(raw)):
+            self.counters.rejected_nonfinite += 1
+            self._filled = 0  # a missing sample: the window restarts
+            return None
+        if self._last_stamp is not None:
+            dt = stamp_ns - self._last_stamp
+            if dt <= 0:
+                self.counters.dropped_stamps += 1
+                return None
+            if dt > self.options.gap_factor * self.options.sample_time * 1e9:
+                self.counters.gaps += 1
+                self._filled = 0
+        self._last_stamp = stamp_ns
+        self.counters.accepted += 1
+        if np.any(np.abs(raw[8:12]) > self.options.saturation):
+            self.counters.saturated += 1
+        w = self.window
+        pos = self._pos
+        self._buf[pos, :RAW_ONE] = raw
+        self._buf[pos + w, :RAW_ONE] = raw
+        self._pos = pos = (pos + 1) % w
+        self._filled = min(self._filled + 1, w)
+        if self._filled < w:
+            return None
+        z = self._buf[pos:pos + w].reshape(-1)
+        lin = self._lin @ z
+        r = np.empty(len(self.names))
+        r[self._lin_pos] = lin[:self._n_lin]
+        if self._nl is not None:
+            r[self._nl_pos] = self._nonlinear(float(lin[-1]), z)
+        self.stats.update(r)
+        return Sample(stamp_ns, r, self.stats.mean.copy(), self.stats.var.copy(),
+                      np.abs(self.stats.mean) > self.mean_limit, self.stats.var > self.var_limit,
+                      self._levels(r, lin[self._n_lin:self._n_lin + 2]))
+
+    def _nonlinear(self, speed: float, z: np.ndarray) -> np.ndarray:
+        """Residuals of the trajectory linearization: table interpolated at the window's speed."""
+        q = (math.asinh(speed / self._vf) - self._node0) / self._node_step
+        n = self._nl.shape[0]
+        q = min(max(q, 0.0), n - 1.000001)
+        k = int(q)
+        a = q - k
+        return (1.0 - a) * (self._nl[k] @ z) + a * (self._nl[k + 1] @ z)
+
+    def _levels(self, r: np.ndarray, sens: np.ndarray) -> np.ndarray:
+        """Secondary fault levels: additive ones by mean/gain, R and d by recursive regression."""
+        if self._sec_pos.size == 0:
+            return np.zeros(0)
+        rs = r[self._sec_pos]
+        lam = self.options.level_forgetting
+        s = np.array([sens[0], sens[1], 1.0, 1.0, 1.0])
+        self._level_num = lam * self._level_num + rs * s
+        self._level_den = lam * self._level_den + s * s
+        level = self._level_num / np.maximum(self._level_den, 1e-300)
+        level[2:] /= self.design.level_gain[2:]
+        return level

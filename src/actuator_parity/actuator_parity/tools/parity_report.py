@@ -1,0 +1,219 @@
+"""Reproduce the paper's section 4.3 from our own simulation (seeded, ROS-free).
+
+    parity_report calibrate [--output FILE]   thresholds from healthy pilot runs (P_fa per sample)
+    parity_report tables                      Table 1 (primary) and Table 2 (secondary), measured
+    parity_report fig9 [--output PNG]         set-of-models residuals (coil 2 and sensor 1 faults)
+    parity_report nonlinear                   linear against nonlinear residual on the nonlinear plant
+    parity_report fig5                        secondary f_R level with R 10 % faulty
+    parity_report healthy [--minutes M]       alarms in a long healthy run at the default thresholds
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..design import LEVEL_UNITS, PRIMARY, SECONDARY, design
+from ..evaluation import calibrate
+from ..generator import GeneratorOptions, ResidualGenerator
+from ..offline import ResidualTrace, run_frames, simulate_frames
+from ..thresholds_io import default_thresholds_path, dump, load
+
+PILOT = {"type": "pilot", "amplitude": 0.01, "bandwidth": 2.0, "mean_interval": 0.6}
+CALIBRATION_SEEDS = (101, 102)
+P_FA = 1.0e-7
+# Fig. 3: each fault for one second, healthy seconds between them
+FAULT_WINDOWS = (
+    ("f_R", {"kind": "coil_resistance", "lane": 0, "magnitude": 0.3}),
+    ("f_d", {"kind": "damping", "lane": 0, "magnitude": 20.0}),
+    ("f_u", {"kind": "coil_voltage", "lane": 1, "magnitude": 2.0}),
+    ("f_yi", {"kind": "current_sensor", "lane": 1, "magnitude": 0.05}),
+    ("f_yx", {"kind": "spool_sensor", "lane": 1, "magnitude": 2.0e-5}),
+)
+PAPER_TABLE1 = {"u_independent": ("", "σ", "", "μ", "μ"), "yx_independent": ("μ,σ", "σ", "μ", "μ", ""),
+                "yi_independent": ("μ,σ", "σ", "μ", "", "μ")}
+PAPER_TABLE2 = {"f_R": "X....", "f_d": ".X...", "f_u": "..X.X", "f_yi": "...XX", "f_yx": "..XX."}
+
+
+def fault_scenario(seed: int = 21) -> tuple[dict, list[tuple[str, float]]]:
+    faults, windows = [], []
+    for k, (name, f) in enumerate(FAULT_WINDOWS):
+        onset = 2.0 + 2.0 * k
+        faults.append({**f, "onset": onset, "duration": 1.0})
+        windows.append((name, onset))
+    return {"duration": 2.0 + 2.0 * len(FAULT_WINDOWS), "seed": seed, "profile": PILOT, "faults": faults}, windows
+
+
+def generator(thresholds=None) -> ResidualGenerator:
+    if thresholds is None:
+        thresholds, _ = load(default_thresholds_path())
+    return ResidualGenerator(design(), thresholds, GeneratorOptions())
+
+
+def run(scenario: dict, thresholds=None) -> ResidualTrace:
+    frames, dt = simulate_frames(scenario)
+    return run_frames(frames, dt, generator(thresholds))
+
+
+def cmd_calibrate(args) -> int:
+    means, variances = [], []
+    for seed in CALIBRATION_SEEDS:
+        tr = run({"duration": args.duration, "seed": seed, "profile": PILOT}, thresholds={})
+        ok = slice(500, None)  # after the start transient of the filters
+        means.append(tr.mean[ok])
+        variances.append(tr.var[ok])
+    th = calibrate(np.vstack(means), np.vstack(variances), P_FA)
+    names = generator({}).names
+    out = Path(args.output) if args.output else default_thresholds_path(source=True)
+    dump(out, dict(zip(names, th)), {"false_alarm_probability": P_FA, "calibration": {
+        "profile": "pilot", "seeds": list(CALIBRATION_SEEDS), "duration_s": args.duration,
+        "date": datetime.date.today().isoformat()}})
+    for n, t in zip(names, th):
+        print(f"{n:30s} |mean| < {t.mean_limit:9.4g}   variance < {t.variance_limit:9.4g}")
+    print(f"written {out}")
+    return 0
+
+
+def reaction(tr: ResidualTrace, name: str, onset: float, min_fraction: float = 0.05) -> str:
+    """'μ', 'σ' or 'μ,σ' when that statistic alarms during >= min_fraction of the fault second."""
+    j = tr.column(name)
+    sel = (tr.t >= onset) & (tr.t < onset + 1.0)
+    marks = [s for s, a in (("μ", tr.alarm_mean), ("σ", tr.alarm_var)) if a[sel, j].mean() >= min_fraction]
+    return ",".join(marks)
+
+
+def cmd_tables(args) -> int:
+    sc, windows = fault_scenario(args.seed)
+    tr = run(sc)
+    healthy = (tr.t > 0.5) & (tr.t < 2.0)
+    faults = [n for n, _ in windows]
+    print(f"Table 1, primary residuals (measured, seed {args.seed}; paper in brackets)")
+    print(f"{'':18s}" + "".join(f"{f:>14s}" for f in faults) + "   healthy")
+    for r in PRIMARY:
+        cells = [f"{reaction(tr, 'primary.' + r, t0) or '-'} [{p or '-'}]" for (_, t0), p in zip(windows, PAPER_TABLE1[r])]
+        j = tr.column("primary." + r)
+        fa = int((tr.alarm_mean[healthy, j] | tr.alarm_var[healthy, j]).sum())
+        print(f"{r:18s}" + "".join(f"{c:>14s}" for c in cells) + f"   {fa} alarms")
+    print()
+    print("Table 2, secondary residuals (X = reacts in mean or variance; paper in brackets)")
+    print(f"{'':18s}" + "".join(f"{f:>10s}" for f in faults))
+    for r in SECONDARY:
+        cells = []
+        for (_, t0), p in zip(windows, PAPER_TABLE2[r]):
+            cells.append(f"{'X' if reaction(tr, 'secondary.' + r, t0) else '-'} [{'X' if p == 'X' else '-'}]")
+        print(f"{r:18s}" + "".join(f"{c:>10s}" for c in cells))
+    print()
+    print("Nonlinear residuals (trajectory linearization), same faults")
+    for r in PRIMARY:
+        print(f"{r:18s}" + "".join(f"{reaction(tr, 'nonlinear.' + r, t0) or '-':>14s}" for _, t0 in windows))
+    print()
+    print("Fault levels of the secondary residuals at the end of each fault second")
+    for k, (name, t0) in enumerate(windows):
+        i = int(np.searchsorted(tr.t, t0 + 0.999))
+        print(f"  {name}: {SECONDARY[k]} level {tr.level[i, k]:+.4g} {LEVEL_UNITS[SECONDARY[k]]}")
+    return 0
+
+
+def cmd_nonlinear(args) -> int:
+    tr = run({"duration": args.duration, "seed": args.seed, "profile": PILOT})
+    ok = tr.t > 0.5
+    print("healthy pilot run: RMS of the raw residual (noise units) and peak |filtered mean|")
+    for r in PRIMARY:
+        a, b = tr.column("primary." + r), tr.column("nonlinear." + r)
+        rl, rn = np.sqrt(np.nanmean(tr.raw[ok, a] ** 2)), np.sqrt(np.nanmean(tr.raw[ok, b] ** 2))
+        print(f"  {r:16s} linear {rl:7.3f}  nonlinear {rn:7.3f}  (ratio {rl / rn:5.2f});  peak |mean| linear "
+              f"{np.nanmax(np.abs(tr.mean[ok, a])):7.3f}  nonlinear {np.nanmax(np.abs(tr.mean[ok, b])):7.3f}")
+    return 0
+
+
+def cmd_fig5(args) -> int:
+    sc = {"duration": 6.0, "seed": args.seed, "profile": PILOT,
+          "faults": [{"kind": "coil_resistance", "lane": 0, "magnitude": 0.1, "onset": 2.0}]}
+    tr = run(sc)
+    k = SECONDARY.index("f_R")
+    for t in (1.9, 2.5, 3.0, 4.0, 5.9):
+        i = int(np.searchsorted(tr.t, t))
+        print(f"  t = {t:4.1f} s  f_R level {tr.level[i, k]:+.3f} ohm (true {1.0 if t >= 2.0 else 0.0:+.3f})")
+    return 0
+
+
+def cmd_healthy(args) -> int:
+    tr = run({"duration": 60.0 * args.minutes, "seed": args.seed, "profile": PILOT})
+    ok = tr.t > 0.5
+    total = 0
+    for j, n in enumerate(tr.names):
+        a = int(tr.alarm_mean[ok, j].sum() + tr.alarm_var[ok, j].sum())
+        total += a
+        print(f"  {n:30s} alarm samples {a}")
+    print(f"healthy {args.minutes} min (seed {args.seed}): {total} alarm samples")
+    return 0 if total == 0 else 1
+
+
+def cmd_fig9(args) -> int:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    events = [("coil 2 R +50 %", {"kind": "coil_resistance", "lane": 2, "magnitude": 0.5}, 2.0),
+              ("sensor 1 +20 µm", {"kind": "spool_sensor", "lane": 1, "magnitude": 2.0e-5}, 4.0),
+              ("coil 3 R +30 %", {"kind": "coil_resistance", "lane": 3, "magnitude": 0.3}, 6.0),
+              ("coil 4 R -30 %", {"kind": "coil_resistance", "lane": 4, "magnitude": -0.3}, 8.0),
+              ("damping x5", {"kind": "damping", "lane": 0, "magnitude": 4.0}, 10.0)]
+    sc = {"duration": 12.0, "seed": args.seed, "profile": PILOT,
+          "faults": [{**f, "onset": t0, "duration": 1.0} for _, f, t0 in events]}
+    tr = run(sc)
+    th, _ = load(default_thresholds_path())
+    fig, axes = plt.subplots(4, 1, figsize=(9, 8), sharex=True)
+    for lane, ax in enumerate(axes, start=1):
+        name = f"set_of_models.lane{lane}"
+        j = tr.column(name)
+        ax.plot(tr.t, tr.var[:, j], lw=0.8, label="filtered variance")
+        ax.axhline(th[name].variance_limit, color="r", ls="--", lw=0.8, label="threshold")
+        for label, _, t0 in events:
+            ax.axvspan(t0, t0 + 1.0, color="0.85")
+        ax.set_yscale("log")
+        ax.set_ylabel(f"lane {lane}")
+        summary = " ".join(f"{lab.split()[0]}{lab.split()[1]}:{'X' if reaction(tr, name, t0) else '-'}"
+                           for lab, _, t0 in events)
+        print(f"  residual lane {lane}: {summary}")
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[0].set_title("Set-of-models residuals: " + ", ".join(f"{lab} at {t0:g} s" for lab, _, t0 in events),
+                      fontsize=8)
+    axes[-1].set_xlabel("time (s)")
+    fig.tight_layout()
+    out = Path(args.output)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    print(f"written {out}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="parity_report", description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    c = sub.add_parser("calibrate")
+    c.add_argument("--output", default=None)
+    c.add_argument("--duration", type=float, default=60.0)
+    for name, default in (("tables", 21), ("nonlinear", 31), ("fig5", 41), ("healthy", 51), ("fig9", 61)):
+        s = sub.add_parser(name)
+        s.add_argument("--seed", type=int, default=default)
+        if name == "nonlinear":
+            s.add_argument("--duration", type=float, default=20.0)
+        if name == "healthy":
+            s.add_argument("--minutes", type=float, default=10.0)
+        if name == "fig9":
+            s.add_argument("--output", default="docs/figures/parity_fig9_set_of_models.png")
+    args = ap.parse_args(argv)
+    try:
+        return {"calibrate": cmd_calibrate, "tables": cmd_tables, "nonlinear": cmd_nonlinear, "fig5": cmd_fig5,
+                "healthy": cmd_healthy, "fig9": cmd_fig9}[args.cmd](args)
+    except ValueError as e:
+        print(f"parity_report: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
