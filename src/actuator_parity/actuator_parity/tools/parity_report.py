@@ -29,10 +29,10 @@ P_FA = 1.0e-7
 # Fig. 3: each fault for one second, healthy seconds between them
 FAULT_WINDOWS = (
     ("f_R", {"kind": "coil_resistance", "lane": 0, "magnitude": 0.3}),
-    ("f_d", {"kind": "damping", "lane": 0, "magnitude": 20.0}),
+    ("f_d", {"kind": "damping", "lane": 0, "magnitude": 100.0}),
     ("f_u", {"kind": "coil_voltage", "lane": 1, "magnitude": 2.0}),
-    ("f_yi", {"kind": "current_sensor", "lane": 1, "magnitude": 0.05}),
-    ("f_yx", {"kind": "spool_sensor", "lane": 1, "magnitude": 2.0e-5}),
+    ("f_yi", {"kind": "current_sensor", "lane": 1, "magnitude": 0.1}),
+    ("f_yx", {"kind": "spool_sensor", "lane": 1, "magnitude": 5.0e-5}),
 )
 PAPER_TABLE1 = {"u_independent": ("", "σ", "", "μ", "μ"), "yx_independent": ("μ,σ", "σ", "μ", "μ", ""),
                 "yi_independent": ("μ,σ", "σ", "μ", "", "μ")}

@@ -1,0 +1,17 @@
+# Parameters of parity_node (actuator_parity). Override with --ros-args -p name:=value or
+# --params-file. Alarm limits live in parity_thresholds.yaml (parity_report calibrate).
+/**:
+  ros__parameters:
+    families: ["primary", "secondary", "nonlinear", "set_of_models"]  # Residual families to run
+    sample_rate: 1000.0  # Nominal measurement rate (Hz)
+    batch_period: 0.002  # Measurements are taken from the queue every this many seconds
+    publish_every: 1  # Publish the residual frame of every N-th sample
+    thresholds_file: ""  # '' = config/parity_thresholds.yaml of this package
+    threshold_scale: 1.0  # Factor on every alarm limit (changeable at run time)
+    primary.forgetting: 0.99  # Forgetting factors of the recursive mean and variance
+    secondary.forgetting: 0.95
+    nonlinear.forgetting: 0.99
+    set_of_models.forgetting: 0.99
+    design.primary_order: 4  # Window order s of the equivalent-coil relations (s + 1 samples)
+    design.set_order: 3  # Window order s of the set-of-models relations
+    redesign_min_interval: 5.0  # Minimum time between two re-designs from /fdi/parity_model (s)

@@ -1,0 +1,24 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "actuator_parity"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{package_name}"]),
+        (f"share/{package_name}", ["package.xml"]),
+        (f"share/{package_name}/config", glob("config/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="FDI team",
+    maintainer_email="fdi-team@example.org",
+    description="Parity-space residuals for the actuator's DDV (paper section 4)",
+    license="Apache-2.0",
+    entry_points={"console_scripts": ["parity_node = actuator_parity.nodes.parity_node:main",
+                                      "parity_report = actuator_parity.tools.parity_report:main"]},
+)
