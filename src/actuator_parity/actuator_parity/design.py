@@ -55,6 +55,8 @@ class DesignOptions:
     resistance_factors: tuple[float, ...] = (0.5, 0.7, 1.0, 1.3, 1.5)
     decoupling_weight: float = 100.0  # weight of the other faults in the secondary transformation
     nuisance_weight: float = 1.0e4  # weight of the friction the linear model lacks (secondary)
+    set_robustness_weight: float = 1.0e6  # weight of the model-set mismatch against noise (set of models)
+    set_sensor_offset: float = 1.0e-4  # m: spool sensor offset the set-of-models residuals are made sensitive to
     current_rms: float = 0.3  # A: current level (operating envelope of the design)
     speed_rms: float = 5e-3  # m/s: spool speed level
     position_rms: float = 3e-4  # m: spool position level
@@ -247,17 +249,30 @@ def _set_of_models(p: np.ndarray, o: DesignOptions, sensors: SensorSpec | None) 
                     q[c] *= f
                     blocks.append(mismatch(q, d))
         Z = np.hstack(blocks + [friction * math.sqrt(len(blocks))])
-        sens = []
+        coil = []
         for f in (0.5, 1.5):
             q = p.copy()
             q[j] *= f
-            sens.append(mismatch(q, d_nom) - mismatch(p, d_nom))
-        F = np.hstack(sens)
+            coil.append(mismatch(q, d_nom) - mismatch(p, d_nom))
+        # and to the other lanes' spool sensors (offset set_sensor_offset over the window, noise units)
+        sensor = []
+        for c in range(COILS):
+            if c != j:
+                e = np.zeros((O0.shape[0], 1))
+                e[output_rows(nominal, s, (f"yS{c + 1}",)), 0] = nominal.output_map[COILS + c, RAW_Y.start + c] \
+                    * p[DDV.idx("sensor_scale_1") + c] * o.set_sensor_offset
+                sensor.append(e)
         keep = np.setdiff1d(np.arange(O0.shape[0]), output_rows(nominal, s, (f"yS{j + 1}",)))
-        Zk, Fk = Z[keep], F[keep]
-        scale = np.linalg.norm(Zk, 2) ** 2
-        _, vecs = scipy.linalg.eigh(Fk @ Fk.T, Zk @ Zk.T / scale * 1e6 + np.eye(len(keep)))
-        v = vecs[:, -1]
+        Zk = Z[keep]
+        robust = Zk @ Zk.T / np.linalg.norm(Zk, 2) ** 2 * o.set_robustness_weight + np.eye(len(keep))
+        # the most sensitive robust direction for the coil and for the sensors, combined: one
+        # residual per lane that sees both (a single generalized eigenvector picks one of them)
+        v = np.zeros(len(keep))
+        for F in (np.hstack(coil), np.hstack(sensor)):
+            Fk = F[keep]
+            _, vecs = scipy.linalg.eigh(Fk @ Fk.T, robust)
+            u = vecs[:, -1] / np.linalg.norm(vecs[:, -1])
+            v = v + (u if u @ v >= 0 else -u)
         w = np.zeros(O0.shape[0])
         w[keep] = v / np.linalg.norm(v)
         if w[np.argmax(np.abs(w))] < 0:

@@ -42,14 +42,14 @@ thresholds:
     mean: 0.0774405
     variance: 2.29991
   set_of_models.lane1:
-    mean: 9.14643
-    variance: 34.1918
+    mean: 6.43846
+    variance: 16.4412
   set_of_models.lane2:
-    mean: 9.3117
-    variance: 35.1584
+    mean: 6.62226
+    variance: 19.3603
   set_of_models.lane3:
-    mean: 9.09159
-    variance: 33.8804
+    mean: 6.63486
+    variance: 17.082
   set_of_models.lane4:
-    mean: 9.2676
-    variance: 34.9311
+    mean: 6.94837
+    variance: 17.1352
