@@ -1,0 +1,109 @@
+"""Per-sample generator: bad input, redesign without a gap, evaluation and thresholds."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from actuator_parity.design import design
+from actuator_parity.evaluation import RecursiveStatistics, Threshold, tail_threshold
+from actuator_parity.generator import GeneratorOptions, ResidualGenerator
+from actuator_parity.offline import simulate_frames
+from actuator_sim.channels import MEASUREMENT_CHANNELS, MEASUREMENT_INDEX
+from actuator_sim.parameters import DDV
+
+PILOT = {"type": "pilot", "amplitude": 0.01}
+DESIGN = design()
+
+
+@pytest.fixture(scope="module")
+def frames():
+    return simulate_frames({"duration": 0.5, "seed": 2, "profile": PILOT})[0]
+
+
+def feed(gen, frames, start=0, stamps=None):
+    out = []
+    for k, f in enumerate(frames):
+        st = (start + k) * 1_000_000 if stamps is None else stamps[k]
+        out.append(gen.process(st, MEASUREMENT_CHANNELS, f))
+    return out
+
+
+def test_window_fills_then_every_sample_gives_residuals(frames):
+    gen = ResidualGenerator(DESIGN)
+    out = feed(gen, frames[:20])
+    assert all(s is None for s in out[:DESIGN.window - 1])
+    assert all(s is not None and np.all(np.isfinite(s.raw)) for s in out[DESIGN.window - 1:])
+    assert len(out[-1].raw) == 15 and gen.names[0] == "primary.u_independent"
+
+
+def test_nonfinite_samples_are_rejected_counted_and_restart_the_window(frames):
+    gen = ResidualGenerator(DESIGN)
+    bad = frames[:40].copy()
+    bad[20, MEASUREMENT_INDEX["i2"]] = math.nan
+    bad[21, MEASUREMENT_INDEX["yS3"]] = math.inf
+    out = feed(gen, bad)
+    assert gen.counters.rejected_nonfinite == 2
+    assert out[20] is None and out[21] is None
+    assert all(s is None for s in out[22:22 + DESIGN.window - 1])  # the window restarts
+    assert out[22 + DESIGN.window - 1] is not None
+    assert np.all(np.isfinite(gen.stats.mean)) and np.all(np.isfinite(gen.stats.var))
+
+
+def test_reordered_and_duplicate_stamps_are_dropped_and_gaps_restart(frames):
+    gen = ResidualGenerator(DESIGN)
+    stamps = [k * 1_000_000 for k in range(30)]
+    stamps[10] = stamps[9]  # duplicate
+    stamps[11] = 5 * 1_000_000  # goes back
+    stamps[20:] = [s + 50_000_000 for s in stamps[20:]]  # a 50 ms gap
+    out = feed(gen, frames[:30], stamps=stamps)
+    # the two dropped samples leave a hole (a gap) too, then the 50 ms gap
+    assert gen.counters.dropped_stamps == 2 and gen.counters.gaps == 2
+    assert out[10] is None and out[11] is None
+    assert all(s is None for s in out[20:20 + DESIGN.window - 1])
+
+
+def test_missing_channel_and_unknown_settings_are_refused_with_the_name(frames):
+    gen = ResidualGenerator(DESIGN)
+    names = [n for n in MEASUREMENT_CHANNELS if n != "yS4"]
+    with pytest.raises(ValueError, match="yS4"):
+        gen.process(0, names, frames[0][[MEASUREMENT_INDEX[n] for n in names]])
+    with pytest.raises(ValueError, match="bogus"):
+        ResidualGenerator(DESIGN, {"bogus.residual": Threshold(1.0, 1.0)})
+    with pytest.raises(ValueError, match="families"):
+        ResidualGenerator(DESIGN, options=GeneratorOptions(families=("primary", "nope")))
+
+
+def test_redesign_is_installed_between_samples_without_a_gap(frames):
+    gen = ResidualGenerator(DESIGN)
+    feed(gen, frames[:100])
+    p = DDV.default()
+    p[DDV.idx("coil_resistance_1")] *= 1.2
+    new = design(p)
+    gen.request_redesign(new)
+    out = feed(gen, frames[100:200], start=100)
+    assert all(s is not None for s in out)  # no gap in the residual stream
+    assert gen.design is new and gen.counters.redesigns == 1
+
+
+def test_recursive_statistics_block_equals_per_sample():
+    rng = np.random.default_rng(0)
+    R = rng.normal(size=(500, 3)) + [0.0, 1.0, -2.0]
+    a, b = RecursiveStatistics(np.array([0.9, 0.99, 0.95])), RecursiveStatistics(np.array([0.9, 0.99, 0.95]))
+    M, V = a.run(R)
+    for r in R:
+        b.update(r)
+    assert np.allclose(M[-1], b.mean) and np.allclose(V[-1], b.var)
+    with pytest.raises(ValueError):
+        RecursiveStatistics(np.array([1.0]))
+
+
+def test_tail_threshold_matches_the_false_alarm_probability_on_gaussian_data():
+    x = np.abs(np.random.default_rng(1).normal(size=400_000))
+    th = tail_threshold(x, 1e-4)
+    # P(|N(0,1)| > 3.89) = 1e-4; the exponential tail fit is slightly conservative
+    assert 3.7 < th < 4.3
+    with pytest.raises(ValueError, match="at least 1000"):
+        tail_threshold(x[:10], 1e-4)
