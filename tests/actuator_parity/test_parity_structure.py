@@ -7,8 +7,8 @@ import pytest
 
 from actuator_parity.design import DesignOptions, design
 from actuator_parity.linear_model import N_RAW, RAW_ONE, equivalent_coil_model, equivalent_damping, full_model
-from actuator_parity.thresholds_io import default_thresholds_path, load
 from actuator_parity.parity import parity_basis, stack, structured_residual
+from actuator_parity.thresholds_io import default_thresholds_path, load
 from actuator_sim.parameters import COILS, DDV, SensorSpec
 
 P = DDV.default()

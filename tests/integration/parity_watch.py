@@ -21,7 +21,6 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 
-
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--onset", type=float, required=True)

@@ -119,7 +119,8 @@ def _primary(p: np.ndarray, o: DesignOptions, sensors: SensorSpec | None, speed:
     ])
 
 
-def _secondary(p: np.ndarray, o: DesignOptions, sensors: SensorSpec | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _secondary(p: np.ndarray, o: DesignOptions,
+               sensors: SensorSpec | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(residual rows, additive level gains, sensitivity rows of f_R and f_d) on the s+1 window."""
     dp, Ts, s = o.supply_pressure_difference, o.sample_time, o.primary_order
     model = equivalent_coil_model(p, dp, Ts, speed=o.primary_speed, sensors=sensors)

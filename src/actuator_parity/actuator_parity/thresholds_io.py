@@ -42,8 +42,9 @@ def load(path: str | Path) -> tuple[dict[str, Threshold], dict]:
 
 
 def dump(path: str | Path, thresholds: dict[str, Threshold], meta: dict) -> None:
-    body = {**meta, "thresholds": {n: {"mean": float(f"{t.mean_limit:.6g}"), "variance": float(f"{t.variance_limit:.6g}")}
-                                   for n, t in thresholds.items()}}
+    rows = {n: {"mean": float(f"{t.mean_limit:.6g}"), "variance": float(f"{t.variance_limit:.6g}")}
+            for n, t in thresholds.items()}
+    body = {**meta, "thresholds": rows}
     Path(path).write_text("# Residual alarm limits from healthy data (parity_report calibrate); see docs/parity.md.\n"
                           + yaml.safe_dump(body, sort_keys=False))
 

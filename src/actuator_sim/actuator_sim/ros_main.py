@@ -94,3 +94,11 @@ def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[B
             node.destroy_node()
             rclpy.try_shutdown()
     return 1 if failed(node) else 0
+
+
+def diagnostic_status(name: str, hardware_id: str, level: bytes, message: str, values: dict):
+    """A ``diagnostic_msgs/DiagnosticStatus`` in the ROS convention (``<node>: <task>``), the
+    values as strings: the one way every node of the project reports its health."""
+    from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+    return DiagnosticStatus(name=name, hardware_id=hardware_id, level=level, message=message,
+                            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])

@@ -14,7 +14,7 @@ import sys
 
 import numpy as np
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -162,19 +162,18 @@ class EkfNode(Node):
         arr.header.stamp = self.get_clock().now().to_msg()
         for name, f in self.bank.filters.items():
             h = f.health
-            st = DiagnosticStatus(name=f"{NODE_NAME}: {name} filter", hardware_id="actuator_ekf")
             if not f.initialized and h.accepted == 0:
-                st.level, st.message = DiagnosticStatus.WARN, "no measurements yet"
+                level, message = DiagnosticStatus.WARN, "no measurements yet"
             elif h.resets:
-                st.level, st.message = DiagnosticStatus.WARN, f"reset {h.resets}x, last: {h.last_reset_reason}"
+                level, message = DiagnosticStatus.WARN, f"reset {h.resets}x, last: {h.last_reset_reason}"
             else:
-                st.level, st.message = DiagnosticStatus.OK, "estimating"
-            st.values = [KeyValue(key=k, value=str(val)) for k, val in (
-                ("accepted", h.accepted), ("rejected_nonfinite", h.rejected_nonfinite),
-                ("dropped_stamps", h.dropped_stamps), ("gaps", h.gaps), ("resets", h.resets),
-                ("nis_window_mean", f"{h.nis_window_mean:.3f}"), ("bad_frames", self.bad_frames),
-                ("parameter_updates", f.parameters_enabled))]
-            arr.status.append(st)
+                level, message = DiagnosticStatus.OK, "estimating"
+            task = f"{NODE_NAME}: {name} filter"
+            arr.status.append(ros_main.diagnostic_status(task, "actuator_ekf", level, message, {
+                "accepted": h.accepted, "rejected_nonfinite": h.rejected_nonfinite,
+                "dropped_stamps": h.dropped_stamps, "gaps": h.gaps, "resets": h.resets,
+                "nis_window_mean": f"{h.nis_window_mean:.3f}", "bad_frames": self.bad_frames,
+                "parameter_updates": f.parameters_enabled}))
         self.pub_diag.publish(arr)
 
 

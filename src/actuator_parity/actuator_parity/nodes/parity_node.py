@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -199,20 +199,17 @@ class ParityNode(Node):
         c = self.gen.counters
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
-        st = DiagnosticStatus(name=f"{NODE_NAME}: residuals", hardware_id="actuator_parity")
         if c.accepted == 0:
-            st.level, st.message = DiagnosticStatus.WARN, "no measurements yet"
+            level, message = DiagnosticStatus.WARN, "no measurements yet"
         elif c.rejected_nonfinite or c.dropped_stamps or self.bad_frames:
-            st.level, st.message = DiagnosticStatus.WARN, "bad input rejected (see counters)"
+            level, message = DiagnosticStatus.WARN, "bad input rejected (see counters)"
         else:
-            st.level, st.message = DiagnosticStatus.OK, "generating residuals"
-        st.values = [KeyValue(key=k, value=str(val)) for k, val in (
-            ("accepted", c.accepted), ("rejected_nonfinite", c.rejected_nonfinite),
-            ("dropped_stamps", c.dropped_stamps), ("gaps", c.gaps), ("saturated", c.saturated),
-            ("bad_frames", self.bad_frames), ("redesigns", c.redesigns), ("refused_models", self.refused_models),
-            ("last_refusal", self.last_refusal), ("design_ms", f"{self.design_seconds * 1e3:.0f}"),
-            ("published", self.processed))]
-        arr.status.append(st)
+            level, message = DiagnosticStatus.OK, "generating residuals"
+        arr.status.append(ros_main.diagnostic_status(f"{NODE_NAME}: residuals", "actuator_parity", level, message, {
+            "accepted": c.accepted, "rejected_nonfinite": c.rejected_nonfinite, "dropped_stamps": c.dropped_stamps,
+            "gaps": c.gaps, "saturated": c.saturated, "bad_frames": self.bad_frames, "redesigns": c.redesigns,
+            "refused_models": self.refused_models, "last_refusal": self.last_refusal,
+            "design_ms": f"{self.design_seconds * 1e3:.0f}", "published": self.processed}))
         self.pub_diag.publish(arr)
 
 

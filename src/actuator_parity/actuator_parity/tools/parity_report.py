@@ -94,7 +94,8 @@ def cmd_tables(args) -> int:
     print(f"Table 1, primary residuals (measured, seed {args.seed}; paper in brackets)")
     print(f"{'':18s}" + "".join(f"{f:>14s}" for f in faults) + "   healthy")
     for r in PRIMARY:
-        cells = [f"{reaction(tr, 'primary.' + r, t0) or '-'} [{p or '-'}]" for (_, t0), p in zip(windows, PAPER_TABLE1[r])]
+        cells = [f"{reaction(tr, 'primary.' + r, t0) or '-'} [{p or '-'}]"
+                 for (_, t0), p in zip(windows, PAPER_TABLE1[r])]
         j = tr.column("primary." + r)
         fa = int((tr.alarm_mean[healthy, j] | tr.alarm_var[healthy, j]).sum())
         print(f"{r:18s}" + "".join(f"{c:>14s}" for c in cells) + f"   {fa} alarms")
@@ -172,7 +173,7 @@ def cmd_fig9(args) -> int:
         j = tr.column(name)
         ax.plot(tr.t, tr.var[:, j], lw=0.8, label="filtered variance")
         ax.axhline(th[name].variance_limit, color="r", ls="--", lw=0.8, label="threshold")
-        for label, _, t0 in events:
+        for _, _, t0 in events:
             ax.axvspan(t0, t0 + 1.0, color="0.85")
         ax.set_yscale("log")
         ax.set_ylabel(f"lane {lane}")
@@ -192,11 +193,12 @@ def cmd_fig9(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="parity_report", description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap = argparse.ArgumentParser(prog="parity_report", description=__doc__,
+                                 formatter_class=argparse.RawTextHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
     c = sub.add_parser("calibrate")
     c.add_argument("--output", default=None)
-    c.add_argument("--duration", type=float, default=60.0)
+    c.add_argument("--duration", type=float, default=300.0)
     for name, default in (("tables", 21), ("nonlinear", 31), ("fig5", 41), ("healthy", 51), ("fig9", 61)):
         s = sub.add_parser(name)
         s.add_argument("--seed", type=int, default=default)

@@ -14,7 +14,7 @@ import sys
 import threading
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -255,19 +255,17 @@ class SimNode(Node):
         now = time.monotonic()
         rate = (self.published - self._diag_count) / max(now - self._diag_t, 1e-9)
         self._diag_count, self._diag_t = self.published, now
-        st = DiagnosticStatus(name=f"{NODE_NAME}: simulation", hardware_id="actuator_sim")
         lagging = self.factor > 0 and self.max_lag > 0.1
         if self.error:
-            st.level, st.message = DiagnosticStatus.ERROR, self.error
+            level, message = DiagnosticStatus.ERROR, self.error
         elif lagging:
-            st.level, st.message = DiagnosticStatus.WARN, f"behind real time by up to {self.max_lag * 1e3:.0f} ms"
+            level, message = DiagnosticStatus.WARN, f"behind real time by up to {self.max_lag * 1e3:.0f} ms"
         else:
-            st.level, st.message = DiagnosticStatus.OK, "running" if not self.done else "finished"
-        faults = sorted(self.sim.active)
-        st.values = [KeyValue(key=k, value=str(v)) for k, v in (
-            ("sim_time_s", f"{self.sim.t:.3f}"), ("samples_published", self.published),
-            ("publish_rate_hz", f"{rate:.1f}"), ("max_lag_ms", f"{self.max_lag * 1e3:.2f}"),
-            ("active_faults", ", ".join(faults) or "none"))]
+            level, message = DiagnosticStatus.OK, "running" if not self.done else "finished"
+        st = ros_main.diagnostic_status(f"{NODE_NAME}: simulation", "actuator_sim", level, message, {
+            "sim_time_s": f"{self.sim.t:.3f}", "samples_published": self.published,
+            "publish_rate_hz": f"{rate:.1f}", "max_lag_ms": f"{self.max_lag * 1e3:.2f}",
+            "active_faults": ", ".join(sorted(self.sim.active)) or "none"})
         self.max_lag = 0.0
         arr = DiagnosticArray(status=[st])
         arr.header.stamp = self.get_clock().now().to_msg()
