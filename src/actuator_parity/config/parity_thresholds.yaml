@@ -5,51 +5,51 @@ calibration:
   seeds:
   - 101
   - 102
-  duration_s: 60.0
+  duration_s: 300.0
   date: '2026-12-13'
 thresholds:
   primary.u_independent:
-    mean: 1.4849
-    variance: 2.81573
+    mean: 1.56223
+    variance: 3.28226
   primary.yx_independent:
-    mean: 0.0343576
-    variance: 2.18141
+    mean: 0.0340489
+    variance: 2.1331
   primary.yi_independent:
-    mean: 0.153206
-    variance: 2.31676
+    mean: 0.160539
+    variance: 2.28759
   secondary.f_R:
-    mean: 0.233639
-    variance: 3.86636
+    mean: 0.228307
+    variance: 3.69303
   secondary.f_d:
-    mean: 120.416
-    variance: 2148.83
+    mean: 131.794
+    variance: 2120.97
   secondary.f_u:
-    mean: 0.756415
-    variance: 3.4747
+    mean: 0.8228
+    variance: 3.35939
   secondary.f_yi:
-    mean: 0.758369
-    variance: 3.47477
+    mean: 0.823439
+    variance: 3.35936
   secondary.f_yx:
-    mean: 120.002
-    variance: 2144.24
+    mean: 131.716
+    variance: 2115.87
   nonlinear.u_independent:
-    mean: 0.111997
-    variance: 2.23584
+    mean: 0.114697
+    variance: 2.2531
   nonlinear.yx_independent:
-    mean: 0.0824192
-    variance: 2.16885
+    mean: 0.0853939
+    variance: 2.13027
   nonlinear.yi_independent:
-    mean: 0.0774405
-    variance: 2.29991
+    mean: 0.0783331
+    variance: 2.2988
   set_of_models.lane1:
-    mean: 6.43846
-    variance: 16.4412
+    mean: 6.18652
+    variance: 19.1607
   set_of_models.lane2:
-    mean: 6.62226
-    variance: 19.3603
+    mean: 6.34865
+    variance: 19.0975
   set_of_models.lane3:
-    mean: 6.63486
-    variance: 17.082
+    mean: 6.04075
+    variance: 19.4796
   set_of_models.lane4:
-    mean: 6.94837
-    variance: 17.1352
+    mean: 6.24175
+    variance: 18.8589
