@@ -52,7 +52,7 @@ class GeneratorOptions:
     families: tuple[str, ...] = FAMILIES
     forgetting: dict[str, float] = field(default_factory=lambda: {
         "primary": 0.99, "secondary": 0.95, "nonlinear": 0.99, "set_of_models": 0.99})
-    level_forgetting: float = 0.998
+    level_forgetting: float = 0.9995  # 2 s memory of the fault-level regression
     sample_time: float = 1.0e-3
     gap_factor: float = 1.5  # a stamp step above gap_factor*Ts is a gap
     saturation: float = 9.95  # V: LVDT signals beyond are counted as saturated
@@ -200,14 +200,16 @@ class ResidualGenerator:
         return (1.0 - a) * (self._nl[k] @ z) + a * (self._nl[k + 1] @ z)
 
     def _levels(self, r: np.ndarray, sens: np.ndarray) -> np.ndarray:
-        """Secondary fault levels: additive ones by mean/gain, R and d by recursive regression."""
+        """Secondary fault levels: the additive faults' from the filtered mean over the residual's
+        gain; R and d (parametric: their effect is modulated by the current and the spool speed)
+        by a recursive least-squares regression of the residual on its online sensitivity."""
         if self._sec_pos.size == 0:
             return np.zeros(0)
-        rs = r[self._sec_pos]
+        rs = r[self._sec_pos[:2]]
         lam = self.options.level_forgetting
-        s = np.array([sens[0], sens[1], 1.0, 1.0, 1.0])
-        self._level_num = lam * self._level_num + rs * s
-        self._level_den = lam * self._level_den + s * s
-        level = self._level_num / np.maximum(self._level_den, 1e-300)
-        level[2:] /= self.design.level_gain[2:]
+        self._level_num[:2] = lam * self._level_num[:2] + rs * sens
+        self._level_den[:2] = lam * self._level_den[:2] + sens * sens
+        level = np.empty(len(SECONDARY))
+        level[:2] = self._level_num[:2] / np.maximum(self._level_den[:2], 1e-300)
+        level[2:] = self.stats.mean[self._sec_pos[2:]] / self.design.level_gain[2:]
         return level

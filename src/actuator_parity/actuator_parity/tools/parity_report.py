@@ -132,13 +132,37 @@ def cmd_nonlinear(args) -> int:
 
 
 def cmd_fig5(args) -> int:
-    sc = {"duration": 6.0, "seed": args.seed, "profile": PILOT,
-          "faults": [{"kind": "coil_resistance", "lane": 0, "magnitude": 0.1, "onset": 2.0}]}
+    """Secondary f_R residual and its fault level with R 10 % faulty (equivalent coil: +1 ohm)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    onset = 2.0
+    sc = {"duration": 8.0, "seed": args.seed, "profile": PILOT,
+          "faults": [{"kind": "coil_resistance", "lane": 0, "magnitude": 0.1, "onset": onset}]}
     tr = run(sc)
     k = SECONDARY.index("f_R")
-    for t in (1.9, 2.5, 3.0, 4.0, 5.9):
+    true = np.where(tr.t >= onset, 1.0, 0.0)
+    for t in (1.9, 2.5, 3.0, 4.0, 6.0, 7.9):
         i = int(np.searchsorted(tr.t, t))
-        print(f"  t = {t:4.1f} s  f_R level {tr.level[i, k]:+.3f} ohm (true {1.0 if t >= 2.0 else 0.0:+.3f})")
+        print(f"  t = {t:4.1f} s  f_R level {tr.level[i, k]:+.3f} ohm (true {true[i]:+.3f})")
+    pre = tr.level[(tr.t > 1.0) & (tr.t < onset), k]
+    post = tr.level[tr.t > onset + 4.0, k]
+    print(f"  healthy reading {np.mean(pre):+.3f} ohm; 4-6 s after the fault {np.mean(post):+.3f} ohm "
+          f"(step {np.mean(post) - np.mean(pre):+.3f}, true +1.000)")
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
+    a1.plot(tr.t, tr.raw[:, tr.column("secondary.f_R")], lw=0.5)
+    a1.set_ylabel("f_R residual (noise units)")
+    a2.plot(tr.t, tr.level[:, k], label="estimated level")
+    a2.plot(tr.t, true, "k--", label="injected (equivalent coil)")
+    a2.set_ylabel("Delta R (ohm)")
+    a2.set_xlabel("time (s)")
+    a2.legend(fontsize=8)
+    a1.set_title("Secondary residual for f_R, R 10 % faulty from 2 s (paper Fig. 5)", fontsize=9)
+    fig.tight_layout()
+    out = Path(args.output)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    print(f"written {out}")
     return 0
 
 
@@ -208,6 +232,8 @@ def main(argv: list[str] | None = None) -> int:
             s.add_argument("--minutes", type=float, default=10.0)
         if name == "fig9":
             s.add_argument("--output", default="docs/figures/parity_fig9_set_of_models.png")
+        if name == "fig5":
+            s.add_argument("--output", default="docs/figures/parity_fig5_resistance_level.png")
     args = ap.parse_args(argv)
     try:
         return {"calibrate": cmd_calibrate, "tables": cmd_tables, "nonlinear": cmd_nonlinear, "fig5": cmd_fig5,
