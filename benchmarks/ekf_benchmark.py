@@ -14,16 +14,14 @@ Targets (issue 3): DDV step <= 100 us, cylinder step <= 40 us (50x inside the pa
 from __future__ import annotations
 
 import argparse
-import os
-import signal
 import statistics
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import scipy.linalg
+from live import node_cpu  # benchmarks/live.py
 
 from actuator_ekf.estimator import ParameterEKF
 from actuator_ekf.frames import FrameMap
@@ -124,29 +122,6 @@ def time_naive(model, tuning, samples, n=300):
     return (time.perf_counter() - t0) / n * 1e6
 
 
-def cpu_seconds(pid: int) -> float:
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def live(seconds: float) -> float:
-    env = dict(os.environ, ROS_DOMAIN_ID="71", ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    run = str(ROOT / "ros2_ws/run")
-    ekf = subprocess.Popen([run, "actuator_ekf", "ekf_node"], env=env, stdout=subprocess.DEVNULL,
-                           stderr=subprocess.DEVNULL)
-    sim = subprocess.Popen([run, "actuator_sim", "sim_node", "--ros-args", "-p", "wait_for_subscribers:=1"],
-                           env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        time.sleep(5.0)  # start-up and discovery
-        c0, w0 = cpu_seconds(ekf.pid), time.monotonic()
-        time.sleep(seconds)
-        return (cpu_seconds(ekf.pid) - c0) / (time.monotonic() - w0)
-    finally:
-        for p in (sim, ekf):
-            p.send_signal(signal.SIGINT)
-            p.wait(timeout=20)
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeats", type=int, default=5)
@@ -183,7 +158,8 @@ def main() -> int:
         cost = statistics.median(time_ours(model, tuning, samples, n) for _ in range(a.repeats))
         print(f"  {name:22s} {cost:8.1f} us per sample")
     if a.live_seconds > 0:
-        print(f"ekf_node CPU on a live 1 kHz stream (3 filters): {live(a.live_seconds):.2f} core")
+        cpu = node_cpu("actuator_ekf", "ekf_node", a.live_seconds, 71)
+        print(f"ekf_node CPU on a live 1 kHz stream (3 filters): {cpu:.2f} core")
     return 0
 
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Benchmark of the parity-space residual generator (actuator_parity), per family and all together.
 
-    source ros2_ws/env.sh && python benchmarks/parity_benchmark.py [--repeats 5] [--seconds 3]
+    source ros2_ws/env.sh && python benchmarks/parity_benchmark.py [--repeats 5] [--seconds 3] [--live-seconds 10]
 
 Feeds the same simulated 1 kHz frames through ResidualGenerator.process() (the code path of
 parity_node: validation, window, residuals, statistics, alarms, levels) with one family enabled,
@@ -15,6 +15,8 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+
+from live import node_cpu  # benchmarks/live.py
 
 from actuator_parity.design import FAMILIES, design
 from actuator_parity.generator import GeneratorOptions, ResidualGenerator
@@ -35,6 +37,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--seconds", type=float, default=3.0)
+    ap.add_argument("--live-seconds", type=float, default=0.0, help="also measure parity_node's CPU on a live stream")
     a = ap.parse_args()
     frames, _ = simulate_frames({"duration": a.seconds, "seed": 3, "profile": {"type": "pilot", "amplitude": 0.01}})
     designs = []
@@ -53,6 +56,9 @@ def main() -> int:
         print(f"{label:15s} {med:7.1f} us per sample (median of {a.repeats}; min {min(results[c]):.1f})")
     med_all = statistics.median(results[FAMILIES])
     print(f"target all families <= 50 us per sample: {'met' if med_all <= 50 else 'NOT met'} ({med_all:.1f} us)")
+    if a.live_seconds > 0:
+        cpu = node_cpu("actuator_parity", "parity_node", a.live_seconds, 72)
+        print(f"parity_node CPU on a live 1 kHz stream (all families, a residual frame per sample): {cpu:.2f} core")
     return 0
 
 

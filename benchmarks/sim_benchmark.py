@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from live import cpu_seconds  # benchmarks/live.py
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = {"duration": 10.0, "rate": 1000, "seed": 1, "profile": {"type": "pilot", "amplitude": 0.01}}
@@ -55,11 +56,6 @@ def offline(repeats: int) -> None:
     print(f"  Simulator.step only        {statistics.median(core):6.2f}x   ({min(core):.2f}..{max(core):.2f})")
     print(f"  simulate -> MCAP bag       {statistics.median(bag):6.2f}x   ({min(bag):.2f}..{max(bag):.2f})"
           "   target >= 5x")
-
-
-def cpu_seconds(pid: int) -> float:
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def live(seconds: float, batch: int, domain: int) -> dict:
