@@ -4,9 +4,9 @@
 #
 #   ros2_ws/demo.sh [scenario.yaml] [bag directory]
 #
-# Until the parity and fusion packages land, the graph is sim_node + ekf_node + bag_recorder +
-# sim_monitor (a terminal view of measurements, of the faults the scenario injects and of the
-# EKF's estimates).
+# Until the fusion package lands, the graph is sim_node + ekf_node + parity_node + bag_recorder +
+# sim_monitor (a terminal view of measurements, of the faults the scenario injects, of the EKF's
+# estimates and of the parity residuals' alarms as they change).
 set -euo pipefail
 WS="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 ROOT="$(cd "$WS/.." && pwd)"
@@ -23,15 +23,18 @@ trap cleanup EXIT INT TERM
 
 echo "scenario $SCENARIO -> bag $BAG (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)"
 "$WS/run" actuator_sim bag_recorder --ros-args -p output:="$BAG" \
-  -p topics:="['/actuator/measurements', '/actuator/ground_truth', '/diagnostics', '/ekf/ddv/estimates', '/ekf/cyl1/estimates', '/ekf/cyl2/estimates']" &
+  -p topics:="['/actuator/measurements', '/actuator/ground_truth', '/diagnostics', '/ekf/ddv/estimates', '/ekf/cyl1/estimates', '/ekf/cyl2/estimates', '/parity/residuals']" &
 pids+=($!)
 "$WS/run" actuator_ekf ekf_node &
+pids+=($!)
+"$WS/run" actuator_parity parity_node &
 pids+=($!)
 "$WS/run" actuator_sim sim_monitor --ros-args -p period:=1.0 -p exit_after_idle:=2.0 &
 mon=$!
 pids+=($mon)
-# the simulator starts once the recorder, the EKF and the monitor are subscribed, and exits at the end
-"$WS/run" actuator_sim sim_node --ros-args -p scenario:="$SCENARIO" -p wait_for_subscribers:=3
+# the simulator starts once the recorder, the EKF, the parity node and the monitor are subscribed,
+# and exits at the end
+"$WS/run" actuator_sim sim_node --ros-args -p scenario:="$SCENARIO" -p wait_for_subscribers:=4
 wait "$mon" || true
 for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done
 for p in "${pids[@]}"; do wait "$p" || true; done

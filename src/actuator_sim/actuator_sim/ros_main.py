@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable
 
@@ -54,7 +55,8 @@ def drain(subscription, handler: Callable[[object], None], limit: int = 200) -> 
 def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[BaseException], ...] = (ValueError,),
         done: Callable[[object], bool] = lambda n: False, failed: Callable[[object], bool] = lambda n: False,
         on_stop: Callable[[object], None] = lambda n: None, activity: Callable[[object], int] | None = None,
-        quiet_s: float = 0.5, max_drain_s: float = 30.0, argv: list[str] | None = None) -> int:
+        quiet_s: float = 0.5, max_drain_s: float = 30.0, argv: list[str] | None = None,
+        teardown_s: float = 5.0) -> int:
     rclpy.init(args=argv if argv is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     stop: list[int] = []
 
@@ -90,10 +92,30 @@ def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[B
         try:
             on_stop(node)
         finally:
+            rc = 1 if failed(node) else 0
+            _teardown_watchdog(name, rc, teardown_s)
             executor.remove_node(node)
             node.destroy_node()
             rclpy.try_shutdown()
-    return 1 if failed(node) else 0
+    return rc
+
+
+def _teardown_watchdog(name: str, rc: int, seconds: float) -> None:
+    """Exit with ``rc`` if destroying the node hangs for ``seconds``.
+
+    Fast DDS 2.14 can deadlock while a participant is destroyed and, at the same moment, remote
+    participants leave (the whole graph stopping at once): the main thread busy-waits in
+    ``DomainParticipant::set_listener`` for discovery callbacks that wait for a mutex it holds
+    (seen once, parity_node at 100 % CPU after ``on_stop``). Everything the node had to flush is
+    flushed by then, so exiting is safe.
+    """
+    def expire() -> None:
+        time.sleep(seconds)
+        print(f"{name}: middleware teardown did not finish within {seconds:g} s; exiting with {rc}",
+              file=sys.stderr, flush=True)
+        os._exit(rc)
+
+    threading.Thread(target=expire, daemon=True).start()
 
 
 def diagnostic_status(name: str, hardware_id: str, level: bytes, message: str, values: dict):

@@ -3,7 +3,10 @@
 Prints a status line every ``period`` seconds (demand, ram position, LVDT lane spread, coil
 currents, chamber pressures), a line whenever a fault starts or ends according to
 ``/actuator/ground_truth``, and, when an EKF node runs, its latest parameter estimates
-(``/ekf/ddv/estimates``, ``/ekf/cyl1/estimates``, ``/ekf/cyl2/estimates``; read by channel name).
+(``/ekf/ddv/estimates``, ``/ekf/cyl1/estimates``, ``/ekf/cyl2/estimates``; read by channel name),
+and, when a parity node runs, a line whenever the set of alarming residuals of
+``/parity/residuals`` changes (a residual counts as alarming for ``alarm_hold`` s after its last
+alarm, so that a statistic hovering at its threshold does not flood the terminal).
 With ``exit_after_idle`` > 0 it exits once measurements stopped for
 that long (the end of a scenario).
 """
@@ -26,6 +29,8 @@ from ..ros_params import Param, config_defaults, declare
 NODE_NAME = "sim_monitor"
 PARAMS = [
     Param("period", 1.0, "Seconds (sim time) between status lines", 0.01, 3600.0, read_only=True),
+    Param("alarm_hold", 0.5, "Seconds (sim time) a residual stays listed after its last alarm", 0.0, 60.0,
+          read_only=True),
     Param("exit_after_idle", 0.0, "Exit after this many seconds without measurements (0 = never)", 0.0, 3600.0,
           read_only=True),
 ]
@@ -44,6 +49,10 @@ class SimMonitor(Node):
         for f in ("ddv", "cyl1", "cyl2"):
             self.create_subscription(JointState, f"/ekf/{f}/estimates",
                                      lambda m, f=f: self.estimates.__setitem__(f, dict(zip(m.name, m.position))), 10)
+        self.create_subscription(JointState, "/parity/residuals", self._on_residuals, qos)
+        self.alarming: tuple[str, ...] = ()
+        self.last_alarm: dict[str, float] = {}
+        self.hold = v["alarm_hold"]
         self.faults: dict[str, float] = {}
         self.t0: int | None = None
         self.next_line = 0.0
@@ -87,6 +96,16 @@ class SimMonitor(Node):
             if c:
                 parts.append(f"K_Li{f[-1]} {c.get('inner_leakage', float('nan')):.2e}")
         return "  ".join(parts)
+
+    def _on_residuals(self, msg: JointState) -> None:
+        t = self._t(msg)
+        for n, v in zip(msg.name, msg.position):
+            if v > 0.5 and (n.endswith(".alarm_mean") or n.endswith(".alarm_var")):
+                self.last_alarm[n.rsplit(".", 1)[0]] = t
+        now = tuple(sorted(n for n, ta in self.last_alarm.items() if t - ta <= self.hold))
+        if now != self.alarming:
+            print(f"t={t:8.3f} s  PARITY alarms: {', '.join(now) or 'none'}", flush=True)
+            self.alarming = now
 
     def _on_truth(self, msg: JointState) -> None:
         t = self._t(msg)
