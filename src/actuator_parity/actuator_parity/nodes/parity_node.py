@@ -84,7 +84,7 @@ class ParityNode(Node):
         latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.create_subscription(JointState, TOPIC_PARITY_MODEL, self._on_model, latched)
-        self.pub = self.create_publisher(JointState, TOPIC_RESIDUALS, 1000)
+        self.pub = self.create_publisher(JointState, TOPIC_RESIDUALS, 5000)
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_timer(1.0, self._diagnostics)

@@ -36,6 +36,17 @@ PARAMS = [
 ]
 
 
+def compact(residuals: tuple[str, ...]) -> str:
+    """``primary[u_independent yi_independent] set_of_models[lane2 lane3]`` from residual names."""
+    if not residuals:
+        return "none"
+    groups: dict[str, list[str]] = {}
+    for r in residuals:
+        family, _, name = r.partition(".")
+        groups.setdefault(family, []).append(name.replace("_independent", "-indep"))
+    return "  ".join(f"{f}[{' '.join(n)}]" for f, n in groups.items())
+
+
 class SimMonitor(Node):
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
@@ -104,7 +115,7 @@ class SimMonitor(Node):
                 self.last_alarm[n.rsplit(".", 1)[0]] = t
         now = tuple(sorted(n for n, ta in self.last_alarm.items() if t - ta <= self.hold))
         if now != self.alarming:
-            print(f"t={t:8.3f} s  PARITY alarms: {', '.join(now) or 'none'}", flush=True)
+            print(f"t={t:8.3f} s  PARITY alarms: {compact(now)}", flush=True)
             self.alarming = now
 
     def _on_truth(self, msg: JointState) -> None:
