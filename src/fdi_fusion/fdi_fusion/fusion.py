@@ -1,0 +1,265 @@
+"""The decision core (paper section 5): evidence -> isolation -> latched decisions, and coupling.
+
+Coupling schemes:
+
+- ``none``: one isolation over the symptoms of both methods, no coupling topics;
+- ``comparison`` (scheme a): each method isolates on its own symptoms; the decision states
+  whether the EKF and the parity space agree, disagree or only one of them saw the fault;
+- ``adaptive`` (scheme b): as ``comparison``, plus the coupling outputs: the parity model is
+  recovered from the EKF (:meth:`FusionCore.parity_model`: only while the EKF is excited, its NIS
+  is healthy and no decision is active; rate-limited; only values inside the healthy bands, so a
+  healthy drift is absorbed and a fault is not) and the EKF's input is ensured by the parity
+  space (:meth:`FusionCore.ekf_gating`: a spool sensor the parity space flags is taken out of the
+  EKF update; parameter updates pause without excitation).
+
+Decisions latch until :meth:`FusionCore.reset`; each has the component, class, magnitude (EKF
+estimate where it estimates that parameter, else the secondary residual's level), confidence,
+times of detection and isolation, and the methods that saw it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from actuator_sim.parameters import COILS, DDV
+
+from .catalog import COMPONENTS, FAULT_CLASSES, lane_of
+from .evidence import Evidence, EvidenceOptions
+from .signatures import Row, isolate, signature_table
+
+SCHEMES = ("none", "comparison", "adaptive")
+DDV_COMPONENTS = ("coil", "spool_sensor", "current_sensor", "valve")
+
+
+@dataclass
+class Decision:
+    component: str
+    fault_class: str
+    magnitude: float
+    unit: str
+    confidence: float
+    detected_at: float  # s, sample time of the first confirmed symptom of the row
+    isolated_at: float  # s, sample time the row matched
+    methods: str  # "ekf", "parity" or "ekf+parity"
+    agreement: str  # comparison: "agree", "ekf only", "parity only", "disagree: ..."
+    evidence: tuple[str, ...]
+    score: int = 0  # symptoms matched by the row (a later, better-supported row refines the decision)
+    refined_at: float = float("nan")
+    row: Row | None = field(default=None, repr=False, compare=False)
+
+
+@dataclass
+class FusionOptions:
+    scheme: str = "adaptive"
+    stale_after: float = 1.0  # s of sample time without input from a source
+    model_update_interval: float = 5.0  # s between two parity models (adaptive)
+    min_excitation: float = 0.5  # support the EKF needs before its values feed the parity model
+    shift_min: float = 0.05  # relative R_j change that names the lane of a current sensor fault
+    isolation_delay: float = 0.05  # s a candidate must stay the best match before it is decided
+    ekf_isolation_delay: float = 0.3  # s for EKF-only DDV candidates (the parity evidence is faster)
+    ekf_settle: float = 3.0  # s after a gating change during which the EKF's symptoms are not used
+    evidence: EvidenceOptions = field(default_factory=EvidenceOptions)
+
+
+def _ekf_backed(row: Row) -> bool:
+    """The row requires an EKF parameter test: its magnitude is an estimate of that parameter."""
+    return any(s.startswith("E.") for s in row.required)
+
+
+class FusionCore:
+    def __init__(self, options: FusionOptions | None = None) -> None:
+        self.options = o = options or FusionOptions()
+        if o.scheme not in SCHEMES:
+            raise ValueError(f"unknown coupling scheme {o.scheme!r}; known: {', '.join(SCHEMES)}")
+        self.rows = signature_table()
+        self.evidence = Evidence(o.evidence)
+        self.decisions: dict[str, Decision] = {}
+        self.last_input: dict[str, float] = {}
+        self.t = 0.0
+        self._last_model_t = -math.inf
+        self._candidates: dict[str, tuple[Row, float]] = {}  # component -> (row, since)
+        self._gating: tuple[float, ...] = ()
+        self._ekf_blackout_until = -math.inf
+        self.ekf_reset_requested = False  # set when the gating changes (adaptive): restart the EKF
+
+    # -- inputs ------------------------------------------------------------------------------
+    def update_ekf(self, filter_name: str, t: float, names: Sequence[str], values: Sequence[float]) -> None:
+        self.evidence.update_ekf(filter_name, t, names, values)
+        self.last_input[f"ekf.{filter_name}"] = t
+        self._step(t)
+
+    def update_parity(self, t: float, names: Sequence[str], values: Sequence[float]) -> None:
+        self.evidence.update_parity(t, names, values)
+        self.last_input["parity"] = t
+        self._step(t)
+
+    def stale(self, t: float | None = None) -> list[str]:
+        """Sources without input for ``stale_after`` s (sample time of the newest input)."""
+        t = self.t if t is None else t
+        return sorted(s for s, ts in self.last_input.items() if t - ts > self.options.stale_after)
+
+    def reset(self) -> None:
+        self.decisions.clear()
+        self.evidence.reset()
+        self._candidates.clear()
+
+    # -- isolation ---------------------------------------------------------------------------
+    def _derived(self, active: set[str]) -> set[str]:
+        """``E.R<j>.shift``: the lane whose coil resistance estimate moved most (> shift_min)."""
+        d = self.evidence.estimates.get("ddv")
+        if not d:
+            return active
+        r0 = DDV.default()[:COILS]
+        dev = [abs(d.get(f"coil_resistance_{j}", math.nan) / r0[j - 1] - 1.0) for j in range(1, COILS + 1)]
+        finite = [(v, j) for j, v in zip(range(1, COILS + 1), dev) if math.isfinite(v)]
+        if finite:
+            v, j = max(finite)
+            if v > self.options.shift_min:
+                return active | {f"E.R{j}.shift"}
+        return active
+
+    def _magnitude(self, row: Row) -> float:
+        for src in row.magnitude_from:
+            if src.startswith("level:"):
+                # the secondary residuals see lane means: a one-lane fault enters with 1/4 of its size
+                v = self.evidence.levels.get(src[6:], math.nan) * COILS
+                if src == "level:f_R":  # coil magnitudes are resistances (ohm), like the EKF's
+                    v += DDV.default()[DDV.idx(f"coil_resistance_{lane_of(row.component)}")]
+            else:
+                s = self.evidence.symptoms.get(src)
+                v = math.nan if s is None else s.value
+                if row.fault_class == "sensor_scale":
+                    v = v / DDV.default()[DDV.idx("sensor_scale_1")] - 1.0
+            if math.isfinite(v):
+                return v
+        return math.nan
+
+    def _step(self, t: float) -> None:
+        self.t = max(self.t, t)
+        active = self.evidence.active()
+        if t < self._ekf_blackout_until:
+            active = {s for s in active if not s.startswith("E.")}
+        active = self._derived(active)
+        if not active:
+            self._candidates.clear()
+            return
+        scheme = self.options.scheme
+        joint = isolate(self.rows, active)
+        if scheme == "none":
+            per_method = {}
+        else:
+            per_method = {m: isolate(self.rows, {s for s in active if s.startswith(p)})
+                          for m, p in (("ekf", "E."), ("parity", "P."))}
+        for comp in list(self._candidates):
+            if comp not in joint or joint[comp][0] is not self._candidates[comp][0]:
+                del self._candidates[comp]
+        for d in self.decisions.values():  # latched: the magnitude follows the estimate
+            if d.row is not None:
+                m = self._magnitude(d.row)
+                if math.isfinite(m):
+                    d.magnitude = m
+        ddv_decided = any(c.startswith(DDV_COMPONENTS) for c in self.decisions)
+        for comp, (row, conf) in joint.items():
+            score = row.score(active)[0]
+            old = self.decisions.get(comp)
+            if old is not None and row is not old.row and old.row is not None:
+                quantified = _ekf_backed(row) and not _ekf_backed(old.row)
+                if not (score > old.score or row.priority > old.row.priority or quantified):
+                    continue  # latched; a better-supported row, an escalation or an EKF estimate refines it
+            elif old is not None:
+                continue  # latched until reset
+            ekf_only = not any(s.startswith("P.") for s in row.required)
+            if ekf_only and comp.startswith(DDV_COMPONENTS):
+                if ddv_decided and old is None:
+                    continue  # single fault: the EKF is pulled by the fault already decided, not a second one
+                delay = self.options.ekf_isolation_delay
+            else:
+                delay = self.options.isolation_delay
+            since = self._candidates.setdefault(comp, (row, t))[1]
+            if t - since < delay:
+                continue  # the symptom pattern is still settling (lanes confirm one by one)
+            syms = [self.evidence.symptoms[s] for s in row.required if s in self.evidence.symptoms]
+            detected = min((s.since for s in syms if s.since is not None), default=t)
+            used = sorted(row.required | (row.supporting & active))
+            methods = "+".join(m for m, p in (("ekf", "E."), ("parity", "P.")) if any(u.startswith(p) for u in used))
+            agreement = self._agreement(comp, row, per_method) if per_method else ""
+            fault_class = self._refine_class(row)
+            d = Decision(comp, fault_class, self._magnitude(row), FAULT_CLASSES[fault_class].unit, conf, detected, t,
+                         methods, agreement, tuple(used), score, row=row)
+            if old is not None:
+                d.detected_at, d.isolated_at, d.refined_at = min(old.detected_at, detected), old.isolated_at, t
+            self.decisions[comp] = d
+
+    def _refine_class(self, row: Row) -> str:
+        """A parity-only coil resistance decision with a negative level is a short."""
+        r0 = DDV.default()[DDV.idx(f"coil_resistance_{max(lane_of(row.component), 1)}")]
+        if row.fault_class == "coil_resistance" and row.magnitude_from == ("level:f_R",) and self._magnitude(row) < r0:
+            return "coil_short"
+        return row.fault_class
+
+    @staticmethod
+    def _agreement(comp: str, row: Row, per_method: dict[str, dict[str, tuple[Row, float]]]) -> str:
+        seen = {m: iso.get(comp) for m, iso in per_method.items()}
+        e, p = seen.get("ekf"), seen.get("parity")
+        if e and p:
+            if e[0].fault_class == p[0].fault_class:
+                return "agree"
+            # the parity space names the component; the EKF, where it estimates the parameter, the class
+            return f"agree on the component (ekf: {e[0].fault_class}, parity: {p[0].fault_class})"
+        if e:
+            return "ekf only"
+        if p:
+            return "parity only"
+        return "joint only"
+
+    # -- coupling outputs (scheme b) ------------------------------------------------------------
+    def parity_model(self, t: float) -> tuple[list[str], list[float]] | None:
+        """DDV parameters for the parity re-design, or None when the EKF must not feed it now."""
+        if self.options.scheme != "adaptive" or t - self._last_model_t < self.options.model_update_interval:
+            return None
+        d = self.evidence.estimates.get("ddv")
+        if not d or self.decisions or self.evidence.symptoms["E.ddv.nis"].active:
+            return None
+        o = self.options.evidence
+        r0 = DDV.default()[:COILS]
+        names, values = [], []
+        for j in range(1, COILS + 1):
+            r = d.get(f"coil_resistance_{j}", math.nan)
+            if not math.isfinite(r) or d.get(f"coil_resistance_{j}.support", 0.0) < self.options.min_excitation:
+                return None
+            if not o.coil_low * r0[j - 1] <= r <= o.coil_high * r0[j - 1]:
+                return None  # outside the healthy band: a fault for the decisions, not a model update
+            names.append(f"ddv.coil_resistance_{j}")
+            values.append(r)
+        self._last_model_t = t
+        self._model_r = values
+        return names, values
+
+    def ekf_gating(self) -> tuple[list[str], list[float]]:
+        """Sensor validity and parameter-update enable for the EKF."""
+        names, values = [], []
+        adaptive = self.options.scheme == "adaptive"
+        for family, channel in (("current_sensor", "i"), ("spool_sensor", "yS")):
+            flagged = {lane_of(c) for c in self.decisions if c.startswith(family)}
+            for j in range(1, COILS + 1):
+                names.append(f"sensor_valid.{channel}{j}")
+                values.append(0.0 if (j in flagged and adaptive) else 1.0)
+        valid = tuple(values)
+        if valid != self._gating:
+            if self._gating and self.options.scheme == "adaptive":
+                # the EKF saw the faulty sensor until now: restart it on the valid sensors and do
+                # not use its symptoms while it converges again
+                self.ekf_reset_requested = True
+                self._ekf_blackout_until = self.t + self.options.ekf_settle
+            self._gating = valid
+        for f, d in self.evidence.estimates.items():
+            names.append(f"parameter_update.{f}")
+            values.append(1.0 if d.get("excitation", 1.0) >= self.options.min_excitation
+                          or self.options.scheme != "adaptive" else 0.0)
+        return names, values
+
+    def status(self) -> dict[str, Decision | None]:
+        """Every monitored component with its decision (None: healthy so far)."""
+        return {c: self.decisions.get(c) for c in COMPONENTS}

@@ -1,0 +1,89 @@
+"""The EKF, parity and fusion cores over a simulated scenario, without ROS transport.
+
+Per sample: the parity generator; the EKF filter bank; every ``ekf_every`` samples (50 Hz like
+ekf_node) the estimate frames go to the fusion core, every ``parity_every`` sample the residual
+frame. Returns the decisions and when they were made (sample time).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from actuator_ekf.filters import FilterBank
+from actuator_parity.design import SECONDARY, design
+from actuator_parity.generator import ResidualGenerator
+from actuator_parity.thresholds_io import default_thresholds_path, load
+from actuator_sim.channels import MEASUREMENT_CHANNELS
+from actuator_sim.parameters import DDV
+from actuator_sim.scenario import from_mapping
+from actuator_sim.simulator import Simulator
+
+from .fusion import Decision, FusionCore, FusionOptions
+
+
+@dataclass
+class Run:
+    decisions: dict[str, Decision]
+    timeline: list[tuple[float, str, str]] = field(default_factory=list)  # (t, component, class)
+    truth: list[tuple[float, dict[str, float]]] = field(default_factory=list)
+    redesigns: int = 0
+
+
+def residual_frame(gen: ResidualGenerator, s) -> tuple[list[str], np.ndarray]:
+    names = []
+    for n in gen.names:
+        names += [n, f"{n}.mean", f"{n}.var", f"{n}.alarm_mean", f"{n}.alarm_var"]
+    if "secondary" in gen.families:
+        names += [f"secondary.{f}.level" for f in SECONDARY]
+    values = np.concatenate((np.column_stack((s.raw, s.mean, s.var, s.alarm_mean, s.alarm_var)).reshape(-1),
+                             s.level))
+    return names, values
+
+
+def run_scenario(scenario: dict, options: FusionOptions | None = None, ekf_every: int = 20,
+                 parity_every: int = 1, filters=("ddv", "cyl1", "cyl2")) -> Run:
+    sc = from_mapping(scenario)
+    sim = Simulator(sc)
+    dt = 1.0 / sc.rate
+    bank = FilterBank(filters, dt)
+    th, _ = load(default_thresholds_path())
+    gen = ResidualGenerator(design(), th)
+    core = FusionCore(options)
+    run = Run(core.decisions)
+    chans = MEASUREMENT_CHANNELS
+    pnames = None
+    seen: set[str] = set()
+    for k in range(sc.samples):
+        m = sim.step()
+        stamp = round(k * 1e9 / sc.rate)
+        t = k * dt
+        s = gen.process(stamp, chans, m)
+        if s is not None and k % parity_every == 0:
+            if pnames is None:
+                pnames, _ = residual_frame(gen, s)
+            core.update_parity(t, pnames, residual_frame(gen, s)[1])
+        bank.process(stamp, chans, m)
+        if k % ekf_every == ekf_every - 1:
+            for name, f in bank.filters.items():
+                if f.initialized:
+                    n, v = bank.estimates(name)
+                    core.update_ekf(name, t, n, v)
+            gn, gv = core.ekf_gating()
+            bank.set_gating(gn, gv)
+            if core.ekf_reset_requested:
+                core.ekf_reset_requested = False
+                bank.reset("sensor gated by the parity space")
+            model = core.parity_model(t)
+            if model is not None:
+                p = gen.design.parameters.copy()
+                for n, v in zip(*model):
+                    p[DDV.idx(n[4:])] = v
+                gen.request_redesign(design(p))
+                run.redesigns += 1
+        for comp, d in core.decisions.items():
+            if comp not in seen:
+                seen.add(comp)
+                run.timeline.append((t, comp, d.fault_class))
+    return run

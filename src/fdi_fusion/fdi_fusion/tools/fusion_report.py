@@ -1,0 +1,66 @@
+"""Run the EKF, parity and fusion cores over seeded fault scenarios and print the decisions.
+
+    fusion_report [--scheme adaptive|comparison|none] [--seed 9] [--duration 6] [--fault KIND ...]
+
+One scenario per fault kind (onset 2 s, pilot-like profile): for each, every decision with its
+component, class, magnitude, confidence, detection and isolation time, methods and evidence.
+A decision on a component other than the faulty one is marked WRONG.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..catalog import FAULT_CLASSES
+from ..fusion import SCHEMES, FusionOptions
+from ..offline import run_scenario
+
+PILOT = {"type": "pilot", "amplitude": 0.01}
+CASES = (  # (actuator_sim kind, lane, magnitude, expected component)
+    ("sensor_bias", 1, 0.5, "spool_sensor1"),
+    ("spool_sensor", 3, 5e-5, "spool_sensor3"),
+    ("sensor_scale", 2, 0.1, "spool_sensor2"),
+    ("coil_short", 2, 0.5, "coil2"),
+    ("coil_break", 3, 1.0, "coil3"),
+    ("coil_voltage", 1, 2.0, "coil1"),
+    ("current_sensor", 2, 0.1, "current_sensor2"),
+    ("valve_friction", 0, 3.0, "valve"),
+    ("inner_leakage", 1, 10.0, "cylinder1"),
+)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="fusion_report", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--scheme", choices=SCHEMES, default="adaptive")
+    ap.add_argument("--seed", type=int, default=9)
+    ap.add_argument("--duration", type=float, default=6.0)
+    ap.add_argument("--fault", nargs="*", default=None, help="fault kinds to run (default: all)")
+    a = ap.parse_args(argv)
+    right = 0
+    cases = [c for c in CASES if a.fault is None or c[0] in a.fault]
+    for kind, lane, mag, expected in cases:
+        sc = {"duration": a.duration, "seed": a.seed, "profile": PILOT,
+              "faults": [{"kind": kind, "lane": lane, "magnitude": mag, "onset": 2.0}]}
+        run = run_scenario(sc, FusionOptions(scheme=a.scheme))
+        cls = {c.name for c in FAULT_CLASSES.values() if kind in c.sim_kinds}
+        print(f"{kind} lane {lane} magnitude {mag:g} (expected {expected}, class {'/'.join(sorted(cls))}):")
+        ok = False
+        for t, comp, _ in run.timeline:
+            d = run.decisions[comp]
+            verdict = "right" if comp == expected and d.fault_class in cls else (
+                "component right" if comp == expected else "WRONG")
+            ok |= verdict == "right"
+            print(f"  {verdict:15s} {comp:16s} {d.fault_class:20s} {d.magnitude:+.4g} {d.unit:11s} "
+                  f"conf {d.confidence:.2f} detected {d.detected_at - 2.0:+.3f} s isolated {t - 2.0:+.3f} s "
+                  f"[{d.methods}; {d.agreement}]")
+        if not run.timeline:
+            print("  no decision")
+        right += ok
+    print(f"{right} of {len(cases)} faults isolated to the right component and class (scheme {a.scheme})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

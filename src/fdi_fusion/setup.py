@@ -1,0 +1,23 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "fdi_fusion"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{package_name}"]),
+        (f"share/{package_name}", ["package.xml"]),
+        (f"share/{package_name}/config", glob("config/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="FDI team",
+    maintainer_email="fdi-team@example.org",
+    description="EKF/parity coupling and fault decisions (paper section 5)",
+    license="Apache-2.0",
+    entry_points={"console_scripts": ["fusion_report = fdi_fusion.tools.fusion_report:main"]},
+)

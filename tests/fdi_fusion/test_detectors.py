@@ -1,0 +1,64 @@
+"""Decision tests: stated false-alarm rates hold on simulated healthy signals; confirmation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fdi_fusion.detectors import Confirmation, Cusum, ParameterTest, chi_square_limit, cusum_limit
+
+
+def test_cusum_false_alarm_rate_matches_the_design_on_white_noise():
+    """Design rate 1e-3 per sample: the measured rate on 2e6 healthy samples is within a factor
+    1.6 of it (Siegmund's approximation of the run length)."""
+    rng = np.random.default_rng(0)
+    rate = 1e-3
+    c = Cusum(k=0.5, false_alarm_rate=rate)
+    alarms, n = 0, 2_000_000
+    z = rng.normal(size=n)
+    for v in z:
+        if c.update(float(v)):
+            alarms += 1
+            c.reset()
+    measured = alarms / n
+    assert rate / 1.6 < measured < rate * 1.6, measured
+
+
+def test_cusum_detects_a_one_sigma_shift_quickly():
+    c = Cusum(k=0.5, false_alarm_rate=1e-6)
+    rng = np.random.default_rng(1)
+    steps = next(k for k, v in enumerate(rng.normal(size=1000) + 1.0) if c.update(float(v)))
+    assert steps < 60  # ARL1 of a 1-sigma shift with h ~ 14 is about 30 samples
+    with pytest.raises(ValueError):
+        cusum_limit(0.0, 100)
+
+
+def test_parameter_test_false_alarm_probability_inside_the_band():
+    """An estimate on the band's edge with sd 1 violates it with probability P_fa."""
+    t = ParameterTest("x", 10.0, None, 13.0, false_alarm_probability=1e-3)
+    rng = np.random.default_rng(2)
+    v = 13.0 + rng.normal(size=200_000)
+    rate = np.mean([t.evaluate(float(x), 1.0) for x in v])
+    assert 0.5e-3 < rate < 2e-3
+    assert t.evaluate(20.0, 1.0) and not t.evaluate(20.0, 1.0, support=0.1)  # no support: not tested
+    assert not t.evaluate(float("nan"), 1.0)
+    low = ParameterTest("R", 10.0, 7.5, None)
+    assert low.evaluate(5.0, 0.1) and not low.evaluate(9.0, 0.1)
+
+
+def test_chi_square_limit_of_a_window_mean():
+    rng = np.random.default_rng(3)
+    lim = chi_square_limit(500, 8, 1e-3)
+    means = rng.chisquare(8, size=(20_000, 500)).mean(axis=1)
+    assert 0.2e-3 < np.mean(means > lim) < 3e-3 or np.mean(means > lim) == 0.0
+    assert 8.0 < lim < 9.5
+
+
+def test_confirmation_debounces_and_releases():
+    c = Confirmation(on_time=0.01, off_time=0.1)
+    assert not c.update(True, 0.000)
+    assert not c.update(False, 0.005)  # an interruption restarts the count
+    assert not c.update(True, 0.006)
+    assert c.update(True, 0.017)
+    assert c.update(False, 0.05)  # held through short gaps
+    assert not c.update(False, 0.2)

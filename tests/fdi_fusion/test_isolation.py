@@ -1,0 +1,81 @@
+"""The fault signature matrix and the decision core on synthetic evidence and on the simulation."""
+
+from __future__ import annotations
+
+import pytest
+
+from fdi_fusion.catalog import COMPONENTS
+from fdi_fusion.fusion import FusionCore, FusionOptions
+from fdi_fusion.offline import run_scenario
+from fdi_fusion.signatures import check_table, isolate, signature_table
+
+ROWS = signature_table()
+PILOT = {"type": "pilot", "amplitude": 0.01}
+
+
+def test_signature_table_is_complete_and_unambiguous():
+    assert check_table(ROWS) == []
+    covered = {r.component for r in ROWS}
+    assert covered == set(COMPONENTS)  # every monitored component can be decided
+
+
+def test_parity_lane_pattern_locates_a_spool_sensor_and_a_coil():
+    sensor = isolate(ROWS, {"P.lane1", "P.lane2", "P.lane4", "P.u", "P.yi"})
+    assert set(sensor) == {"spool_sensor3"} and sensor["spool_sensor3"][0].fault_class == "spool_sensor_fault"
+    coil = isolate(ROWS, {"P.lane2", "P.f_R", "P.yx"})
+    assert set(coil) == {"coil2"} and coil["coil2"][0].fault_class == "coil_resistance"
+
+
+def test_an_ekf_sensor_symptom_contradicted_by_the_parity_lanes_is_not_a_sensor_fault():
+    # the EKF's S_b2 pulled by a fault on lane 1: lane 2's residual alarms, so it is not sensor 2
+    got = isolate(ROWS, {"E.Sb2", "P.lane2", "P.lane3", "P.lane4"})
+    assert "spool_sensor2" not in got and "spool_sensor1" in got
+
+
+def test_decisions_latch_until_reset_and_unknown_scheme_is_refused():
+    core = FusionCore(FusionOptions(scheme="comparison"))
+    names = ["nonlinear.u_independent.alarm_mean", "nonlinear.u_independent.alarm_var"]
+    names += [f"set_of_models.lane{j}.alarm_{s}" for j in (1, 2, 4) for s in ("mean", "var")]
+    names += ["nonlinear.yi_independent.alarm_mean", "nonlinear.yi_independent.alarm_var"]
+    for k in range(200):
+        core.update_parity(k * 1e-3, names, [1.0] * len(names))
+    assert "spool_sensor3" in core.decisions
+    d = core.decisions["spool_sensor3"]
+    assert d.methods == "parity" and d.agreement == "parity only" and d.detected_at <= d.isolated_at
+    for k in range(200, 3000):
+        core.update_parity(k * 1e-3, names, [0.0] * len(names))
+    assert "spool_sensor3" in core.decisions  # latched
+    core.reset()
+    assert core.decisions == {}
+    with pytest.raises(ValueError, match="scheme"):
+        FusionCore(FusionOptions(scheme="bogus"))
+
+
+def test_stale_sources_are_reported():
+    core = FusionCore()
+    core.update_parity(0.0, [], [])
+    core.update_parity(5.0, [], [])
+    assert core.stale(5.0) == []
+    assert core.stale(7.0) == ["parity"]
+
+
+@pytest.mark.parametrize("kind,lane,magnitude,component,fault_class,value,rel", [
+    ("sensor_bias", 1, 0.5, "spool_sensor1", "sensor_bias", 0.5, 0.1),
+    ("spool_sensor", 3, 5e-5, "spool_sensor3", "spool_sensor_fault", 0.5, 0.1),
+    ("coil_short", 2, 0.5, "coil2", "coil_short", 5.0, 0.1),
+])
+def test_faults_are_isolated_to_the_right_component_class_and_magnitude(kind, lane, magnitude, component,
+                                                                         fault_class, value, rel):
+    """Full cores (EKF 50 Hz estimates, parity per sample, adaptive coupling), fault at 2 s."""
+    run = run_scenario({"duration": 4.0, "seed": 9, "profile": PILOT,
+                        "faults": [{"kind": kind, "lane": lane, "magnitude": magnitude, "onset": 2.0}]})
+    assert [c for _, c, _ in run.timeline] == [component]  # the first and only decision
+    d = run.decisions[component]
+    assert d.fault_class == fault_class
+    assert d.magnitude == pytest.approx(value, rel=rel)
+    assert 2.0 <= d.detected_at < 2.6 and d.isolated_at < 2.7
+
+
+def test_healthy_run_makes_no_decision():
+    run = run_scenario({"duration": 20.0, "seed": 12, "profile": PILOT})
+    assert run.decisions == {}, {c: d.fault_class for c, d in run.decisions.items()}
