@@ -4,9 +4,9 @@
 #
 #   ros2_ws/demo.sh [scenario.yaml] [bag directory]
 #
-# Until the fusion package lands, the graph is sim_node + ekf_node + parity_node + bag_recorder +
-# sim_monitor (a terminal view of measurements, of the faults the scenario injects, of the EKF's
-# estimates and of the parity residuals' alarms as they change).
+# The graph: sim_node + ekf_node + parity_node + fusion_node (adaptive coupling) + bag_recorder +
+# sim_monitor (measurements, the faults the scenario injects, the EKF's estimates) +
+# decision_monitor (the fault decisions, one line each time one changes).
 set -euo pipefail
 WS="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 ROOT="$(cd "$WS/.." && pwd)"
@@ -23,13 +23,17 @@ trap cleanup EXIT INT TERM
 
 echo "scenario $SCENARIO -> bag $BAG (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)"
 "$WS/run" actuator_sim bag_recorder --ros-args -p output:="$BAG" \
-  -p topics:="['/actuator/measurements', '/actuator/ground_truth', '/diagnostics', '/ekf/ddv/estimates', '/ekf/cyl1/estimates', '/ekf/cyl2/estimates', '/parity/residuals']" &
+  -p topics:="['/actuator/measurements', '/actuator/ground_truth', '/diagnostics', '/ekf/ddv/estimates', '/ekf/cyl1/estimates', '/ekf/cyl2/estimates', '/parity/residuals', '/fdi/decisions', '/fdi/ekf_gating', '/fdi/parity_model']" &
 pids+=($!)
 "$WS/run" actuator_ekf ekf_node &
 pids+=($!)
 "$WS/run" actuator_parity parity_node &
 pids+=($!)
-"$WS/run" actuator_sim sim_monitor --ros-args -p period:=1.0 -p exit_after_idle:=2.0 &
+"$WS/run" fdi_fusion fusion_node &
+pids+=($!)
+"$WS/run" fdi_fusion decision_monitor &
+pids+=($!)
+"$WS/run" actuator_sim sim_monitor --ros-args -p period:=1.0 -p exit_after_idle:=2.0 -p show_parity:=false &
 mon=$!
 pids+=($mon)
 # the simulator starts once the recorder, the EKF, the parity node and the monitor are subscribed,

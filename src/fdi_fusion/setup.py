@@ -19,5 +19,7 @@ setup(
     maintainer_email="fdi-team@example.org",
     description="EKF/parity coupling and fault decisions (paper section 5)",
     license="Apache-2.0",
-    entry_points={"console_scripts": ["fusion_report = fdi_fusion.tools.fusion_report:main"]},
+    entry_points={"console_scripts": ["fusion_node = fdi_fusion.nodes.fusion_node:main",
+                                      "decision_monitor = fdi_fusion.nodes.decision_monitor:main",
+                                      "fusion_report = fdi_fusion.tools.fusion_report:main"]},
 )

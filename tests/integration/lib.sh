@@ -49,6 +49,7 @@ wait_log() {  # wait_log NAME REGEX [TIMEOUT]: wait until the log of NAME matche
 }
 
 probe() { python3 "$IT_DIR/probe.py" "$@"; }
+probe_diag() { python3 "$IT_DIR/diag_wait.py" "$@"; }  # probe_diag STATUS_NAME REGEX [TIMEOUT]
 
 check() {  # check "what" cmd args...
   local what=$1; shift

@@ -97,6 +97,11 @@ def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[B
             executor.remove_node(node)
             node.destroy_node()
             rclpy.try_shutdown()
+            # the node is stopping anyway: a stop signal arriving now (e.g. SIGINT just as a
+            # scenario ends) must not turn the exit into a death by signal (code 130) when the
+            # interpreter restores the default handlers at exit
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)
     return rc
 
 

@@ -29,6 +29,7 @@ from ..ros_params import Param, config_defaults, declare
 NODE_NAME = "sim_monitor"
 PARAMS = [
     Param("period", 1.0, "Seconds (sim time) between status lines", 0.01, 3600.0, read_only=True),
+    Param("show_parity", True, "Print the parity residuals' alarms as they change", read_only=True),
     Param("alarm_hold", 0.5, "Seconds (sim time) a residual stays listed after its last alarm", 0.0, 60.0,
           read_only=True),
     Param("exit_after_idle", 0.0, "Exit after this many seconds without measurements (0 = never)", 0.0, 3600.0,
@@ -60,7 +61,8 @@ class SimMonitor(Node):
         for f in ("ddv", "cyl1", "cyl2"):
             self.create_subscription(JointState, f"/ekf/{f}/estimates",
                                      lambda m, f=f: self.estimates.__setitem__(f, dict(zip(m.name, m.position))), 10)
-        self.create_subscription(JointState, "/parity/residuals", self._on_residuals, qos)
+        if v["show_parity"]:
+            self.create_subscription(JointState, "/parity/residuals", self._on_residuals, qos)
         self.alarming: tuple[str, ...] = ()
         self.last_alarm: dict[str, float] = {}
         self.hold = v["alarm_hold"]

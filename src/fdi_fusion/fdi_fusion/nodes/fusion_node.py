@@ -1,0 +1,187 @@
+"""fusion_node: the paper's EKF-to-parity coupling (section 5) and the fault decisions.
+
+Subscribes ``/ekf/{ddv,cyl1,cyl2}/estimates`` and ``/parity/residuals``; publishes
+``/fdi/decisions`` (``diagnostic_msgs/DiagnosticArray``, one status per monitored component:
+level, class, magnitude, confidence, times, methods and evidence as key/values; reliable,
+transient local) whenever a decision changes and once a second, a summary on ``/diagnostics``,
+and for the adaptive scheme the coupling topics ``/fdi/parity_model`` and ``/fdi/ekf_gating``
+(reliable, transient local). ``~/reset`` clears the latched decisions. When the adaptive scheme
+gates a sensor it asks ``/ekf_node/reset`` to restart the EKF on the valid sensors. Inputs that
+stop are reported as stale (level STALE), not as healthy. It never subscribes to
+``/actuator/ground_truth``.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from actuator_sim import ros_main
+from actuator_sim.channels import TOPIC_DIAGNOSTICS
+from actuator_sim.ros_params import Param, config_defaults, declare
+
+from ..catalog import COMPONENTS
+from ..fusion import SCHEMES, Decision, FusionCore, FusionOptions
+
+NODE_NAME = "fusion_node"
+TOPIC_DECISIONS = "/fdi/decisions"
+TOPIC_PARITY_MODEL = "/fdi/parity_model"
+TOPIC_GATING = "/fdi/ekf_gating"
+FILTERS = ("ddv", "cyl1", "cyl2")
+
+PARAMS = [
+    Param("scheme", "adaptive", "Coupling scheme: none, comparison or adaptive (paper section 5)",
+          read_only=True, choices=SCHEMES),
+    Param("stale_after", 1.0, "Seconds without input after which a source is reported stale", 0.1, 60.0),
+    Param("isolation_delay", 0.05, "Seconds a candidate must stay the best match before it is decided", 0.0, 10.0,
+          read_only=True),
+    Param("model_update_interval", 5.0, "Minimum seconds between two parity models (adaptive)", 0.5, 3600.0,
+          read_only=True),
+    Param("ekf_reset_service", "/ekf_node/reset", "Trigger service that restarts the EKF after a gating change",
+          read_only=True),
+    Param("parity_every", 1, "Use every N-th residual frame", 1, 100, read_only=True),
+]
+
+
+def decision_status(component: str, d: Decision | None, stale: list[str]) -> DiagnosticStatus:
+    """One component's status: OK (no decision), ERROR (fault decided), STALE (inputs missing)."""
+    if d is None:
+        if stale:
+            return ros_main.diagnostic_status(f"fdi: {component}", component, DiagnosticStatus.STALE,
+                                              f"inputs stale: {', '.join(stale)}", {"stale": ", ".join(stale)})
+        return ros_main.diagnostic_status(f"fdi: {component}", component, DiagnosticStatus.OK, "no fault", {})
+    return ros_main.diagnostic_status(f"fdi: {component}", component, DiagnosticStatus.ERROR,
+                                      f"{d.fault_class} ({d.magnitude:.4g} {d.unit})", {
+                                          "fault_class": d.fault_class, "magnitude": f"{d.magnitude:.6g}",
+                                          "unit": d.unit, "confidence": f"{d.confidence:.2f}",
+                                          "detected_at": f"{d.detected_at:.4f}", "isolated_at": f"{d.isolated_at:.4f}",
+                                          "refined_at": "" if math.isnan(d.refined_at) else f"{d.refined_at:.4f}",
+                                          "methods": d.methods, "agreement": d.agreement,
+                                          "evidence": " ".join(d.evidence)})
+
+
+class FusionNode(Node):
+    def __init__(self) -> None:
+        super().__init__(NODE_NAME)
+        v = declare(self, PARAMS, config_defaults("fdi_fusion", "fusion.yaml", NODE_NAME))
+        self.core = FusionCore(FusionOptions(scheme=v["scheme"], stale_after=v["stale_after"],
+                                             isolation_delay=v["isolation_delay"],
+                                             model_update_interval=v["model_update_interval"]))
+        self.parity_every = v["parity_every"]
+        q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE)
+        for f in FILTERS:
+            self.create_subscription(JointState, f"/ekf/{f}/estimates", lambda m, f=f: self._on_ekf(f, m), 100)
+        self.create_subscription(JointState, "/parity/residuals", self._on_parity, q)
+        latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.pub_decisions = self.create_publisher(DiagnosticArray, TOPIC_DECISIONS, latched)
+        self.pub_model = self.create_publisher(JointState, TOPIC_PARITY_MODEL, latched)
+        self.pub_gating = self.create_publisher(JointState, TOPIC_GATING, latched)
+        self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
+        self.reset_client = self.create_client(Trigger, v["ekf_reset_service"])
+        self.create_service(Trigger, "~/reset", self._on_reset)
+        self.create_timer(1.0, self._periodic)
+        self.create_timer(0.02, self._coupling)
+        self.frames = 0
+        self._published: tuple = ()
+        self._gating: tuple = ()
+        self.last_rx: dict[str, float] = {}
+        self.get_logger().info(f"coupling scheme {v['scheme']}; monitoring {len(COMPONENTS)} components")
+
+    # -- inputs ----------------------------------------------------------------------------
+    @staticmethod
+    def _t(msg: JointState) -> float:
+        """Sample time (s) of a frame: its stamp, so decision times match the bag and the sim."""
+        return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+    def _on_ekf(self, name: str, msg: JointState) -> None:
+        self.last_rx[f"ekf.{name}"] = time.monotonic()
+        self.core.update_ekf(name, self._t(msg), msg.name, msg.position)
+        self._maybe_publish()
+
+    def _on_parity(self, msg: JointState) -> None:
+        self.last_rx["parity"] = time.monotonic()
+        self.frames += 1
+        if self.frames % self.parity_every:
+            return
+        self.core.update_parity(self._t(msg), msg.name, msg.position)
+        self._maybe_publish()
+
+    def stale(self) -> list[str]:
+        """Sources whose messages stopped (wall clock: a dead node sends nothing at all)."""
+        now, limit = time.monotonic(), self.get_parameter("stale_after").value
+        expected = ["parity"] + [f"ekf.{f}" for f in FILTERS]
+        return sorted(s for s in expected if now - self.last_rx.get(s, -math.inf) > limit)
+
+    # -- outputs ---------------------------------------------------------------------------
+    def _maybe_publish(self) -> None:
+        key = tuple((c, d.fault_class, round(d.magnitude, 6) if math.isfinite(d.magnitude) else None)
+                    for c, d in sorted(self.core.decisions.items()))
+        if key != self._published:
+            self._published = key
+            self._publish_decisions()
+
+    def _publish_decisions(self) -> None:
+        stale = self.stale() if self.last_rx else []
+        arr = DiagnosticArray(status=[decision_status(c, d, stale) for c, d in self.core.status().items()])
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self.pub_decisions.publish(arr)
+
+    def _coupling(self) -> None:
+        gn, gv = self.core.ekf_gating()
+        if tuple(gv) != self._gating and gn:
+            self._gating = tuple(gv)
+            self.pub_gating.publish(JointState(name=gn, position=[float(x) for x in gv]))
+        if self.core.ekf_reset_requested:
+            self.core.ekf_reset_requested = False
+            if self.reset_client.service_is_ready():
+                self.reset_client.call_async(Trigger.Request())
+                self.get_logger().info("sensor gated out of the EKF: EKF restart requested")
+            else:
+                self.get_logger().warning("sensor gated, but the EKF reset service is not available")
+        model = self.core.parity_model(self.core.t)
+        if model is not None:
+            self.pub_model.publish(JointState(name=model[0], position=[float(x) for x in model[1]]))
+
+    def _periodic(self) -> None:
+        self._publish_decisions()
+        stale = self.stale()
+        n = len(self.core.decisions)
+        if stale:
+            level, message = DiagnosticStatus.STALE, f"inputs stale: {', '.join(stale)}"
+        elif n:
+            level, message = DiagnosticStatus.ERROR, f"{n} fault decision(s): " + ", ".join(
+                f"{c} {d.fault_class}" for c, d in sorted(self.core.decisions.items()))
+        else:
+            level, message = DiagnosticStatus.OK, "no fault"
+        arr = DiagnosticArray(status=[ros_main.diagnostic_status(f"{NODE_NAME}: decisions", "fdi_fusion", level,
+                                                                 message, {"decisions": n, "scheme":
+                                                                           self.core.options.scheme,
+                                                                           "stale": ", ".join(stale)})])
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self.pub_diag.publish(arr)
+
+    def _on_reset(self, _request, response):
+        self.core.reset()
+        self._published = ()
+        self._publish_decisions()
+        response.success = True
+        response.message = "decisions cleared"
+        return response
+
+
+def main(argv: list[str] | None = None) -> int:
+    return ros_main.run(NODE_NAME, FusionNode, argv=argv,
+                        on_stop=lambda n: n.get_logger().info(
+                            f"stopped after {n.frames} residual frames, {len(n.core.decisions)} decision(s)"))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,65 @@
+#!/usr/bin/env python3
+"""Watch /fdi/decisions for the fusion integration tests (waits on the topic, never sleeps).
+
+    decision_watch.py --component coil2 [--timeout S]    until that component is decided (exit 0)
+    decision_watch.py --seconds S                        collect for S seconds (exit 0)
+
+Prints JSON: every component decided (level ERROR) with class, magnitude, detection and
+isolation time (sample time, s), and the last summary of stale inputs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--component", default=None)
+    ap.add_argument("--timeout", type=float, default=60.0)
+    ap.add_argument("--seconds", type=float, default=None)
+    a = ap.parse_args()
+    rclpy.init()
+    node = rclpy.create_node("decision_watch")
+    decided: dict[str, dict] = {}
+    stale: list[str] = []
+    frames = [0]
+
+    def on_msg(msg: DiagnosticArray) -> None:
+        frames[0] += 1
+        stale.clear()
+        for st in msg.status:
+            kv = {k.key: k.value for k in st.values}
+            if st.level == DiagnosticStatus.ERROR:
+                decided[st.hardware_id] = {
+                    "class": kv.get("fault_class"), "magnitude": float(kv.get("magnitude", "nan")),
+                    "detected_at": float(kv.get("detected_at", "nan")),
+                    "isolated_at": float(kv.get("isolated_at", "nan")), "methods": kv.get("methods", "")}
+            elif st.level == DiagnosticStatus.STALE:
+                stale.append(st.hardware_id)
+
+    q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                   durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    node.create_subscription(DiagnosticArray, "/fdi/decisions", on_msg, q)
+    t_end = time.monotonic() + (a.seconds if a.seconds is not None else a.timeout)
+    ok = a.seconds is not None
+    while time.monotonic() < t_end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+        if a.component and a.component in decided:
+            ok = True
+            break
+    print(json.dumps({"frames": frames[0], "decided": decided, "stale": stale}))
+    node.destroy_node()
+    rclpy.try_shutdown()
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Launch-free integration test of the full graph: sim_node, ekf_node, parity_node and
+# fusion_node as processes through ros2_ws/run. One run per fault class (fault at 3 s of sim
+# time): the decision on /fdi/decisions names the right component and class within the delay
+# bound. A healthy run makes no decision; the EKF node killed mid-run is reported stale by the
+# fusion node, and after its restart the inputs are fresh again. SIGINT everywhere.
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+json() { python3 -c "import json,sys; d=json.load(open('$1')); sys.exit(0 if ($2) else 1)"; }
+ONSET=3.0
+
+scenario() {  # scenario FILE DURATION [fault mapping]
+  { echo "name: fusion_it"; echo "duration: $2"; echo "seed: 9"
+    echo "profile: {type: pilot, amplitude: 0.01, bandwidth: 2.0, mean_interval: 0.6}"
+    if [ -n "${3:-}" ]; then echo "faults:"; echo "  - $3"; fi; } > "$1"
+}
+
+graph_up() {
+  start ekf "$RUN" actuator_ekf ekf_node
+  start parity "$RUN" actuator_parity parity_node
+  start fusion "$RUN" fdi_fusion fusion_node
+  wait_log ekf "running filters" 60 && wait_log parity "families" 60 && wait_log fusion "coupling scheme" 60
+}
+
+graph_down() {  # graph_down CASE: SIGINT to every node, exit codes checked
+  local n
+  for n in sim fusion parity ekf; do
+    stop "$n" INT
+    check "$1: $n exits 0 on SIGINT" test "$IT_RC" -eq 0
+  done
+}
+
+run_case() {  # run_case NAME "fault mapping" COMPONENT CLASS MAX_DELAY_S
+  local name=$1 fault=$2 comp=$3 cls=$4 bound=$5
+  scenario "$IT_TMP/$name.yaml" 7.0 "$fault"
+  check "$name: graph up" graph_up
+  start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/$name.yaml" -p publish_clock:=true \
+    -p wait_for_subscribers:=2
+  python3 "$IT_DIR/decision_watch.py" --component "$comp" --timeout 40 > "$IT_TMP/$name.json"
+  log "$name: $(cat "$IT_TMP/$name.json")"
+  check "$name: $comp decided" json "$IT_TMP/$name.json" "'$comp' in d['decided']"
+  check "$name: class $cls" json "$IT_TMP/$name.json" "d['decided'].get('$comp', {}).get('class') == '$cls'"
+  check "$name: isolated within $bound s of the onset" json "$IT_TMP/$name.json" \
+    "0 <= d['decided']['$comp']['isolated_at'] - $ONSET <= $bound"
+  check "$name: no other component decided" json "$IT_TMP/$name.json" "list(d['decided']) == ['$comp']"
+  graph_down "$name"
+}
+
+run_case bias "{kind: sensor_bias, lane: 1, magnitude: 0.5, onset: $ONSET}" spool_sensor1 sensor_bias 1.0
+run_case fyx "{kind: spool_sensor, lane: 3, magnitude: 5.0e-5, onset: $ONSET}" spool_sensor3 spool_sensor_fault 0.3
+run_case short "{kind: coil_short, lane: 2, magnitude: 0.5, onset: $ONSET}" coil2 coil_short 0.5
+run_case friction "{kind: valve_friction, lane: 0, magnitude: 3.0, onset: $ONSET}" valve valve_friction 1.0
+
+# healthy run; the EKF node is killed and restarted in the middle
+scenario "$IT_TMP/healthy.yaml" 40.0
+check "healthy: graph up" graph_up
+start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/healthy.yaml" -p publish_clock:=true \
+  -p wait_for_subscribers:=2
+check "healthy: fusion reports no fault" probe_diag "fusion_node: decisions" "no fault" 30
+stop ekf KILL
+check "EKF killed: fusion reports its inputs stale" probe_diag "fusion_node: decisions" "inputs stale: ekf" 15
+start ekf "$RUN" actuator_ekf ekf_node
+check "EKF restarted: inputs fresh again" probe_diag "fusion_node: decisions" "no fault" 40
+python3 "$IT_DIR/decision_watch.py" --seconds 2 > "$IT_TMP/healthy.json"
+log "healthy: $(cat "$IT_TMP/healthy.json")"
+check "healthy run (with the EKF restart): no decision" json "$IT_TMP/healthy.json" "d['decided'] == {}"
+graph_down healthy
+left=$(pgrep -f "$IT_TMP" || true)
+check "no leftover processes" test -z "$left"
+summary
