@@ -25,6 +25,8 @@ def main() -> int:
     ap.add_argument("--component", default=None)
     ap.add_argument("--timeout", type=float, default=60.0)
     ap.add_argument("--seconds", type=float, default=None)
+    ap.add_argument("--settle", type=float, default=1.5, help="keep watching this long after the decision "
+                    "(a decision may be refined by later evidence)")
     a = ap.parse_args()
     rclpy.init()
     node = rclpy.create_node("decision_watch")
@@ -52,9 +54,9 @@ def main() -> int:
     ok = a.seconds is not None
     while time.monotonic() < t_end:
         rclpy.spin_once(node, timeout_sec=0.05)
-        if a.component and a.component in decided:
+        if a.component and a.component in decided and not ok:
             ok = True
-            break
+            t_end = min(t_end, time.monotonic() + a.settle)
     print(json.dumps({"frames": frames[0], "decided": decided, "stale": stale}))
     node.destroy_node()
     rclpy.try_shutdown()

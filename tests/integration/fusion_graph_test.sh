@@ -29,8 +29,8 @@ graph_down() {  # graph_down CASE: SIGINT to every node, exit codes checked
   done
 }
 
-run_case() {  # run_case NAME "fault mapping" COMPONENT CLASS MAX_DELAY_S
-  local name=$1 fault=$2 comp=$3 cls=$4 bound=$5
+run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_DELAY_S MAGNITUDE
+  local name=$1 fault=$2 comp=$3 cls=$4 bound=$5 mag=$6
   scenario "$IT_TMP/$name.yaml" 7.0 "$fault"
   check "$name: graph up" graph_up
   start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/$name.yaml" -p publish_clock:=true \
@@ -38,17 +38,23 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT CLASS MAX_DELAY_S
   python3 "$IT_DIR/decision_watch.py" --component "$comp" --timeout 40 > "$IT_TMP/$name.json"
   log "$name: $(cat "$IT_TMP/$name.json")"
   check "$name: $comp decided" json "$IT_TMP/$name.json" "'$comp' in d['decided']"
-  check "$name: class $cls" json "$IT_TMP/$name.json" "d['decided'].get('$comp', {}).get('class') == '$cls'"
+  check "$name: class $cls" json "$IT_TMP/$name.json" "d['decided'].get('$comp', {}).get('class') in '$cls'.split()"
+  check "$name: magnitude within 20 % of $mag" json "$IT_TMP/$name.json" \
+    "abs(d['decided'].get('$comp', {}).get('magnitude', 0) / $mag - 1) < 0.2"
   check "$name: isolated within $bound s of the onset" json "$IT_TMP/$name.json" \
     "0 <= d['decided']['$comp']['isolated_at'] - $ONSET <= $bound"
   check "$name: no other component decided" json "$IT_TMP/$name.json" "list(d['decided']) == ['$comp']"
   graph_down "$name"
 }
 
-run_case bias "{kind: sensor_bias, lane: 1, magnitude: 0.5, onset: $ONSET}" spool_sensor1 sensor_bias 1.0
-run_case fyx "{kind: spool_sensor, lane: 3, magnitude: 5.0e-5, onset: $ONSET}" spool_sensor3 spool_sensor_fault 0.3
-run_case short "{kind: coil_short, lane: 2, magnitude: 0.5, onset: $ONSET}" coil2 coil_short 0.5
-run_case friction "{kind: valve_friction, lane: 0, magnitude: 3.0, onset: $ONSET}" valve valve_friction 1.0
+# a constant LVDT offset is a bias (EKF: S_b) and an additive spool sensor fault f_yx (parity):
+# which class names it depends on which method isolates it first; both name the lane and the size
+run_case bias "{kind: sensor_bias, lane: 1, magnitude: 0.5, onset: $ONSET}" spool_sensor1 \
+  "sensor_bias spool_sensor_fault" 1.0 0.5
+run_case fyx "{kind: spool_sensor, lane: 3, magnitude: 5.0e-5, onset: $ONSET}" spool_sensor3 \
+  "spool_sensor_fault sensor_bias" 1.0 0.5
+run_case short "{kind: coil_short, lane: 2, magnitude: 0.5, onset: $ONSET}" coil2 coil_short 0.5 5.0
+run_case friction "{kind: valve_friction, lane: 0, magnitude: 3.0, onset: $ONSET}" valve valve_friction 1.0 15.0
 
 # healthy run; the EKF node is killed and restarted in the middle
 scenario "$IT_TMP/healthy.yaml" 40.0

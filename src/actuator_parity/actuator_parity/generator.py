@@ -45,6 +45,7 @@ class Sample:
     alarm_mean: np.ndarray
     alarm_var: np.ndarray
     level: np.ndarray  # secondary fault levels (LEVEL_UNITS)
+    spool_offset: np.ndarray  # V, per lane: filtered yS_j - median of the other lanes (hardware redundancy)
 
 
 @dataclass
@@ -53,6 +54,7 @@ class GeneratorOptions:
     forgetting: dict[str, float] = field(default_factory=lambda: {
         "primary": 0.99, "secondary": 0.95, "nonlinear": 0.99, "set_of_models": 0.99})
     level_forgetting: float = 0.9995  # 2 s memory of the fault-level regression
+    offset_forgetting: float = 0.99  # 0.1 s memory of the spool lane offsets
     sample_time: float = 1.0e-3
     gap_factor: float = 1.5  # a stamp step above gap_factor*Ts is a gap
     saturation: float = 9.95  # V: LVDT signals beyond are counted as saturated
@@ -93,6 +95,7 @@ class ResidualGenerator:
         self._last_stamp: int | None = None
         self._frame_names: tuple[str, ...] | None = None
         self._cols = np.zeros(0, dtype=int)
+        self._offset = np.zeros(4)
         n_sec = len(SECONDARY)
         self._level_num = np.zeros(n_sec)
         self._level_den = np.zeros(n_sec)
@@ -142,6 +145,7 @@ class ResidualGenerator:
         self._last_stamp = None
         self._level_num[:] = 0.0
         self._level_den[:] = 0.0
+        self._offset[:] = 0.0
 
     # -- one sample -------------------------------------------------------------------------
     def process(self, stamp_ns: int, names: Sequence[str], values: np.ndarray) -> Sample | None:
@@ -188,7 +192,20 @@ class ResidualGenerator:
         self.stats.update(r)
         return Sample(stamp_ns, r, self.stats.mean.copy(), self.stats.var.copy(),
                       np.abs(self.stats.mean) > self.mean_limit, self.stats.var > self.var_limit,
-                      self._levels(r, lin[self._n_lin:self._n_lin + 2]))
+                      self._levels(r, lin[self._n_lin:self._n_lin + 2]), self._spool_offsets(raw[8:12]))
+
+    def _spool_offsets(self, ys: np.ndarray) -> np.ndarray:
+        """Per lane ``yS_j - median(other lanes)``, filtered (0.1 s): not a
+        residual (the paper's design uses analytical redundancy only) but the size of a spool
+        sensor fault once the residuals have located it."""
+        order = np.argsort(ys)
+        s = ys[order]
+        rank = np.empty(4, dtype=int)
+        rank[order] = np.arange(4)
+        others_median = np.where(rank < 2, s[2], s[1])
+        lam = self.options.offset_forgetting
+        self._offset = lam * self._offset + (1.0 - lam) * (ys - others_median)
+        return self._offset.copy()
 
     def _nonlinear(self, speed: float, z: np.ndarray) -> np.ndarray:
         """Residuals of the trajectory linearization: table interpolated at the window's speed."""

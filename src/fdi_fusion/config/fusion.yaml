@@ -7,3 +7,4 @@
     model_update_interval: 5.0  # Minimum seconds between two parity models (adaptive)
     ekf_reset_service: "/ekf_node/reset"  # Trigger service that restarts the EKF after a gating change
     parity_every: 1  # Use every N-th residual frame
+    log_symptoms: false  # Log the set of active symptoms whenever it changes

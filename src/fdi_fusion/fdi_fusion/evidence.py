@@ -159,6 +159,8 @@ class Evidence:
                     cols.append((sym, idx[f"{res}.alarm_mean"], idx[f"{res}.alarm_var"], level))
             levels = {f: idx[f"secondary.{f}.level"] for f in ("f_R", "f_d", "f_u", "f_yi", "f_yx")
                       if f"secondary.{f}.level" in idx}
+            levels.update({f"offset{j}": idx[f"spool_offset.{j}"] for j in range(1, COILS + 1)
+                           if f"spool_offset.{j}" in idx})
             self._parity_cols = (names, cols, levels)
         v = np.asarray(values, dtype=float)
         for sym, km, kv, kl in self._parity_cols[1]:

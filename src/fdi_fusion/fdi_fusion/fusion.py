@@ -122,7 +122,9 @@ class FusionCore:
 
     def _magnitude(self, row: Row) -> float:
         for src in row.magnitude_from:
-            if src.startswith("level:"):
+            if src.startswith("offset:"):
+                v = self.evidence.levels.get(f"offset{src[7:]}", math.nan)
+            elif src.startswith("level:"):
                 # the secondary residuals see lane means: a one-lane fault enters with 1/4 of its size
                 v = self.evidence.levels.get(src[6:], math.nan) * COILS
                 if src == "level:f_R":  # coil magnitudes are resistances (ohm), like the EKF's

@@ -37,8 +37,9 @@ def residual_frame(gen: ResidualGenerator, s) -> tuple[list[str], np.ndarray]:
         names += [n, f"{n}.mean", f"{n}.var", f"{n}.alarm_mean", f"{n}.alarm_var"]
     if "secondary" in gen.families:
         names += [f"secondary.{f}.level" for f in SECONDARY]
+    names += [f"spool_offset.{j}" for j in range(1, 5)]
     values = np.concatenate((np.column_stack((s.raw, s.mean, s.var, s.alarm_mean, s.alarm_var)).reshape(-1),
-                             s.level))
+                             s.level, s.spool_offset))
     return names, values
 
 

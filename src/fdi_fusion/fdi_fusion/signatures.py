@@ -59,15 +59,15 @@ def signature_table() -> tuple[Row, ...]:
         # by another lane's fault, not this sensor
         rows += [
             Row(f"spool_sensor{j}", "sensor_hard", frozenset({f"E.Sb{j}.hard"}), own, supporting=sensor,
-                magnitude_from=(f"E.Sb{j}.hard",), priority=1),
-            # once the sensor is gated out of the EKF its bias estimate freezes; the parity level
-            # (secondary f_yx residual, lane mean x 4) measures it (0.50 V for 0.50 V, docs/fusion.md)
+                magnitude_from=(f"E.Sb{j}.hard", f"offset:{j}"), priority=1),
+            # once the sensor is gated out of the EKF its bias estimate freezes: the size comes
+            # from the lane's offset against the median of the other lanes (parity node)
             Row(f"spool_sensor{j}", "sensor_bias", frozenset({f"E.Sb{j}"}), own | {f"E.Sb{j}.hard"},
-                supporting=sensor, magnitude_from=("level:f_yx", f"E.Sb{j}")),
+                supporting=sensor, magnitude_from=(f"offset:{j}", f"E.Sb{j}")),
             Row(f"spool_sensor{j}", "sensor_scale", frozenset({f"E.Skf{j}"}), own | {f"E.Sb{j}"},
                 supporting=others, magnitude_from=(f"E.Skf{j}",)),
             Row(f"spool_sensor{j}", "spool_sensor_fault", others, own | {f"E.Sb{j}", f"E.Skf{j}"},
-                supporting=frozenset({"P.u", "P.yi"}), magnitude_from=("level:f_yx",)),
+                supporting=frozenset({"P.u", "P.yi"}), magnitude_from=(f"offset:{j}", "level:f_yx")),
             Row(f"coil{j}", "coil_break", frozenset({f"E.R{j}.break"}), supporting=own,
                 magnitude_from=(f"E.R{j}.break",), priority=1),
             Row(f"coil{j}", "coil_short", frozenset({f"E.R{j}.low"}), frozenset({"P.u"}),

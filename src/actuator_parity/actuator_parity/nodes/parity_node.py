@@ -109,7 +109,7 @@ class ParityNode(Node):
             names += [n, f"{n}.mean", f"{n}.var", f"{n}.alarm_mean", f"{n}.alarm_var"]
         if "secondary" in self.gen.families:
             names += [f"secondary.{f}.level" for f in SECONDARY]
-        return names
+        return names + [f"spool_offset.{j}" for j in range(1, 5)]
 
     def _apply_scale(self, scale: float) -> None:
         self.gen.set_thresholds({n: type(t)(t.mean_limit * scale, t.variance_limit * scale)
@@ -147,7 +147,7 @@ class ParityNode(Node):
         if self.processed % self.publish_every:
             return
         values = np.column_stack((s.raw, s.mean, s.var, s.alarm_mean, s.alarm_var)).reshape(-1)
-        out = JointState(name=self.frame_names, position=np.concatenate((values, s.level)).tolist())
+        out = JointState(name=self.frame_names, position=np.concatenate((values, s.level, s.spool_offset)).tolist())
         out.header.stamp = msg.header.stamp
         self.pub.publish(out)
 

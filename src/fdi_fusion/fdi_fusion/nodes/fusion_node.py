@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from collections import deque
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
@@ -47,6 +48,7 @@ PARAMS = [
     Param("ekf_reset_service", "/ekf_node/reset", "Trigger service that restarts the EKF after a gating change",
           read_only=True),
     Param("parity_every", 1, "Use every N-th residual frame", 1, 100, read_only=True),
+    Param("log_symptoms", False, "Log the set of active symptoms whenever it changes (diagnosis of the diagnosis)"),
 ]
 
 
@@ -89,6 +91,8 @@ class FusionNode(Node):
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_timer(1.0, self._periodic)
         self.create_timer(0.02, self._coupling)
+        self._ekf_queue: deque = deque()
+        self._symptoms: tuple = ()
         self.frames = 0
         self._published: tuple = ()
         self._gating: tuple = ()
@@ -101,17 +105,40 @@ class FusionNode(Node):
         """Sample time (s) of a frame: its stamp, so decision times match the bag and the sim."""
         return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
+    # The EKF (50 Hz) and the parity space (1 kHz) arrive on two topics with different delays.
+    # The core must see them in sample-time order, as offline (fusion_report, fdi_analyze) does:
+    # an EKF frame waits until the residual frames up to its stamp are in, or at most
+    # ``REORDER_WAIT`` s of wall time (the parity node may be gone; under load on two cores the
+    # residual frames were seen more than 0.2 s late).
+    REORDER_WAIT = 1.0
+
     def _on_ekf(self, name: str, msg: JointState) -> None:
-        self.last_rx[f"ekf.{name}"] = time.monotonic()
-        self.core.update_ekf(name, self._t(msg), msg.name, msg.position)
+        now = time.monotonic()
+        self.last_rx[f"ekf.{name}"] = now
+        self._ekf_queue.append((self._t(msg), name, list(msg.name), list(msg.position), now))
+
+    def _flush_ekf(self, upto: float | None) -> None:
+        """Feed queued EKF frames with stamps up to ``upto`` (None: those waiting too long)."""
+        now = time.monotonic()
+        while self._ekf_queue:
+            t, name, names, values, arrived = self._ekf_queue[0]
+            if upto is not None and t > upto:
+                break
+            if upto is None and now - arrived < self.REORDER_WAIT:
+                break
+            self._ekf_queue.popleft()
+            self.core.update_ekf(name, t, names, values)
         self._maybe_publish()
 
     def _on_parity(self, msg: JointState) -> None:
         self.last_rx["parity"] = time.monotonic()
         self.frames += 1
+        t = self._t(msg)
+        if self._ekf_queue and self._ekf_queue[0][0] <= t:
+            self._flush_ekf(t)
         if self.frames % self.parity_every:
             return
-        self.core.update_parity(self._t(msg), msg.name, msg.position)
+        self.core.update_parity(t, msg.name, msg.position)
         self._maybe_publish()
 
     def stale(self) -> list[str]:
@@ -122,9 +149,22 @@ class FusionNode(Node):
 
     # -- outputs ---------------------------------------------------------------------------
     def _maybe_publish(self) -> None:
-        key = tuple((c, d.fault_class, round(d.magnitude, 6) if math.isfinite(d.magnitude) else None)
-                    for c, d in sorted(self.core.decisions.items()))
+        if self.get_parameter("log_symptoms").value:
+            active = tuple(sorted(self.core.evidence.active()))
+            if active != self._symptoms:
+                self._symptoms = active
+                self.get_logger().info(f"symptoms at {self.core.t:.3f} s: {' '.join(active) or 'none'}")
+        # a new or re-classified decision goes out at once; magnitudes that follow the estimates
+        # go out with the periodic (1 Hz) array
+        key = tuple((c, d.fault_class) for c, d in sorted(self.core.decisions.items()))
         if key != self._published:
+            old = {k[0]: k[1] for k in self._published}
+            for c, d in sorted(self.core.decisions.items()):
+                if old.get(c) != d.fault_class:
+                    self.get_logger().info(
+                        f"decision: {c} {d.fault_class} {d.magnitude:.4g} {d.unit} (conf {d.confidence:.2f}, "
+                        f"detected {d.detected_at:.3f} s, isolated {d.isolated_at:.3f} s, {d.methods}; "
+                        f"evidence {' '.join(d.evidence)})")
             self._published = key
             self._publish_decisions()
 
@@ -135,6 +175,7 @@ class FusionNode(Node):
         self.pub_decisions.publish(arr)
 
     def _coupling(self) -> None:
+        self._flush_ekf(None)
         gn, gv = self.core.ekf_gating()
         if tuple(gv) != self._gating and gn:
             self._gating = tuple(gv)
