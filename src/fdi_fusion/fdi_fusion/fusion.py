@@ -23,7 +23,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from actuator_sim.parameters import COILS, DDV
+from actuator_sim.parameters import COILS, CYLINDER, DDV
 
 from .catalog import COMPONENTS, FAULT_CLASSES, lane_of
 from .evidence import Evidence, EvidenceOptions
@@ -56,11 +56,28 @@ class FusionOptions:
     stale_after: float = 1.0  # s of sample time without input from a source
     model_update_interval: float = 5.0  # s between two parity models (adaptive)
     min_excitation: float = 0.5  # support the EKF needs before its values feed the parity model
+    # excitation (the EKF's input standard deviation over 1 s) below which parameter updates pause:
+    # DDV mean coil voltage (V), cylinders spool position (m, 2 % of the stroke)
+    excitation_threshold: dict[str, float] = field(default_factory=lambda: {"ddv": 0.2, "cyl1": 2e-5, "cyl2": 2e-5})
     shift_min: float = 0.05  # relative R_j change that names the lane of a current sensor fault
     isolation_delay: float = 0.05  # s a candidate must stay the best match before it is decided
     ekf_isolation_delay: float = 0.3  # s for EKF-only DDV candidates (the parity evidence is faster)
     ekf_settle: float = 3.0  # s after a gating change during which the EKF's symptoms are not used
     evidence: EvidenceOptions = field(default_factory=EvidenceOptions)
+
+
+def _nominal(fault_class: str, component: str) -> float:
+    """The healthy value of a decision's magnitude (its deviation from it is the fault's size)."""
+    p, c = DDV.default(), CYLINDER.default()
+    if component.startswith("coil") and fault_class != "coil_voltage":
+        return float(p[DDV.idx(f"coil_resistance_{lane_of(component)}")])
+    return {"valve_friction": float(p[DDV.idx("coulomb_friction")]), "damping": float(p[DDV.idx("viscous_damping")]),
+            "inner_leakage": float(c[CYLINDER.idx("inner_leakage")]),
+            "edge_wear": float(c[CYLINDER.idx("overlap_1")])}.get(fault_class, 0.0)
+
+
+def _ekf_sized(row: Row) -> bool:
+    return bool(row.magnitude_from) and row.magnitude_from[0].startswith("E.")
 
 
 def _ekf_backed(row: Row) -> bool:
@@ -82,7 +99,8 @@ class FusionCore:
         self._candidates: dict[str, tuple[Row, float]] = {}  # component -> (row, since)
         self._gating: tuple[float, ...] = ()
         self._ekf_blackout_until = -math.inf
-        self.ekf_reset_requested = False  # set when the gating changes (adaptive): restart the EKF
+        self._gated_lanes: set[int] = set()
+        self.ekf_reset_requested = False  # set when the gating changes (adaptive): restart the DDV filter
 
     # -- inputs ------------------------------------------------------------------------------
     def update_ekf(self, filter_name: str, t: float, names: Sequence[str], values: Sequence[float]) -> None:
@@ -141,8 +159,11 @@ class FusionCore:
     def _step(self, t: float) -> None:
         self.t = max(self.t, t)
         active = self.evidence.active()
-        if t < self._ekf_blackout_until:
-            active = {s for s in active if not s.startswith("E.")}
+        if t < self._ekf_blackout_until:  # the restarted DDV filter converges again
+            active = {s for s in active if not s.startswith("E.") or s.startswith("E.cyl")}
+        if self._gated_lanes:  # the EKF knows nothing of a sensor it no longer uses
+            active = {s for s in active if not any(s.startswith(f"E.Sb{j}") or s == f"E.Skf{j}"
+                                                   for j in self._gated_lanes)}
         active = self._derived(active)
         if not active:
             self._candidates.clear()
@@ -157,10 +178,13 @@ class FusionCore:
         for comp in list(self._candidates):
             if comp not in joint or joint[comp][0] is not self._candidates[comp][0]:
                 del self._candidates[comp]
-        for d in self.decisions.values():  # latched: the magnitude follows the estimate
-            if d.row is not None:
-                m = self._magnitude(d.row)
-                if math.isfinite(m):
+        for d in self.decisions.values():  # latched: the magnitude follows the EKF estimate while the
+            if d.row is not None and d.row.matches(active):  # symptoms last; a parity size (which
+                m = self._magnitude(d.row)                    # vanishes with the fault) keeps its peak
+                if not math.isfinite(m):
+                    continue
+                nominal = _nominal(d.fault_class, d.component)
+                if _ekf_sized(d.row) or not math.isfinite(d.magnitude) or abs(m - nominal) > abs(d.magnitude - nominal):
                     d.magnitude = m
         ddv_decided = any(c.startswith(DDV_COMPONENTS) for c in self.decisions)
         for comp, (row, conf) in joint.items():
@@ -168,7 +192,8 @@ class FusionCore:
             old = self.decisions.get(comp)
             if old is not None and row is not old.row and old.row is not None:
                 quantified = _ekf_backed(row) and not _ekf_backed(old.row)
-                if not (score > old.score or row.priority > old.row.priority or quantified):
+                downgrade = _ekf_backed(old.row) and not _ekf_backed(row)
+                if downgrade or not (score > old.score or row.priority > old.row.priority or quantified):
                     continue  # latched; a better-supported row, an escalation or an EKF estimate refines it
             elif old is not None:
                 continue  # latched until reset
@@ -192,6 +217,8 @@ class FusionCore:
                          methods, agreement, tuple(used), score, row=row)
             if old is not None:
                 d.detected_at, d.isolated_at, d.refined_at = min(old.detected_at, detected), old.isolated_at, t
+                if not math.isfinite(d.magnitude) or (not _ekf_sized(row) and old.fault_class == fault_class):
+                    d.magnitude = old.magnitude
             self.decisions[comp] = d
 
     def _refine_class(self, row: Row) -> str:
@@ -249,6 +276,7 @@ class FusionCore:
                 names.append(f"sensor_valid.{channel}{j}")
                 values.append(0.0 if (j in flagged and adaptive) else 1.0)
         valid = tuple(values)
+        self._gated_lanes = {j for j in range(1, COILS + 1) if values[COILS + j - 1] < 0.5}
         if valid != self._gating:
             if self._gating and self.options.scheme == "adaptive":
                 # the EKF saw the faulty sensor until now: restart it on the valid sensors and do
@@ -258,8 +286,8 @@ class FusionCore:
             self._gating = valid
         for f, d in self.evidence.estimates.items():
             names.append(f"parameter_update.{f}")
-            values.append(1.0 if d.get("excitation", 1.0) >= self.options.min_excitation
-                          or self.options.scheme != "adaptive" else 0.0)
+            excited = d.get("excitation", math.inf) >= self.options.excitation_threshold.get(f, 0.0)
+            values.append(1.0 if excited or not adaptive else 0.0)
         return names, values
 
     def status(self) -> dict[str, Decision | None]:

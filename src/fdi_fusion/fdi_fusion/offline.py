@@ -75,7 +75,7 @@ def run_scenario(scenario: dict, options: FusionOptions | None = None, ekf_every
             bank.set_gating(gn, gv)
             if core.ekf_reset_requested:
                 core.ekf_reset_requested = False
-                bank.reset("sensor gated by the parity space")
+                bank.filters["ddv"].reset("sensor gated by the parity space")
             model = core.parity_model(t)
             if model is not None:
                 p = gen.design.parameters.copy()

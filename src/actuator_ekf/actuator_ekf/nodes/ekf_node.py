@@ -99,6 +99,8 @@ class EkfNode(Node):
                      for name in self.bank.filters}
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
+        for name in self.bank.filters:  # ~/reset_ddv, ~/reset_cyl1, ...: one filter only
+            self.create_service(Trigger, f"~/reset_{name}", lambda req, resp, name=name: self._on_reset_one(name, resp))
         self.publish_period_ns = round(1e9 / v["publish_rate"])
         self.due_ns: int | None = None
         self.create_timer(1.0, self._diagnostics)
@@ -138,6 +140,12 @@ class EkfNode(Node):
 
     def _on_gating(self, msg: JointState) -> None:
         self.bank.set_gating(list(msg.name), list(msg.position))
+
+    def _on_reset_one(self, name: str, response):
+        self.bank.filters[name].reset(f"reset requested through ~/reset_{name}")
+        response.success = True
+        response.message = f"filter {name} restarts at the next sample"
+        return response
 
     def _on_reset(self, _request, response):
         self.bank.reset("reset requested through ~/reset")

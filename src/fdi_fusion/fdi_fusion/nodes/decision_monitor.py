@@ -22,6 +22,17 @@ LEVELS = {DiagnosticStatus.OK: "OK", DiagnosticStatus.WARN: "WARN", DiagnosticSt
           DiagnosticStatus.STALE: "STALE"}
 
 
+def stamp(value: str) -> str:
+    """Sample time as given (sim time) or, for wall-clock stamps, as local time of day."""
+    try:
+        t = float(value)
+    except ValueError:
+        return value
+    if t > 1e8:
+        return time.strftime("%H:%M:%S", time.localtime(t)) + f".{int(t * 1000) % 1000:03d}"
+    return f"{t:.3f} s"
+
+
 def line(st: DiagnosticStatus) -> str:
     kv = {k.key: k.value for k in st.values}
     comp = st.hardware_id or st.name
@@ -29,8 +40,8 @@ def line(st: DiagnosticStatus) -> str:
     if st.level != DiagnosticStatus.ERROR:
         return f"{comp:16s} {level:5s}  {st.message}"
     return (f"{comp:16s} {level:5s}  {kv.get('fault_class', '?'):20s} {kv.get('magnitude', '?')} {kv.get('unit', '')}"
-            f"  conf {kv.get('confidence', '?')}  detected {kv.get('detected_at', '?')} s  isolated "
-            f"{kv.get('isolated_at', '?')} s  {kv.get('methods', '')}  {kv.get('agreement', '')}")
+            f"  conf {kv.get('confidence', '?')}  detected {stamp(kv.get('detected_at', '?'))}  isolated "
+            f"{stamp(kv.get('isolated_at', '?'))}  {kv.get('methods', '')}  {kv.get('agreement', '')}")
 
 
 class DecisionMonitor(Node):
@@ -44,15 +55,29 @@ class DecisionMonitor(Node):
         self.lines = 0
 
     def _on_decisions(self, msg: DiagnosticArray) -> None:
+        stale = [st for st in msg.status if st.level == DiagnosticStatus.STALE]
+        if len(stale) > 1 and all(self.state.get(st.hardware_id, ((None,),))[0][0] != DiagnosticStatus.STALE
+                                  for st in stale):
+            print(f"[{time.monotonic() - self.t0:7.2f} s] {len(stale)} components STALE  {stale[0].message}",
+                  flush=True)
+            self.lines += 1
+            for st in stale:
+                self.state[st.hardware_id] = ((st.level, None, st.message), float("nan"))
         for st in msg.status:
             kv = {k.key: k.value for k in st.values}
-            key = (st.level, kv.get("fault_class"), kv.get("magnitude"),
-                   st.message if st.level != DiagnosticStatus.ERROR else "")
+            key = (st.level, kv.get("fault_class"), st.message if st.level != DiagnosticStatus.ERROR else "")
             comp = st.hardware_id or st.name
-            if self.state.get(comp) == key:
-                continue
+            try:
+                mag = float(kv.get("magnitude", "nan"))
+            except ValueError:
+                mag = float("nan")
+            prev = self.state.get(comp)
+            if prev is not None and prev[0] == key:
+                m0 = prev[1]
+                if not (abs(mag - m0) > 0.1 * max(abs(m0), 1e-12)):
+                    continue  # same decision; magnitude moved less than 10 %
             first = comp not in self.state
-            self.state[comp] = key
+            self.state[comp] = (key, mag)
             if first and st.level == DiagnosticStatus.OK:
                 continue  # healthy at start: no line per component
             self.lines += 1
