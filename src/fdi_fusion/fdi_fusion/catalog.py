@@ -30,10 +30,13 @@ class FaultClass:
 
 
 FAULT_CLASSES: dict[str, FaultClass] = {c.name: c for c in (
-    FaultClass("sensor_bias", "spool_sensor", "V", ("sensor_bias",), "spool position sensor bias (S_b)"),
+    # a constant LVDT offset is both: the EKF names it a bias (S_b), the parity space an additive
+    # sensor fault f_yx; either class is the right diagnosis of either kind
+    FaultClass("sensor_bias", "spool_sensor", "V", ("sensor_bias", "spool_sensor"), "spool position sensor bias (S_b)"),
     FaultClass("sensor_scale", "spool_sensor", "1", ("sensor_scale",), "spool sensor scale factor (Skf), relative"),
     FaultClass("sensor_hard", "spool_sensor", "V", ("sensor_hard",), "spool sensor stuck at 0 V or +-10 V"),
-    FaultClass("spool_sensor_fault", "spool_sensor", "V", ("spool_sensor",), "additive spool sensor fault f_yx"),
+    FaultClass("spool_sensor_fault", "spool_sensor", "V", ("spool_sensor", "sensor_bias"),
+               "additive spool sensor fault f_yx"),
     FaultClass("coil_short", "coil", "ohm", ("coil_short",), "shorted turns: R_C down"),
     FaultClass("coil_break", "coil", "ohm", ("coil_break",), "open coil: R_C very high"),
     FaultClass("coil_resistance", "coil", "ohm", ("coil_resistance",), "resistance fault f_R (R_C up)"),

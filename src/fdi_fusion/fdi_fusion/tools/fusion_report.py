@@ -4,7 +4,8 @@
 
 One scenario per fault kind (onset 2 s, pilot-like profile): for each, every decision with its
 component, class, magnitude, confidence, detection and isolation time, methods and evidence.
-A decision on a component other than the faulty one is marked WRONG.
+A decision on a component other than the faulty one is marked WRONG; a fault counts as right when
+one decision names its component and class and none is WRONG.
 """
 
 from __future__ import annotations
@@ -46,19 +47,21 @@ def main(argv: list[str] | None = None) -> int:
         run = run_scenario(sc, FusionOptions(scheme=a.scheme))
         cls = {c.name for c in FAULT_CLASSES.values() if kind in c.sim_kinds}
         print(f"{kind} lane {lane} magnitude {mag:g} (expected {expected}, class {'/'.join(sorted(cls))}):")
-        ok = False
+        ok, wrong = False, False
         for t, comp, _ in run.timeline:
             d = run.decisions[comp]
             verdict = "right" if comp == expected and d.fault_class in cls else (
                 "component right" if comp == expected else "WRONG")
             ok |= verdict == "right"
+            wrong |= verdict == "WRONG"
             print(f"  {verdict:15s} {comp:16s} {d.fault_class:20s} {d.magnitude:+.4g} {d.unit:11s} "
                   f"conf {d.confidence:.2f} detected {d.detected_at - 2.0:+.3f} s isolated {t - 2.0:+.3f} s "
                   f"[{d.methods}; {d.agreement}]")
         if not run.timeline:
             print("  no decision")
-        right += ok
-    print(f"{right} of {len(cases)} faults isolated to the right component and class (scheme {a.scheme})")
+        right += ok and not wrong
+    print(f"{right} of {len(cases)} faults isolated to the right component and class without a wrong decision "
+          f"(scheme {a.scheme})")
     return 0
 
 
