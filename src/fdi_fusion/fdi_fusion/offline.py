@@ -29,6 +29,8 @@ class Run:
     timeline: list[tuple[float, str, str]] = field(default_factory=list)  # (t, component, class)
     truth: list[tuple[float, dict[str, float]]] = field(default_factory=list)
     redesigns: int = 0
+    parity_alarm_samples: int = 0  # samples in ``count_window`` with any parity symptom active
+    estimates: dict[str, dict[str, float]] = field(default_factory=dict)  # last EKF frames
 
 
 def residual_frame(gen: ResidualGenerator, s) -> tuple[list[str], np.ndarray]:
@@ -44,7 +46,8 @@ def residual_frame(gen: ResidualGenerator, s) -> tuple[list[str], np.ndarray]:
 
 
 def run_scenario(scenario: dict, options: FusionOptions | None = None, ekf_every: int = 20,
-                 parity_every: int = 1, filters=("ddv", "cyl1", "cyl2")) -> Run:
+                 parity_every: int = 1, filters=("ddv", "cyl1", "cyl2"),
+                 count_window: tuple[float, float] = (0.0, 0.0)) -> Run:
     sc = from_mapping(scenario)
     sim = Simulator(sc)
     dt = 1.0 / sc.rate
@@ -83,8 +86,12 @@ def run_scenario(scenario: dict, options: FusionOptions | None = None, ekf_every
                     p[DDV.idx(n[4:])] = v
                 gen.request_redesign(design(p))
                 run.redesigns += 1
+        if count_window[0] <= t < count_window[1] and any(
+                s.active for n, s in core.evidence.symptoms.items() if n.startswith("P.")):
+            run.parity_alarm_samples += 1
         for comp, d in core.decisions.items():
             if comp not in seen:
                 seen.add(comp)
                 run.timeline.append((t, comp, d.fault_class))
+    run.estimates = {k: dict(v) for k, v in core.evidence.estimates.items()}
     return run

@@ -1,6 +1,7 @@
 """Run the EKF, parity and fusion cores over seeded fault scenarios and print the decisions.
 
     fusion_report [--scheme adaptive|comparison|none] [--seed 9] [--duration 6] [--fault KIND ...]
+    fusion_report --coupling [--seed 9]     uncoupled against adaptive: coil drift, LVDT bias pull
 
 One scenario per fault kind (onset 2 s, pilot-like profile): for each, every decision with its
 component, class, magnitude, confidence, detection and isolation time, methods and evidence.
@@ -31,6 +32,37 @@ CASES = (  # (actuator_sim kind, lane, magnitude, expected component)
 )
 
 
+def coupling(seed: int) -> int:
+    """The value of coupling, side by side (issue 5): uncoupled (scheme none) against adaptive."""
+    drift = {"duration": 80.0, "seed": seed, "profile": PILOT,
+             "drifts": [{"kind": "coil_temperature", "delta_kelvin": 40, "onset": 5.0, "duration": 60.0}],
+             "faults": [{"kind": "coil_short", "lane": 3, "magnitude": 0.5, "onset": 70.0}]}
+    print("1) healthy coil heating +40 K over 60 s (5-65 s, about +16 % R on every coil), then coil 3 short "
+          "-50 % at 70 s")
+    for scheme in ("none", "adaptive"):
+        run = run_scenario(drift, FusionOptions(scheme=scheme), count_window=(5.0, 70.0))
+        before = [(t, c, f) for t, c, f in run.timeline if t < 70.0]
+        after = [(t, c, f) for t, c, f in run.timeline if t >= 70.0]
+        print(f"  {scheme:9s} parity re-designs {run.redesigns:2d}; samples with a parity alarm during the drift "
+              f"{run.parity_alarm_samples} of 65000; decisions during the drift: "
+              f"{', '.join(f'{c} {f} at {t:.2f} s' for t, c, f in before) or 'none'}; after the short: "
+              f"{', '.join(f'{c} {f} at +{t - 70.0:.3f} s' for t, c, f in after) or 'none'}")
+    bias = {"duration": 8.0, "seed": seed, "profile": PILOT,
+            "faults": [{"kind": "sensor_bias", "lane": 1, "magnitude": 2.0, "onset": 2.0}]}
+    print("2) LVDT 1 bias +2 V at 2 s: EKF estimates at 8 s (truth: S_b2..4 = 0 V, F_C = 5 N)")
+    for scheme in ("none", "adaptive"):
+        run = run_scenario(bias, FusionOptions(scheme=scheme))
+        d = run.estimates.get("ddv", {})
+        parts = []
+        for name, true in (("sensor_bias_2", 0.0), ("sensor_bias_3", 0.0), ("sensor_bias_4", 0.0),
+                           ("coulomb_friction", 5.0)):
+            v, sd = d.get(name, float("nan")), d.get(f"{name}.sd", float("nan"))
+            parts.append(f"{name} {v:+.3f} (3 sd {3 * sd:.3f}, {'inside' if abs(v - true) <= 3 * sd else 'OUTSIDE'})")
+        decided = ", ".join(f"{c} {f}" for _, c, f in run.timeline) or "none"
+        print(f"  {scheme:9s} {'; '.join(parts)}; decisions: {decided}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="fusion_report", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -38,7 +70,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=9)
     ap.add_argument("--duration", type=float, default=6.0)
     ap.add_argument("--fault", nargs="*", default=None, help="fault kinds to run (default: all)")
+    ap.add_argument("--coupling", action="store_true", help="run the two coupling comparisons instead")
     a = ap.parse_args(argv)
+    if a.coupling:
+        return coupling(a.seed)
     right = 0
     cases = [c for c in CASES if a.fault is None or c[0] in a.fault]
     for kind, lane, mag, expected in cases:
