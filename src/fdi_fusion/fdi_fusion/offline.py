@@ -47,7 +47,7 @@ def residual_frame(gen: ResidualGenerator, s) -> tuple[list[str], np.ndarray]:
 
 def run_scenario(scenario: dict, options: FusionOptions | None = None, ekf_every: int = 20,
                  parity_every: int = 1, filters=("ddv", "cyl1", "cyl2"),
-                 count_window: tuple[float, float] = (0.0, 0.0)) -> Run:
+                 count_window: tuple[float, float] = (0.0, 0.0), on_estimates=None) -> Run:
     sc = from_mapping(scenario)
     sim = Simulator(sc)
     dt = 1.0 / sc.rate
@@ -74,6 +74,8 @@ def run_scenario(scenario: dict, options: FusionOptions | None = None, ekf_every
                 if f.initialized:
                     n, v = bank.estimates(name)
                     core.update_ekf(name, t, n, v)
+                    if on_estimates is not None:
+                        on_estimates(t, name, dict(zip(n, v)))
             gn, gv = core.ekf_gating()
             bank.set_gating(gn, gv)
             if core.ekf_reset_requested:

@@ -1,7 +1,7 @@
 """Run the EKF, parity and fusion cores over seeded fault scenarios and print the decisions.
 
     fusion_report [--scheme adaptive|comparison|none] [--seed 9] [--duration 6] [--fault KIND ...]
-    fusion_report --coupling [--seed 9]     uncoupled against adaptive: coil drift, LVDT bias pull
+    fusion_report --coupling [drift|bias] [--seed 9]   uncoupled against adaptive: coil drift, LVDT bias pull
 
 One scenario per fault kind (onset 2 s, pilot-like profile): for each, every decision with its
 component, class, magnitude, confidence, detection and isolation time, methods and evidence.
@@ -32,8 +32,16 @@ CASES = (  # (actuator_sim kind, lane, magnitude, expected component)
 )
 
 
-def coupling(seed: int) -> int:
+def coupling(seed: int, which: str = "both") -> int:
     """The value of coupling, side by side (issue 5): uncoupled (scheme none) against adaptive."""
+    if which in ("both", "drift"):
+        coupling_drift(seed)
+    if which in ("both", "bias"):
+        coupling_bias(seed)
+    return 0
+
+
+def coupling_drift(seed: int) -> None:
     drift = {"duration": 80.0, "seed": seed, "profile": PILOT,
              "drifts": [{"kind": "coil_temperature", "delta_kelvin": 40, "onset": 5.0, "duration": 60.0}],
              "faults": [{"kind": "coil_short", "lane": 3, "magnitude": 0.5, "onset": 70.0}]}
@@ -47,20 +55,36 @@ def coupling(seed: int) -> int:
               f"{run.parity_alarm_samples} of 65000; decisions during the drift: "
               f"{', '.join(f'{c} {f} at {t:.2f} s' for t, c, f in before) or 'none'}; after the short: "
               f"{', '.join(f'{c} {f} at +{t - 70.0:.3f} s' for t, c, f in after) or 'none'}")
-    bias = {"duration": 8.0, "seed": seed, "profile": PILOT,
-            "faults": [{"kind": "sensor_bias", "lane": 1, "magnitude": 2.0, "onset": 2.0}]}
-    print("2) LVDT 1 bias +2 V at 2 s: EKF estimates at 8 s (truth: S_b2..4 = 0 V, F_C = 5 N)")
-    for scheme in ("none", "adaptive"):
-        run = run_scenario(bias, FusionOptions(scheme=scheme))
-        d = run.estimates.get("ddv", {})
-        parts = []
-        for name, true in (("sensor_bias_2", 0.0), ("sensor_bias_3", 0.0), ("sensor_bias_4", 0.0),
-                           ("coulomb_friction", 5.0)):
-            v, sd = d.get(name, float("nan")), d.get(f"{name}.sd", float("nan"))
-            parts.append(f"{name} {v:+.3f} (3 sd {3 * sd:.3f}, {'inside' if abs(v - true) <= 3 * sd else 'OUTSIDE'})")
-        decided = ", ".join(f"{c} {f}" for _, c, f in run.timeline) or "none"
-        print(f"  {scheme:9s} {'; '.join(parts)}; decisions: {decided}")
-    return 0
+
+
+def coupling_bias(seed: int) -> None:
+    truth = {"sensor_bias_2": 0.0, "sensor_bias_3": 0.0, "sensor_bias_4": 0.0, "coulomb_friction": 5.0}
+    print("2) LVDT 1 bias +2 V: the healthy lanes' biases and the friction from the fault on (truth 0 V, 5 N): "
+          "worst deviation in units of the estimate's own sd, and the share of EKF frames outside 3 sd; the bias "
+          "starting while the EKF still converges (0.5 s) and after it converged (2 s)")
+    for onset in (0.5, 2.0):
+        bias = {"duration": 8.0, "seed": seed, "profile": PILOT,
+                "faults": [{"kind": "sensor_bias", "lane": 1, "magnitude": 2.0, "onset": onset}]}
+        for scheme in ("none", "adaptive"):
+            worst = dict.fromkeys(truth, 0.0)
+            outside, frames = [0], [0]
+
+            def watch(t, name, d, onset=onset, worst=worst, outside=outside, frames=frames):
+                if name != "ddv" or t < onset:
+                    return
+                frames[0] += 1
+                out = False
+                for k, true in truth.items():
+                    z = abs(d[k] - true) / max(d[f"{k}.sd"], 1e-12)
+                    worst[k] = max(worst[k], z)
+                    out |= z > 3.0
+                outside[0] += out
+
+            run = run_scenario(bias, FusionOptions(scheme=scheme), on_estimates=watch)
+            decided = ", ".join(f"{c} {f}" for _, c, f in run.timeline) or "none"
+            print(f"  onset {onset:3.1f} s {scheme:9s} worst |error|/sd: "
+                  + ", ".join(f"{k} {v:.1f}" for k, v in worst.items())
+                  + f"; frames outside 3 sd {outside[0]} of {frames[0]}; decisions: {decided}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -70,10 +94,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=9)
     ap.add_argument("--duration", type=float, default=6.0)
     ap.add_argument("--fault", nargs="*", default=None, help="fault kinds to run (default: all)")
-    ap.add_argument("--coupling", action="store_true", help="run the two coupling comparisons instead")
+    ap.add_argument("--coupling", nargs="?", const="both", choices=("both", "drift", "bias"),
+                    help="run the coupling comparisons instead")
     a = ap.parse_args(argv)
     if a.coupling:
-        return coupling(a.seed)
+        return coupling(a.seed, a.coupling)
     right = 0
     cases = [c for c in CASES if a.fault is None or c[0] in a.fault]
     for kind, lane, mag, expected in cases:
