@@ -68,6 +68,7 @@ OFFSET = ("sensor_bias", "spool_sensor_fault")
     ("spool_sensor", 3, 5e-5, "spool_sensor3", OFFSET, 0.5, 0.1),
     ("coil_short", 2, 0.5, "coil2", ("coil_short",), 5.0, 0.1),
     ("valve_friction", 0, 3.0, "valve", ("valve_friction",), 15.0, 0.1),
+    ("current_sensor", 2, 0.1, "current_sensor2", ("current_sensor_fault",), 0.1, 0.1),
 ])
 def test_faults_are_isolated_to_the_right_component_class_and_magnitude(kind, lane, magnitude, component,
                                                                          classes, value, rel):
@@ -84,3 +85,11 @@ def test_faults_are_isolated_to_the_right_component_class_and_magnitude(kind, la
 def test_healthy_run_makes_no_decision():
     run = run_scenario({"duration": 20.0, "seed": 12, "profile": PILOT})
     assert run.decisions == {}, {c: d.fault_class for c, d in run.decisions.items()}
+
+
+def test_coil_break_is_decided_as_a_break_of_that_coil():
+    run = run_scenario({"duration": 4.0, "seed": 9, "profile": PILOT,
+                        "faults": [{"kind": "coil_break", "lane": 3, "magnitude": 1.0, "onset": 2.0}]})
+    assert [c for _, c, _ in run.timeline] == ["coil3"]
+    d = run.decisions["coil3"]
+    assert d.fault_class == "coil_break" and d.magnitude > 40.0 and d.isolated_at < 3.0

@@ -35,7 +35,8 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
   check "$name: graph up" graph_up
   start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/$name.yaml" -p publish_clock:=true \
     -p wait_for_subscribers:=2
-  python3 "$IT_DIR/decision_watch.py" --component "$comp" --timeout 40 > "$IT_TMP/$name.json"
+  # keep watching 3 s after the first decision: the EKF may refine a parity-only decision
+  python3 "$IT_DIR/decision_watch.py" --component "$comp" --timeout 40 --settle 3 > "$IT_TMP/$name.json"
   log "$name: $(cat "$IT_TMP/$name.json")"
   check "$name: $comp decided" json "$IT_TMP/$name.json" "'$comp' in d['decided']"
   check "$name: class $cls" json "$IT_TMP/$name.json" "d['decided'].get('$comp', {}).get('class') in '$cls'.split()"

@@ -41,7 +41,7 @@ class EvidenceOptions:
     # healthy bands (relative to nominal unless stated); coil heating of +40 K is +16 % R
     coil_low: float = 0.75
     coil_high: float = 1.3
-    coil_break: float = 10.0
+    coil_break: float = 4.0  # an open coil: the EKF's R climbs slowly (the current vanishes), 4 R0 within about 0.5 s
     sensor_bias_band: float = 0.05  # V
     sensor_hard_band: float = 3.0  # V
     sensor_scale_band: float = 0.03

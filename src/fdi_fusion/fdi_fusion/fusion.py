@@ -62,6 +62,9 @@ class FusionOptions:
     shift_min: float = 0.05  # relative R_j change that names the lane of a current sensor fault
     isolation_delay: float = 0.05  # s a candidate must stay the best match before it is decided
     ekf_isolation_delay: float = 0.3  # s for EKF-only DDV candidates (the parity evidence is faster)
+    # s for parity-only coil candidates: a current sensor fault first looks like a coil fault in
+    # lane j's residual, its U-independent symptom confirms some 70 ms later
+    coil_isolation_delay: float = 0.12
     ekf_settle: float = 3.0  # s after a gating change during which the EKF's symptoms are not used
     evidence: EvidenceOptions = field(default_factory=EvidenceOptions)
 
@@ -202,6 +205,8 @@ class FusionCore:
                 if ddv_decided and old is None:
                     continue  # single fault: the EKF is pulled by the fault already decided, not a second one
                 delay = self.options.ekf_isolation_delay
+            elif comp.startswith("coil") and not _ekf_backed(row):
+                delay = self.options.coil_isolation_delay
             else:
                 delay = self.options.isolation_delay
             since = self._candidates.setdefault(comp, (row, t))[1]

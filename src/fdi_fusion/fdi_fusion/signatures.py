@@ -85,8 +85,10 @@ def signature_table() -> tuple[Row, ...]:
                 frozenset({"P.yi"}), supporting=frozenset({"P.f_yi"}), magnitude_from=("level:f_yi",)),
         ]
     rows += [
-        Row("valve", "valve_friction", frozenset({"E.F_C.high"}), magnitude_from=("E.F_C.high",)),
-        Row("valve", "damping", frozenset({"E.D_vis.high"}), magnitude_from=("E.D_vis.high",)),
+        # friction and damping are what the set-of-models residuals are robust to: with one of
+        # them alarming, an EKF friction symptom is the EKF pulled by a coil or sensor fault
+        Row("valve", "valve_friction", frozenset({"E.F_C.high"}), _lanes(0), magnitude_from=("E.F_C.high",)),
+        Row("valve", "damping", frozenset({"E.D_vis.high"}), _lanes(0), magnitude_from=("E.D_vis.high",)),
     ]
     for j in range(1, HYDRAULIC_SYSTEMS + 1):
         rows += [
