@@ -129,3 +129,26 @@ def diagnostic_status(name: str, hardware_id: str, level: bytes, message: str, v
     from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
     return DiagnosticStatus(name=name, hardware_id=hardware_id, level=level, message=message,
                             values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+
+
+def latched_qos(depth: int = 1):
+    """Reliable, transient local, keep last ``depth``: the QoS of the coupling and decision topics
+    (a subscriber that joins late gets the current state)."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def measurement_intake(node, depth: int = 5000):
+    """(helper node, subscription) on ``/actuator/measurements`` for batch processing with :func:`drain`.
+
+    The subscription lives on a helper node that no executor spins, so the owner's timer takes
+    the queued samples in batches (the process wakes per batch, not per sample). Transient local
+    like the publisher: a node that joins late, or while DDS completes the match, starts from the
+    publisher's recent history instead of losing those samples. Destroy the helper node with
+    the owner."""
+    from sensor_msgs.msg import JointState
+
+    from .channels import TOPIC_MEASUREMENTS
+    intake = rclpy.create_node(f"{node.get_name()}_intake", context=node.context)
+    return intake, intake.create_subscription(JointState, TOPIC_MEASUREMENTS, lambda _m: None, latched_qos(depth))

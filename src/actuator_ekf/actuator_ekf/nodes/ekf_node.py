@@ -13,15 +13,13 @@ from __future__ import annotations
 import sys
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from actuator_sim import ros_main
-from actuator_sim.channels import TOPIC_DIAGNOSTICS, TOPIC_MEASUREMENTS
+from actuator_sim.channels import TOPIC_DIAGNOSTICS
 from actuator_sim.ros_params import Param, config_defaults, declare
 
 from ..estimator import Tuning
@@ -83,18 +81,10 @@ class EkfNode(Node):
         self.bank = FilterBank(v["filters"], 1.0 / v["sample_rate"], tunings)
         self.bad_frames = 0
         self.last_bad = ""
-        # transient local like the publisher: joining late (or while DDS completes the match) the
-        # filters start from the publisher's recent history instead of losing those samples
-        q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        # The measurement subscription lives on a helper node that no executor spins: a timer takes
-        # the queued samples in batches, so the process wakes 100 times a second, not 1000.
-        self.intake = rclpy.create_node(f"{NODE_NAME}_intake", context=self.context)
-        self.sub_meas = self.intake.create_subscription(JointState, TOPIC_MEASUREMENTS, lambda _m: None, q)
+        # batches every batch_period: the process wakes 100 times a second, not 1000
+        self.intake, self.sub_meas = ros_main.measurement_intake(self)
         self.create_timer(v["batch_period"], self._take_batch)
-        latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.create_subscription(JointState, TOPIC_GATING, self._on_gating, latched)
+        self.create_subscription(JointState, TOPIC_GATING, self._on_gating, ros_main.latched_qos())
         self.pubs = {name: self.create_publisher(JointState, f"/ekf/{name}/estimates", 10)
                      for name in self.bank.filters}
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)

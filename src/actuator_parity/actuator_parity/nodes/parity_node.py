@@ -15,15 +15,13 @@ import threading
 import time
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from actuator_sim import ros_main
-from actuator_sim.channels import TOPIC_DIAGNOSTICS, TOPIC_MEASUREMENTS
+from actuator_sim.channels import TOPIC_DIAGNOSTICS
 from actuator_sim.parameters import DDV
 from actuator_sim.ros_params import Param, config_defaults, declare
 
@@ -76,14 +74,9 @@ class ParityNode(Node):
         self._apply_scale(v["threshold_scale"])
         self.design_seconds = time.perf_counter() - t0
         self.frame_names = self._frame_names()
-        q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.intake = rclpy.create_node(f"{NODE_NAME}_intake", context=self.context)
-        self.sub_meas = self.intake.create_subscription(JointState, TOPIC_MEASUREMENTS, lambda _m: None, q)
+        self.intake, self.sub_meas = ros_main.measurement_intake(self)
         self.create_timer(v["batch_period"], self._take_batch)
-        latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.create_subscription(JointState, TOPIC_PARITY_MODEL, self._on_model, latched)
+        self.create_subscription(JointState, TOPIC_PARITY_MODEL, self._on_model, ros_main.latched_qos())
         self.pub = self.create_publisher(JointState, TOPIC_RESIDUALS, 5000)
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)

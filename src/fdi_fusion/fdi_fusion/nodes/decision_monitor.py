@@ -13,7 +13,6 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from actuator_sim import ros_main
 
@@ -47,8 +46,7 @@ def line(st: DiagnosticStatus) -> str:
 class DecisionMonitor(Node):
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        q = ros_main.latched_qos(depth=10)
         self.create_subscription(DiagnosticArray, "/fdi/decisions", self._on_decisions, q)
         self.state: dict[str, tuple] = {}
         self.t0 = time.monotonic()

@@ -20,7 +20,7 @@ from collections import deque
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
@@ -82,8 +82,7 @@ class FusionNode(Node):
         for f in FILTERS:
             self.create_subscription(JointState, f"/ekf/{f}/estimates", lambda m, f=f: self._on_ekf(f, m), 100)
         self.create_subscription(JointState, "/parity/residuals", self._on_parity, q)
-        latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        latched = ros_main.latched_qos()
         self.pub_decisions = self.create_publisher(DiagnosticArray, TOPIC_DECISIONS, latched)
         self.pub_model = self.create_publisher(JointState, TOPIC_PARITY_MODEL, latched)
         self.pub_gating = self.create_publisher(JointState, TOPIC_GATING, latched)
