@@ -108,7 +108,6 @@ class ResidualGenerator:
                                                 [d.speed_row]]).astype(int)
         self._lin = np.ascontiguousarray(d.linear[self._lin_rows])
         self._n_lin = sum(len(r) for r in rows)
-        self._order = []  # positions in self.names of the linear rows, then the nonlinear rows
         pos = 0
         lin_pos, nl_pos = [], []
         for f in self.families:
@@ -230,3 +229,19 @@ class ResidualGenerator:
         level[:2] = self._level_num[:2] / np.maximum(self._level_den[:2], 1e-300)
         level[2:] = self.stats.mean[self._sec_pos[2:]] / self.design.level_gain[2:]
         return level
+
+
+def frame_names(gen: ResidualGenerator) -> list[str]:
+    """Channel names of a /parity/residuals frame (README topic contract), in :func:`frame_values` order."""
+    names = []
+    for n in gen.names:
+        names += [n, f"{n}.mean", f"{n}.var", f"{n}.alarm_mean", f"{n}.alarm_var"]
+    if "secondary" in gen.families:
+        names += [f"secondary.{f}.level" for f in SECONDARY]
+    return names + [f"spool_offset.{j}" for j in range(1, 5)]
+
+
+def frame_values(s: Sample) -> np.ndarray:
+    """Values of one sample's /parity/residuals frame (alarm flags as 0/1)."""
+    per_residual = np.column_stack((s.raw, s.mean, s.var, s.alarm_mean, s.alarm_var)).reshape(-1)
+    return np.concatenate((per_residual, s.level, s.spool_offset))

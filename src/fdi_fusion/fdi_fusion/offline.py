@@ -9,11 +9,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from actuator_ekf.filters import FilterBank
-from actuator_parity.design import SECONDARY, design
-from actuator_parity.generator import ResidualGenerator
+from actuator_parity.design import design
+from actuator_parity.generator import ResidualGenerator, frame_names, frame_values
 from actuator_parity.thresholds_io import default_thresholds_path, load
 from actuator_sim.channels import MEASUREMENT_CHANNELS
 from actuator_sim.parameters import DDV
@@ -27,22 +25,9 @@ from .fusion import Decision, FusionCore, FusionOptions
 class Run:
     decisions: dict[str, Decision]
     timeline: list[tuple[float, str, str]] = field(default_factory=list)  # (t, component, class)
-    truth: list[tuple[float, dict[str, float]]] = field(default_factory=list)
     redesigns: int = 0
     parity_alarm_samples: int = 0  # samples in ``count_window`` with any parity symptom active
     estimates: dict[str, dict[str, float]] = field(default_factory=dict)  # last EKF frames
-
-
-def residual_frame(gen: ResidualGenerator, s) -> tuple[list[str], np.ndarray]:
-    names = []
-    for n in gen.names:
-        names += [n, f"{n}.mean", f"{n}.var", f"{n}.alarm_mean", f"{n}.alarm_var"]
-    if "secondary" in gen.families:
-        names += [f"secondary.{f}.level" for f in SECONDARY]
-    names += [f"spool_offset.{j}" for j in range(1, 5)]
-    values = np.concatenate((np.column_stack((s.raw, s.mean, s.var, s.alarm_mean, s.alarm_var)).reshape(-1),
-                             s.level, s.spool_offset))
-    return names, values
 
 
 def run_scenario(scenario: dict, options: FusionOptions | None = None, ekf_every: int = 20,
@@ -66,8 +51,8 @@ def run_scenario(scenario: dict, options: FusionOptions | None = None, ekf_every
         s = gen.process(stamp, chans, m)
         if s is not None and k % parity_every == 0:
             if pnames is None:
-                pnames, _ = residual_frame(gen, s)
-            core.update_parity(t, pnames, residual_frame(gen, s)[1])
+                pnames = frame_names(gen)
+            core.update_parity(t, pnames, frame_values(s))
         bank.process(stamp, chans, m)
         if k % ekf_every == ekf_every - 1:
             for name, f in bank.filters.items():

@@ -25,8 +25,8 @@ from actuator_sim.channels import TOPIC_DIAGNOSTICS
 from actuator_sim.parameters import DDV
 from actuator_sim.ros_params import Param, config_defaults, declare
 
-from ..design import FAMILIES, SECONDARY, DesignOptions, design
-from ..generator import GeneratorOptions, ResidualGenerator
+from ..design import FAMILIES, DesignOptions, design
+from ..generator import GeneratorOptions, ResidualGenerator, frame_names, frame_values
 from ..thresholds_io import default_thresholds_path, load
 
 NODE_NAME = "parity_node"
@@ -73,7 +73,7 @@ class ParityNode(Node):
         self.gen.set_thresholds({n: t for n, t in self.thresholds.items() if n in self.gen.names})
         self._apply_scale(v["threshold_scale"])
         self.design_seconds = time.perf_counter() - t0
-        self.frame_names = self._frame_names()
+        self.frame_names = frame_names(self.gen)
         self.intake, self.sub_meas = ros_main.measurement_intake(self)
         self.create_timer(v["batch_period"], self._take_batch)
         self.create_subscription(JointState, TOPIC_PARITY_MODEL, self._on_model, ros_main.latched_qos())
@@ -95,14 +95,6 @@ class ParityNode(Node):
         self.get_logger().info(f"families {', '.join(self.gen.families)}; {len(self.gen.names)} residuals; "
                                f"design {self.design_seconds * 1e3:.0f} ms; thresholds from {path} "
                                f"(P_fa {meta.get('false_alarm_probability', '?')} per sample)")
-
-    def _frame_names(self) -> list[str]:
-        names = []
-        for n in self.gen.names:
-            names += [n, f"{n}.mean", f"{n}.var", f"{n}.alarm_mean", f"{n}.alarm_var"]
-        if "secondary" in self.gen.families:
-            names += [f"secondary.{f}.level" for f in SECONDARY]
-        return names + [f"spool_offset.{j}" for j in range(1, 5)]
 
     def _apply_scale(self, scale: float) -> None:
         self.gen.set_thresholds({n: type(t)(t.mean_limit * scale, t.variance_limit * scale)
@@ -139,8 +131,7 @@ class ParityNode(Node):
         self.processed += 1
         if self.processed % self.publish_every:
             return
-        values = np.column_stack((s.raw, s.mean, s.var, s.alarm_mean, s.alarm_var)).reshape(-1)
-        out = JointState(name=self.frame_names, position=np.concatenate((values, s.level, s.spool_offset)).tolist())
+        out = JointState(name=self.frame_names, position=frame_values(s).tolist())
         out.header.stamp = msg.header.stamp
         self.pub.publish(out)
 
