@@ -40,10 +40,13 @@ class ParameterTest:
     false_alarm_probability: float = 1e-6
     min_support: float = 0.5  # estimates with less support (no excitation) are not tested
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_z", normal_quantile(self.false_alarm_probability))  # once, not per test
+
     def evaluate(self, value: float, sd: float, support: float = 1.0) -> bool:
         if not (math.isfinite(value) and math.isfinite(sd)) or support < self.min_support:
             return False
-        z = normal_quantile(self.false_alarm_probability)
+        z = self._z
         if self.high is not None and value - self.high > z * sd:
             return True
         return self.low is not None and self.low - value > z * sd

@@ -107,6 +107,9 @@ class Evidence:
             self.symptoms[f"E.{f}.nis"] = Symptom(f"E.{f}.nis", "ekf", Confirmation(o.ekf_confirm, o.release))
         for name in PARITY_EVIDENCE:
             self.symptoms[name] = Symptom(name, "parity", Confirmation(o.parity_confirm, o.release))
+        # the EKF reports the mean NIS over its last 500 updates (actuator_ekf Tuning.nis_window)
+        self.nis_limit = {f: chi_square_limit(500, 2 * COILS if f == "ddv" else 2, o.nis_false_alarm)
+                          for f in self.tests}
         self.estimates: dict[str, dict[str, float]] = {}
         self.levels: dict[str, float] = {}
         self._parity_cols: tuple[tuple[str, ...], list[tuple[str, int, int, int]], dict[str, int]] | None = None
@@ -142,10 +145,7 @@ class Evidence:
                                             d.get(f"{test.parameter}.support", 1.0))
             self._set(name, raw, t, v)
         nis = d.get("nis_window_mean", np.nan)
-        dof = 2 * COILS if filter_name == "ddv" else 2
-        # the EKF reports the mean NIS over its last 500 updates (actuator_ekf Tuning.nis_window)
-        limit = chi_square_limit(500, dof, self.options.nis_false_alarm)
-        self._set(f"E.{filter_name}.nis", bool(np.isfinite(nis) and nis > limit), t, nis)
+        self._set(f"E.{filter_name}.nis", bool(np.isfinite(nis) and nis > self.nis_limit[filter_name]), t, nis)
 
     # -- parity residual frames ------------------------------------------------------------
     def update_parity(self, t: float, names: Sequence[str], values: Sequence[float]) -> None:

@@ -69,14 +69,20 @@ class FusionOptions:
     evidence: EvidenceOptions = field(default_factory=EvidenceOptions)
 
 
+_DDV0, _CYL0 = DDV.default(), CYLINDER.default()
+_R0 = _DDV0[:COILS].copy()
+_CLASS_NOMINAL = {"valve_friction": float(_DDV0[DDV.idx("coulomb_friction")]),
+                  "damping": float(_DDV0[DDV.idx("viscous_damping")]),
+                  "inner_leakage": float(_CYL0[CYLINDER.idx("inner_leakage")]),
+                  "edge_wear": float(_CYL0[CYLINDER.idx("overlap_1")])}
+_SCALE0 = float(_DDV0[DDV.idx("sensor_scale_1")])
+
+
 def _nominal(fault_class: str, component: str) -> float:
     """The healthy value of a decision's magnitude (its deviation from it is the fault's size)."""
-    p, c = DDV.default(), CYLINDER.default()
     if component.startswith("coil") and fault_class != "coil_voltage":
-        return float(p[DDV.idx(f"coil_resistance_{lane_of(component)}")])
-    return {"valve_friction": float(p[DDV.idx("coulomb_friction")]), "damping": float(p[DDV.idx("viscous_damping")]),
-            "inner_leakage": float(c[CYLINDER.idx("inner_leakage")]),
-            "edge_wear": float(c[CYLINDER.idx("overlap_1")])}.get(fault_class, 0.0)
+        return float(_R0[lane_of(component) - 1])
+    return _CLASS_NOMINAL.get(fault_class, 0.0)
 
 
 def _ekf_sized(row: Row) -> bool:
@@ -132,8 +138,7 @@ class FusionCore:
         d = self.evidence.estimates.get("ddv")
         if not d:
             return active
-        r0 = DDV.default()[:COILS]
-        dev = [abs(d.get(f"coil_resistance_{j}", math.nan) / r0[j - 1] - 1.0) for j in range(1, COILS + 1)]
+        dev = [abs(d.get(f"coil_resistance_{j}", math.nan) / _R0[j - 1] - 1.0) for j in range(1, COILS + 1)]
         finite = [(v, j) for j, v in zip(range(1, COILS + 1), dev) if math.isfinite(v)]
         if finite:
             v, j = max(finite)
@@ -149,12 +154,12 @@ class FusionCore:
                 # the secondary residuals see lane means: a one-lane fault enters with 1/4 of its size
                 v = self.evidence.levels.get(src[6:], math.nan) * COILS
                 if src == "level:f_R":  # coil magnitudes are resistances (ohm), like the EKF's
-                    v += DDV.default()[DDV.idx(f"coil_resistance_{lane_of(row.component)}")]
+                    v += _R0[lane_of(row.component) - 1]
             else:
                 s = self.evidence.symptoms.get(src)
                 v = math.nan if s is None else s.value
                 if row.fault_class == "sensor_scale":
-                    v = v / DDV.default()[DDV.idx("sensor_scale_1")] - 1.0
+                    v = v / _SCALE0 - 1.0
             if math.isfinite(v):
                 return v
         return math.nan
@@ -228,7 +233,7 @@ class FusionCore:
 
     def _refine_class(self, row: Row) -> str:
         """A parity-only coil resistance decision with a negative level is a short."""
-        r0 = DDV.default()[DDV.idx(f"coil_resistance_{max(lane_of(row.component), 1)}")]
+        r0 = _R0[max(lane_of(row.component), 1) - 1]
         if row.fault_class == "coil_resistance" and row.magnitude_from == ("level:f_R",) and self._magnitude(row) < r0:
             return "coil_short"
         return row.fault_class
@@ -257,7 +262,7 @@ class FusionCore:
         if not d or self.decisions or self.evidence.symptoms["E.ddv.nis"].active:
             return None
         o = self.options.evidence
-        r0 = DDV.default()[:COILS]
+        r0 = _R0
         names, values = [], []
         for j in range(1, COILS + 1):
             r = d.get(f"coil_resistance_{j}", math.nan)
