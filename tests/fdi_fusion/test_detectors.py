@@ -50,7 +50,7 @@ def test_chi_square_limit_of_a_window_mean():
     rng = np.random.default_rng(3)
     lim = chi_square_limit(500, 8, 1e-3)
     means = rng.chisquare(8, size=(20_000, 500)).mean(axis=1)
-    assert 0.2e-3 < np.mean(means > lim) < 3e-3 or np.mean(means > lim) == 0.0
+    assert 0.2e-3 < np.mean(means > lim) < 3e-3
     assert 8.0 < lim < 9.5
 
 

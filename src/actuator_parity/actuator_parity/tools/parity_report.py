@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from actuator_sim.parameters import DDV
+
 from ..design import LEVEL_UNITS, PRIMARY, SECONDARY, design
 from ..evaluation import calibrate
 from ..generator import GeneratorOptions, ResidualGenerator
@@ -107,6 +109,8 @@ def cmd_tables(args) -> int:
         for (_, t0), p in zip(windows, PAPER_TABLE2[r]):
             cells.append(f"{'X' if reaction(tr, 'secondary.' + r, t0) else '-'} [{'X' if p == 'X' else '-'}]")
         print(f"{r:18s}" + "".join(f"{c:>10s}" for c in cells))
+    print(f"  (cosine between a constant spool force and a constant LVDT offset in the parity space: "
+          f"{force_offset_cosine():.5f})")
     print()
     print("Nonlinear residuals (trajectory linearization), same faults")
     for r in PRIMARY:
@@ -117,6 +121,22 @@ def cmd_tables(args) -> int:
         i = int(np.searchsorted(tr.t, t0 + 0.999))
         print(f"  {name}: {SECONDARY[k]} level {tr.level[i, k]:+.4g} {LEVEL_UNITS[SECONDARY[k]]}")
     return 0
+
+
+def force_offset_cosine() -> float:
+    """|cos| of the angle between the parity-space directions of a constant spool force and of a
+    constant LVDT offset over the window (primary model, docs/parity.md Table 2)."""
+    from ..design import DesignOptions
+    from ..linear_model import equivalent_coil_model
+    from ..parity import entry_toeplitz, output_rows, parity_basis
+    o = DesignOptions()
+    m = equivalent_coil_model(DDV.default(), o.supply_pressure_difference, o.sample_time, speed=o.primary_speed)
+    W, O, _ = parity_basis(m, o.primary_order)
+    force = W @ entry_toeplitz(m, o.primary_order, m.force_input) @ np.ones(o.primary_order + 1)
+    offset = np.zeros(O.shape[0])
+    offset[output_rows(m, o.primary_order, ("yS",))] = 1.0
+    offset = W @ offset
+    return float(abs(force @ offset) / (np.linalg.norm(force) * np.linalg.norm(offset)))
 
 
 def cmd_nonlinear(args) -> int:
