@@ -178,11 +178,7 @@ class FusionCore:
             return
         scheme = self.options.scheme
         joint = isolate(self.rows, active)
-        if scheme == "none":
-            per_method = {}
-        else:
-            per_method = {m: isolate(self.rows, {s for s in active if s.startswith(p)})
-                          for m, p in (("ekf", "E."), ("parity", "P."))}
+        per_method: dict[str, dict[str, tuple[Row, float]]] = {}  # filled only when a decision is made
         for comp in list(self._candidates):
             if comp not in joint or joint[comp][0] is not self._candidates[comp][0]:
                 del self._candidates[comp]
@@ -221,6 +217,9 @@ class FusionCore:
             detected = min((s.since for s in syms if s.since is not None), default=t)
             used = sorted(row.required | (row.supporting & active))
             methods = "+".join(m for m, p in (("ekf", "E."), ("parity", "P.")) if any(u.startswith(p) for u in used))
+            if scheme != "none" and not per_method:
+                per_method.update({m: isolate(self.rows, {s for s in active if s.startswith(p)})
+                                   for m, p in (("ekf", "E."), ("parity", "P."))})
             agreement = self._agreement(comp, row, per_method) if per_method else ""
             fault_class = self._refine_class(row)
             d = Decision(comp, fault_class, self._magnitude(row), FAULT_CLASSES[fault_class].unit, conf, detected, t,
