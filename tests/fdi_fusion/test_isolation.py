@@ -69,16 +69,21 @@ OFFSET = ("sensor_bias", "spool_sensor_fault")
     ("coil_short", 2, 0.5, "coil2", ("coil_short",), 5.0, 0.1),
     ("valve_friction", 0, 3.0, "valve", ("valve_friction",), 15.0, 0.1),
     ("current_sensor", 2, 0.1, "current_sensor2", ("current_sensor_fault",), 0.1, 0.1),
+    ("sensor_scale", 2, 0.1, "spool_sensor2", ("sensor_scale",), 0.1, 0.1),
+    ("sensor_hard", 4, 0.0, "spool_sensor4", ("sensor_hard",), 0.0, 0.05),
+    ("sensor_hard", 1, 10.0, "spool_sensor1", ("sensor_hard",), 10.0, 0.05),
+    ("coil_resistance", 4, 0.5, "coil4", ("coil_resistance",), 15.0, 0.1),
+    ("coil_voltage", 1, 2.0, "coil1", ("coil_voltage",), 2.0, 0.1),
 ])
 def test_faults_are_isolated_to_the_right_component_class_and_magnitude(kind, lane, magnitude, component,
                                                                          classes, value, rel):
     """Full cores (EKF 50 Hz estimates, parity per sample, adaptive coupling), fault at 2 s."""
     run = run_scenario({"duration": 4.0, "seed": 9, "profile": PILOT,
                         "faults": [{"kind": kind, "lane": lane, "magnitude": magnitude, "onset": 2.0}]})
-    assert [c for _, c, _ in run.timeline] == [component]  # the first and only decision
+    assert {c for _, c, _ in run.timeline} == {component}  # the only component decided (classes may refine)
     d = run.decisions[component]
     assert d.fault_class in classes
-    assert d.magnitude == pytest.approx(value, rel=rel)
+    assert d.magnitude == pytest.approx(value, rel=rel, abs=0.05 if value == 0.0 else 0.0)
     assert 2.0 <= d.detected_at < 2.6 and d.isolated_at < 2.9
 
 
@@ -90,6 +95,6 @@ def test_healthy_run_makes_no_decision():
 def test_coil_break_is_decided_as_a_break_of_that_coil():
     run = run_scenario({"duration": 4.0, "seed": 9, "profile": PILOT,
                         "faults": [{"kind": "coil_break", "lane": 3, "magnitude": 1.0, "onset": 2.0}]})
-    assert [c for _, c, _ in run.timeline] == ["coil3"]
+    assert {c for _, c, _ in run.timeline} == {"coil3"}
     d = run.decisions["coil3"]
     assert d.fault_class == "coil_break" and d.magnitude > 40.0 and d.isolated_at < 3.0

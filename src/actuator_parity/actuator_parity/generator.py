@@ -46,6 +46,9 @@ class Sample:
     alarm_var: np.ndarray
     level: np.ndarray  # secondary fault levels (LEVEL_UNITS)
     spool_offset: np.ndarray  # V, per lane: filtered yS_j - median of the other lanes (hardware redundancy)
+    # per lane (4, 4): slope, intercept (V), spread of the others' median (V) and rms residual (V) of
+    # the line fit of yS_j against the others' median
+    spool_fit: np.ndarray
 
 
 @dataclass
@@ -55,6 +58,8 @@ class GeneratorOptions:
         "primary": 0.99, "secondary": 0.95, "nonlinear": 0.99, "set_of_models": 0.99})
     level_forgetting: float = 0.9995  # 2 s memory of the fault-level regression
     offset_forgetting: float = 0.99  # 0.1 s memory of the spool lane offsets
+    fit_forgetting: float = 0.995  # 0.2 s memory of the spool lane line fit (scale and stuck sensors)
+    fit_restart: float = 0.25  # V: a lane that leaves its fitted line by this much restarts its fit (a step)
     sample_time: float = 1.0e-3
     gap_factor: float = 1.5  # a stamp step above gap_factor*Ts is a gap
     saturation: float = 9.95  # V: LVDT signals beyond are counted as saturated
@@ -96,6 +101,9 @@ class ResidualGenerator:
         self._frame_names: tuple[str, ...] | None = None
         self._cols = np.zeros(0, dtype=int)
         self._offset = np.zeros(4)
+        self._fit_sums = np.zeros((6, 4))  # weighted sums of 1, m, m^2, yS, m*yS, yS^2 per lane (m: others' median)
+        self._fit_term = np.ones((6, 4))
+        self._fit_line = np.array([np.ones(4), np.zeros(4)])  # last slope and intercept
         n_sec = len(SECONDARY)
         self._level_num = np.zeros(n_sec)
         self._level_den = np.zeros(n_sec)
@@ -145,6 +153,8 @@ class ResidualGenerator:
         self._level_num[:] = 0.0
         self._level_den[:] = 0.0
         self._offset[:] = 0.0
+        self._fit_sums[:] = 0.0
+        self._fit_line[:] = ((1.0,), (0.0,))
 
     # -- one sample -------------------------------------------------------------------------
     def process(self, stamp_ns: int, names: Sequence[str], values: np.ndarray) -> Sample | None:
@@ -191,20 +201,43 @@ class ResidualGenerator:
         self.stats.update(r)
         return Sample(stamp_ns, r, self.stats.mean.copy(), self.stats.var.copy(),
                       np.abs(self.stats.mean) > self.mean_limit, self.stats.var > self.var_limit,
-                      self._levels(r, lin[self._n_lin:self._n_lin + 2]), self._spool_offsets(raw[8:12]))
+                      self._levels(r, lin[self._n_lin:self._n_lin + 2]), *self._spool_lanes(raw[8:12]))
 
-    def _spool_offsets(self, ys: np.ndarray) -> np.ndarray:
-        """Per lane ``yS_j - median(other lanes)``, filtered (0.1 s): not a
-        residual (the paper's design uses analytical redundancy only) but the size of a spool
-        sensor fault once the residuals have located it."""
+    def _spool_lanes(self, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Hardware redundancy of the four LVDTs: per lane ``yS_j - median(other lanes)`` filtered
+        (0.1 s), and a recursive line fit ``yS_j = slope * median + intercept`` (0.5 s). Not
+        residuals (the paper's design uses analytical redundancy only) but the size and kind of a
+        spool sensor fault once the residuals have located it: a bias moves the intercept, a
+        scale fault the slope, a sensor stuck at 0 V or +-10 V has slope 0. A lane that jumps off
+        its fitted line (a bias or a stuck sensor appearing) restarts its fit, so that the fit
+        describes the lane after the step rather than a mixture."""
         order = np.argsort(ys)
         s = ys[order]
         rank = np.empty(4, dtype=int)
         rank[order] = np.arange(4)
-        others_median = np.where(rank < 2, s[2], s[1])
+        m = np.where(rank < 2, s[2], s[1])
         lam = self.options.offset_forgetting
-        self._offset = lam * self._offset + (1.0 - lam) * (ys - others_median)
-        return self._offset.copy()
+        self._offset = lam * self._offset + (1.0 - lam) * (ys - m)
+        term, sums, line = self._fit_term, self._fit_sums, self._fit_line
+        jumped = (sums[0] > 20.0) & (np.abs(ys - line[0] * m - line[1]) > self.options.fit_restart)
+        if jumped.any():
+            sums[:, jumped] = 0.0
+        term[1] = m
+        term[2] = m * m
+        term[3] = ys
+        term[4] = m * ys
+        term[5] = ys * ys
+        sums *= self.options.fit_forgetting
+        sums += term
+        n, sm, smm, sy, smy, syy = sums
+        n = np.maximum(n, 1e-300)
+        var = np.maximum(n * smm - sm * sm, 1e-300)
+        slope = (n * smy - sm * sy) / var
+        icpt = (sy - slope * sm) / n
+        sse = syy - 2.0 * (slope * smy + icpt * sy) + slope * slope * smm + 2.0 * slope * icpt * sm + icpt * icpt * n
+        line[0], line[1] = slope, icpt
+        fit = np.array((slope, icpt, np.sqrt(var) / n, np.sqrt(np.maximum(sse, 0.0) / n)))
+        return self._offset.copy(), fit
 
     def _nonlinear(self, speed: float, z: np.ndarray) -> np.ndarray:
         """Residuals of the trajectory linearization: table interpolated at the window's speed."""
@@ -238,10 +271,11 @@ def frame_names(gen: ResidualGenerator) -> list[str]:
         names += [n, f"{n}.mean", f"{n}.var", f"{n}.alarm_mean", f"{n}.alarm_var"]
     if "secondary" in gen.families:
         names += [f"secondary.{f}.level" for f in SECONDARY]
-    return names + [f"spool_offset.{j}" for j in range(1, 5)]
+    return (names + [f"spool_offset.{j}" for j in range(1, 5)]
+            + [f"spool_fit.{q}.{j}" for q in ("slope", "intercept", "spread", "residual") for j in range(1, 5)])
 
 
 def frame_values(s: Sample) -> np.ndarray:
     """Values of one sample's /parity/residuals frame (alarm flags as 0/1)."""
     per_residual = np.column_stack((s.raw, s.mean, s.var, s.alarm_mean, s.alarm_var)).reshape(-1)
-    return np.concatenate((per_residual, s.level, s.spool_offset))
+    return np.concatenate((per_residual, s.level, s.spool_offset, s.spool_fit.reshape(-1)))

@@ -46,9 +46,14 @@ class EvidenceOptions:
     sensor_hard_band: float = 3.0  # V
     sensor_scale_band: float = 0.03
     friction_high: float = 1.6
-    damping_high: float = 3.0
+    damping_high: float = 2.0  # the healthy D_vis estimate is 15-20 % high and weakly identified (docs/ekf.md)
     leakage_high: float = 3.0
     overlap_low: float = 0.5
+    # the parity node's line fit of each LVDT against the median of the others (hardware redundancy)
+    fit_confirm: float = 0.1  # s
+    fit_min_spread: float = 0.2  # V: the others' median must move this much (std over the fit's 0.2 s)
+    stuck_slope: float = 0.2  # a lane whose slope is below this no longer follows the spool (stuck sensor)
+    fit_max_residual: float = 0.03  # V rms: a worse fit (a step inside the fit's memory) is no evidence
 
 
 def ekf_tests(o: EvidenceOptions) -> dict[str, list[tuple[str, ParameterTest]]]:
@@ -107,6 +112,9 @@ class Evidence:
             self.symptoms[f"E.{f}.nis"] = Symptom(f"E.{f}.nis", "ekf", Confirmation(o.ekf_confirm, o.release))
         for name in PARITY_EVIDENCE:
             self.symptoms[name] = Symptom(name, "parity", Confirmation(o.parity_confirm, o.release))
+        for j in range(1, COILS + 1):
+            for name in (f"P.Skf{j}", f"P.stuck{j}"):
+                self.symptoms[name] = Symptom(name, "parity", Confirmation(o.fit_confirm, o.release))
         # the EKF reports the mean NIS over its last 500 updates (actuator_ekf Tuning.nis_window)
         self.nis_limit = {f: chi_square_limit(500, 2 * COILS if f == "ddv" else 2, o.nis_false_alarm)
                           for f in self.tests}
@@ -132,11 +140,18 @@ class Evidence:
             raise ValueError(f"unknown filter {filter_name!r}; known: {', '.join(self.tests)}")
         d = dict(zip(names, (float(v) for v in values)))
         if filter_name.startswith("cyl"):
-            ov = [d.get(f"overlap_{k}", np.nan) for k in range(1, 5)]
-            sd = [d.get(f"overlap_{k}.sd", np.nan) for k in range(1, 5)]
-            sup = [d.get(f"overlap_{k}.support", 0.0) for k in range(1, 5)]
-            d["overlap_mean"], d["overlap_mean.sd"] = float(np.mean(ov)), float(np.mean(sd)) / 2.0
-            d["overlap_mean.support"] = float(np.min(sup))
+            # the mean overlap of the edges the data supports (the pilot profile excites the four
+            # edges unevenly: some stay unsupported for seconds)
+            ov = np.array([d.get(f"overlap_{k}", np.nan) for k in range(1, 5)])
+            sd = np.array([d.get(f"overlap_{k}.sd", np.nan) for k in range(1, 5)])
+            sup = np.array([d.get(f"overlap_{k}.support", 0.0) for k in range(1, 5)])
+            ok = sup >= self.options.min_support
+            if ok.any():
+                d["overlap_mean"] = float(np.mean(ov[ok]))
+                d["overlap_mean.sd"] = float(np.mean(sd[ok]) / np.sqrt(ok.sum()))
+                d["overlap_mean.support"] = float(np.mean(sup[ok]))
+            else:
+                d["overlap_mean"], d["overlap_mean.sd"], d["overlap_mean.support"] = float(np.mean(ov)), np.inf, 0.0
         self.estimates[filter_name] = d
         updates = d.get("parameter_updates", 1.0) >= 0.5
         for name, test in self.tests[filter_name]:
@@ -161,6 +176,8 @@ class Evidence:
                       if f"secondary.{f}.level" in idx}
             levels.update({f"offset{j}": idx[f"spool_offset.{j}"] for j in range(1, COILS + 1)
                            if f"spool_offset.{j}" in idx})
+            levels.update({f"{q}{j}": idx[f"spool_fit.{q}.{j}"] for q in ("slope", "intercept", "spread", "residual")
+                           for j in range(1, COILS + 1) if f"spool_fit.{q}.{j}" in idx})
             self._parity_cols = (names, cols, levels)
         v = np.asarray(values, dtype=float)
         for sym, km, kv, kl in self._parity_cols[1]:
@@ -168,6 +185,22 @@ class Evidence:
             self._set(sym, raw, t, float(v[kl]) if kl >= 0 else float("nan"))
         for f, k in self._parity_cols[2].items():
             self.levels[f] = float(v[k])
+        if "slope1" in self.levels:
+            self._lane_fit(t)
+
+    def _lane_fit(self, t: float) -> None:
+        """``P.Skf<j>``: lane j's LVDT scale differs from the others' (relative slope beyond the
+        scale band); ``P.stuck<j>``: it no longer follows them (slope near 0: stuck at 0 V or
+        +-10 V). Tested only while the spool moves enough for a slope to mean something and the line
+        explains the lane (no step inside the fit's memory, as when a bias appears); otherwise both
+        keep their state (no information is not evidence of health)."""
+        o, lv = self.options, self.levels
+        for j in range(1, COILS + 1):
+            if not (lv[f"spread{j}"] >= o.fit_min_spread and lv[f"residual{j}"] <= o.fit_max_residual):
+                continue
+            slope = lv[f"slope{j}"]
+            self._set(f"P.Skf{j}", slope >= o.stuck_slope and abs(slope - 1.0) > o.sensor_scale_band, t, slope - 1.0)
+            self._set(f"P.stuck{j}", slope < o.stuck_slope, t, lv[f"intercept{j}"])
 
     def reset(self) -> None:
         for s in self.symptoms.values():

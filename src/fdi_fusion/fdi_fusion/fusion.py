@@ -85,8 +85,10 @@ def _nominal(fault_class: str, component: str) -> float:
     return _CLASS_NOMINAL.get(fault_class, 0.0)
 
 
-def _ekf_sized(row: Row) -> bool:
-    return bool(row.magnitude_from) and row.magnitude_from[0].startswith("E.")
+def _follows(row: Row) -> bool:
+    """The magnitude is an estimate (EKF parameter, LVDT line fit) that follows the fault, not a
+    parity level whose peak is kept (the level vanishes when the fault enters the model)."""
+    return bool(row.magnitude_from) and row.magnitude_from[0].startswith(("E.", "P."))
 
 
 def _ekf_backed(row: Row) -> bool:
@@ -158,7 +160,7 @@ class FusionCore:
             else:
                 s = self.evidence.symptoms.get(src)
                 v = math.nan if s is None else s.value
-                if row.fault_class == "sensor_scale":
+                if src.startswith("E.Skf"):  # the EKF estimates Skf in V/m; the decision is relative
                     v = v / _SCALE0 - 1.0
             if math.isfinite(v):
                 return v
@@ -188,7 +190,7 @@ class FusionCore:
                 if not math.isfinite(m):
                     continue
                 nominal = _nominal(d.fault_class, d.component)
-                if _ekf_sized(d.row) or not math.isfinite(d.magnitude) or abs(m - nominal) > abs(d.magnitude - nominal):
+                if _follows(d.row) or not math.isfinite(d.magnitude) or abs(m - nominal) > abs(d.magnitude - nominal):
                     d.magnitude = m
         ddv_decided = any(c.startswith(DDV_COMPONENTS) for c in self.decisions)
         for comp, (row, conf) in joint.items():
@@ -197,8 +199,11 @@ class FusionCore:
             if old is not None and row is not old.row and old.row is not None:
                 quantified = _ekf_backed(row) and not _ekf_backed(old.row)
                 downgrade = _ekf_backed(old.row) and not _ekf_backed(row)
-                if downgrade or not (score > old.score or row.priority > old.row.priority or quantified):
-                    continue  # latched; a better-supported row, an escalation or an EKF estimate refines it
+                # the symptoms that named the class are gone while the component's fault persists
+                # under another pattern (f_u first excites the f_R residual, which then falls quiet)
+                revised = not old.row.matches(active)
+                if downgrade or not (score > old.score or row.priority > old.row.priority or quantified or revised):
+                    continue  # latched; better support, an escalation, an EKF estimate or new evidence refines it
             elif old is not None:
                 continue  # latched until reset
             ekf_only = not any(s.startswith("P.") for s in row.required)
@@ -226,7 +231,7 @@ class FusionCore:
                          methods, agreement, tuple(used), score, row=row)
             if old is not None:
                 d.detected_at, d.isolated_at, d.refined_at = min(old.detected_at, detected), old.isolated_at, t
-                if not math.isfinite(d.magnitude) or (not _ekf_sized(row) and old.fault_class == fault_class):
+                if not math.isfinite(d.magnitude) or (not _follows(row) and old.fault_class == fault_class):
                     d.magnitude = old.magnitude
             self.decisions[comp] = d
 

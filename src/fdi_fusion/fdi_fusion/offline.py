@@ -24,7 +24,8 @@ from .fusion import Decision, FusionCore, FusionOptions
 @dataclass
 class Run:
     decisions: dict[str, Decision]
-    timeline: list[tuple[float, str, str]] = field(default_factory=list)  # (t, component, class)
+    # (t, component, class): every decision when it is made and again when its class is refined
+    timeline: list[tuple[float, str, str]] = field(default_factory=list)
     redesigns: int = 0
     parity_alarm_samples: int = 0  # samples in ``count_window`` with any parity symptom active
     estimates: dict[str, dict[str, float]] = field(default_factory=dict)  # last EKF frames
@@ -43,7 +44,7 @@ def run_scenario(scenario: dict, options: FusionOptions | None = None, ekf_every
     run = Run(core.decisions)
     chans = MEASUREMENT_CHANNELS
     pnames = None
-    seen: set[str] = set()
+    seen: dict[str, str] = {}
     for k in range(sc.samples):
         m = sim.step()
         stamp = round(k * 1e9 / sc.rate)
@@ -77,8 +78,8 @@ def run_scenario(scenario: dict, options: FusionOptions | None = None, ekf_every
                 s.active for n, s in core.evidence.symptoms.items() if n.startswith("P.")):
             run.parity_alarm_samples += 1
         for comp, d in core.decisions.items():
-            if comp not in seen:
-                seen.add(comp)
+            if seen.get(comp) != d.fault_class:
+                seen[comp] = d.fault_class
                 run.timeline.append((t, comp, d.fault_class))
     run.estimates = {k: dict(v) for k, v in core.evidence.estimates.items()}
     return run

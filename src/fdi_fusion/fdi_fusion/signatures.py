@@ -66,11 +66,21 @@ def signature_table() -> tuple[Row, ...]:
                 supporting=sensor, magnitude_from=(f"offset:{j}", f"E.Sb{j}")),
             Row(f"spool_sensor{j}", "sensor_scale", frozenset({f"E.Skf{j}"}), own | {f"E.Sb{j}"},
                 supporting=others, magnitude_from=(f"E.Skf{j}",)),
+            # once located, the kind of an LVDT fault from the lane's line fit against the others
+            # (parity node): slope near 0 is a stuck sensor, a slope off 1 a scale fault
+            Row(f"spool_sensor{j}", "sensor_hard", others | {f"P.stuck{j}"}, own, supporting=frozenset({"P.u", "P.yi"}),
+                magnitude_from=(f"P.stuck{j}",), priority=1),
+            Row(f"spool_sensor{j}", "sensor_scale", others | {f"P.Skf{j}"}, own | {f"P.stuck{j}"},
+                supporting=frozenset({"P.u", "P.yi"}), magnitude_from=(f"P.Skf{j}",)),
             Row(f"spool_sensor{j}", "spool_sensor_fault", others, own | {f"E.Sb{j}", f"E.Skf{j}"},
                 supporting=frozenset({"P.u", "P.yi"}), magnitude_from=(f"offset:{j}", "level:f_yx")),
             Row(f"coil{j}", "coil_break", frozenset({f"E.R{j}.break"}), supporting=own,
                 magnitude_from=(f"E.R{j}.break",), priority=1),
-            Row(f"coil{j}", "coil_short", frozenset({f"E.R{j}.low"}), frozenset({"P.u"}),
+            # a low R estimate counts while the DDV filter explains the data (NIS healthy): with an
+            # additive voltage fault f_u the estimate first drops, then wanders, its innovations
+            # stay large (a rising R is not held back: an open coil's estimate climbs with large
+            # innovations too)
+            Row(f"coil{j}", "coil_short", frozenset({f"E.R{j}.low"}), frozenset({"P.u", "E.ddv.nis"}),
                 supporting=own | {"P.yx", "P.f_R"},
                 magnitude_from=(f"E.R{j}.low",)),
             Row(f"coil{j}", "coil_resistance", frozenset({f"E.R{j}.high"}), frozenset({f"E.R{j}.break"}),
@@ -92,7 +102,10 @@ def signature_table() -> tuple[Row, ...]:
     ]
     for j in range(1, HYDRAULIC_SYSTEMS + 1):
         rows += [
+            # worn edges leak near null too: the K_Li estimate jumps while the overlap estimates
+            # are still unsure; once they confirm, the leak is the wear
             Row(f"cylinder{j}", "inner_leakage", frozenset({f"E.cyl{j}.K_Li.high"}),
+                frozenset({f"E.cyl{j}.overlap.low"}),
                 magnitude_from=(f"E.cyl{j}.K_Li.high",)),
             Row(f"cylinder{j}", "edge_wear", frozenset({f"E.cyl{j}.overlap.low"}),
                 magnitude_from=(f"E.cyl{j}.overlap.low",)),

@@ -19,6 +19,8 @@ from ..fusion import SCHEMES, FusionOptions
 from ..offline import run_scenario
 
 PILOT = {"type": "pilot", "amplitude": 0.01}
+# the EKF needs seconds of excitation to see a damping or edge wear fault (docs/fusion.md)
+SLOW_KINDS = {"damping": 14.0, "edge_wear": 14.0}  # s: their runs last at least this long
 CASES = (  # (actuator_sim kind, lane, magnitude, expected component)
     ("sensor_bias", 1, 0.5, "spool_sensor1"),
     ("spool_sensor", 3, 5e-5, "spool_sensor3"),
@@ -29,6 +31,10 @@ CASES = (  # (actuator_sim kind, lane, magnitude, expected component)
     ("current_sensor", 2, 0.1, "current_sensor2"),
     ("valve_friction", 0, 3.0, "valve"),
     ("inner_leakage", 1, 10.0, "cylinder1"),
+    ("sensor_hard", 4, 0.0, "spool_sensor4"),
+    ("coil_resistance", 4, 0.5, "coil4"),
+    ("damping", 0, 3.0, "valve"),
+    ("edge_wear", 2, 2.0e-5, "cylinder2"),
 )
 
 
@@ -102,21 +108,22 @@ def main(argv: list[str] | None = None) -> int:
     right = 0
     cases = [c for c in CASES if a.fault is None or c[0] in a.fault]
     for kind, lane, mag, expected in cases:
-        sc = {"duration": a.duration, "seed": a.seed, "profile": PILOT,
+        sc = {"duration": max(a.duration, SLOW_KINDS.get(kind, 0.0)), "seed": a.seed, "profile": PILOT,
               "faults": [{"kind": kind, "lane": lane, "magnitude": mag, "onset": 2.0}]}
         run = run_scenario(sc, FusionOptions(scheme=a.scheme))
         cls = {c.name for c in FAULT_CLASSES.values() if kind in c.sim_kinds}
         print(f"{kind} lane {lane} magnitude {mag:g} (expected {expected}, class {'/'.join(sorted(cls))}):")
         ok, wrong = False, False
-        for t, comp, _ in run.timeline:
-            d = run.decisions[comp]
+        for comp, d in run.decisions.items():
             verdict = "right" if comp == expected and d.fault_class in cls else (
                 "component right" if comp == expected else "WRONG")
             ok |= verdict == "right"
             wrong |= verdict == "WRONG"
+            history = " -> ".join(f"{c} at {t - 2.0:+.3f} s" for t, k, c in run.timeline if k == comp)
             print(f"  {verdict:15s} {comp:16s} {d.fault_class:20s} {d.magnitude:+.4g} {d.unit:11s} "
-                  f"conf {d.confidence:.2f} detected {d.detected_at - 2.0:+.3f} s isolated {t - 2.0:+.3f} s "
-                  f"[{d.methods}; {d.agreement}]")
+                  f"conf {d.confidence:.2f} detected {d.detected_at - 2.0:+.3f} s "
+                  f"isolated {d.isolated_at - 2.0:+.3f} s "
+                  f"[{d.methods}; {d.agreement}] classes: {history}")
         if not run.timeline:
             print("  no decision")
         right += ok and not wrong
