@@ -197,6 +197,12 @@ class FusionCore:
             score = row.score(active)[0]
             old = self.decisions.get(comp)
             if old is not None and row is not old.row and old.row is not None:
+                # an EKF estimate changes a decided class only while that filter explains the data
+                # (NIS healthy; an escalation excepted): under an additive voltage fault the R
+                # estimate wanders between short and open
+                nis = "E.ddv.nis" if comp.startswith(DDV_COMPONENTS) else f"E.cyl{lane_of(comp)}.nis"
+                if _ekf_backed(row) and nis in active and row.priority <= old.row.priority:
+                    continue
                 quantified = _ekf_backed(row) and not _ekf_backed(old.row)
                 downgrade = _ekf_backed(old.row) and not _ekf_backed(row)
                 # the symptoms that named the class are gone while the component's fault persists
