@@ -107,3 +107,33 @@ def test_tail_threshold_matches_the_false_alarm_probability_on_gaussian_data():
     assert 3.7 < th < 4.3
     with pytest.raises(ValueError, match="at least 1000"):
         tail_threshold(x[:10], 1e-4)
+
+
+def test_coil_resistance_correction_removes_the_alarms_of_a_resistance_mismatch():
+    """Adaptive coupling between re-designs: all coils 3 % above the design's resistance (coil
+    heating of about 8 K) make the residuals alarm; the same data with the plant's resistances
+    given to the generator (voltages corrected by -(R - R_design) i, eq. 1) do not."""
+    from actuator_parity.thresholds_io import default_thresholds_path, load
+
+    warm, _ = simulate_frames({"duration": 1.5, "seed": 4, "profile": PILOT,
+                               "faults": [{"kind": "coil_resistance", "lane": 0, "magnitude": 0.03, "onset": 0.0}]})
+    th, _ = load(default_thresholds_path())
+
+    def alarms(gen):
+        out = feed(gen, warm)[500:]
+        return sum(bool(s.alarm_mean.any() or s.alarm_var.any()) for s in out)
+
+    assert alarms(ResidualGenerator(DESIGN, th)) > 500
+    corrected = ResidualGenerator(DESIGN, th, GeneratorOptions(resistance_slew=1e3))
+    assert corrected.set_resistances(1.03 * DESIGN.parameters[:4]) is False  # 3 %: no re-design advised
+    assert alarms(corrected) == 0
+    assert corrected.set_resistances(1.2 * DESIGN.parameters[:4]) is True
+    with pytest.raises(ValueError, match="4 finite positive"):
+        corrected.set_resistances([10.0, 10.0, math.nan, 10.0])
+
+
+def test_resistance_correction_is_slew_limited_so_an_abrupt_fault_is_not_absorbed(frames):
+    gen = ResidualGenerator(DESIGN)  # default slew: 2 % of R per second
+    gen.set_resistances(0.5 * DESIGN.parameters[:4])
+    feed(gen, frames[:100])  # 0.1 s
+    assert np.allclose(gen._r_delta, -0.002 * DESIGN.parameters[:4], rtol=0.02)

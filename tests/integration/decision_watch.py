@@ -2,6 +2,9 @@
 """Watch /fdi/decisions for the fusion integration tests (waits on the topic, never sleeps).
 
     decision_watch.py --component coil2 [--timeout S]    until that component is decided (exit 0)
+    decision_watch.py --component coil2 --classes "coil_voltage"
+                                                         until it is decided with one of these classes
+                                                         (a class may be refined by later evidence)
     decision_watch.py --seconds S                        collect for S seconds (exit 0)
 
 Prints JSON: every component decided (level ERROR) with class, magnitude, detection and
@@ -25,6 +28,7 @@ def main() -> int:
     ap.add_argument("--component", default=None)
     ap.add_argument("--timeout", type=float, default=60.0)
     ap.add_argument("--seconds", type=float, default=None)
+    ap.add_argument("--classes", default=None, help="space-separated classes the component must reach")
     ap.add_argument("--settle", type=float, default=1.5, help="keep watching this long after the decision "
                     "(a decision may be refined by later evidence)")
     a = ap.parse_args()
@@ -43,7 +47,9 @@ def main() -> int:
                 decided[st.hardware_id] = {
                     "class": kv.get("fault_class"), "magnitude": float(kv.get("magnitude", "nan")),
                     "detected_at": float(kv.get("detected_at", "nan")),
-                    "isolated_at": float(kv.get("isolated_at", "nan")), "methods": kv.get("methods", "")}
+                    "isolated_at": float(kv.get("isolated_at", "nan")), "methods": kv.get("methods", ""),
+                    # the time the current class was named: the refinement if there was one
+                    "named_at": float(kv.get("refined_at") or kv.get("isolated_at", "nan"))}
             elif st.level == DiagnosticStatus.STALE:
                 stale.append(st.hardware_id)
 
@@ -54,7 +60,9 @@ def main() -> int:
     ok = a.seconds is not None
     while time.monotonic() < t_end:
         rclpy.spin_once(node, timeout_sec=0.05)
-        if a.component and a.component in decided and not ok:
+        reached = a.component in decided and (a.classes is None
+                                               or decided[a.component]["class"] in a.classes.split())
+        if a.component and reached and not ok:
             ok = True
             t_end = min(t_end, time.monotonic() + a.settle)
     print(json.dumps({"frames": frames[0], "decided": decided, "stale": stale}))

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Launch-free integration test of the full graph: sim_node, ekf_node, parity_node and
-# fusion_node as processes through ros2_ws/run. One run per fault class (fault at 3 s of sim
+# fusion_node as processes through ros2_ws/run. One run per fault class of DESIGN 5 (fault at 3 s of sim
 # time): the decision on /fdi/decisions names the right component and class within the delay
 # bound. A healthy run makes no decision; the EKF node killed mid-run is reported stale by the
 # fusion node, and after its restart the inputs are fresh again. SIGINT everywhere.
@@ -29,21 +29,23 @@ graph_down() {  # graph_down CASE: SIGINT to every node, exit codes checked
   done
 }
 
-run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_DELAY_S MAGNITUDE
-  local name=$1 fault=$2 comp=$3 cls=$4 bound=$5 mag=$6
-  scenario "$IT_TMP/$name.yaml" 7.0 "$fault"
+run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_DELAY_S MAGNITUDE [ABS_TOL [DURATION]]
+  local name=$1 fault=$2 comp=$3 cls=$4 bound=$5 mag=$6 tol=${7:-0} duration=${8:-7.0}
+  scenario "$IT_TMP/$name.yaml" "$duration" "$fault"
   check "$name: graph up" graph_up
   start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/$name.yaml" -p publish_clock:=true \
     -p wait_for_subscribers:=2
-  # keep watching 3 s after the first decision: the EKF may refine a parity-only decision
-  python3 "$IT_DIR/decision_watch.py" --component "$comp" --timeout 40 --settle 3 > "$IT_TMP/$name.json"
+  # until the component is decided with the right class (a parity-named class may be refined by
+  # later evidence), then 3 s more: a class that flips away again fails the class check
+  python3 "$IT_DIR/decision_watch.py" --component "$comp" --classes "$cls" --timeout $((40 + ${duration%.*})) \
+    --settle 3 > "$IT_TMP/$name.json"
   log "$name: $(cat "$IT_TMP/$name.json")"
   check "$name: $comp decided" json "$IT_TMP/$name.json" "'$comp' in d['decided']"
   check "$name: class $cls" json "$IT_TMP/$name.json" "d['decided'].get('$comp', {}).get('class') in '$cls'.split()"
-  check "$name: magnitude within 20 % of $mag" json "$IT_TMP/$name.json" \
-    "abs(d['decided'].get('$comp', {}).get('magnitude', 0) / $mag - 1) < 0.2"
-  check "$name: isolated within $bound s of the onset" json "$IT_TMP/$name.json" \
-    "0 <= d['decided']['$comp']['isolated_at'] - $ONSET <= $bound"
+  check "$name: magnitude within 20 % (or $tol) of $mag" json "$IT_TMP/$name.json" \
+    "abs(d['decided'].get('$comp', {}).get('magnitude', float('nan')) - $mag) <= max(0.2 * abs($mag), $tol)"
+  check "$name: isolated with that class within $bound s of the onset" json "$IT_TMP/$name.json" \
+    "0 <= d['decided']['$comp']['isolated_at'] - $ONSET <= d['decided']['$comp']['named_at'] - $ONSET <= $bound"
   check "$name: no other component decided" json "$IT_TMP/$name.json" "list(d['decided']) == ['$comp']"
   graph_down "$name"
 }
@@ -56,6 +58,16 @@ run_case fyx "{kind: spool_sensor, lane: 3, magnitude: 5.0e-5, onset: $ONSET}" s
   "spool_sensor_fault sensor_bias" 1.0 0.5
 run_case short "{kind: coil_short, lane: 2, magnitude: 0.5, onset: $ONSET}" coil2 coil_short 0.5 5.0
 run_case friction "{kind: valve_friction, lane: 0, magnitude: 3.0, onset: $ONSET}" valve valve_friction 1.0 15.0
+run_case scale "{kind: sensor_scale, lane: 2, magnitude: 0.1, onset: $ONSET}" spool_sensor2 sensor_scale 1.0 0.1
+run_case stuck "{kind: sensor_hard, lane: 4, magnitude: 0.0, onset: $ONSET}" spool_sensor4 sensor_hard 1.0 0.0 0.05
+run_case open "{kind: coil_break, lane: 3, magnitude: 1.0, onset: $ONSET}" coil3 coil_break 2.0 50.0 1000
+run_case f_R "{kind: coil_resistance, lane: 4, magnitude: 0.5, onset: $ONSET}" coil4 coil_resistance 0.5 15.0
+run_case f_u "{kind: coil_voltage, lane: 1, magnitude: 2.0, onset: $ONSET}" coil1 coil_voltage 2.0 2.0
+run_case f_yi "{kind: current_sensor, lane: 2, magnitude: 0.1, onset: $ONSET}" current_sensor2 current_sensor_fault \
+  0.5 0.1
+run_case leak "{kind: inner_leakage, lane: 1, magnitude: 10.0, onset: $ONSET}" cylinder1 inner_leakage 2.0 1.0e-12
+run_case damping "{kind: damping, lane: 0, magnitude: 3.0, onset: $ONSET}" valve damping 8.0 80.0 0 14.0
+run_case wear "{kind: edge_wear, lane: 2, magnitude: 2.0e-5, onset: $ONSET}" cylinder2 edge_wear 10.0 0.0 5.0e-6 14.0
 
 # healthy run; the EKF node is killed and restarted in the middle
 scenario "$IT_TMP/healthy.yaml" 40.0

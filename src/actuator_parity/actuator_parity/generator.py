@@ -60,6 +60,10 @@ class GeneratorOptions:
     offset_forgetting: float = 0.99  # 0.1 s memory of the spool lane offsets
     fit_forgetting: float = 0.995  # 0.2 s memory of the spool lane line fit (scale and stuck sensors)
     fit_restart: float = 0.25  # V: a lane that leaves its fitted line by this much restarts its fit (a step)
+    # adaptive coupling between re-designs: the coil voltages are corrected for the difference
+    # between the EKF's coil resistances and the design's, approached at most this fast
+    resistance_slew: float = 0.02  # relative R per second (coil heating is about 0.3 %/s at most)
+    redesign_threshold: float = 0.05  # relative R difference beyond which a re-design is advised
     sample_time: float = 1.0e-3
     gap_factor: float = 1.5  # a stamp step above gap_factor*Ts is a gap
     saturation: float = 9.95  # V: LVDT signals beyond are counted as saturated
@@ -101,6 +105,8 @@ class ResidualGenerator:
         self._frame_names: tuple[str, ...] | None = None
         self._cols = np.zeros(0, dtype=int)
         self._offset = np.zeros(4)
+        self._r_target: np.ndarray | None = None  # coil resistances of the plant (EKF, via the fusion)
+        self._r_delta = np.zeros(4)  # correction in use: plant minus design resistance (ohm)
         self._fit_sums = np.zeros((6, 4))  # weighted sums of 1, m, m^2, yS, m*yS, yS^2 per lane (m: others' median)
         self._fit_term = np.ones((6, 4))
         self._fit_line = np.array([np.ones(4), np.zeros(4)])  # last slope and intercept
@@ -110,6 +116,8 @@ class ResidualGenerator:
 
     # -- design and thresholds ------------------------------------------------------------
     def _install(self, d: Design) -> None:
+        if hasattr(self, "design"):  # keep the corrected voltages continuous across the re-design
+            self._r_delta -= d.parameters[:4] - self.design.parameters[:4]
         rows = [np.arange(d.linear.shape[0])[d.linear_slices[f]] for f in self.families if f != "nonlinear"]
         self.design = d
         self._lin_rows = np.concatenate(rows + [np.arange(d.sensitivity_rows.start, d.sensitivity_rows.stop),
@@ -146,6 +154,21 @@ class ResidualGenerator:
         with self._lock:
             self._pending = design
 
+    def set_resistances(self, resistances: Sequence[float]) -> bool:
+        """Plant coil resistances (ohm, coils 1..4) for the adaptive coupling (paper section 5):
+        until the next re-design the coil voltages are corrected by ``-(R - R_design) * i``, the
+        exact first-order change of the electrical equation ``U = R i + dPsi/dt`` (eq. 1), slewed
+        at ``resistance_slew`` so that an abrupt coil fault cannot be absorbed. Thread safe.
+        Returns True when R is more than ``redesign_threshold`` away from the design's (a
+        re-design is advised: the linearization then changes too)."""
+        r = np.asarray(resistances, dtype=float)
+        if r.shape != (4,) or not np.all(np.isfinite(r)) or np.any(r <= 0.0):
+            raise ValueError(f"coil resistances must be 4 finite positive values (ohm), got {resistances!r}")
+        with self._lock:
+            self._r_target = r.copy()
+            r_design = self.design.parameters[:4]
+        return bool(np.max(np.abs(r / r_design - 1.0)) > self.options.redesign_threshold)
+
     def reset(self) -> None:
         self.stats.reset()
         self._filled = 0
@@ -168,6 +191,11 @@ class ResidualGenerator:
             self._cols = channel_indices(names)
             self._frame_names = tuple(names)
         raw = np.asarray(values, dtype=float)[self._cols]
+        if self._r_target is not None:
+            r_design = self.design.parameters[:4]
+            step = self.options.resistance_slew * self.options.sample_time * r_design
+            self._r_delta += np.clip(self._r_target - r_design - self._r_delta, -step, step)
+            raw[:4] -= self._r_delta * raw[4:8]
         if not np.all(np.isfinite(raw)):
             self.counters.rejected_nonfinite += 1
             self._filled = 0  # a missing sample: the window restarts

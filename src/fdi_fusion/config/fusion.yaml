@@ -4,7 +4,7 @@
     scheme: "adaptive"  # Coupling scheme: none, comparison or adaptive (paper section 5)
     stale_after: 1.0  # Seconds without input after which a source is reported stale
     isolation_delay: 0.05  # Seconds a candidate must stay the best match before it is decided
-    model_update_interval: 5.0  # Minimum seconds between two parity models (adaptive)
+    model_update_interval: 0.2  # Minimum seconds between two parity models (adaptive)
     ekf_reset_service: "/ekf_node/reset_ddv"  # Trigger service that restarts the DDV filter after a gating change
     parity_every: 1  # Use every N-th residual frame
     log_symptoms: false  # Log the set of active symptoms whenever it changes

@@ -54,7 +54,9 @@ class Decision:
 class FusionOptions:
     scheme: str = "adaptive"
     stale_after: float = 1.0  # s of sample time without input from a source
-    model_update_interval: float = 5.0  # s between two parity models (adaptive)
+    # s between two parity models (adaptive): the parity node corrects its coil voltages at once
+    # and re-designs only when the resistances moved far (actuator_parity generator)
+    model_update_interval: float = 0.2
     min_excitation: float = 0.5  # support the EKF needs before its values feed the parity model
     # excitation (the EKF's input standard deviation over 1 s) below which parameter updates pause:
     # DDV mean coil voltage (V), cylinders spool position (m, 2 % of the stroke)

@@ -33,7 +33,8 @@ class Run:
 
 def run_scenario(scenario: dict, options: FusionOptions | None = None, ekf_every: int = 20,
                  parity_every: int = 1, filters=("ddv", "cyl1", "cyl2"),
-                 count_window: tuple[float, float] = (0.0, 0.0), on_estimates=None) -> Run:
+                 count_window: tuple[float, float] = (0.0, 0.0), on_estimates=None,
+                 redesign_min_interval: float = 5.0) -> Run:
     sc = from_mapping(scenario)
     sim = Simulator(sc)
     dt = 1.0 / sc.rate
@@ -45,6 +46,7 @@ def run_scenario(scenario: dict, options: FusionOptions | None = None, ekf_every
     chans = MEASUREMENT_CHANNELS
     pnames = None
     seen: dict[str, str] = {}
+    last_redesign = -redesign_min_interval
     for k in range(sc.samples):
         m = sim.step()
         stamp = round(k * 1e9 / sc.rate)
@@ -68,12 +70,14 @@ def run_scenario(scenario: dict, options: FusionOptions | None = None, ekf_every
                 core.ekf_reset_requested = False
                 bank.filters["ddv"].reset("sensor gated by the parity space")
             model = core.parity_model(t)
-            if model is not None:
+            if model is not None:  # like parity_node: correct at once, re-design when far off
                 p = gen.design.parameters.copy()
                 for n, v in zip(*model):
                     p[DDV.idx(n[4:])] = v
-                gen.request_redesign(design(p))
-                run.redesigns += 1
+                if gen.set_resistances(p[:4]) and t - last_redesign >= redesign_min_interval:
+                    gen.request_redesign(design(p))
+                    run.redesigns += 1
+                    last_redesign = t
         if count_window[0] <= t < count_window[1] and any(
                 s.active for n, s in core.evidence.symptoms.items() if n.startswith("P.")):
             run.parity_alarm_samples += 1

@@ -1,11 +1,14 @@
 """parity_node: the paper's parity-space residuals (section 4) as a ROS 2 node.
 
-Subscribes ``/actuator/measurements`` and ``/fdi/parity_model`` (DDV parameter values for a
-re-design, from the fusion stage); publishes ``/parity/residuals`` (one named-channel frame per
-sample: raw residual, filtered mean and variance, alarm flags per residual of every family, the
-secondary fault levels) and its health on ``/diagnostics``; ``~/reset`` restarts the statistics.
-A re-design runs in a worker thread and is installed at a sample boundary, rate-limited, with the
-raw window kept: the residual stream has no gap. It never subscribes to ``/actuator/ground_truth``.
+Subscribes ``/actuator/measurements`` and ``/fdi/parity_model`` (DDV parameter values from the
+fusion stage: the coil voltages are corrected for the new coil resistances from the next
+sample, and a re-design follows when they moved more than the generator's
+``redesign_threshold``); publishes ``/parity/residuals`` (one named-channel frame per sample:
+raw residual, filtered mean and variance, alarm flags per residual of every family, the
+secondary fault levels, the LVDT lane fits) and its health on ``/diagnostics``; ``~/reset``
+restarts the statistics. A re-design runs in a worker thread and is installed at a sample
+boundary, rate-limited, with the raw window kept: the residual stream has no gap. It never
+subscribes to ``/actuator/ground_truth``.
 """
 
 from __future__ import annotations
@@ -90,6 +93,7 @@ class ParityNode(Node):
         self.pending_model: np.ndarray | None = None
         self.last_redesign = -1e9
         self.refused_models = 0
+        self.models = 0
         self.last_refusal = ""
         self._worker: threading.Thread | None = None
         self.get_logger().info(f"families {', '.join(self.gen.families)}; {len(self.gen.names)} residuals; "
@@ -143,12 +147,15 @@ class ParityNode(Node):
                 key = name[4:] if name.startswith("ddv.") else name
                 p[DDV.idx(key)] = float(value)
             DDV.validate(p)
+            far = self.gen.set_resistances(p[:4])  # corrected from the next sample on
         except (KeyError, ValueError) as e:
             self.refused_models += 1
             self.last_refusal = str(e).strip("'\"")
             self.get_logger().warning(f"parity model refused: {self.last_refusal}")
             return
-        self.pending_model = p
+        self.models += 1
+        if far:  # the linearization changes too: re-design (rate-limited, in a worker thread)
+            self.pending_model = p
 
     def _maybe_redesign(self) -> None:
         if self.pending_model is None or (self._worker is not None and self._worker.is_alive()):
@@ -192,6 +199,7 @@ class ParityNode(Node):
         arr.status.append(ros_main.diagnostic_status(f"{NODE_NAME}: residuals", "actuator_parity", level, message, {
             "accepted": c.accepted, "rejected_nonfinite": c.rejected_nonfinite, "dropped_stamps": c.dropped_stamps,
             "gaps": c.gaps, "saturated": c.saturated, "bad_frames": self.bad_frames, "redesigns": c.redesigns,
+            "models": self.models,
             "refused_models": self.refused_models, "last_refusal": self.last_refusal,
             "design_ms": f"{self.design_seconds * 1e3:.0f}", "published": self.processed}))
         self.pub_diag.publish(arr)

@@ -43,7 +43,7 @@ PARAMS = [
     Param("stale_after", 1.0, "Seconds without input after which a source is reported stale", 0.1, 60.0),
     Param("isolation_delay", 0.05, "Seconds a candidate must stay the best match before it is decided", 0.0, 10.0,
           read_only=True),
-    Param("model_update_interval", 5.0, "Minimum seconds between two parity models (adaptive)", 0.5, 3600.0,
+    Param("model_update_interval", 0.2, "Minimum seconds between two parity models (adaptive)", 0.05, 3600.0,
           read_only=True),
     Param("ekf_reset_service", "/ekf_node/reset_ddv",
           "Trigger service that restarts the DDV filter after a gating change",
