@@ -62,3 +62,17 @@ def test_confirmation_debounces_and_releases():
     assert c.update(True, 0.017)
     assert c.update(False, 0.05)  # held through short gaps
     assert not c.update(False, 0.2)
+
+
+def test_median_nis_limit_has_the_stated_false_alarm_rate():
+    from fdi_fusion.detectors import chi_square_median_limit
+
+    rng = np.random.default_rng(3)
+    limit = chi_square_median_limit(9, 8, 1e-2)
+    medians = np.median(rng.chisquare(8, size=(200_000, 9)), axis=1)
+    rate = float(np.mean(medians > limit))
+    assert 0.8e-2 < rate < 1.2e-2, rate
+    # an isolated spike (a friction reversal) does not move the median, a persistent misfit does
+    assert np.median([3.0] * 8 + [500.0]) < limit < np.median([300.0] * 5 + [3.0] * 4)
+    with pytest.raises(ValueError, match="odd window"):
+        chi_square_median_limit(10, 8, 1e-2)

@@ -97,4 +97,4 @@ def test_coil_break_is_decided_as_a_break_of_that_coil():
                         "faults": [{"kind": "coil_break", "lane": 3, "magnitude": 1.0, "onset": 2.0}]})
     assert {c for _, c, _ in run.timeline} == {"coil3"}
     d = run.decisions["coil3"]
-    assert d.fault_class == "coil_break" and d.magnitude > 40.0 and d.isolated_at < 3.0
+    assert d.fault_class == "coil_break" and d.magnitude > 25.0 and d.isolated_at < 3.0  # beyond the 2.5 R0 band

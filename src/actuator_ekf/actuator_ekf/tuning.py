@@ -2,9 +2,22 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from .estimator import Tuning
+
+# the paper's DSP cycles: covariance step and measurement update every 5 ms (DDV) and 2 ms
+# (cylinder), state prediction every 1 ms sample; ekf_node and the offline analysis run them
+PAPER_UPDATE_EVERY = {"ddv": 5, "cylinder": 2}
+
+
+def paper_tunings() -> dict[str, Tuning]:
+    """Per filter of :data:`actuator_ekf.filters.FILTERS` the default tuning at the paper's cycles."""
+    d = dataclasses.replace(ddv_tuning(), update_every=PAPER_UPDATE_EVERY["ddv"])
+    c = dataclasses.replace(cylinder_tuning(), update_every=PAPER_UPDATE_EVERY["cylinder"])
+    return {"ddv": d, "cyl1": c, "cyl2": c}
 
 
 def ddv_tuning() -> Tuning:

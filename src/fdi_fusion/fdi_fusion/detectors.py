@@ -92,6 +92,19 @@ def chi_square_limit(window: int, dof: int, false_alarm_probability: float) -> f
     return float(scipy.stats.chi2.isf(false_alarm_probability, n) / window)
 
 
+def chi_square_median_limit(window: int, dof: int, false_alarm_probability: float) -> float:
+    """Limit of the median of ``window`` independent NIS values of ``dof`` degrees of freedom:
+    robust to the isolated innovation spikes of a consistent filter (friction reversals)."""
+    if not 0.0 < false_alarm_probability < 1.0 or window < 1 or window % 2 == 0:
+        raise ValueError("the median limit needs 0 < P_fa < 1 and an odd window (the median one of the values)")
+    k = window // 2 + 1  # the median exceeds x when at least k of the values do
+
+    def excess(x: float) -> float:
+        return float(scipy.stats.binom.sf(k - 1, window, scipy.stats.chi2.sf(x, dof))) - false_alarm_probability
+
+    return float(scipy.optimize.brentq(excess, 1e-9, 1e4 * dof))
+
+
 class Confirmation:
     """Debounce: on after the raw test held for ``on_time`` s, off after ``off_time`` s without it."""
 

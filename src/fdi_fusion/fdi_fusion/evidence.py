@@ -10,6 +10,7 @@ value (for the magnitude) and which method saw it.
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -17,7 +18,7 @@ import numpy as np
 
 from actuator_sim.parameters import COILS, CYLINDER, DDV, HYDRAULIC_SYSTEMS
 
-from .detectors import Confirmation, ParameterTest, chi_square_limit
+from .detectors import Confirmation, ParameterTest, chi_square_limit, chi_square_median_limit
 
 
 @dataclass
@@ -34,6 +35,8 @@ class Symptom:
 class EvidenceOptions:
     parameter_false_alarm: float = 1e-6  # per evaluation of an EKF parameter test (50 Hz)
     nis_false_alarm: float = 1e-6
+    nis_fast_frames: int = 9  # estimate frames (0.18 s at 50 Hz) of the fast innovation test (median; odd)
+    nis_fast_release: float = 0.2  # s
     ekf_confirm: float = 0.2  # s the test must hold
     parity_confirm: float = 0.005
     release: float = 1.0  # s without the raw test before a symptom is released
@@ -41,7 +44,9 @@ class EvidenceOptions:
     # healthy bands (relative to nominal unless stated); coil heating of +40 K is +16 % R
     coil_low: float = 0.75
     coil_high: float = 1.3
-    coil_break: float = 4.0  # an open coil: the EKF's R climbs slowly (the current vanishes), 4 R0 within about 0.5 s
+    # an open coil: the EKF cannot estimate R beyond some 3-4 R0 (no current, R unobservable), so
+    # above 2.5 R0 (40 % of the current left) a coil is reported open
+    coil_break: float = 2.5
     sensor_bias_band: float = 0.05  # V
     sensor_hard_band: float = 3.0  # V
     sensor_scale_band: float = 0.03
@@ -110,12 +115,19 @@ class Evidence:
                 self.symptoms[name] = Symptom(name, "ekf", Confirmation(o.ekf_confirm, o.release))
         for f in self.tests:
             self.symptoms[f"E.{f}.nis"] = Symptom(f"E.{f}.nis", "ekf", Confirmation(o.ekf_confirm, o.release))
+            self.symptoms[f"E.{f}.nis_fast"] = Symptom(f"E.{f}.nis_fast", "ekf",
+                                                       Confirmation(o.ekf_confirm, o.nis_fast_release))
         for name in PARITY_EVIDENCE:
             self.symptoms[name] = Symptom(name, "parity", Confirmation(o.parity_confirm, o.release))
         for j in range(1, COILS + 1):
             for name in (f"P.Skf{j}", f"P.stuck{j}"):
                 self.symptoms[name] = Symptom(name, "parity", Confirmation(o.fit_confirm, o.release))
         # the EKF reports the mean NIS over its last 500 updates (actuator_ekf Tuning.nis_window)
+        # and each frame its last NIS: the median of the last frames' tells within 0.2 s whether the
+        # filter explains the data now (the 500-update window keeps a transient for seconds)
+        self.nis_fast_limit = {f: chi_square_median_limit(o.nis_fast_frames, 2 * COILS if f == "ddv" else 2,
+                                                          o.nis_false_alarm) for f in self.tests}
+        self._nis_recent: dict[str, deque[float]] = {f: deque(maxlen=o.nis_fast_frames) for f in self.tests}
         self.nis_limit = {f: chi_square_limit(500, 2 * COILS if f == "ddv" else 2, o.nis_false_alarm)
                           for f in self.tests}
         self.estimates: dict[str, dict[str, float]] = {}
@@ -161,6 +173,12 @@ class Evidence:
             self._set(name, raw, t, v)
         nis = d.get("nis_window_mean", np.nan)
         self._set(f"E.{filter_name}.nis", bool(np.isfinite(nis) and nis > self.nis_limit[filter_name]), t, nis)
+        recent = self._nis_recent[filter_name]
+        last = d.get("nis", np.nan)
+        if np.isfinite(last):
+            recent.append(last)
+        fast = float(np.median(recent)) if len(recent) == recent.maxlen else np.nan
+        self._set(f"E.{filter_name}.nis_fast", bool(fast > self.nis_fast_limit[filter_name]), t, fast)
 
     # -- parity residual frames ------------------------------------------------------------
     def update_parity(self, t: float, names: Sequence[str], values: Sequence[float]) -> None:
@@ -203,6 +221,8 @@ class Evidence:
             self._set(f"P.stuck{j}", slope < o.stuck_slope, t, lv[f"intercept{j}"])
 
     def reset(self) -> None:
+        for recent in self._nis_recent.values():
+            recent.clear()
         for s in self.symptoms.values():
             s.confirm.reset()
             s.active, s.since, s.value = False, None, float("nan")

@@ -202,7 +202,7 @@ class FusionCore:
                 # an EKF estimate changes a decided class only while that filter explains the data
                 # (NIS healthy; an escalation excepted): under an additive voltage fault the R
                 # estimate wanders between short and open
-                nis = "E.ddv.nis" if comp.startswith(DDV_COMPONENTS) else f"E.cyl{lane_of(comp)}.nis"
+                nis = "E.ddv.nis_fast" if comp.startswith(DDV_COMPONENTS) else f"E.cyl{lane_of(comp)}.nis_fast"
                 if _ekf_backed(row) and nis in active and row.priority <= old.row.priority:
                     continue
                 quantified = _ekf_backed(row) and not _ekf_backed(old.row)

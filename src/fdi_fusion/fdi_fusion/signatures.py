@@ -80,7 +80,7 @@ def signature_table() -> tuple[Row, ...]:
             # additive voltage fault f_u the estimate first drops, then wanders, its innovations
             # stay large (a rising R is not held back: an open coil's estimate climbs with large
             # innovations too)
-            Row(f"coil{j}", "coil_short", frozenset({f"E.R{j}.low"}), frozenset({"P.u", "E.ddv.nis"}),
+            Row(f"coil{j}", "coil_short", frozenset({f"E.R{j}.low"}), frozenset({"P.u", "E.ddv.nis_fast"}),
                 supporting=own | {"P.yx", "P.f_R"},
                 magnitude_from=(f"E.R{j}.low",)),
             Row(f"coil{j}", "coil_resistance", frozenset({f"E.R{j}.high"}), frozenset({f"E.R{j}.break"}),

@@ -24,7 +24,7 @@ from actuator_sim.ros_params import Param, config_defaults, declare
 
 from ..estimator import Tuning
 from ..filters import FILTERS, FilterBank
-from ..tuning import cylinder_tuning, ddv_tuning
+from ..tuning import PAPER_UPDATE_EVERY, cylinder_tuning, ddv_tuning
 
 NODE_NAME = "ekf_node"
 TOPIC_GATING = "/fdi/ekf_gating"
@@ -54,8 +54,8 @@ PARAMS = [
           0.1, 1000.0, read_only=True),
     Param("batch_period", 0.01, "Measurements are taken from the queue in batches every this many seconds "
           "(one wake-up per batch instead of per sample)", 0.0005, 1.0, read_only=True),
-    *_tuning_params("ddv", ddv_tuning(), 5),  # the paper's DSP cycles: 5 ms DDV, 2 ms cylinder
-    *_tuning_params("cylinder", cylinder_tuning(), 2),
+    *_tuning_params("ddv", ddv_tuning(), PAPER_UPDATE_EVERY["ddv"]),
+    *_tuning_params("cylinder", cylinder_tuning(), PAPER_UPDATE_EVERY["cylinder"]),
 ]
 
 
