@@ -21,5 +21,7 @@ setup(
     license="Apache-2.0",
     entry_points={"console_scripts": ["fusion_node = fdi_fusion.nodes.fusion_node:main",
                                       "decision_monitor = fdi_fusion.nodes.decision_monitor:main",
-                                      "fusion_report = fdi_fusion.tools.fusion_report:main"]},
+                                      "fusion_report = fdi_fusion.tools.fusion_report:main",
+                                      "fdi_analyze = fdi_fusion.tools.fdi_analyze:main",
+                                      "fdi_evaluate = fdi_fusion.tools.fdi_evaluate:main"]},
 )

@@ -48,8 +48,8 @@ def main() -> int:
                     "class": kv.get("fault_class"), "magnitude": float(kv.get("magnitude", "nan")),
                     "detected_at": float(kv.get("detected_at", "nan")),
                     "isolated_at": float(kv.get("isolated_at", "nan")), "methods": kv.get("methods", ""),
-                    # the time the current class was named: the refinement if there was one
-                    "named_at": float(kv.get("refined_at") or kv.get("isolated_at", "nan"))}
+                    # the sample time the current class was first named
+                    "named_at": float(kv.get("classified_at", "nan"))}
             elif st.level == DiagnosticStatus.STALE:
                 stale.append(st.hardware_id)
 

@@ -17,6 +17,8 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.rosbag2.metadata import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.typesys import Stores, get_typestore
 
+from .mcap_salvage import StorageDamaged, salvage_messages
+
 JOINT_STATE = "sensor_msgs/msg/JointState"
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
@@ -147,8 +149,48 @@ def open_reader(path: str | Path) -> Reader:
     return reader
 
 
-def read_frames(path: str | Path, topic: str) -> Iterator[Frame]:
-    """Named-channel frames of one topic, in bag order."""
+def _deserialize_frame(raw: bytes, t_ns: int) -> Frame:
+    msg = TYPESTORE.deserialize_cdr(raw, JOINT_STATE)
+    st = msg.header.stamp
+    return Frame(st.sec * 1_000_000_000 + st.nanosec, t_ns, list(msg.name), np.asarray(msg.position))
+
+
+def damaged_mcap(path: str | Path) -> Path | None:
+    """The MCAP storage file of a bag directory that rosbags cannot open (None: not that case)."""
+    path = Path(path)
+    files = sorted(path.glob("*.mcap")) if path.is_dir() and (path / "metadata.yaml").is_file() else []
+    if not files:
+        return None
+    try:
+        open_reader(path).close()
+    except BagError:
+        return files[0]
+    return None
+
+
+def salvage_counts(storage: Path) -> tuple[dict[str, tuple[str, int]], str]:
+    """{topic: (msgtype, readable messages)} of a damaged MCAP file, and what is damaged."""
+    counts: dict[str, list] = {}
+    try:
+        for topic, msgtype, _, _ in salvage_messages(storage):
+            counts.setdefault(topic, [msgtype, 0])[1] += 1
+    except StorageDamaged as e:
+        return {t: (m, n) for t, (m, n) in counts.items()}, str(e)
+    return {t: (m, n) for t, (m, n) in counts.items()}, ""
+
+
+def read_frames(path: str | Path, topic: str, salvage: bool = False) -> Iterator[Frame]:
+    """Named-channel frames of one topic, in bag order. With ``salvage``, a bag whose MCAP file
+    rosbags cannot open (truncated) is read record by record up to the damage, where
+    :class:`~actuator_sim.mcap_salvage.StorageDamaged` is raised."""
+    storage = damaged_mcap(path) if salvage else None
+    if storage is not None:
+        for t, msgtype, t_ns, raw in salvage_messages(storage):
+            if t == topic:
+                if msgtype != JOINT_STATE:
+                    raise BagError(f"{path}: {topic} has type {msgtype}, expected {JOINT_STATE}")
+                yield _deserialize_frame(raw, t_ns)
+        return
     reader = open_reader(path)
     try:
         conns = [c for c in reader.connections if c.topic == topic]
@@ -157,10 +199,8 @@ def read_frames(path: str | Path, topic: str) -> Iterator[Frame]:
             raise BagError(f"{path}: no topic {topic} (topics: {have})")
         if conns[0].msgtype != JOINT_STATE:
             raise BagError(f"{path}: {topic} has type {conns[0].msgtype}, expected {JOINT_STATE}")
-        for conn, t_ns, raw in reader.messages(connections=conns):
-            msg = TYPESTORE.deserialize_cdr(raw, conn.msgtype)
-            st = msg.header.stamp
-            yield Frame(st.sec * 1_000_000_000 + st.nanosec, t_ns, list(msg.name), np.asarray(msg.position))
+        for _conn, t_ns, raw in reader.messages(connections=conns):
+            yield _deserialize_frame(raw, t_ns)
     finally:
         reader.close()
 

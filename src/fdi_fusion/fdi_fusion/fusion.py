@@ -46,7 +46,8 @@ class Decision:
     agreement: str  # comparison: "agree", "ekf only", "parity only", "disagree: ..."
     evidence: tuple[str, ...]
     score: int = 0  # symptoms matched by the row (a later, better-supported row refines the decision)
-    refined_at: float = float("nan")
+    refined_at: float = float("nan")  # s, sample time of the last refinement (class or magnitude source)
+    classified_at: float = float("nan")  # s, sample time the current class was first named
     row: Row | None = field(default=None, repr=False, compare=False)
 
 
@@ -68,6 +69,7 @@ class FusionOptions:
     # lane j's residual, its U-independent symptom confirms some 70 ms later
     coil_isolation_delay: float = 0.12
     ekf_settle: float = 3.0  # s after a gating change during which the EKF's symptoms are not used
+    ekf_warmup: float = 1.0  # s after a filter's first estimate frame during which its symptoms are not used
     evidence: EvidenceOptions = field(default_factory=EvidenceOptions)
 
 
@@ -85,6 +87,12 @@ def _nominal(fault_class: str, component: str) -> float:
     if component.startswith("coil") and fault_class != "coil_voltage":
         return float(_R0[lane_of(component) - 1])
     return _CLASS_NOMINAL.get(fault_class, 0.0)
+
+
+def _filter_of(symptom: str) -> str:
+    """``E.cyl2.K_Li.high`` -> ``cyl2``; every other EKF symptom is the DDV filter's."""
+    part = symptom.split(".")[1]
+    return part if part.startswith("cyl") else "ddv"
 
 
 def _follows(row: Row) -> bool:
@@ -112,6 +120,7 @@ class FusionCore:
         self._candidates: dict[str, tuple[Row, float]] = {}  # component -> (row, since)
         self._gating: tuple[float, ...] = ()
         self._ekf_blackout_until = -math.inf
+        self._ekf_first: dict[str, float] = {}  # filter -> sample time of its first estimate frame
         self._gated_lanes: set[int] = set()
         self.ekf_reset_requested = False  # set when the gating changes (adaptive): restart the DDV filter
 
@@ -119,6 +128,7 @@ class FusionCore:
     def update_ekf(self, filter_name: str, t: float, names: Sequence[str], values: Sequence[float]) -> None:
         self.evidence.update_ekf(filter_name, t, names, values)
         self.last_input[f"ekf.{filter_name}"] = t
+        self._ekf_first.setdefault(filter_name, t)
         self._step(t)
 
     def update_parity(self, t: float, names: Sequence[str], values: Sequence[float]) -> None:
@@ -171,6 +181,9 @@ class FusionCore:
     def _step(self, t: float) -> None:
         self.t = max(self.t, t)
         active = self.evidence.active()
+        warming = {f for f, t0 in self._ekf_first.items() if t - t0 < self.options.ekf_warmup}
+        if warming:  # a filter that just started has not converged: its estimates are no evidence yet
+            active = {s for s in active if not s.startswith("E.") or _filter_of(s) not in warming}
         if t < self._ekf_blackout_until:  # the restarted DDV filter converges again
             active = {s for s in active if not s.startswith("E.") or s.startswith("E.cyl")}
         if self._gated_lanes:  # the EKF knows nothing of a sensor it no longer uses
@@ -237,8 +250,11 @@ class FusionCore:
             fault_class = self._refine_class(row)
             d = Decision(comp, fault_class, self._magnitude(row), FAULT_CLASSES[fault_class].unit, conf, detected, t,
                          methods, agreement, tuple(used), score, row=row)
+            d.classified_at = t
             if old is not None:
                 d.detected_at, d.isolated_at, d.refined_at = min(old.detected_at, detected), old.isolated_at, t
+                if old.fault_class == fault_class:
+                    d.classified_at = old.classified_at
                 if not math.isfinite(d.magnitude) or (not _follows(row) and old.fault_class == fault_class):
                     d.magnitude = old.magnitude
             self.decisions[comp] = d

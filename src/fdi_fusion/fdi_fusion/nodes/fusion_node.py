@@ -66,6 +66,7 @@ def decision_status(component: str, d: Decision | None, stale: list[str]) -> Dia
                                           "unit": d.unit, "confidence": f"{d.confidence:.2f}",
                                           "detected_at": f"{d.detected_at:.4f}", "isolated_at": f"{d.isolated_at:.4f}",
                                           "refined_at": "" if math.isnan(d.refined_at) else f"{d.refined_at:.4f}",
+                                          "classified_at": f"{d.classified_at:.4f}",
                                           "methods": d.methods, "agreement": d.agreement,
                                           "evidence": " ".join(d.evidence)})
 

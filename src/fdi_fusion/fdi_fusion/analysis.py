@@ -1,0 +1,238 @@
+"""Offline analysis of a recorded bag: the EKF, parity and fusion cores over its measurements.
+
+:func:`analyze_bag` reads ``/actuator/measurements`` (and ``/actuator/ground_truth`` when the
+bag has it) with ``actuator_sim.bag_io``, feeds every frame to the same
+:class:`~fdi_fusion.pipeline.Pipeline` the offline harness uses (no ROS transport), and keeps
+the decision timeline, traces for the plots (EKF estimates at 50 Hz, residual statistics
+against their thresholds every ``residual_every`` samples) and, with ground truth, the score of
+the decisions (:mod:`fdi_fusion.scoring`). A storage file that breaks off part-way (truncated
+or corrupt) is analysed up to the damage, which is reported.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from actuator_sim.bag_io import (
+    JOINT_STATE,
+    BagError,
+    StorageDamaged,
+    damaged_mcap,
+    read_frames,
+    salvage_counts,
+    topic_counts,
+)
+from actuator_sim.channels import TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
+
+from .fusion import Decision, FusionOptions
+from .offline import track_decisions
+from .pipeline import Pipeline, PipelineOptions
+from .scoring import FaultResult, TrueFault, faults_from_ground_truth, score
+
+# the residuals the plots show (statistic mean against its limit), by family
+PLOTTED_RESIDUALS = ("nonlinear.u_independent", "nonlinear.yx_independent", "nonlinear.yi_independent",
+                     "set_of_models.lane1", "set_of_models.lane2", "set_of_models.lane3", "set_of_models.lane4",
+                     "secondary.f_R", "secondary.f_u", "secondary.f_yi")
+
+
+@dataclass
+class Traces:
+    estimate_t: dict[str, list[float]] = field(default_factory=dict)  # filter -> times
+    estimates: dict[str, list[dict[str, float]]] = field(default_factory=dict)  # filter -> frames
+    residual_t: list[float] = field(default_factory=list)
+    residual_ratio: dict[str, list[float]] = field(default_factory=dict)  # |mean| / mean limit
+    truth_t: list[float] = field(default_factory=list)
+    truth: list[dict[str, float]] = field(default_factory=list)
+
+
+@dataclass
+class BagAnalysis:
+    bag: str
+    samples: int = 0
+    span_s: float = 0.0
+    wall_s: float = 0.0
+    damage: str = ""  # what broke off, if the storage is damaged part-way
+    ground_truth: bool = False
+    decisions: dict[str, Decision] = field(default_factory=dict)
+    timeline: list[tuple[float, str, str]] = field(default_factory=list)
+    faults: list[TrueFault] = field(default_factory=list)
+    results: list[FaultResult] = field(default_factory=list)
+    false_decisions: list[dict] = field(default_factory=list)
+    rejected_frames: int = 0
+    parity_counters: dict[str, int] = field(default_factory=dict)
+    traces: Traces = field(default_factory=Traces)
+
+    @property
+    def speed(self) -> float:
+        """Multiple of real time the analysis ran at."""
+        return self.span_s / self.wall_s if self.wall_s > 0 else math.nan
+
+
+def _read_truth(path: str, t0_ns: int | None, traces: Traces) -> tuple[list[tuple[float, dict[str, float]]], str]:
+    frames, damage = [], ""
+    try:
+        for f in read_frames(path, TOPIC_GROUND_TRUTH, salvage=True):
+            t0_ns = f.stamp_ns if t0_ns is None else t0_ns
+            d = dict(zip(f.names, f.values.tolist()))
+            t = (f.stamp_ns - t0_ns) * 1e-9
+            frames.append((t, d))
+            traces.truth_t.append(t)
+            traces.truth.append(d)
+    except BagError:
+        raise
+    except StorageDamaged:
+        pass  # reported with the measurements
+    except Exception as e:  # a damaged sqlite3 file raises whatever its reader raises
+        damage = f"{TOPIC_GROUND_TRUTH} unreadable after {len(frames)} messages: {type(e).__name__}: {e}"
+    return frames, damage
+
+
+def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, pipeline: PipelineOptions | None = None,
+                progress: Callable[[int, int], None] | None = None, residual_every: int = 10) -> BagAnalysis:
+    """Analyse a bag; raises :class:`~actuator_sim.bag_io.BagError` for a bag that cannot be
+    analysed at all (missing, not a rosbag2 directory, no or mistyped measurement topic)."""
+    path = str(path)
+    storage = damaged_mcap(path)
+    damage = ""
+    if storage is not None:  # rosbags cannot open it: read the records up to the damage
+        counts, damage = salvage_counts(storage)
+    else:
+        counts = topic_counts(path)  # opens the bag: a missing or unreadable one raises here
+    if TOPIC_MEASUREMENTS not in counts:
+        have = ", ".join(sorted(counts)) or "none"
+        raise BagError(f"{path}: no topic {TOPIC_MEASUREMENTS} (topics: {have})" + (f"; {damage}" if damage else ""))
+    if counts[TOPIC_MEASUREMENTS][0] != JOINT_STATE:
+        raise BagError(f"{path}: {TOPIC_MEASUREMENTS} has type {counts[TOPIC_MEASUREMENTS][0]}, expected {JOINT_STATE}")
+    total = counts[TOPIC_MEASUREMENTS][1]
+    out = BagAnalysis(path, ground_truth=TOPIC_GROUND_TRUTH in counts)
+    tr = out.traces
+
+    def on_estimates(t: float, name: str, d: dict[str, float]) -> None:
+        tr.estimate_t.setdefault(name, []).append(t)
+        tr.estimates.setdefault(name, []).append(d)
+
+    pipe = Pipeline(fusion, pipeline, on_estimates=on_estimates)
+    gen = pipe.gen
+    plotted = [gen.names.index(n) for n in PLOTTED_RESIDUALS if n in gen.names]
+    tr.residual_ratio = {gen.names[k]: [] for k in plotted}
+
+    def on_residuals(t: float, s) -> None:
+        if pipe.samples % residual_every == 0:
+            tr.residual_t.append(t)
+            for k in plotted:
+                tr.residual_ratio[gen.names[k]].append(float(abs(s.mean[k]) / gen.mean_limit[k]))
+
+    pipe.on_residuals = on_residuals
+    seen: dict[str, str] = {}
+    t0 = time.perf_counter()
+    first = last = None
+    frames = read_frames(path, TOPIC_MEASUREMENTS, salvage=True)
+    try:
+        for f in frames:
+            first = f.stamp_ns if first is None else first
+            last = f.stamp_ns
+            pipe.feed(f.stamp_ns, f.names, f.values)
+            track_decisions(pipe.core, pipe.time_of(f.stamp_ns), seen, out.timeline)
+            if progress is not None and pipe.samples % 500 == 0:
+                progress(pipe.samples, total)
+    except BagError:
+        raise
+    except StorageDamaged as e:
+        out.damage = f"storage damaged: {e}; the {pipe.samples} readable measurement frames were analysed"
+    except Exception as e:  # a damaged sqlite3 file raises whatever its reader raises
+        out.damage = (f"{TOPIC_MEASUREMENTS} unreadable after {pipe.samples} of {total} messages "
+                      f"({type(e).__name__}: {e}); the readable part was analysed")
+    if damage and not out.damage:
+        out.damage = f"storage damaged: {damage}"
+    if pipe.samples == 0:
+        raise BagError(f"{path}: no readable {TOPIC_MEASUREMENTS} message" + (f" ({out.damage})" if out.damage else ""))
+    out.wall_s = time.perf_counter() - t0
+    out.samples = pipe.samples
+    out.span_s = (last - first) * 1e-9 + 1.0 / pipe.options.sample_rate
+    out.decisions = pipe.core.decisions
+    out.rejected_frames = pipe.rejected
+    c = gen.counters
+    out.parity_counters = {"accepted": c.accepted, "rejected_nonfinite": c.rejected_nonfinite,
+                           "dropped_stamps": c.dropped_stamps, "gaps": c.gaps, "saturated": c.saturated,
+                           "redesigns": c.redesigns}
+    if progress is not None:
+        progress(total, total)
+    if out.ground_truth:
+        truth_frames, damage = _read_truth(path, first, tr)
+        if damage:
+            out.damage = "; ".join(x for x in (out.damage, damage) if x)
+        out.faults = faults_from_ground_truth(truth_frames)
+        final = truth_frames[-1][1] if truth_frames else {}
+        out.results, out.false_decisions = score(out.faults, out.decisions, final, out.timeline)
+    return out
+
+
+def summary(a: BagAnalysis) -> dict:
+    """JSON-ready summary: the bag, the decisions (final state and timeline), the score."""
+    def dec(d: Decision) -> dict:
+        return {"component": d.component, "class": d.fault_class, "magnitude": d.magnitude, "unit": d.unit,
+                "confidence": d.confidence, "detected_at": d.detected_at, "isolated_at": d.isolated_at,
+                "classified_at": d.classified_at, "methods": d.methods, "agreement": d.agreement,
+                "evidence": list(d.evidence)}
+    return {
+        "bag": a.bag, "samples": a.samples, "span_s": a.span_s, "analysis_wall_s": a.wall_s,
+        "speed_x_real_time": a.speed, "damage": a.damage, "rejected_frames": a.rejected_frames,
+        "parity_counters": a.parity_counters,
+        "decisions": [dec(d) for d in sorted(a.decisions.values(), key=lambda d: d.isolated_at)],
+        "timeline": [{"t": t, "component": c, "class": k} for t, c, k in a.timeline],
+        "ground_truth": a.ground_truth,
+        "faults": [r.as_dict() for r in a.results],
+        "false_decisions": a.false_decisions,
+    }
+
+
+def markdown(a: BagAnalysis) -> str:
+    s = summary(a)
+    lines = [f"# FDI analysis of `{a.bag}`", "",
+             f"{a.samples} samples over {a.span_s:.3f} s, analysed in {a.wall_s:.2f} s "
+             f"({a.speed:.1f}x real time).", ""]
+    if a.damage:
+        lines += [f"**Damaged bag:** {a.damage}", ""]
+    pc = a.parity_counters
+    lines += [f"Input: {pc.get('rejected_nonfinite', 0)} non-finite frames rejected, {pc.get('dropped_stamps', 0)} "
+              f"reordered/duplicate stamps dropped, {pc.get('gaps', 0)} gaps, {pc.get('saturated', 0)} saturated "
+              f"LVDT samples, {a.rejected_frames} frames without the contract's channels.", "",
+              "## Decisions", ""]
+    if not s["decisions"]:
+        lines.append("No fault decided.")
+    else:
+        lines += ["| component | class | magnitude | detected (s) | isolated (s) | class named (s) | methods |",
+                  "|---|---|---|---|---|---|---|"]
+        lines += [f"| {d['component']} | {d['class']} | {d['magnitude']:.4g} {d['unit']} | {d['detected_at']:.3f} | "
+                  f"{d['isolated_at']:.3f} | {d['classified_at']:.3f} | {d['methods']} |" for d in s["decisions"]]
+    if a.ground_truth:
+        lines += ["", "## Against the ground truth", ""]
+        if not a.results:
+            lines.append("No fault in the ground truth.")
+        else:
+            lines += ["| fault | onset (s) | component | isolated | class | delay (s) | magnitude error |",
+                      "|---|---|---|---|---|---|---|"]
+            for r in a.results:
+                err = "" if math.isnan(r.magnitude_error) else f"{100 * r.magnitude_error:.1f} %"
+                delay = "" if math.isnan(r.isolation_delay) else f"{r.isolation_delay:.3f}"
+                verdict = " (right)" if r.classified else (" (wrong)" if r.isolated else "")
+                lines.append(f"| {r.kind} lane {r.lane} ({r.magnitude:g}) | {r.onset:.3f} | {r.component} | "
+                             f"{'yes' if r.isolated else 'no'} | {r.decided_class or '-'}{verdict} | {delay} | {err} |")
+        false = ", ".join(f"{e['component']} {e['class']} at {e['at']:.3f} s" for e in a.false_decisions)
+        lines += ["", f"False decisions: {false or 'none'}."]
+    return "\n".join(lines) + "\n"
+
+
+def estimate_series(tr: Traces, filt: str, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Times, values and sd of one EKF estimate."""
+    frames = tr.estimates.get(filt, [])
+    t = np.asarray(tr.estimate_t.get(filt, []))
+    v = np.array([f.get(name, np.nan) for f in frames])
+    sd = np.array([f.get(f"{name}.sd", np.nan) for f in frames])
+    return t, v, sd

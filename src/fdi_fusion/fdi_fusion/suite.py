@@ -1,0 +1,268 @@
+"""Evaluation suites: a scenario matrix run offline, scored against the truth (DAMADICS-style
+indices per fault class) — the core of ``fdi_evaluate``.
+
+A suite is a YAML mapping (docs/evaluation.md has the full format)::
+
+    name: ci
+    duration: 6.0            # s per fault run (per kind: durations: {damping: 14})
+    onset: 2.0               # s, fault onset in every fault run
+    seeds: [1, 2]
+    scheme: adaptive         # coupling scheme of the fusion core
+    profiles:                # name -> actuator_sim profile (a segment or a list of segments)
+      pilot: {type: pilot, amplitude: 0.01}
+    faults:                  # each entry: kind x lanes x magnitudes x ramps x profiles x seeds
+      - {kind: sensor_bias, lanes: [1], magnitudes: [0.5], ramps: [0.0, 1.0]}
+    healthy: {duration: 30.0}  # one healthy run per profile and seed (false alarms per hour)
+    thresholds:              # optional pass/fail limits checked by fdi_evaluate (exit 1 if missed)
+      isolation_accuracy: 0.9
+      false_alarms_per_hour: 0.0
+
+Runs are independent: :func:`run_suite` spreads them over worker processes.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections import defaultdict
+from collections.abc import Callable, Mapping
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from actuator_sim.faults import FAULT_KINDS
+
+from .fusion import SCHEMES, FusionOptions
+from .offline import run_scenario
+from .scoring import faults_from_scenario, score
+
+PLANT_KINDS = ("coil_short", "coil_break", "coil_resistance", "valve_friction", "damping", "inner_leakage",
+               "edge_wear")  # the paper's Table 3: plant (component) faults; the rest are instrument faults
+SUITE_KEYS = {"name", "duration", "durations", "onset", "seeds", "scheme", "profiles", "faults", "healthy",
+              "thresholds"}
+FAULT_KEYS = {"kind", "lanes", "magnitudes", "ramps", "profiles"}
+THRESHOLD_KEYS = {"detection_rate", "isolation_accuracy", "class_accuracy", "false_alarms_per_hour"}
+
+
+class SuiteError(ValueError):
+    pass
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    label: str
+    profile: str
+    seed: int
+    scenario: dict
+    scheme: str
+    healthy: bool
+
+
+@dataclass
+class RunOutcome:
+    spec: RunSpec
+    duration: float
+    results: list[dict] = field(default_factory=list)  # FaultResult dicts
+    false_decisions: list[dict] = field(default_factory=list)
+    first_symptom: dict[str, float] = field(default_factory=dict)
+    wall_s: float = 0.0
+
+
+def _as_list(v, where: str) -> list:
+    if isinstance(v, list):
+        return v
+    if v is None:
+        raise SuiteError(f"{where}: required")
+    return [v]
+
+
+def expand(suite: Mapping) -> list[RunSpec]:
+    """The suite's runs, or :class:`SuiteError` saying which entry is wrong."""
+    if not isinstance(suite, Mapping):
+        raise SuiteError("a suite must be a mapping")
+    extra = set(suite) - SUITE_KEYS
+    if extra:
+        raise SuiteError(f"unknown key(s) {sorted(extra)}; allowed: {', '.join(sorted(SUITE_KEYS))}")
+    scheme = suite.get("scheme", "adaptive")
+    if scheme not in SCHEMES:
+        raise SuiteError(f"scheme: {scheme!r} is not one of {', '.join(SCHEMES)}")
+    profiles = suite.get("profiles") or {"pilot": {"type": "pilot", "amplitude": 0.01}}
+    if not isinstance(profiles, Mapping):
+        raise SuiteError("profiles: must map a name to a profile")
+    seeds = [int(s) for s in _as_list(suite.get("seeds", [1]), "seeds")]
+    duration, onset = float(suite.get("duration", 6.0)), float(suite.get("onset", 2.0))
+    durations = dict(suite.get("durations") or {})
+    specs: list[RunSpec] = []
+    for k, entry in enumerate(suite.get("faults") or []):
+        where = f"faults[{k}]"
+        if not isinstance(entry, Mapping) or "kind" not in entry:
+            raise SuiteError(f"{where}: must be a mapping with a kind")
+        extra = set(entry) - FAULT_KEYS
+        if extra:
+            raise SuiteError(f"{where}: unknown key(s) {sorted(extra)}; allowed: {', '.join(sorted(FAULT_KEYS))}")
+        kind = entry["kind"]
+        if kind not in FAULT_KINDS:
+            raise SuiteError(f"{where}.kind: unknown fault kind {kind!r}; known: {', '.join(FAULT_KINDS)}")
+        lanes = [int(x) for x in _as_list(entry.get("lanes", [1 if FAULT_KINDS[kind].lanes else 0]), f"{where}.lanes")]
+        mags = [float(x) for x in _as_list(entry.get("magnitudes"), f"{where}.magnitudes")]
+        ramps = [float(x) for x in _as_list(entry.get("ramps", [0.0]), f"{where}.ramps")]
+        names = _as_list(entry.get("profiles", list(profiles)), f"{where}.profiles")
+        for name in names:
+            if name not in profiles:
+                raise SuiteError(f"{where}.profiles: no profile {name!r}; defined: {', '.join(profiles)}")
+        for lane in lanes:
+            for mag in mags:
+                for ramp in ramps:
+                    for name in names:
+                        for seed in seeds:
+                            fault = {"kind": kind, "lane": lane, "magnitude": mag, "onset": onset}
+                            if ramp > 0:
+                                fault["ramp"] = ramp
+                            sc = {"duration": max(duration, float(durations.get(kind, 0.0)), onset + ramp + 1.0),
+                                  "seed": seed, "profile": profiles[name], "faults": [fault]}
+                            shape = f" ramp {ramp:g} s" if ramp else ""
+                            label = f"{kind} lane {lane} {mag:g}{shape} {name} seed {seed}"
+                            specs.append(RunSpec(label, name, seed, sc, scheme, False))
+    healthy = suite.get("healthy")
+    if healthy:
+        hd = float(healthy.get("duration", 30.0)) if isinstance(healthy, Mapping) else 30.0
+        for name in profiles:
+            for seed in seeds:
+                specs.append(RunSpec(f"healthy {name} seed {seed}", name, seed,
+                                     {"duration": hd, "seed": seed, "profile": profiles[name]}, scheme, True))
+    if not specs:
+        raise SuiteError("the suite has no runs (no faults and no healthy runs)")
+    # the scenarios must be valid before any worker starts
+    from actuator_sim.scenario import from_mapping
+    for s in specs:
+        try:
+            from_mapping(s.scenario)
+        except ValueError as e:
+            raise SuiteError(f"{s.label}: {e}") from None
+    thresholds = suite.get("thresholds") or {}
+    extra = set(thresholds) - THRESHOLD_KEYS
+    if extra:
+        raise SuiteError(f"thresholds: unknown key(s) {sorted(extra)}; allowed: {', '.join(sorted(THRESHOLD_KEYS))}")
+    return specs
+
+
+def run_one(spec: RunSpec) -> RunOutcome:
+    import time
+    t0 = time.perf_counter()
+    faults = faults_from_scenario(spec.scenario)
+    onset = min((f.onset for f in faults), default=0.0)
+    run = run_scenario(spec.scenario, FusionOptions(scheme=spec.scheme), symptoms_after=onset)
+    results, false = score(faults, run.decisions, run.truth, run.timeline)
+    return RunOutcome(spec, float(spec.scenario["duration"]), [r.as_dict() for r in results], false,
+                      dict(run.first_symptom), time.perf_counter() - t0)
+
+
+def run_suite(specs: list[RunSpec], jobs: int | None = None,
+              progress: Callable[[int, int, RunOutcome], None] | None = None) -> list[RunOutcome]:
+    jobs = jobs or os.cpu_count() or 1
+    out: list[RunOutcome] = []
+    if jobs == 1:
+        for s in specs:
+            out.append(run_one(s))
+            if progress:
+                progress(len(out), len(specs), out[-1])
+        return out
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(run_one, s) for s in specs]
+        for fut in as_completed(futures):
+            out.append(fut.result())
+            if progress:
+                progress(len(out), len(specs), out[-1])
+    order = {s.label: k for k, s in enumerate(specs)}
+    return sorted(out, key=lambda o: order[o.spec.label])
+
+
+def _median(v: list[float]) -> float:
+    v = [x for x in v if math.isfinite(x)]
+    return float(np.median(v)) if v else math.nan
+
+
+def _worst(v: list[float]) -> float:
+    v = [x for x in v if math.isfinite(x)]
+    return float(max(v)) if v else math.nan
+
+
+def indices(outcomes: list[RunOutcome]) -> dict:
+    """DAMADICS-style indices per fault kind, false alarms of the healthy runs, and Table 3."""
+    per_kind: dict[str, list[dict]] = defaultdict(list)
+    firsts: dict[str, dict[str, list[float]]] = defaultdict(lambda: {"ekf": [], "parity": []})
+    hold: dict[str, list[dict]] = defaultdict(list)
+    healthy_hours, healthy_false = 0.0, 0
+    wrong_in_fault_runs = 0
+    for o in outcomes:
+        if o.spec.healthy:
+            healthy_hours += o.duration / 3600.0
+            healthy_false += len(o.false_decisions)
+            continue
+        wrong_in_fault_runs += len(o.false_decisions)
+        for r in o.results:
+            per_kind[r["kind"]].append(r)
+            if o.spec.profile.startswith("hold"):  # profiles named hold*: no input excitation
+                hold[r["kind"]].append(r)
+            for m in ("ekf", "parity"):
+                t = o.first_symptom.get(m, math.nan)
+                firsts[r["kind"]][m].append(t - r["onset"] if math.isfinite(t) else math.nan)
+    table = {}
+    for kind, rs in per_kind.items():
+        n = len(rs)
+        table[kind] = {
+            "runs": n,
+            "detection_rate": sum(r["detected"] for r in rs) / n,
+            "isolation_accuracy": sum(r["isolated"] for r in rs) / n,
+            "class_accuracy": sum(r["classified"] for r in rs) / n,
+            "delay_median_s": _median([r["isolation_delay"] for r in rs]),
+            "delay_worst_s": _worst([r["isolation_delay"] for r in rs]),
+            "magnitude_error_median": _median([r["magnitude_error"] for r in rs]),
+            "abrupt_class_accuracy": _rate([r for r in rs if r["ramp"] == 0.0]),
+            "incipient_class_accuracy": _rate([r for r in rs if r["ramp"] > 0.0]),
+        }
+    table3 = {kind: {"category": "plant" if kind in PLANT_KINDS else "instrument",
+                     "ekf_first_symptom_s": _median(firsts[kind]["ekf"]),
+                     "parity_first_symptom_s": _median(firsts[kind]["parity"]),
+                     "ekf_seen": _share(firsts[kind]["ekf"]), "parity_seen": _share(firsts[kind]["parity"]),
+                     "without_excitation_class_accuracy": _rate(hold.get(kind, []))}
+              for kind in per_kind}
+    all_rs = [r for rs in per_kind.values() for r in rs]
+    return {
+        "per_kind": table, "table3": table3,
+        "healthy_hours": healthy_hours, "healthy_false_decisions": healthy_false,
+        "false_alarms_per_hour": healthy_false / healthy_hours if healthy_hours else math.nan,
+        "wrong_decisions_in_fault_runs": wrong_in_fault_runs,
+        "overall": {"runs": len(all_rs),
+                    "detection_rate": _frac([r["detected"] for r in all_rs]),
+                    "isolation_accuracy": _frac([r["isolated"] for r in all_rs]),
+                    "class_accuracy": _frac([r["classified"] for r in all_rs])},
+    }
+
+
+def _frac(v: list[bool]) -> float:
+    return sum(v) / len(v) if v else math.nan
+
+
+def _rate(rs: list[dict]) -> float:
+    return _frac([r["classified"] for r in rs])
+
+
+def _share(v: list[float]) -> float:
+    return _frac([math.isfinite(x) for x in v])
+
+
+def check_thresholds(ix: dict, thresholds: Mapping[str, float]) -> list[str]:
+    """The suite's pass/fail limits that were missed (empty: all met)."""
+    missed = []
+    ov = ix["overall"]
+    for key in ("detection_rate", "isolation_accuracy", "class_accuracy"):
+        if key in thresholds and not ov[key] >= float(thresholds[key]):
+            missed.append(f"{key} {ov[key]:.3f} < {float(thresholds[key]):.3f}")
+    if "false_alarms_per_hour" in thresholds:
+        fa = ix["false_alarms_per_hour"]
+        if not (math.isfinite(fa) and fa <= float(thresholds["false_alarms_per_hour"])):
+            missed.append(f"false_alarms_per_hour {fa:.3g} > {float(thresholds['false_alarms_per_hour']):.3g}")
+    return missed
+

@@ -1,0 +1,88 @@
+"""fdi_analyze: the EKF, parity and fusion cores over a recorded bag, without ROS transport.
+
+    fdi_analyze <bag> [--out DIR] [--scheme adaptive|comparison|none] [--no-plots] [--quiet]
+
+Reads /actuator/measurements (and /actuator/ground_truth when recorded), runs the same cores as
+the four-node graph (fdi_fusion.pipeline) faster than real time with a progress bar, and writes
+to DIR (default: <bag>_analysis next to the bag):
+  summary.json, summary.md   decisions (final and timeline) and, with ground truth, the score
+                             (each fault detected / isolated / classified, delays, magnitude error,
+                             false decisions)
+  estimates.png              EKF parameter estimates with their 3-sigma band and the true value
+  residuals.png              parity residual statistics against their thresholds
+Decisions are printed as they appear in the timeline. Exit 0; 2 for a bag that cannot be analysed
+(missing, not a rosbag2 directory, no measurement topic, wrong type), with the reason on stderr;
+a bag whose storage breaks off part-way is analysed up to the damage, which is reported (exit 0).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from actuator_sim.bag_io import BagError
+from actuator_sim.progress import Progress
+
+from ..analysis import analyze_bag, markdown, summary
+from ..fusion import SCHEMES, FusionOptions
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="fdi_analyze", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("bag")
+    ap.add_argument("--out", default=None, help="output directory (default: <bag>_analysis)")
+    ap.add_argument("--scheme", choices=SCHEMES, default="adaptive")
+    ap.add_argument("--no-plots", action="store_true")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    a = ap.parse_args(argv)
+    bar = Progress(1, f"fdi_analyze {Path(a.bag).name}", enabled=None if not a.quiet else False)
+
+    def progress(done: int, total: int) -> None:
+        bar.total = max(1, total)
+        bar.update(done)
+
+    try:
+        res = analyze_bag(a.bag, FusionOptions(scheme=a.scheme), progress=progress)
+    except BagError as e:
+        bar.close()
+        print(f"fdi_analyze: error: {e}", file=sys.stderr)
+        return 2
+    bar.close()
+    out = Path(a.out) if a.out else Path(str(Path(a.bag).resolve()) + "_analysis")
+    out.mkdir(parents=True, exist_ok=True)
+    for t, comp, cls in res.timeline:
+        d = res.decisions[comp]
+        print(f"{t:9.3f} s  {comp:16s} {cls:20s} {d.magnitude:+.4g} {d.unit} ({d.methods})")
+    if not res.timeline:
+        print("no fault decided")
+    if res.damage:
+        print(f"damaged bag: {res.damage}", file=sys.stderr)
+    (out / "summary.json").write_text(json.dumps(summary(res), indent=2, default=_json_default))
+    (out / "summary.md").write_text(markdown(res))
+    written = ["summary.json", "summary.md"]
+    if not a.no_plots:
+        from ..plots import plot_estimates, plot_residuals  # matplotlib only when plotting
+        plot_estimates(res, out / "estimates.png")
+        plot_residuals(res, out / "residuals.png")
+        written += ["estimates.png", "residuals.png"]
+    if res.ground_truth:
+        ok = sum(r.classified for r in res.results)
+        print(f"against the ground truth: {ok} of {len(res.results)} faults isolated with the right class, "
+              f"{len(res.false_decisions)} false decisions")
+    print(f"{res.samples} samples ({res.span_s:.2f} s) in {res.wall_s:.2f} s: {res.speed:.1f}x real time; "
+          f"wrote {', '.join(str(out / w) for w in written)}")
+    return 0
+
+
+def _json_default(v):
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    raise TypeError(type(v))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
