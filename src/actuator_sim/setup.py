@@ -23,6 +23,7 @@ setup(
     entry_points={
         "console_scripts": [
             "sim_node = actuator_sim.nodes.sim_node:main",
+            "replay_node = actuator_sim.nodes.replay_node:main",
             "bag_recorder = actuator_sim.nodes.bag_recorder:main",
             "sim_monitor = actuator_sim.nodes.sim_monitor:main",
             "sim_param = actuator_sim.tools.sim_param:main",
