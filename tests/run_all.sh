@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The project's test command (README): set-up, lint, unit tests, launch-free integration tests.
+# The project's test command (README): set-up, lint, unit tests, launch-free integration tests,
+# the CI-sized evaluation suite with its thresholds.
 # Works on a fresh clone: ros2_ws/setup.sh installs everything it needs.
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -43,6 +44,13 @@ for t in "$ROOT"/tests/integration/*_test.sh; do
   passed=$((passed + ${p:-0})); failed=$((failed + ${f:-0}))
   rm -f "$out"
 done
+
+echo "== evaluation suite (CI-sized, offline on every core)"
+if "$ROOT/ros2_ws/run" fdi_fusion fdi_evaluate "$ROOT/src/fdi_fusion/suites/ci.yaml" --out "$(mktemp -d)"; then
+  passed=$((passed + 1))
+else
+  status=1; failed=$((failed + 1)); echo "evaluation suite: thresholds missed or suite failed"
+fi
 
 echo "== done"
 echo "all: $passed passed, $failed failed"

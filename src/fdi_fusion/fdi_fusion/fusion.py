@@ -69,7 +69,10 @@ class FusionOptions:
     # lane j's residual, its U-independent symptom confirms some 70 ms later
     coil_isolation_delay: float = 0.12
     ekf_settle: float = 3.0  # s after a gating change during which the EKF's symptoms are not used
-    ekf_warmup: float = 1.0  # s after a filter's first estimate frame during which its symptoms are not used
+    # s of input excitation (excitation_threshold) a filter must have seen before its symptoms are
+    # used: a cylinder filter started in a quiet hold converges onto a leakage 40x too high with a
+    # small sd (the null flow of the valve and the leakage are not separable without spool motion)
+    ekf_warmup: dict[str, float] = field(default_factory=lambda: {"ddv": 1.0, "cyl1": 3.0, "cyl2": 3.0})
     evidence: EvidenceOptions = field(default_factory=EvidenceOptions)
 
 
@@ -120,7 +123,8 @@ class FusionCore:
         self._candidates: dict[str, tuple[Row, float]] = {}  # component -> (row, since)
         self._gating: tuple[float, ...] = ()
         self._ekf_blackout_until = -math.inf
-        self._ekf_first: dict[str, float] = {}  # filter -> sample time of its first estimate frame
+        self._ekf_excited: dict[str, float] = {}  # filter -> s of excitation seen since its first frame
+        self._ekf_last: dict[str, float] = {}
         self._gated_lanes: set[int] = set()
         self.ekf_reset_requested = False  # set when the gating changes (adaptive): restart the DDV filter
 
@@ -128,7 +132,12 @@ class FusionCore:
     def update_ekf(self, filter_name: str, t: float, names: Sequence[str], values: Sequence[float]) -> None:
         self.evidence.update_ekf(filter_name, t, names, values)
         self.last_input[f"ekf.{filter_name}"] = t
-        self._ekf_first.setdefault(filter_name, t)
+        last = self._ekf_last.get(filter_name)
+        self._ekf_last[filter_name] = t
+        d = self.evidence.estimates.get(filter_name, {})
+        excited = d.get("excitation", math.inf) >= self.options.excitation_threshold.get(filter_name, 0.0)
+        if last is not None and excited:
+            self._ekf_excited[filter_name] = self._ekf_excited.get(filter_name, 0.0) + (t - last)
         self._step(t)
 
     def update_parity(self, t: float, names: Sequence[str], values: Sequence[float]) -> None:
@@ -181,8 +190,8 @@ class FusionCore:
     def _step(self, t: float) -> None:
         self.t = max(self.t, t)
         active = self.evidence.active()
-        warming = {f for f, t0 in self._ekf_first.items() if t - t0 < self.options.ekf_warmup}
-        if warming:  # a filter that just started has not converged: its estimates are no evidence yet
+        warming = {f for f in self._ekf_last if self._ekf_excited.get(f, 0.0) < self.options.ekf_warmup.get(f, 0.0)}
+        if warming:  # a filter that has not yet been excited long enough: its estimates are no evidence
             active = {s for s in active if not s.startswith("E.") or _filter_of(s) not in warming}
         if t < self._ekf_blackout_until:  # the restarted DDV filter converges again
             active = {s for s in active if not s.startswith("E.") or s.startswith("E.cyl")}

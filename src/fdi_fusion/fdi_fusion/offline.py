@@ -47,11 +47,11 @@ def run_scenario(scenario: dict, options: FusionOptions | None = None,
     core = pipe.core
     run = Run(core.decisions)
     seen: dict[str, str] = {}
-    dt = 1.0 / sc.rate
     for k in range(sc.samples):
         m = sim.step()
-        t = k * dt
-        pipe.feed(round(k * 1e9 / sc.rate), MEASUREMENT_CHANNELS, m)
+        stamp = round(k * 1e9 / sc.rate)  # the stamps sim_node and the simulate tool give
+        pipe.feed(stamp, MEASUREMENT_CHANNELS, m)
+        t = pipe.time_of(stamp)
         if t >= symptoms_after and len(run.first_symptom) < 2:
             for n, s in core.evidence.symptoms.items():
                 if s.active and not n.endswith(".nis"):

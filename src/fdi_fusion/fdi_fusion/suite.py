@@ -13,7 +13,8 @@ A suite is a YAML mapping (docs/evaluation.md has the full format)::
     faults:                  # each entry: kind x lanes x magnitudes x ramps x profiles x seeds
       - {kind: sensor_bias, lanes: [1], magnitudes: [0.5], ramps: [0.0, 1.0]}
     healthy: {duration: 30.0}  # one healthy run per profile and seed (false alarms per hour)
-    thresholds:              # optional pass/fail limits checked by fdi_evaluate (exit 1 if missed)
+    thresholds:              # optional pass/fail limits checked by fdi_evaluate (exit 1 if missed),
+                             # rates over the runs with excitation (profiles not named hold*)
       isolation_accuracy: 0.9
       false_alarms_per_hour: 0.0
 
@@ -191,6 +192,7 @@ def _worst(v: list[float]) -> float:
 def indices(outcomes: list[RunOutcome]) -> dict:
     """DAMADICS-style indices per fault kind, false alarms of the healthy runs, and Table 3."""
     per_kind: dict[str, list[dict]] = defaultdict(list)
+    excited: list[dict] = []
     firsts: dict[str, dict[str, list[float]]] = defaultdict(lambda: {"ekf": [], "parity": []})
     hold: dict[str, list[dict]] = defaultdict(list)
     healthy_hours, healthy_false = 0.0, 0
@@ -205,6 +207,8 @@ def indices(outcomes: list[RunOutcome]) -> dict:
             per_kind[r["kind"]].append(r)
             if o.spec.profile.startswith("hold"):  # profiles named hold*: no input excitation
                 hold[r["kind"]].append(r)
+            else:
+                excited.append(r)
             for m in ("ekf", "parity"):
                 t = o.first_symptom.get(m, math.nan)
                 firsts[r["kind"]][m].append(t - r["onset"] if math.isfinite(t) else math.nan)
@@ -234,11 +238,15 @@ def indices(outcomes: list[RunOutcome]) -> dict:
         "healthy_hours": healthy_hours, "healthy_false_decisions": healthy_false,
         "false_alarms_per_hour": healthy_false / healthy_hours if healthy_hours else math.nan,
         "wrong_decisions_in_fault_runs": wrong_in_fault_runs,
-        "overall": {"runs": len(all_rs),
-                    "detection_rate": _frac([r["detected"] for r in all_rs]),
-                    "isolation_accuracy": _frac([r["isolated"] for r in all_rs]),
-                    "class_accuracy": _frac([r["classified"] for r in all_rs])},
+        "overall": _overall(all_rs),
+        "overall_excited": _overall(excited),  # the runs with input excitation (profiles not named hold*)
     }
+
+
+def _overall(rs: list[dict]) -> dict:
+    return {"runs": len(rs), "detection_rate": _frac([r["detected"] for r in rs]),
+            "isolation_accuracy": _frac([r["isolated"] for r in rs]),
+            "class_accuracy": _frac([r["classified"] for r in rs])}
 
 
 def _frac(v: list[bool]) -> float:
@@ -254,9 +262,10 @@ def _share(v: list[float]) -> float:
 
 
 def check_thresholds(ix: dict, thresholds: Mapping[str, float]) -> list[str]:
-    """The suite's pass/fail limits that were missed (empty: all met)."""
+    """The suite's pass/fail limits that were missed (empty: all met). Rates are those of the
+    runs with input excitation: without it the EKF is blind by design (Table 3)."""
     missed = []
-    ov = ix["overall"]
+    ov = ix["overall_excited"]
     for key in ("detection_rate", "isolation_accuracy", "class_accuracy"):
         if key in thresholds and not ov[key] >= float(thresholds[key]):
             missed.append(f"{key} {ov[key]:.3f} < {float(thresholds[key]):.3f}")

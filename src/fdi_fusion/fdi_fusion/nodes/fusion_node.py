@@ -18,6 +18,7 @@ import sys
 import time
 from collections import deque
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -93,6 +94,7 @@ class FusionNode(Node):
         self.create_timer(1.0, self._periodic)
         self.create_timer(0.02, self._coupling)
         self._ekf_queue: deque = deque()
+        self._latency_ms: deque[float] = deque(maxlen=20000)  # parity path, last 20 s at 1 kHz
         self._symptoms: tuple = ()
         self.frames = 0
         self._published: tuple = ()
@@ -140,7 +142,20 @@ class FusionNode(Node):
         if self.frames % self.parity_every:
             return
         self.core.update_parity(t, msg.name, msg.position)
+        st = msg.header.stamp
+        self._latency_ms.append((time.time_ns() - (st.sec * 1_000_000_000 + st.nanosec)) * 1e-6)
         self._maybe_publish()
+
+    def latency(self) -> tuple[float, float, int] | None:
+        """Median and p99 (ms) of the parity path, sample stamp to the core's update, over the
+        last frames; None with sim-time stamps (a replay or /clock: not comparable to the wall)."""
+        if not self._latency_ms:
+            return None
+        lat = np.asarray(self._latency_ms)
+        med = float(np.median(lat))
+        if not -1.0 < med < 10_000.0:
+            return None
+        return med, float(np.percentile(lat, 99)), int(lat.size)
 
     def stale(self) -> list[str]:
         """Sources whose messages stopped (wall clock: a dead node sends nothing at all)."""
@@ -204,11 +219,18 @@ class FusionNode(Node):
         else:
             level, message = DiagnosticStatus.OK, "no fault"
         arr = DiagnosticArray(status=[ros_main.diagnostic_status(f"{NODE_NAME}: decisions", "fdi_fusion", level,
-                                                                 message, {"decisions": n, "scheme":
-                                                                           self.core.options.scheme,
-                                                                           "stale": ", ".join(stale)})])
+                                                                 message, self._health(stale))])
         arr.header.stamp = self.get_clock().now().to_msg()
         self.pub_diag.publish(arr)
+
+    def _health(self, stale: list[str]) -> dict:
+        values = {"decisions": len(self.core.decisions), "scheme": self.core.options.scheme,
+                  "stale": ", ".join(stale), "residual_frames": self.frames}
+        lat = self.latency()
+        if lat is not None:
+            values.update({"parity_latency_ms_median": f"{lat[0]:.3f}", "parity_latency_ms_p99": f"{lat[1]:.3f}",
+                           "latency_frames": lat[2]})
+        return values
 
     def _on_reset(self, _request, response):
         self.core.reset()
@@ -222,7 +244,9 @@ class FusionNode(Node):
 def main(argv: list[str] | None = None) -> int:
     return ros_main.run(NODE_NAME, FusionNode, argv=argv,
                         on_stop=lambda n: n.get_logger().info(
-                            f"stopped after {n.frames} residual frames, {len(n.core.decisions)} decision(s)"))
+                            f"stopped after {n.frames} residual frames, {len(n.core.decisions)} decision(s)"
+                            + (f"; parity-path latency median {lat[0]:.2f} ms, p99 {lat[1]:.2f} ms over {lat[2]} "
+                               f"frames" if (lat := n.latency()) else "")))
 
 
 if __name__ == "__main__":

@@ -50,9 +50,11 @@ def render(name: str, ix: dict, wall: float, jobs: int, tables: str = "") -> str
                      f"{_f(r['class_accuracy'], True)} | {_f(r['delay_median_s'])} | {_f(r['delay_worst_s'])} | "
                      f"{_f(r['magnitude_error_median'], True)} | {_f(r['abrupt_class_accuracy'], True)} | "
                      f"{_f(r['incipient_class_accuracy'], True)} |")
-    ov = ix["overall"]
+    ov, ex = ix["overall"], ix["overall_excited"]
     lines += ["", f"Overall: detected {_f(ov['detection_rate'], True)}, isolated {_f(ov['isolation_accuracy'], True)}, "
-              f"class right {_f(ov['class_accuracy'], True)}; wrong-component decisions in fault runs: "
+              f"class right {_f(ov['class_accuracy'], True)}; with input excitation ({ex['runs']} runs): detected "
+              f"{_f(ex['detection_rate'], True)}, isolated {_f(ex['isolation_accuracy'], True)}, class right "
+              f"{_f(ex['class_accuracy'], True)}; wrong-component decisions in fault runs: "
               f"{ix['wrong_decisions_in_fault_runs']}.",
               f"False decisions in healthy runs: {ix['healthy_false_decisions']} in {ix['healthy_hours']:.3f} h "
               f"({_f(ix['false_alarms_per_hour'], digits=1)} per hour).", "",
