@@ -150,5 +150,11 @@ def measurement_intake(node, depth: int = 5000):
     from sensor_msgs.msg import JointState
 
     from .channels import TOPIC_MEASUREMENTS
-    intake = rclpy.create_node(f"{node.get_name()}_intake", context=node.context)
-    return intake, intake.create_subscription(JointState, TOPIC_MEASUREMENTS, lambda _m: None, latched_qos(depth))
+    return batched_intake(node, JointState, TOPIC_MEASUREMENTS, latched_qos(depth))
+
+
+def batched_intake(node, msg_type, topic: str, qos, suffix: str = "intake"):
+    """(helper node, subscription) on ``topic`` that no executor spins: the owner takes the queued
+    messages in batches with :func:`drain` from a timer. Destroy the helper node with the owner."""
+    intake = rclpy.create_node(f"{node.get_name()}_{suffix}", context=node.context)
+    return intake, intake.create_subscription(msg_type, topic, lambda _m: None, qos)

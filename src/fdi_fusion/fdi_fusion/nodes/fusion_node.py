@@ -83,7 +83,9 @@ class FusionNode(Node):
         q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE)
         for f in FILTERS:
             self.create_subscription(JointState, f"/ekf/{f}/estimates", lambda m, f=f: self._on_ekf(f, m), 100)
-        self.create_subscription(JointState, "/parity/residuals", self._on_parity, q)
+        # residual frames (1 kHz) are taken in batches from a timer: one wake-up per batch
+        self.intake, self.sub_res = ros_main.batched_intake(self, JointState, "/parity/residuals", q)
+        self.create_timer(0.002, lambda: ros_main.drain(self.sub_res, self._on_parity, limit=5000))
         latched = ros_main.latched_qos()
         self.pub_decisions = self.create_publisher(DiagnosticArray, TOPIC_DECISIONS, latched)
         self.pub_model = self.create_publisher(JointState, TOPIC_PARITY_MODEL, latched)
@@ -231,6 +233,10 @@ class FusionNode(Node):
             values.update({"parity_latency_ms_median": f"{lat[0]:.3f}", "parity_latency_ms_p99": f"{lat[1]:.3f}",
                            "latency_frames": lat[2]})
         return values
+
+    def destroy_node(self) -> None:
+        self.intake.destroy_node()
+        super().destroy_node()
 
     def _on_reset(self, _request, response):
         self.core.reset()
