@@ -157,10 +157,15 @@ class FusionCore:
 
     # -- isolation ---------------------------------------------------------------------------
     def _derived(self, active: set[str]) -> set[str]:
-        """``E.R<j>.shift``: the lane whose coil resistance estimate moved most (> shift_min)."""
+        """``E.R<j>.shift``: the lane whose coil resistance estimate moved most (> shift_min);
+        ``E.R<j>.consistent``: R_j is out of its band and the DDV filter explains the data (fast
+        NIS healthy), i.e. the EKF sees a resistance fault, not the wandering R of an f_u."""
         d = self.evidence.estimates.get("ddv")
         if not d:
             return active
+        if "E.ddv.nis_fast" not in active:
+            active = active | {f"E.R{j}.consistent" for j in range(1, COILS + 1)
+                               if f"E.R{j}.low" in active or f"E.R{j}.high" in active}
         dev = [abs(d.get(f"coil_resistance_{j}", math.nan) / _R0[j - 1] - 1.0) for j in range(1, COILS + 1)]
         finite = [(v, j) for j, v in zip(range(1, COILS + 1), dev) if math.isfinite(v)]
         if finite:
@@ -232,6 +237,10 @@ class FusionCore:
                 # the symptoms that named the class are gone while the component's fault persists
                 # under another pattern (f_u first excites the f_R residual, which then falls quiet)
                 revised = not old.row.matches(active)
+                if revised and row.fault_class == "coil_voltage" and "E.ddv.nis_fast" not in active:
+                    # the EKF (which has no voltage-offset state) explains the data with a changed
+                    # R: a resistance fault whose f_R residual fell quiet, not an f_u
+                    revised = False
                 if downgrade or not (score > old.score or row.priority > old.row.priority or quantified or revised):
                     continue  # latched; better support, an escalation, an EKF estimate or new evidence refines it
             elif old is not None:

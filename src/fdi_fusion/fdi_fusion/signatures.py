@@ -90,7 +90,7 @@ def signature_table() -> tuple[Row, ...]:
             # f_u and f_R share their structured column (Table 1); the secondary f_R residual
             # reacts to f_R and not to f_u (Table 2, measured), which separates them
             Row(f"coil{j}", "coil_voltage", frozenset({"P.yx", "P.yi", "P.f_u"}) | own,
-                frozenset({"P.u", "P.f_R"}) | others, magnitude_from=("level:f_u",)),
+                frozenset({"P.u", "P.f_R", f"E.R{j}.consistent"}) | others, magnitude_from=("level:f_u",)),
             Row(f"current_sensor{j}", "current_sensor_fault", frozenset({"P.u", "P.yx", f"E.R{j}.shift"}),
                 frozenset({"P.yi"}), supporting=frozenset({"P.f_yi"}), magnitude_from=("level:f_yi",)),
         ]
