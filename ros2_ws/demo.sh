@@ -6,7 +6,10 @@
 #
 # The graph: sim_node + ekf_node + parity_node + fusion_node (adaptive coupling) + bag_recorder +
 # sim_monitor (measurements, the faults the scenario injects, the EKF's estimates) +
-# decision_monitor (the fault decisions, one line each time one changes).
+# decision_monitor (the fault decisions, one line each time one changes); then the recorded bag is
+# summarized and analysed offline by fdi_analyze (decisions scored against the ground truth).
+# The 1 kHz residual frames are not recorded (fdi_analyze regenerates them from the measurements):
+# on two cores the extra load delayed the fusion node's decisions by seconds.
 set -euo pipefail
 WS="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 ROOT="$(cd "$WS/.." && pwd)"
@@ -23,7 +26,7 @@ trap cleanup EXIT INT TERM
 
 echo "scenario $SCENARIO -> bag $BAG (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)"
 "$WS/run" actuator_sim bag_recorder --ros-args -p output:="$BAG" \
-  -p topics:="['/actuator/measurements', '/actuator/ground_truth', '/diagnostics', '/ekf/ddv/estimates', '/ekf/cyl1/estimates', '/ekf/cyl2/estimates', '/parity/residuals', '/fdi/decisions', '/fdi/ekf_gating', '/fdi/parity_model']" &
+  -p topics:="['/actuator/measurements', '/actuator/ground_truth', '/diagnostics', '/ekf/ddv/estimates', '/ekf/cyl1/estimates', '/ekf/cyl2/estimates', '/fdi/decisions', '/fdi/ekf_gating', '/fdi/parity_model']" &
 pids+=($!)
 "$WS/run" actuator_ekf ekf_node &
 pids+=($!)
@@ -45,3 +48,6 @@ for p in "${pids[@]}"; do wait "$p" || true; done
 pids=()
 echo
 "$WS/run" actuator_sim bag_summary "$BAG"
+echo
+echo "offline analysis of the same bag (fdi_analyze: the same cores without ROS, scored against the ground truth):"
+"$WS/run" fdi_fusion fdi_analyze "$BAG" --quiet --no-plots

@@ -38,6 +38,9 @@ class EvidenceOptions:
     nis_fast_frames: int = 9  # estimate frames (0.18 s at 50 Hz) of the fast innovation test (median; odd)
     nis_fast_release: float = 0.2  # s
     ekf_confirm: float = 0.2  # s the test must hold
+    # cylinder filters: a leak or wear is a slow plant fault, while a fast ram step (a demand jump)
+    # throws the leakage estimate up for a few tenths of a second with a small sd
+    cylinder_confirm: float = 1.0
     parity_confirm: float = 0.005
     release: float = 1.0  # s without the raw test before a symptom is released
     min_support: float = 0.5
@@ -112,7 +115,8 @@ class Evidence:
         self.symptoms: dict[str, Symptom] = {}
         for tests in self.tests.values():
             for name, _ in tests:
-                self.symptoms[name] = Symptom(name, "ekf", Confirmation(o.ekf_confirm, o.release))
+                confirm = o.cylinder_confirm if name.startswith("E.cyl") else o.ekf_confirm
+                self.symptoms[name] = Symptom(name, "ekf", Confirmation(confirm, o.release))
         for f in self.tests:
             self.symptoms[f"E.{f}.nis"] = Symptom(f"E.{f}.nis", "ekf", Confirmation(o.ekf_confirm, o.release))
             self.symptoms[f"E.{f}.nis_fast"] = Symptom(f"E.{f}.nis_fast", "ekf",
