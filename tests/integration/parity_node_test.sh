@@ -16,7 +16,9 @@ faults:
   - {kind: spool_sensor, lane: 1, magnitude: 5.0e-5, onset: $ONSET}
 YAML
 
-start parity "$RUN" actuator_parity parity_node
+# redesign_threshold 0: every model is re-designed (the default corrects the coil voltages for
+# changes below 5 % and re-designs beyond): the re-design path runs with the true R
+start parity "$RUN" actuator_parity parity_node --ros-args -p redesign_threshold:=0.0
 check "parity_node is up" wait_log parity "families primary, secondary, nonlinear, set_of_models" 60
 start watch python3 "$IT_DIR/parity_watch.py" --onset "$ONSET" --until 62.5 --timeout 150
 start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/scenario.yaml" -p publish_clock:=true \
@@ -41,6 +43,7 @@ time.sleep(1.0)  # let the reliable sample be delivered before the publisher goe
 PY
 }
 check "publish a parity model (R_C1 = 10 ohm, the true value)" publish_model ddv.coil_resistance_1 10.0
+check "the model corrects the coil voltages" wait_log parity "first parity model: coil voltages corrected" 30
 check "re-designed from /fdi/parity_model" wait_log parity "re-designed in" 30
 check "publish an out-of-range model" publish_model ddv.coil_resistance_1 -3.0
 check "out-of-range model refused with the reason" wait_log parity "parity model refused: .*coil_resistance_1" 20

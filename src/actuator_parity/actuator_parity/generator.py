@@ -63,7 +63,7 @@ class GeneratorOptions:
     # adaptive coupling between re-designs: the coil voltages are corrected for the difference
     # between the EKF's coil resistances and the design's, approached at most this fast
     resistance_slew: float = 0.02  # relative R per second (coil heating is about 0.3 %/s at most)
-    redesign_threshold: float = 0.05  # relative R difference beyond which a re-design is advised
+    redesign_threshold: float = 0.05  # relative R difference beyond which a re-design is advised (0: always)
     sample_time: float = 1.0e-3
     gap_factor: float = 1.5  # a stamp step above gap_factor*Ts is a gap
     saturation: float = 9.95  # V: LVDT signals beyond are counted as saturated
@@ -167,7 +167,8 @@ class ResidualGenerator:
         with self._lock:
             self._r_target = r.copy()
             r_design = self.design.parameters[:4]
-        return bool(np.max(np.abs(r / r_design - 1.0)) > self.options.redesign_threshold)
+        limit = self.options.redesign_threshold  # 0: every model is re-designed
+        return limit <= 0.0 or bool(np.max(np.abs(r / r_design - 1.0)) > limit)
 
     def reset(self) -> None:
         self.stats.reset()

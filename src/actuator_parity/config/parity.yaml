@@ -14,4 +14,5 @@
     set_of_models.forgetting: 0.99
     design.primary_order: 4  # Window order s of the equivalent-coil relations (s + 1 samples)
     design.set_order: 3  # Window order s of the set-of-models relations
+    redesign_threshold: 0.05  # Relative coil-resistance change in /fdi/parity_model beyond which the node re-designs (below it the coil voltages are corrected; 0 = every model) [0, 1]
     redesign_min_interval: 5.0  # Minimum time between two re-designs from /fdi/parity_model (s)

@@ -54,6 +54,8 @@ PARAMS = [
     Param("design.primary_order", 4, "Parity window order s of the equivalent-coil relations", 2, 8,
           read_only=True),
     Param("design.set_order", 3, "Parity window order s of the set-of-models relations", 1, 6, read_only=True),
+    Param("redesign_threshold", 0.05, "Relative coil-resistance change in /fdi/parity_model beyond which the "
+          "node re-designs (below it the coil voltages are corrected; 0 = every model)", 0.0, 1.0, read_only=True),
     Param("redesign_min_interval", 5.0, "Minimum time between two re-designs from /fdi/parity_model (s)",
           0.0, 3600.0),
 ]
@@ -72,7 +74,8 @@ class ParityNode(Node):
         t0 = time.perf_counter()
         d = design(options=self.options)
         self.gen = ResidualGenerator(d, {}, GeneratorOptions(families=tuple(v["families"]), forgetting=forgetting,
-                                                             sample_time=1.0 / v["sample_rate"]))
+                                                             sample_time=1.0 / v["sample_rate"],
+                                                             redesign_threshold=v["redesign_threshold"]))
         self.gen.set_thresholds({n: t for n, t in self.thresholds.items() if n in self.gen.names})
         self._apply_scale(v["threshold_scale"])
         self.design_seconds = time.perf_counter() - t0
@@ -154,6 +157,10 @@ class ParityNode(Node):
             self.get_logger().warning(f"parity model refused: {self.last_refusal}")
             return
         self.models += 1
+        if self.models == 1:
+            rs = ", ".join(f"{r:.3f}" for r in p[:4])
+            self.get_logger().info(f"first parity model: coil voltages corrected for the coil resistances {rs} ohm"
+                                   + ("; re-design requested" if far else ""))
         if far:  # the linearization changes too: re-design (rate-limited, in a worker thread)
             self.pending_model = p
 
