@@ -2,14 +2,16 @@
 parity-path latency (measurement stamp to the fusion core's update it causes); and fdi_analyze's
 speed on a 1 kHz bag (issue 6 targets: no drops, p99 < 5 ms; analysis >= 10x real time, one core).
 
-    python benchmarks/graph_benchmark.py [--seconds 20] [--repeats 3] [--skip-live] [--skip-analyze]
+    python benchmarks/graph_benchmark.py [--seconds 20] [--repeats 3] [--skip-live] [--skip-analyze] [--profile]
 
 Live: sim_node (real time, built-in pilot profile, wall-clock stamps), ekf_node, parity_node and
 fusion_node as processes through ros2_ws/run, each on its own ROS_DOMAIN_ID-isolated localhost
 graph; CPU from /proc over the measured window; drops from the nodes' /diagnostics counters
 (accepted samples against sim_node's published ones); latency from fusion_node's /diagnostics
 (median and p99 over its last 20 000 residual frames). Analysis: a 20 s bag made with
-actuator_sim's simulate tool, analysed in-process (one core), median of --repeats runs.
+actuator_sim's simulate tool, analysed in-process (one core), median of --repeats runs; with
+--profile, one more run under cProfile: the shares of the EKF filter bank, the parity generator
+and the fusion core in the analysis time (cProfile inflates small calls: shares, not speeds).
 """
 
 from __future__ import annotations
@@ -101,8 +103,7 @@ def live(seconds: float, domain: int) -> dict:
             "latency_p99_ms": float(fus.get("parity_latency_ms_p99", "nan")), "sim_lag_ms": sim.get("max_lag_ms")}
 
 
-def analyze_speed(repeats: int) -> list[float]:
-    sys.path[:0] = [str(p) for p in (ROOT / "ros2_ws/install").glob("*/lib/python3*/site-packages")]
+def analyze_speed(repeats: int, profile: bool = False) -> list[float]:
     from actuator_sim.tools.simulate import run as simulate
     from fdi_fusion.analysis import analyze_bag
 
@@ -116,7 +117,30 @@ def analyze_speed(repeats: int) -> list[float]:
         for _ in range(repeats):
             a = analyze_bag(f"{d}/bag")
             speeds.append(a.speed)
+        if profile:
+            print_shares(f"{d}/bag")
         return speeds
+
+
+def print_shares(bag: str) -> None:
+    """Shares of the three cores in fdi_analyze's time, from cProfile's cumulative times."""
+    import cProfile
+    import pstats
+
+    from fdi_fusion.analysis import analyze_bag
+
+    prof = cProfile.Profile()
+    prof.runcall(analyze_bag, bag)
+    stats = pstats.Stats(prof).stats
+    parts = {"EKF filter bank": ("filters.py", "process"), "parity generator": ("generator.py", "process"),
+             "fusion core (residual frames)": ("fusion.py", "update_parity"),
+             "fusion core (estimate frames)": ("fusion.py", "update_ekf")}
+    cum = {}
+    for name, (file, func) in parts.items():
+        cum[name] = sum(v[3] for (f, _, fn), v in stats.items() if f.endswith(file) and fn == func)
+    total = sum(cum.values())
+    print("  shares of the analysis time (cProfile): " + ", ".join(f"{n} {100 * c / total:.0f} %"
+                                                                   for n, c in cum.items()))
 
 
 def main() -> int:
@@ -125,9 +149,10 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--skip-live", action="store_true")
     ap.add_argument("--skip-analyze", action="store_true")
+    ap.add_argument("--profile", action="store_true", help="also print where fdi_analyze's time goes")
     a = ap.parse_args()
     if not a.skip_analyze:
-        s = analyze_speed(a.repeats)
+        s = analyze_speed(a.repeats, a.profile)
         print(f"fdi_analyze on a 20 s 1 kHz bag, one process: median {statistics.median(s):.2f}x real time "
               f"(runs: {', '.join(f'{x:.2f}' for x in s)}; target >= 10x)")
     if not a.skip_live:

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from actuator_sim.channels import COIL_CURRENTS, COIL_VOLTAGES, SPOOL_SENSORS
+from actuator_sim.parameters import COILS, DDV
 
 from .design import FAMILIES, SECONDARY, Design
 from .evaluation import RecursiveStatistics, Threshold
@@ -69,6 +70,10 @@ class GeneratorOptions:
     saturation: float = 9.95  # V: LVDT signals beyond are counted as saturated
 
 
+# the coil resistances R_C1..R_C4 in a DDV parameter vector (Design.parameters)
+COIL_RESISTANCES = slice(DDV.idx("coil_resistance_1"), DDV.idx("coil_resistance_1") + COILS)
+
+
 def channel_indices(names: Sequence[str]) -> np.ndarray:
     """Positions of the raw DDV channels (U, i, yS) in a measurement frame, by name."""
     idx = {n: k for k, n in enumerate(names)}
@@ -106,7 +111,7 @@ class ResidualGenerator:
         self._cols = np.zeros(0, dtype=int)
         self._offset = np.zeros(4)
         self._r_target: np.ndarray | None = None  # coil resistances of the plant (EKF, via the fusion)
-        self._r_delta = np.zeros(4)  # correction in use: plant minus design resistance (ohm)
+        self._r_delta = np.zeros(COILS)  # correction in use: plant minus design resistance (ohm)
         self._fit_sums = np.zeros((6, 4))  # weighted sums of 1, m, m^2, yS, m*yS, yS^2 per lane (m: others' median)
         self._fit_term = np.ones((6, 4))
         self._fit_line = np.array([np.ones(4), np.zeros(4)])  # last slope and intercept
@@ -116,8 +121,11 @@ class ResidualGenerator:
 
     # -- design and thresholds ------------------------------------------------------------
     def _install(self, d: Design) -> None:
+        r_design = d.parameters[COIL_RESISTANCES].copy()
         if hasattr(self, "design"):  # keep the corrected voltages continuous across the re-design
-            self._r_delta -= d.parameters[:4] - self.design.parameters[:4]
+            self._r_delta -= r_design - self._r_design
+        self._r_design = r_design
+        self._r_step = self.options.resistance_slew * self.options.sample_time * r_design  # per sample
         rows = [np.arange(d.linear.shape[0])[d.linear_slices[f]] for f in self.families if f != "nonlinear"]
         self.design = d
         self._lin_rows = np.concatenate(rows + [np.arange(d.sensitivity_rows.start, d.sensitivity_rows.stop),
@@ -166,7 +174,7 @@ class ResidualGenerator:
             raise ValueError(f"coil resistances must be 4 finite positive values (ohm), got {resistances!r}")
         with self._lock:
             self._r_target = r.copy()
-            r_design = self.design.parameters[:4]
+            r_design = self._r_design
         limit = self.options.redesign_threshold  # 0: every model is re-designed
         return limit <= 0.0 or bool(np.max(np.abs(r / r_design - 1.0)) > limit)
 
@@ -193,9 +201,7 @@ class ResidualGenerator:
             self._frame_names = tuple(names)
         raw = np.asarray(values, dtype=float)[self._cols]
         if self._r_target is not None:
-            r_design = self.design.parameters[:4]
-            step = self.options.resistance_slew * self.options.sample_time * r_design
-            self._r_delta += np.clip(self._r_target - r_design - self._r_delta, -step, step)
+            self._r_delta += np.clip(self._r_target - self._r_design - self._r_delta, -self._r_step, self._r_step)
             raw[:4] -= self._r_delta * raw[4:8]
         if not np.all(np.isfinite(raw)):
             self.counters.rejected_nonfinite += 1

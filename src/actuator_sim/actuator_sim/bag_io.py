@@ -149,6 +149,12 @@ def open_reader(path: str | Path) -> Reader:
     return reader
 
 
+def header_stamp(cdr: bytes | memoryview) -> tuple[int, int]:
+    """(sec, nanosec) of the header stamp of a CDR-serialized stamped message (JointState, ...):
+    the first field after the 4-byte CDR encapsulation header, read without deserializing."""
+    return _STAMP.unpack_from(cdr, 4)
+
+
 def _deserialize_frame(raw: bytes, t_ns: int) -> Frame:
     msg = TYPESTORE.deserialize_cdr(raw, JOINT_STATE)
     st = msg.header.stamp

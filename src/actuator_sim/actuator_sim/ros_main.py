@@ -131,6 +131,14 @@ def diagnostic_status(name: str, hardware_id: str, level: bytes, message: str, v
                             values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
 
 
+def publish_diagnostics(node, publisher, statuses) -> None:
+    """Publish ``statuses`` as one ``diagnostic_msgs/DiagnosticArray`` stamped with the node's clock."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    arr = DiagnosticArray(status=list(statuses))
+    arr.header.stamp = node.get_clock().now().to_msg()
+    publisher.publish(arr)
+
+
 def latched_qos(depth: int = 1):
     """Reliable, transient local, keep last ``depth``: the QoS of the coupling and decision topics
     (a subscriber that joins late gets the current state)."""

@@ -70,7 +70,7 @@ class FusionOptions:
     coil_isolation_delay: float = 0.12
     ekf_settle: float = 3.0  # s after a gating change during which the EKF's symptoms are not used
     # s of input excitation (excitation_threshold) a filter must have seen before its symptoms are
-    # used: a cylinder filter started in a quiet hold converges onto a leakage 40x too high with a
+    # used: a cylinder filter started in a quiet hold converges onto a far too high leakage with a
     # small sd (the null flow of the valve and the leakage are not separable without spool motion)
     ekf_warmup: dict[str, float] = field(default_factory=lambda: {"ddv": 1.0, "cyl1": 3.0, "cyl2": 3.0})
     evidence: EvidenceOptions = field(default_factory=EvidenceOptions)

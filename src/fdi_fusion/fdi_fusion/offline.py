@@ -23,7 +23,6 @@ class Run:
     timeline: list[tuple[float, str, str]] = field(default_factory=list)
     redesigns: int = 0
     parity_alarm_samples: int = 0  # samples in ``count_window`` with any parity symptom active
-    estimates: dict[str, dict[str, float]] = field(default_factory=dict)  # last EKF frames
     first_symptom: dict[str, float] = field(default_factory=dict)  # method ("ekf"/"parity") -> first time
     truth: dict[str, float] = field(default_factory=dict)  # the simulator's ground truth at the end
 
@@ -62,5 +61,4 @@ def run_scenario(scenario: dict, options: FusionOptions | None = None,
         track_decisions(core, t, seen, run.timeline)
     run.redesigns = pipe.redesigns
     run.truth = dict(zip(*sim.ground_truth()))
-    run.estimates = {k: dict(v) for k, v in core.evidence.estimates.items()}
     return run

@@ -20,7 +20,7 @@ import numpy as np
 from actuator_ekf.filters import FILTERS, FilterBank
 from actuator_ekf.tuning import paper_tunings
 from actuator_parity.design import design
-from actuator_parity.generator import ResidualGenerator, Sample, frame_names, frame_values
+from actuator_parity.generator import COIL_RESISTANCES, ResidualGenerator, Sample, frame_names, frame_values
 from actuator_parity.thresholds_io import default_thresholds_path, load
 from actuator_sim.parameters import DDV
 
@@ -97,7 +97,7 @@ class Pipeline:
             p = self.gen.design.parameters.copy()
             for n, v in zip(*model):
                 p[DDV.idx(n[4:])] = v
-            if self.gen.set_resistances(p[:4]) and t - self._last_redesign >= o.redesign_min_interval:
+            if self.gen.set_resistances(p[COIL_RESISTANCES]) and t - self._last_redesign >= o.redesign_min_interval:
                 self.gen.request_redesign(design(p))
                 self.redesigns += 1
                 self._last_redesign = t

@@ -14,12 +14,12 @@ import math
 from collections.abc import Iterable, Mapping
 from dataclasses import asdict, dataclass
 
-from actuator_sim.parameters import COILS
+from actuator_sim.parameters import DDV
 
 from .catalog import FAULT_CLASSES
 from .fusion import Decision
 
-_SKF0 = 1.0e4  # V/m: nominal LVDT scale (DESIGN 5); an f_yx in m is reported in V
+_SKF0 = float(DDV.default()[DDV.idx("sensor_scale_1")])  # V/m: an f_yx in m is reported in V
 
 
 @dataclass(frozen=True)
@@ -40,18 +40,13 @@ class TrueFault:
 
 
 def expected_component(kind: str, lane: int) -> str:
-    """The monitored component an actuator_sim fault kind on a lane is a fault of."""
-    if kind in ("coil_short", "coil_break", "coil_resistance", "coil_voltage"):
-        return f"coil{lane}"
-    if kind in ("sensor_bias", "sensor_scale", "sensor_hard", "spool_sensor"):
-        return f"spool_sensor{lane}"
-    if kind == "current_sensor":
-        return f"current_sensor{lane}"
-    if kind in ("valve_friction", "damping"):
-        return "valve"
-    if kind in ("inner_leakage", "edge_wear"):
-        return f"cylinder{lane}"
-    raise ValueError(f"no component for fault kind {kind!r}")
+    """The monitored component an actuator_sim fault kind on a lane is a fault of: the component
+    family of the catalog's classes that the kind produces, with the lane (the valve has none)."""
+    families = {c.component for c in FAULT_CLASSES.values() if kind in c.sim_kinds}
+    if len(families) != 1:
+        raise ValueError(f"no component for fault kind {kind!r}")
+    family = families.pop()
+    return family if family == "valve" else f"{family}{lane}"
 
 
 def faults_from_scenario(mapping: Mapping) -> list[TrueFault]:
@@ -83,9 +78,8 @@ def true_magnitude(fault: TrueFault, truth: Mapping[str, float]) -> float:
     class is a parameter (R in ohm, F_C, D_vis, K_Li, mean overlap), else the fault's own value
     (V, A, relative scale); NaN where there is no finite one (an open coil)."""
     k, j = fault.kind, fault.lane
-    if k in ("coil_short", "coil_resistance"):
-        lanes = [j] if j else list(range(1, COILS + 1))
-        return float(truth.get(f"ddv.coil_resistance_{lanes[0]}", math.nan))
+    if k in ("coil_short", "coil_resistance"):  # lane 0 (every coil): coil 1 stands for them
+        return float(truth.get(f"ddv.coil_resistance_{j or 1}", math.nan))
     if k == "coil_break":
         return math.nan
     if k == "spool_sensor":
@@ -147,11 +141,8 @@ def score(faults: list[TrueFault], decisions: Mapping[str, Decision], truth: Map
                 r.magnitude_error = (abs(d.magnitude - r.true_value) / abs(r.true_value) if r.true_value
                                      else abs(d.magnitude))
         results.append(r)
-    false = [{"component": c, "class": decisions[c].fault_class, "at": t} for t, c, _ in timeline
-             if c not in explained and c in decisions]
-    seen, unique = set(), []
-    for e in false:
-        if e["component"] not in seen:
-            seen.add(e["component"])
-            unique.append(e)
-    return results, unique
+    false: dict[str, dict] = {}  # component -> its first decision
+    for t, c, _ in timeline:
+        if c not in explained and c in decisions:
+            false.setdefault(c, {"component": c, "class": decisions[c].fault_class, "at": t})
+    return results, list(false.values())

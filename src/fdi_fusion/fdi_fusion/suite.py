@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import os
+import time
 from collections import defaultdict
 from collections.abc import Callable, Mapping
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -33,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from actuator_sim.faults import FAULT_KINDS
+from actuator_sim.scenario import from_mapping
 
 from .fusion import SCHEMES, FusionOptions
 from .offline import run_scenario
@@ -135,7 +137,6 @@ def expand(suite: Mapping) -> list[RunSpec]:
     if not specs:
         raise SuiteError("the suite has no runs (no faults and no healthy runs)")
     # the scenarios must be valid before any worker starts
-    from actuator_sim.scenario import from_mapping
     for s in specs:
         try:
             from_mapping(s.scenario)
@@ -149,7 +150,6 @@ def expand(suite: Mapping) -> list[RunSpec]:
 
 
 def run_one(spec: RunSpec) -> RunOutcome:
-    import time
     t0 = time.perf_counter()
     faults = faults_from_scenario(spec.scenario)
     onset = min((f.onset for f in faults), default=0.0)

@@ -156,8 +156,7 @@ class EkfNode(Node):
             pub.publish(msg)
 
     def _diagnostics(self) -> None:
-        arr = DiagnosticArray()
-        arr.header.stamp = self.get_clock().now().to_msg()
+        statuses = []
         for name, f in self.bank.filters.items():
             h = f.health
             if not f.initialized and h.accepted == 0:
@@ -167,12 +166,12 @@ class EkfNode(Node):
             else:
                 level, message = DiagnosticStatus.OK, "estimating"
             task = f"{NODE_NAME}: {name} filter"
-            arr.status.append(ros_main.diagnostic_status(task, "actuator_ekf", level, message, {
+            statuses.append(ros_main.diagnostic_status(task, "actuator_ekf", level, message, {
                 "accepted": h.accepted, "rejected_nonfinite": h.rejected_nonfinite,
                 "dropped_stamps": h.dropped_stamps, "gaps": h.gaps, "resets": h.resets,
                 "nis_window_mean": f"{h.nis_window_mean:.3f}", "bad_frames": self.bad_frames,
                 "parameter_updates": f.parameters_enabled}))
-        self.pub_diag.publish(arr)
+        ros_main.publish_diagnostics(self, self.pub_diag, statuses)
 
 
 def main(argv: list[str] | None = None) -> int:

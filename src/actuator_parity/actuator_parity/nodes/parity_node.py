@@ -29,7 +29,7 @@ from actuator_sim.parameters import DDV
 from actuator_sim.ros_params import Param, config_defaults, declare
 
 from ..design import FAMILIES, DesignOptions, design
-from ..generator import GeneratorOptions, ResidualGenerator, frame_names, frame_values
+from ..generator import COIL_RESISTANCES, GeneratorOptions, ResidualGenerator, frame_names, frame_values
 from ..thresholds_io import default_thresholds_path, load
 
 NODE_NAME = "parity_node"
@@ -150,7 +150,7 @@ class ParityNode(Node):
                 key = name[4:] if name.startswith("ddv.") else name
                 p[DDV.idx(key)] = float(value)
             DDV.validate(p)
-            far = self.gen.set_resistances(p[:4])  # corrected from the next sample on
+            far = self.gen.set_resistances(p[COIL_RESISTANCES])  # corrected from the next sample on
         except (KeyError, ValueError) as e:
             self.refused_models += 1
             self.last_refusal = str(e).strip("'\"")
@@ -158,7 +158,7 @@ class ParityNode(Node):
             return
         self.models += 1
         if self.models == 1:
-            rs = ", ".join(f"{r:.3f}" for r in p[:4])
+            rs = ", ".join(f"{r:.3f}" for r in p[COIL_RESISTANCES])
             self.get_logger().info(f"first parity model: coil voltages corrected for the coil resistances {rs} ohm"
                                    + ("; re-design requested" if far else ""))
         if far:  # the linearization changes too: re-design (rate-limited, in a worker thread)
@@ -195,21 +195,19 @@ class ParityNode(Node):
 
     def _diagnostics(self) -> None:
         c = self.gen.counters
-        arr = DiagnosticArray()
-        arr.header.stamp = self.get_clock().now().to_msg()
         if c.accepted == 0:
             level, message = DiagnosticStatus.WARN, "no measurements yet"
         elif c.rejected_nonfinite or c.dropped_stamps or self.bad_frames:
             level, message = DiagnosticStatus.WARN, "bad input rejected (see counters)"
         else:
             level, message = DiagnosticStatus.OK, "generating residuals"
-        arr.status.append(ros_main.diagnostic_status(f"{NODE_NAME}: residuals", "actuator_parity", level, message, {
+        ros_main.publish_diagnostics(self, self.pub_diag, [ros_main.diagnostic_status(
+            f"{NODE_NAME}: residuals", "actuator_parity", level, message, {
             "accepted": c.accepted, "rejected_nonfinite": c.rejected_nonfinite, "dropped_stamps": c.dropped_stamps,
             "gaps": c.gaps, "saturated": c.saturated, "bad_frames": self.bad_frames, "redesigns": c.redesigns,
             "models": self.models,
             "refused_models": self.refused_models, "last_refusal": self.last_refusal,
-            "design_ms": f"{self.design_seconds * 1e3:.0f}", "published": self.processed}))
-        self.pub_diag.publish(arr)
+            "design_ms": f"{self.design_seconds * 1e3:.0f}", "published": self.processed})])
 
 
 def main(argv: list[str] | None = None) -> int:

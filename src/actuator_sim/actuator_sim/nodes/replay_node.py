@@ -25,7 +25,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from .. import ros_main
-from ..bag_io import _STAMP, JOINT_STATE, BagError, open_reader
+from ..bag_io import JOINT_STATE, BagError, header_stamp, open_reader
 from ..channels import TOPIC_DIAGNOSTICS, TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
 from ..ros_params import Param, config_defaults, declare
 
@@ -125,7 +125,7 @@ class ReplayNode(Node):
             if conn.topic == TOPIC_MEASUREMENTS:
                 self.published += 1
                 if self.pub_clock is not None:
-                    clock.clock.sec, clock.clock.nanosec = _STAMP.unpack_from(data, 4)  # header.stamp after CDR header
+                    clock.clock.sec, clock.clock.nanosec = header_stamp(data)
                     self.pub_clock.publish(clock)
 
     def shutdown(self) -> None:
@@ -138,9 +138,7 @@ class ReplayNode(Node):
                           else (DiagnosticStatus.OK, "finished" if self.done else "replaying"))
         st = ros_main.diagnostic_status(f"{NODE_NAME}: replay", "actuator_sim", level, message, {
             "bag_time_s": f"{self.bag_time:.3f}", "published": self.published, "total": self.total})
-        arr = DiagnosticArray(status=[st])
-        arr.header.stamp = self.get_clock().now().to_msg()
-        self.pub_diag.publish(arr)
+        ros_main.publish_diagnostics(self, self.pub_diag, [st])
 
 
 def _stop(node: ReplayNode) -> None:

@@ -267,9 +267,7 @@ class SimNode(Node):
             "publish_rate_hz": f"{rate:.1f}", "max_lag_ms": f"{self.max_lag * 1e3:.2f}",
             "active_faults": ", ".join(sorted(self.sim.active)) or "none"})
         self.max_lag = 0.0
-        arr = DiagnosticArray(status=[st])
-        arr.header.stamp = self.get_clock().now().to_msg()
-        self.pub_diag.publish(arr)
+        ros_main.publish_diagnostics(self, self.pub_diag, [st])
 
 
 def _stop(node: SimNode) -> None:

@@ -188,9 +188,8 @@ class FusionNode(Node):
 
     def _publish_decisions(self) -> None:
         stale = self.stale() if self.last_rx else []
-        arr = DiagnosticArray(status=[decision_status(c, d, stale) for c, d in self.core.status().items()])
-        arr.header.stamp = self.get_clock().now().to_msg()
-        self.pub_decisions.publish(arr)
+        ros_main.publish_diagnostics(self, self.pub_decisions,
+                                     [decision_status(c, d, stale) for c, d in self.core.status().items()])
 
     def _coupling(self) -> None:
         self._flush_ekf(None)
@@ -220,10 +219,8 @@ class FusionNode(Node):
                 f"{c} {d.fault_class}" for c, d in sorted(self.core.decisions.items()))
         else:
             level, message = DiagnosticStatus.OK, "no fault"
-        arr = DiagnosticArray(status=[ros_main.diagnostic_status(f"{NODE_NAME}: decisions", "fdi_fusion", level,
-                                                                 message, self._health(stale))])
-        arr.header.stamp = self.get_clock().now().to_msg()
-        self.pub_diag.publish(arr)
+        ros_main.publish_diagnostics(self, self.pub_diag, [ros_main.diagnostic_status(
+            f"{NODE_NAME}: decisions", "fdi_fusion", level, message, self._health(stale))])
 
     def _health(self, stale: list[str]) -> dict:
         values = {"decisions": len(self.core.decisions), "scheme": self.core.options.scheme,

@@ -22,6 +22,7 @@ import contextlib
 import io
 import json
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -90,7 +91,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"fdi_evaluate: error: {a.suite}: {e}", file=sys.stderr)
         return 2
     name = str(suite.get("name", Path(a.suite).stem))
-    import os
     jobs = a.jobs or os.cpu_count() or 1
     print(f"fdi_evaluate: suite {name}: {len(specs)} runs on {jobs} worker(s)", flush=True)
     t0 = time.perf_counter()

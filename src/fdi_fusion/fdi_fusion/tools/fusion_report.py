@@ -14,27 +14,27 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..catalog import FAULT_CLASSES
 from ..fusion import SCHEMES, FusionOptions
 from ..offline import run_scenario
+from ..scoring import TrueFault
 
 PILOT = {"type": "pilot", "amplitude": 0.01}
 # the EKF needs seconds of excitation to see a damping or edge wear fault (docs/fusion.md)
 SLOW_KINDS = {"damping": 14.0, "edge_wear": 14.0}  # s: their runs last at least this long
-CASES = (  # (actuator_sim kind, lane, magnitude, expected component)
-    ("sensor_bias", 1, 0.5, "spool_sensor1"),
-    ("spool_sensor", 3, 5e-5, "spool_sensor3"),
-    ("sensor_scale", 2, 0.1, "spool_sensor2"),
-    ("coil_short", 2, 0.5, "coil2"),
-    ("coil_break", 3, 1.0, "coil3"),
-    ("coil_voltage", 1, 2.0, "coil1"),
-    ("current_sensor", 2, 0.1, "current_sensor2"),
-    ("valve_friction", 0, 3.0, "valve"),
-    ("inner_leakage", 1, 10.0, "cylinder1"),
-    ("sensor_hard", 4, 0.0, "spool_sensor4"),
-    ("coil_resistance", 4, 0.5, "coil4"),
-    ("damping", 0, 3.0, "valve"),
-    ("edge_wear", 2, 2.0e-5, "cylinder2"),
+CASES = (  # (actuator_sim kind, lane, magnitude)
+    ("sensor_bias", 1, 0.5),
+    ("spool_sensor", 3, 5e-5),
+    ("sensor_scale", 2, 0.1),
+    ("coil_short", 2, 0.5),
+    ("coil_break", 3, 1.0),
+    ("coil_voltage", 1, 2.0),
+    ("current_sensor", 2, 0.1),
+    ("valve_friction", 0, 3.0),
+    ("inner_leakage", 1, 10.0),
+    ("sensor_hard", 4, 0.0),
+    ("coil_resistance", 4, 0.5),
+    ("damping", 0, 3.0),
+    ("edge_wear", 2, 2.0e-5),
 )
 
 
@@ -107,11 +107,12 @@ def main(argv: list[str] | None = None) -> int:
         return coupling(a.seed, a.coupling)
     right = 0
     cases = [c for c in CASES if a.fault is None or c[0] in a.fault]
-    for kind, lane, mag, expected in cases:
+    for kind, lane, mag in cases:
+        fault = TrueFault(kind, lane, 2.0, mag)
+        expected, cls = fault.component, set(fault.classes)
         sc = {"duration": max(a.duration, SLOW_KINDS.get(kind, 0.0)), "seed": a.seed, "profile": PILOT,
               "faults": [{"kind": kind, "lane": lane, "magnitude": mag, "onset": 2.0}]}
         run = run_scenario(sc, FusionOptions(scheme=a.scheme))
-        cls = {c.name for c in FAULT_CLASSES.values() if kind in c.sim_kinds}
         print(f"{kind} lane {lane} magnitude {mag:g} (expected {expected}, class {'/'.join(sorted(cls))}):")
         ok, wrong = False, False
         for comp, d in run.decisions.items():
