@@ -3,12 +3,14 @@
 
     source ros2_ws/env.sh && python benchmarks/ekf_benchmark.py [--repeats 5] [--live-seconds 8]
 
-Ours: analytic Jacobians, eq. 6 implicit-Euler transition with the block inverse, lean update.
-Baseline: the textbook way with filterpy — finite-difference Jacobians (central), transition
-Phi = scipy.linalg.expm(F*T_s), Euler state prediction, filterpy's update. Both run the same
-3 s of simulated 1 kHz data; figures are medians over the repeats (us per filter step).
-Targets (issue 3): DDV step <= 100 us, cylinder step <= 40 us (50x inside the paper's 5 ms /
-2 ms DSP cycle). With --live-seconds, also the CPU of ekf_node on a live 1 kHz stream.
+Compiled: the numba kernel of one sample (actuator_ekf.kernels, the default). Numpy: the same
+filter in numpy (the reference the kernel is tested against): analytic Jacobians, eq. 6
+implicit-Euler transition with the block inverse, lean update. Baseline: the textbook way with
+filterpy — finite-difference Jacobians (central), transition Phi = scipy.linalg.expm(F*T_s),
+Euler state prediction, filterpy's update. All run the same 3 s of simulated 1 kHz data;
+figures are medians over the repeats (us per filter step). Targets (issue 11): DDV step <= 20 us,
+cylinder step <= 10 us (a full step: prediction of state and covariance, measurement update).
+With --live-seconds, also the CPU of ekf_node on a live 1 kHz stream.
 """
 
 from __future__ import annotations
@@ -68,8 +70,9 @@ class NaiveEKF(ParameterEKF):
     update; the state prediction and the scaling are ours (without them the unscaled filter
     diverges numerically on the stiff DDV, which is no baseline at all)."""
 
-    def __init__(self, model, tuning, dt):
-        super().__init__(FiniteDifferenceModel(model), tuning, dt, update_method="filterpy")
+    def __init__(self, model, tuning, dt, implementation="numpy"):
+        super().__init__(FiniteDifferenceModel(model), tuning, dt, update_method="filterpy",
+                         implementation=implementation)
 
     def predict(self, dt, u):
         model, s, nd, n = self.model, self.scale, self.nd, self.n
@@ -104,10 +107,10 @@ def data(seconds=3.0):
     return ddv, cyl
 
 
-def time_ours(model, tuning, samples, update_every=1):
+def time_ours(model, tuning, samples, update_every=1, implementation="compiled"):
     t = tuning()
     t.update_every = update_every
-    f = ParameterEKF(model(), t, 1e-3)
+    f = ParameterEKF(model(), t, 1e-3, implementation=implementation)
     t0 = time.perf_counter()
     for k, (z, u) in enumerate(samples):
         f.step(k * 1_000_000, z, u)
@@ -115,7 +118,7 @@ def time_ours(model, tuning, samples, update_every=1):
 
 
 def time_naive(model, tuning, samples, n=300):
-    f = NaiveEKF(model(), tuning(), 1e-3)
+    f = NaiveEKF(model(), tuning(), 1e-3, implementation="numpy")
     t0 = time.perf_counter()
     for k, (z, u) in enumerate(samples[:n]):
         f.step(k * 1_000_000, z, u)
@@ -129,19 +132,24 @@ def main() -> int:
     a = ap.parse_args()
     ddv, cyl = data()
     rows = []
-    for name, model, tuning, samples, target, dsp in (("DDV (21 states)", DdvFilterModel, ddv_tuning, ddv, 100, 5000),
+    time_ours(DdvFilterModel, ddv_tuning, ddv[:10])  # load the compiled kernels before timing
+    for name, model, tuning, samples, target, dsp in (("DDV (21 states)", DdvFilterModel, ddv_tuning, ddv, 20, 5000),
                                                         ("cylinder (9 states)", CylinderFilterModel, cylinder_tuning,
-                                                         cyl, 40, 2000)):
-        ours = statistics.median(time_ours(model, tuning, samples) for _ in range(a.repeats))
-        naive = statistics.median(time_naive(model, tuning, samples) for _ in range(a.repeats))
-        rows.append((name, ours, naive, target, dsp))
-    print(f"EKF step cost, median of {a.repeats} runs over 3 s of 1 kHz data (us per step):")
-    print(f"  {'filter':22s} {'ours':>8s} {'naive':>9s} {'speed-up':>9s} {'target':>7s} {'DSP cycle/ours':>15s}")
-    for name, ours, naive, target, dsp in rows:
-        print(f"  {name:22s} {ours:8.1f} {naive:9.1f} {naive / ours:8.1f}x {target:6d}  {dsp / ours:14.0f}x")
-    print("measurement update alone, DDV filter (21 states, 8 outputs), us:")
+                                                         cyl, 10, 2000)):
+        comp, ref, naive = [], [], []
+        for _ in range(a.repeats):  # interleaved, so that a busy moment hits all three alike
+            comp.append(time_ours(model, tuning, samples))
+            ref.append(time_ours(model, tuning, samples, implementation="numpy"))
+            naive.append(time_naive(model, tuning, samples))
+        rows.append((name, *(statistics.median(v) for v in (comp, ref, naive)), target, dsp))
+    print(f"EKF full step cost, median of {a.repeats} runs over 3 s of 1 kHz data (us per step):")
+    print(f"  {'filter':22s} {'compiled':>9s} {'numpy':>8s} {'naive':>9s} {'numpy/compiled':>15s} {'target':>7s} "
+          f"{'DSP cycle/compiled':>19s}")
+    for name, comp, ref, naive, target, dsp in rows:
+        print(f"  {name:22s} {comp:9.1f} {ref:8.1f} {naive:9.1f} {ref / comp:14.1f}x {target:6d}  {dsp / comp:18.0f}x")
+    print("measurement update alone (numpy implementation), DDV filter (21 states, 8 outputs), us:")
     for method in ("lean", "filterpy"):
-        f = ParameterEKF(DdvFilterModel(), ddv_tuning(), 1e-3, update_method=method)
+        f = ParameterEKF(DdvFilterModel(), ddv_tuning(), 1e-3, update_method=method, implementation="numpy")
         for k, (z, u) in enumerate(ddv[:200]):
             f.step(k * 1_000_000, z, u)
         z = ddv[200][0]
@@ -155,8 +163,9 @@ def main() -> int:
     print("per 1 kHz sample with ekf_node's update cycles (state every sample, covariance + update every N):")
     for name, model, tuning, samples, n in (("DDV, N = 5", DdvFilterModel, ddv_tuning, ddv, 5),
                                             ("cylinder, N = 2", CylinderFilterModel, cylinder_tuning, cyl, 2)):
-        cost = statistics.median(time_ours(model, tuning, samples, n) for _ in range(a.repeats))
-        print(f"  {name:22s} {cost:8.1f} us per sample")
+        comp = statistics.median(time_ours(model, tuning, samples, n) for _ in range(a.repeats))
+        ref = statistics.median(time_ours(model, tuning, samples, n, "numpy") for _ in range(a.repeats))
+        print(f"  {name:22s} compiled {comp:6.1f}, numpy {ref:6.1f} us per sample ({ref / comp:.1f}x)")
     if a.live_seconds > 0:
         cpu = node_cpu("actuator_ekf", "ekf_node", a.live_seconds, 71)
         print(f"ekf_node CPU on a live 1 kHz stream (3 filters): {cpu:.2f} core")

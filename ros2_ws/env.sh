@@ -25,6 +25,8 @@ if [ -f "$_fdi_ws/install/setup.bash" ]; then
 fi
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 export FDI_WS="$_fdi_ws"
+# numba's on-disk cache of the compiled kernels (warmed by setup.sh): one place for every tree
+export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$_fdi_ws/.numba_cache}"
 unset _fdi_ws
 case $_fdi_flags in *u*) set -u ;; esac
 unset _fdi_flags

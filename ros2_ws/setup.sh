@@ -75,3 +75,17 @@ else
   echo "$src_hash" > "$STAMPS/build"
   log "built: $(cd "$WS" && colcon list --base-paths "$ROOT/src" --names-only | tr '\n' ' ')"
 fi
+
+# ---- 3. compiled kernels -------------------------------------------------------------------
+# numba compiles on first use and caches the machine code; compile now, not at a node's first
+# sample (redone whenever the build changed or the cache is gone)
+export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$WS/.numba_cache}"
+if [ "${SETUP_FORCE:-0}" != 1 ] && [ -d "$NUMBA_CACHE_DIR" ] \
+   && [ "$(cat "$STAMPS/kernels" 2>/dev/null)" = "$src_hash" ]; then
+  log "compiled kernels up to date ($NUMBA_CACHE_DIR)"
+else
+  log "compiling kernels into $NUMBA_CACHE_DIR"
+  # shellcheck disable=SC1091
+  (set +u; source "$WS/install/setup.bash"; python "$WS/warm_kernels.py") || { log "kernel compilation failed"; exit 1; }
+  echo "$src_hash" > "$STAMPS/kernels"
+fi

@@ -117,7 +117,7 @@ def test_lean_update_equals_filterpys_update(model, tuning):
 
     sim = Simulator(from_mapping({"duration": 0.3, "seed": 9, "profile": {"type": "sine", "amplitude": 0.003}}))
     lean = ParameterEKF(model(), tuning(), 1e-3)
-    ref = ParameterEKF(model(), tuning(), 1e-3, update_method="filterpy")
+    ref = ParameterEKF(model(), tuning(), 1e-3, update_method="filterpy", implementation="numpy")
     for k in range(300):
         m = sim.step()
         z, u = FRAME.ddv(m) if model is DdvFilterModel else FRAME.cylinder(m, 1, FRAME.spool_position(m))

@@ -11,7 +11,10 @@
 - the measurement update: filterpy's ``ExtendedKalmanFilter.update`` (Joseph form) with
   ``update_method="filterpy"``, or by default the same equations without filterpy's per-call
   bookkeeping (deep copies of z, x and P, two extra n x n products of the Joseph form): the same
-  estimate to rounding (tested), at a fraction of the cost (benchmarks/ekf_benchmark.py).
+  estimate to rounding (tested), at a fraction of the cost (benchmarks/ekf_benchmark.py);
+- ``implementation="compiled"`` (default) runs a sample's prediction and update as one numba
+  kernel (:mod:`actuator_ekf.kernels`); ``"numpy"`` runs the numpy code below, the reference the
+  kernel is tested against (tests/actuator_ekf/test_kernels.py).
 
 The filter works on scaled states ``xi = x / scale`` so that all entries of P are of order one.
 Bad input never reaches the filter: non-finite samples are rejected and counted, the step is
@@ -25,12 +28,17 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter
 from scipy.stats import chi2
 
 from actuator_sim.integrator import GAMMA, ros2_step
+
+from . import kernels
+
+IMPLEMENTATIONS = ("compiled", "numpy")
 
 
 def inv_small(M: np.ndarray) -> np.ndarray:
@@ -50,6 +58,8 @@ class FilterModel:
     n_dyn: int
     scale: np.ndarray  # typical magnitude of every state (scaling of the filter)
     output_names: tuple[str, ...]
+    # the compiled twin of this model (actuator_ekf.kernels.DDV / CYLINDER), None: numpy only
+    kernel_kind: ClassVar[int | None] = None
 
     def derivatives(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:  # dx_dyn/dt
         raise NotImplementedError
@@ -129,10 +139,18 @@ class Health:
 
 
 class ParameterEKF:
-    def __init__(self, model: FilterModel, tuning: Tuning, dt_nominal: float, update_method: str = "lean") -> None:
+    def __init__(self, model: FilterModel, tuning: Tuning, dt_nominal: float, update_method: str = "lean",
+                 implementation: str = "compiled") -> None:
         if update_method not in ("lean", "filterpy"):
             raise ValueError(f"update_method: lean or filterpy, got {update_method!r}")
+        if implementation not in IMPLEMENTATIONS:
+            raise ValueError(f"implementation: one of {', '.join(IMPLEMENTATIONS)}, got {implementation!r}")
+        if implementation == "compiled" and (getattr(model, "kernel_kind", None) is None or update_method != "lean"):
+            raise ValueError("implementation compiled needs a model with a kernel (kernel_kind) and the lean update; "
+                             "use implementation='numpy' for this filter")
         self.update_method = update_method
+        self.compiled = implementation == "compiled"
+        self.implementation = implementation
         self.state_substeps = tuning.state_substeps
         self.model = model
         self.tuning = tuning
@@ -165,6 +183,14 @@ class ParameterEKF:
         self._w_stale = True
         self.initialized = False
         self.p_nodata = self._nodata_variance(dt_nominal)
+        if self.compiled:  # the kernel's arrays, fixed layout (float64, int64) for numba's cache
+            self._k_nominal = np.ascontiguousarray(model.nominal, dtype=float)
+            self._k_est = np.ascontiguousarray(model.est, dtype=np.int64)
+            self._k_low = np.ascontiguousarray(model.low, dtype=float)
+            self._k_high = np.ascontiguousarray(model.high, dtype=float)
+            self._k_fdd = np.zeros((self.nd, self.nd))
+            self._k_w = np.zeros((self.nd, self.nd))
+            self._k_wstate = np.zeros(3)  # kernels.W_DT, W_STALE, W_VALID
 
     # -- configuration --------------------------------------------------------------------------
     def _nodata_variance(self, dt: float) -> np.ndarray:
@@ -186,6 +212,8 @@ class ParameterEKF:
         self._pending = 0.0
         self._over_since = None
         self._w_inv = None
+        if self.compiled:
+            self._k_wstate[kernels.W_VALID] = 0.0
         if x is not None:
             self._start(x)
 
@@ -238,7 +266,9 @@ class ParameterEKF:
             h.gaps += 1
         steps = max(1, math.ceil(dt / self.tuning.max_step - 1e-9))
         self._count += 1
-        if self._count % self.tuning.update_every and self._w_inv is not None:
+        if self.compiled:
+            self._step_compiled(z, dt, steps)
+        elif self._count % self.tuning.update_every and self._w_inv is not None:
             # between update cycles: the state follows the inputs, P waits for the cycle
             for _ in range(steps):
                 self._predict_state(dt / steps, self.u_prev)
@@ -258,6 +288,24 @@ class ParameterEKF:
         self.t_ns, self.u_prev = stamp_ns, u.copy()
         h.accepted += 1
         return True
+
+    def _step_compiled(self, z: np.ndarray, dt: float, steps: int) -> None:
+        """The branch structure of :meth:`step` with the numerics in one kernel call."""
+        if self._count % self.tuning.update_every and self._k_wstate[kernels.W_VALID] != 0.0:
+            mode, total = kernels.STATE, dt
+            self._pending += dt
+        else:
+            total = self._pending + dt
+            self._pending = 0.0
+            mode = kernels.CYCLE_END if total > dt else kernels.FULL
+        nis = kernels.sample(self.model.kernel_kind, mode, self.ekf.x, self.ekf.P, self.scale, self._k_nominal,
+                             self._k_est, self.nd, self._k_low, self._k_high, self.u_prev, z, self.output_valid,
+                             self._R, dt, steps, total, self.state_substeps, self._k_fdd, self._k_w, self._k_wstate,
+                             self._qd, self._qp, self.tuning.t_para, bool(self.parameters_enabled))
+        if mode != kernels.STATE:
+            if nis == nis:  # not NaN: an update took place (some output valid)
+                self._record_nis(nis)
+            self._check()
 
     def _predict_state(self, dt: float, u: np.ndarray) -> None:
         """ROS2 step of the dynamic states only, with the W matrix of the last full prediction
@@ -359,12 +407,16 @@ class ParameterEKF:
         if frozen is not None:  # parameter updates paused: only the dynamic states move
             self.ekf.x[nd:], self.ekf.P[nd:, nd:] = frozen
         y = self.ekf.y
-        self.nis = float(y @ self.ekf.SI @ y) * (self.m / max(1, len(zz)))
+        self._record_nis(float(y @ self.ekf.SI @ y) * (self.m / max(1, len(zz))))
+        self.ekf.x = model.clamp(self.ekf.x * s) / s
+
+    def _record_nis(self, nis: float) -> None:
+        """The NIS of the last update into the window of the divergence test."""
+        self.nis = nis
         if len(self._nis) == self._nis.maxlen:
             self._nis_sum -= self._nis[0]
-        self._nis.append(self.nis)
-        self._nis_sum += self.nis
-        self.ekf.x = model.clamp(self.ekf.x * s) / s
+        self._nis.append(nis)
+        self._nis_sum += nis
 
     def _check(self) -> None:
         """Divergence guard: NIS window test and positive definiteness of P."""

@@ -24,7 +24,9 @@ FILTERS = ("ddv", "cyl1", "cyl2")
 
 class FilterBank:
     def __init__(self, filters: Sequence[str] = FILTERS, dt: float = 1e-3,
-                 tunings: dict[str, Tuning] | None = None) -> None:
+                 tunings: dict[str, Tuning] | None = None, implementation: str = "compiled") -> None:
+        """``implementation``: ``compiled`` (numba kernels) or ``numpy`` (the reference), see
+        :class:`~actuator_ekf.estimator.ParameterEKF`."""
         unknown = set(filters) - set(FILTERS)
         if unknown or not filters:
             raise ValueError(f"filters: choose among {', '.join(FILTERS)}, got {list(filters)}")
@@ -32,9 +34,11 @@ class FilterBank:
         self.filters: dict[str, ParameterEKF] = {}
         for name in filters:
             if name == "ddv":
-                self.filters[name] = ParameterEKF(DdvFilterModel(), tunings.get(name, ddv_tuning()), dt)
+                self.filters[name] = ParameterEKF(DdvFilterModel(), tunings.get(name, ddv_tuning()), dt,
+                                                  implementation=implementation)
             else:
-                self.filters[name] = ParameterEKF(CylinderFilterModel(), tunings.get(name, cylinder_tuning()), dt)
+                self.filters[name] = ParameterEKF(CylinderFilterModel(), tunings.get(name, cylinder_tuning()), dt,
+                                                  implementation=implementation)
         self.excitation = {name: Excitation(1.0) for name in self.filters}
         self.frame: FrameMap | None = None
         self.sensor_valid = np.ones(2 * COILS, dtype=bool)  # i1..i4, yS1..yS4

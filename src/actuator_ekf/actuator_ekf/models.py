@@ -16,6 +16,7 @@ import numpy as np
 from actuator_sim import cylinder, ddv
 from actuator_sim.parameters import COILS, CYLINDER, DDV
 
+from . import kernels
 from .estimator import FilterModel
 
 DDV_ESTIMATED = ("coil_resistance_1", "coil_resistance_2", "coil_resistance_3", "coil_resistance_4",
@@ -26,6 +27,8 @@ CYLINDER_ESTIMATED = CYLINDER.names[:7]  # inner_leakage, flow_coefficient, bulk
 
 
 class DdvFilterModel(FilterModel):
+    kernel_kind = kernels.DDV
+
     def __init__(self, nominal: np.ndarray | None = None) -> None:
         self.nominal = DDV.default() if nominal is None else np.asarray(nominal, dtype=float).copy()
         DDV.validate(self.nominal)
@@ -78,6 +81,8 @@ class DdvFilterModel(FilterModel):
 
 
 class CylinderFilterModel(FilterModel):
+    kernel_kind = kernels.CYLINDER
+
     def __init__(self, nominal: np.ndarray | None = None) -> None:
         self.nominal = CYLINDER.default() if nominal is None else np.asarray(nominal, dtype=float).copy()
         CYLINDER.validate(self.nominal)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import faults as faults_mod
-from . import plant
+from . import kernels, plant
 from .channels import MEASUREMENT_CHANNELS, MEASUREMENT_INDEX, ground_truth_parameter_names, system_prefix
 from .electronics import Electronics, ElectronicsGains
 from .faults import FAULT_KINDS, Fault
@@ -30,9 +30,19 @@ class SimulationError(RuntimeError):
     """The plant state became non-finite (a parameter set or fault the model cannot integrate)."""
 
 
+IMPLEMENTATIONS = ("compiled", "numpy")
+
+
 class Simulator:
+    """``implementation``: ``compiled`` integrates the plant with :mod:`actuator_sim.kernels`
+    (one compiled call per sample), ``numpy`` with the reference functions of :mod:`plant`."""
+
     def __init__(self, scenario: Scenario, sensors: SensorSpec | None = None,
-                 gains: ElectronicsGains | None = None) -> None:
+                 gains: ElectronicsGains | None = None, implementation: str = "compiled") -> None:
+        if implementation not in IMPLEMENTATIONS:
+            raise ValueError(f"implementation: one of {', '.join(IMPLEMENTATIONS)}, got {implementation!r}")
+        self.implementation = implementation
+        self._plant_arrays: tuple | None = None
         self.scenario = scenario
         self.dt = 1.0 / scenario.rate
         self.h = self.dt / scenario.substeps
@@ -126,6 +136,8 @@ class Simulator:
     def integrate(self, x: np.ndarray, voltages: np.ndarray, params: plant.PlantParameters,
                   dt: float, substeps: int, shared_jacobian: bool = True) -> np.ndarray:
         """Advance the plant over one sample with the voltages held (``substeps`` ROS2 steps)."""
+        if self.implementation == "compiled":
+            return kernels.plant.integrate(x, voltages, dt, substeps, shared_jacobian, *self._arrays(params))
 
         def f(z):
             return plant.derivatives(z, voltages, params)
@@ -134,6 +146,14 @@ class Simulator:
             return plant.jacobian(z, voltages, params)
 
         return ros2_integrate(x, dt, substeps, f, jac, shared_jacobian)
+
+    def _arrays(self, params: plant.PlantParameters) -> tuple:
+        """The parameter set as the kernel's arrays (rebuilt only when a fault changed it)."""
+        if self._plant_arrays is None or self._plant_arrays[0] is not params:
+            self._plant_arrays = (params, (params.ddv, params.cylinders[0], params.cylinders[1], params.ram,
+                                           np.asarray(params.supply_pressure, dtype=float),
+                                           np.asarray(params.return_pressure, dtype=float)))
+        return self._plant_arrays[1]
 
     # -- evaluation-only truth --------------------------------------------------------------
     def ground_truth(self) -> tuple[list[str], list[float]]:

@@ -1,0 +1,36 @@
+#!/usr/bin/env python3
+"""Fill numba's cache (NUMBA_CACHE_DIR) with every package's compiled kernels.
+
+Run by setup.sh after each build, so that no node compiles at its first sample (a cold compile
+of all kernels takes tens of seconds; a warm start loads them in well under a second). Each
+package that has compiled kernels offers ``<package>.kernels.warm()``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+import time
+
+PACKAGES = ("actuator_sim", "actuator_ekf", "actuator_parity", "fdi_fusion")
+
+
+def main() -> int:
+    t0 = time.perf_counter()
+    warmed = []
+    for pkg in PACKAGES:
+        try:
+            module = importlib.import_module(f"{pkg}.kernels")
+        except ModuleNotFoundError as e:
+            if e.name != f"{pkg}.kernels":
+                raise  # the kernels module exists but something it imports does not
+            continue
+        module.warm()
+        warmed.append(pkg)
+    print(f"[setup] compiled kernels ready ({', '.join(warmed)}) in {time.perf_counter() - t0:.1f} s",
+          file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,106 @@
+"""The compiled EKF (actuator_ekf.kernels) equals the numpy reference of ParameterEKF.
+
+10 s of simulated 1 kHz data per fault class (and healthy), the three filters at the paper's
+cycles (state every sample, covariance and update every 5 / 2 samples), fed to a compiled and a
+numpy filter bank side by side: states (scaled units, order one) and covariances agree to 1e-9
+relative at every estimate frame (50 Hz), and the NIS and health counters are the same. Gating
+changes (a sensor taken out, parameter updates paused) and a non-finite sample are part of the
+run, so every branch of the kernel is exercised.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from actuator_ekf.filters import FILTERS, FilterBank
+from actuator_ekf.tuning import paper_tunings
+from actuator_sim.channels import MEASUREMENT_CHANNELS
+from actuator_sim.faults import FAULT_KINDS
+from actuator_sim.scenario import from_mapping
+from actuator_sim.simulator import Simulator
+
+SECONDS = 10.0
+RTOL = 1e-9
+# the filter's states are scaled by their typical magnitude (FilterModel.scale: 1 ohm, 0.01 V of
+# LVDT bias, 1e-13 of leakage ...): relative to max(|x|, that magnitude), so that a bias estimate
+# near 0 V is compared in units of its scale, not of its own vanishing value
+STATE_FLOOR = 1.0
+
+
+def _fault(kind: str) -> dict:
+    k = FAULT_KINDS[kind]
+    lane = 2 if k.lanes > 1 else 0
+    magnitude = {"sensor_bias": 0.3, "sensor_scale": 0.1, "sensor_hard": 10.0, "coil_short": 0.4,
+                 "coil_break": 1.0, "valve_friction": 4.0, "inner_leakage": 30.0, "edge_wear": 1.5e-5,
+                 "coil_voltage": 2.0, "current_sensor": 0.05, "spool_sensor": 1e-4, "coil_resistance": 0.5,
+                 "damping": 2.0}[kind]
+    return {"kind": kind, "lane": lane, "magnitude": magnitude, "onset": 3.0}
+
+
+CASES = ["healthy", *sorted(FAULT_KINDS)]
+
+
+def _scenario(case: str) -> dict:
+    return {"duration": SECONDS, "rate": 1000, "seed": 11,
+            "profile": [{"type": "pilot", "duration": 6.0, "amplitude": 0.01}, {"type": "step", "duration": 2.0,
+                                                                                "amplitude": 0.006, "period": 0.5},
+                        {"type": "hold", "duration": 2.0, "value": 0.002}],
+            "faults": [] if case == "healthy" else [_fault(case)]}
+
+
+def _close(a: np.ndarray, b: np.ndarray, floor: np.ndarray | float) -> float:
+    """Largest relative difference, each entry against max(|reference|, floor)."""
+    return float(np.max(np.abs(a - b) / np.maximum(np.abs(b), floor)))
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_compiled_filters_equal_numpy_reference(case):
+    tunings = paper_tunings()
+    sim = Simulator(from_mapping(_scenario(case)))
+    banks = [FilterBank(FILTERS, 1e-3, tunings, implementation=impl) for impl in ("compiled", "numpy")]
+    names = list(MEASUREMENT_CHANNELS)
+    worst_x = worst_p = 0.0
+    for k in range(int(SECONDS * 1000)):
+        m = sim.step().copy()
+        if k == 4000:  # a non-finite sample: rejected and counted by both DDV filters
+            m[names.index("i3")] = np.nan
+        for bank in banks:
+            if k == 5000:  # the fusion stage takes LVDT 4 out and pauses the cylinders' parameters
+                bank.set_gating(["sensor_valid.yS4", "parameter_update.cyl1"], [0.0, 0.0])
+            if k == 7000:
+                bank.set_gating(["sensor_valid.yS4", "parameter_update.cyl1"], [1.0, 1.0])
+            bank.process(k * 1_000_000, names, m)
+        if k % 20 == 19:
+            for f in FILTERS:
+                c, r = banks[0].filters[f], banks[1].filters[f]
+                assert c.initialized == r.initialized
+                worst_x = max(worst_x, _close(c.ekf.x, r.ekf.x, STATE_FLOOR))
+                d = np.sqrt(np.outer(np.diag(r.ekf.P), np.diag(r.ekf.P)))  # covariance scale of each entry
+                worst_p = max(worst_p, float(np.max(np.abs(c.ekf.P - r.ekf.P) / d)))
+                assert c.nis == pytest.approx(r.nis, rel=1e-7, nan_ok=True)
+    assert worst_x <= RTOL, f"states differ by {worst_x:.2e} relative"
+    assert worst_p <= RTOL, f"covariances differ by {worst_p:.2e} relative"
+    for f in FILTERS:
+        hc, hr = banks[0].filters[f].health, banks[1].filters[f].health
+        assert dataclasses.astuple(hc)[:5] == dataclasses.astuple(hr)[:5]  # accepted .. resets
+    assert banks[0].filters["ddv"].health.rejected_nonfinite == 1  # i3 is a DDV output only
+    assert banks[0].estimates("ddv")[0] == banks[1].estimates("ddv")[0]
+
+
+def test_compiled_filter_converges_like_the_reference():
+    """Not only equal: the compiled DDV filter finds a coil short (R_2 down to 6 ohm)."""
+    sim = Simulator(from_mapping({"duration": 4.0, "seed": 2, "profile": {"type": "pilot", "amplitude": 0.01},
+                                  "faults": [{"kind": "coil_short", "lane": 2, "magnitude": 0.4, "onset": 1.0}]}))
+    bank = FilterBank(("ddv",), 1e-3, paper_tunings())
+    for k in range(4000):
+        bank.process(k * 1_000_000, MEASUREMENT_CHANNELS, sim.step())
+    r2 = bank.filters["ddv"].x[8]
+    assert r2 == pytest.approx(6.0, rel=0.03)
+
+
+def test_unknown_implementation_is_refused():
+    with pytest.raises(ValueError, match="implementation: one of compiled, numpy"):
+        FilterBank(("ddv",), implementation="fortran")
