@@ -148,7 +148,9 @@ def latched_qos(depth: int = 1):
 
 
 def measurement_intake(node, depth: int = 5000):
-    """(helper node, subscription) on ``/actuator/measurements`` for batch processing with :func:`drain`.
+    """(helper node, subscription) on ``/actuator/measurements`` for batch processing with :func:`drain`,
+    taking the raw CDR bytes (decode them with :class:`actuator_sim.frame_codec.FrameDecoder`: a
+    few us per frame instead of the 70-90 us of building a message object).
 
     The subscription lives on a helper node that no executor spins, so the owner's timer takes
     the queued samples in batches (the process wakes per batch, not per sample). Transient local
@@ -158,11 +160,12 @@ def measurement_intake(node, depth: int = 5000):
     from sensor_msgs.msg import JointState
 
     from .channels import TOPIC_MEASUREMENTS
-    return batched_intake(node, JointState, TOPIC_MEASUREMENTS, latched_qos(depth))
+    return batched_intake(node, JointState, TOPIC_MEASUREMENTS, latched_qos(depth), raw=True)
 
 
-def batched_intake(node, msg_type, topic: str, qos, suffix: str = "intake"):
+def batched_intake(node, msg_type, topic: str, qos, suffix: str = "intake", raw: bool = False):
     """(helper node, subscription) on ``topic`` that no executor spins: the owner takes the queued
-    messages in batches with :func:`drain` from a timer. Destroy the helper node with the owner."""
+    messages in batches with :func:`drain` from a timer (``raw``: as CDR bytes). Destroy the
+    helper node with the owner."""
     intake = rclpy.create_node(f"{node.get_name()}_{suffix}", context=node.context)
-    return intake, intake.create_subscription(msg_type, topic, lambda _m: None, qos)
+    return intake, intake.create_subscription(msg_type, topic, lambda _m: None, qos, raw=raw)

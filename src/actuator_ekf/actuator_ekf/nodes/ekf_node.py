@@ -20,6 +20,7 @@ from std_srvs.srv import Trigger
 
 from actuator_sim import ros_main
 from actuator_sim.channels import TOPIC_DIAGNOSTICS
+from actuator_sim.frame_codec import FrameDecoder
 from actuator_sim.ros_params import Param, config_defaults, declare
 
 from ..estimator import Tuning
@@ -83,6 +84,7 @@ class EkfNode(Node):
         self.last_bad = ""
         # batches every batch_period: the process wakes 100 times a second, not 1000
         self.intake, self.sub_meas = ros_main.measurement_intake(self)
+        self.decoder = FrameDecoder()
         self.create_timer(v["batch_period"], self._take_batch)
         self.create_subscription(JointState, TOPIC_GATING, self._on_gating, ros_main.latched_qos())
         self.pubs = {name: self.create_publisher(JointState, f"/ekf/{name}/estimates", 10)
@@ -116,10 +118,10 @@ class EkfNode(Node):
         self.intake.destroy_node()
         super().destroy_node()
 
-    def _on_measurement(self, msg: JointState) -> None:
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+    def _on_measurement(self, cdr: bytes) -> None:
         try:
-            if self.bank.process(stamp, msg.name, np.asarray(msg.position, dtype=float)):
+            stamp, names, values = self.decoder.decode(cdr)
+            if self.bank.process(stamp, names, values):
                 self.processed += 1
                 self._schedule()
         except ValueError as e:

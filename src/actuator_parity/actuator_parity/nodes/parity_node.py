@@ -24,7 +24,9 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from actuator_sim import ros_main
+from actuator_sim.bag_io import FrameSerializer
 from actuator_sim.channels import TOPIC_DIAGNOSTICS
+from actuator_sim.frame_codec import FrameDecoder
 from actuator_sim.parameters import DDV
 from actuator_sim.ros_params import Param, config_defaults, declare
 
@@ -80,7 +82,9 @@ class ParityNode(Node):
         self._apply_scale(v["threshold_scale"])
         self.design_seconds = time.perf_counter() - t0
         self.frame_names = frame_names(self.gen)
+        self.serializer = FrameSerializer(self.frame_names)
         self.intake, self.sub_meas = ros_main.measurement_intake(self)
+        self.decoder = FrameDecoder()
         self.create_timer(v["batch_period"], self._take_batch)
         self.create_subscription(JointState, TOPIC_PARITY_MODEL, self._on_model, ros_main.latched_qos())
         self.pub = self.create_publisher(JointState, TOPIC_RESIDUALS, 5000)
@@ -123,10 +127,10 @@ class ParityNode(Node):
     def _take_batch(self) -> None:
         ros_main.drain(self.sub_meas, self._on_measurement, limit=5000)
 
-    def _on_measurement(self, msg: JointState) -> None:
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+    def _on_measurement(self, cdr: bytes) -> None:
         try:
-            s = self.gen.process(stamp, msg.name, np.asarray(msg.position, dtype=float))
+            stamp, names, values = self.decoder.decode(cdr)
+            s = self.gen.process(stamp, names, values)
         except ValueError as e:
             self.bad_frames += 1
             if self.bad_frames == 1 or self.bad_frames % 1000 == 0:
@@ -138,9 +142,7 @@ class ParityNode(Node):
         self.processed += 1
         if self.processed % self.publish_every:
             return
-        out = JointState(name=self.frame_names, position=frame_values(s).tolist())
-        out.header.stamp = msg.header.stamp
-        self.pub.publish(out)
+        self.pub.publish(self.serializer(stamp, frame_values(s)))  # JointState as CDR bytes
 
     # -- re-design from /fdi/parity_model --------------------------------------------------
     def _on_model(self, msg: JointState) -> None:

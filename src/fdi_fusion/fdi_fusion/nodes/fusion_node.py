@@ -27,6 +27,7 @@ from std_srvs.srv import Trigger
 
 from actuator_sim import ros_main
 from actuator_sim.channels import TOPIC_DIAGNOSTICS
+from actuator_sim.frame_codec import FrameDecoder
 from actuator_sim.ros_params import Param, config_defaults, declare
 
 from ..catalog import COMPONENTS
@@ -83,8 +84,13 @@ class FusionNode(Node):
         q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE)
         for f in FILTERS:
             self.create_subscription(JointState, f"/ekf/{f}/estimates", lambda m, f=f: self._on_ekf(f, m), 100)
-        # residual frames (1 kHz) are taken in batches from a timer: one wake-up per batch
-        self.intake, self.sub_res = ros_main.batched_intake(self, JointState, "/parity/residuals", q)
+        # residual frames (1 kHz) are taken in batches from a timer: one wake-up per batch, as CDR
+        # bytes (a message object of ~100 channels would cost some 90 us to build per frame)
+        self.intake, self.sub_res = ros_main.batched_intake(self, JointState, "/parity/residuals", q, raw=True)
+        self.decoder = FrameDecoder()
+        self.bad_frames = 0
+        self.log_symptoms = bool(v["log_symptoms"])  # read per frame: kept here, updated on set
+        self.add_on_set_parameters_callback(self._on_set)
         self.create_timer(0.002, lambda: ros_main.drain(self.sub_res, self._on_parity, limit=5000))
         latched = ros_main.latched_qos()
         self.pub_decisions = self.create_publisher(DiagnosticArray, TOPIC_DECISIONS, latched)
@@ -135,17 +141,31 @@ class FusionNode(Node):
             self.core.update_ekf(name, t, names, values)
         self._maybe_publish()
 
-    def _on_parity(self, msg: JointState) -> None:
+    def _on_set(self, params):
+        from rcl_interfaces.msg import SetParametersResult
+        for p in params:
+            if p.name == "log_symptoms":
+                self.log_symptoms = bool(p.value)
+        return SetParametersResult(successful=True)
+
+    def _on_parity(self, cdr: bytes) -> None:
         self.last_rx["parity"] = time.monotonic()
+        try:
+            stamp_ns, names, values = self.decoder.decode(cdr)
+        except ValueError as e:
+            self.bad_frames += 1
+            if self.bad_frames == 1 or self.bad_frames % 1000 == 0:
+                self.get_logger().warning(f"ignoring residual frame ({self.bad_frames} so far): {e}")
+            return
         self.frames += 1
-        t = self._t(msg)
+        sec, nsec = divmod(stamp_ns, 1_000_000_000)
+        t = sec + nsec * 1e-9  # as _t() computes the EKF frames' times (same rounding: same order)
         if self._ekf_queue and self._ekf_queue[0][0] <= t:
             self._flush_ekf(t)
         if self.frames % self.parity_every:
             return
-        self.core.update_parity(t, msg.name, msg.position)
-        st = msg.header.stamp
-        self._latency_ms.append((time.time_ns() - (st.sec * 1_000_000_000 + st.nanosec)) * 1e-6)
+        self.core.update_parity(t, names, values)
+        self._latency_ms.append((time.time_ns() - stamp_ns) * 1e-6)
         self._maybe_publish()
 
     def latency(self) -> tuple[float, float, int] | None:
@@ -167,7 +187,7 @@ class FusionNode(Node):
 
     # -- outputs ---------------------------------------------------------------------------
     def _maybe_publish(self) -> None:
-        if self.get_parameter("log_symptoms").value:
+        if self.log_symptoms:
             active = tuple(sorted(self.core.evidence.active()))
             if active != self._symptoms:
                 self._symptoms = active
@@ -224,7 +244,7 @@ class FusionNode(Node):
 
     def _health(self, stale: list[str]) -> dict:
         values = {"decisions": len(self.core.decisions), "scheme": self.core.options.scheme,
-                  "stale": ", ".join(stale), "residual_frames": self.frames}
+                  "stale": ", ".join(stale), "residual_frames": self.frames, "bad_frames": self.bad_frames}
         lat = self.latency()
         if lat is not None:
             values.update({"parity_latency_ms_median": f"{lat[0]:.3f}", "parity_latency_ms_p99": f"{lat[1]:.3f}",
