@@ -88,14 +88,18 @@ SCENARIO_FAULTS = [
     [{"kind": "valve_friction", "magnitude": 5.0, "onset": 0.5}],
     [{"kind": "inner_leakage", "lane": 1, "magnitude": 50.0, "onset": 0.5}],
     [{"kind": "edge_wear", "lane": 2, "magnitude": 2e-5, "onset": 0.5}],
+    [{"kind": "sensor_hard", "lane": 3, "magnitude": 10.0, "onset": 0.5},
+     {"kind": "current_sensor", "lane": 1, "magnitude": 0.1, "onset": 0.8}],
+    [{"kind": "spool_sensor", "lane": 4, "magnitude": 1e-4, "onset": 0.5},
+     {"kind": "coil_voltage", "lane": 2, "magnitude": 3.0, "onset": 0.7, "ramp": 0.5}],
 ]
 
 
 @pytest.mark.parametrize("faults", SCENARIO_FAULTS, ids=lambda f: f[0]["kind"] if f else "healthy")
 def test_simulated_trajectory_equal_reference(faults):
     """2 s of the pilot profile, end stops and fast transients included: the compiled simulator
-    gives the reference measurements to rounding at every sample (the plant is contracting, so
-    rounding does not grow)."""
+    (sensors, electronics, integration in one kernel) gives the reference measurements at every
+    sample, and the same ground truth."""
     spec = {"duration": 2.0, "rate": 1000, "seed": 3, "faults": faults,
             "profile": [{"type": "pilot", "duration": 1.0, "amplitude": 0.015}, {"type": "step", "duration": 1.0,
                                                                                  "amplitude": 0.01, "period": 0.4}]}
@@ -108,3 +112,5 @@ def test_simulated_trajectory_equal_reference(faults):
     for c in range(out.shape[2]):  # per channel: volts, amperes and pascals
         assert close(out[0, :, c], out[1, :, c], 1e-8), c
     assert close(sims[0].x[7:11], sims[1].x[7:11], 1e-8)
+    assert sims[0].ground_truth() == sims[1].ground_truth() or close(np.array(sims[0].ground_truth()[1]),
+                                                                     np.array(sims[1].ground_truth()[1]), 1e-8)

@@ -45,6 +45,12 @@ class Electronics:
     def reset(self) -> None:
         self._y_prev = None
 
+    def kernel_gains(self) -> np.ndarray:
+        """The gains in the order of :mod:`actuator_sim.kernels.sample` (its compiled twin)."""
+        g = self.g
+        return np.array([g.ram_gain, g.spool_command_limit, g.spool_gain, g.spool_rate_gain, g.voltage_limit,
+                         g.nominal_scale, self.ff_gain, self.dt])
+
     def voltages(self, measurement: np.ndarray, demand: float) -> np.ndarray:
         """Coil voltages (V) for the next sample period from this sample's measurements."""
         g = self.g

@@ -66,6 +66,12 @@ class Simulator:
         self.transient_voltage_jump = 2.0  # V
         self.transient_refinement = 8
         self.transient_spool_speed = 0.02  # m/s (2 % of the stroke per ms)
+        if implementation == "compiled":  # the arrays of kernels.sample.step
+            self._k_gains = self.electronics.kernel_gains()
+            self._k_state = np.zeros(3)  # electronics: last spool measurement, has one, spool command
+            spec = self.sensors.spec
+            self._k_limits = (float(spec.spool_sensor_limit), float(spec.pressure_range[0]),
+                              float(spec.pressure_range[1]))
 
     @property
     def t(self) -> float:
@@ -96,6 +102,8 @@ class Simulator:
     # -- one sample -------------------------------------------------------------------------
     def step(self, demand: float | None = None) -> np.ndarray:
         """Measurement frame at t_k; advances the plant to t_k+1. Returns an internal buffer."""
+        if self.implementation == "compiled":
+            return self._step_compiled(demand)
         t = self.t
         self._update_parameters(t)
         m = self.measurement
@@ -108,6 +116,31 @@ class Simulator:
         u = self.electronics.voltages(m, x_cmd)
         m[_U] = u
         x = self.advance(self.x, u + sig.coil_voltage, self.params)
+        if not np.all(np.isfinite(x)):
+            raise SimulationError(f"plant state became non-finite at t = {t + self.dt:.6f} s "
+                                  f"(active faults: {self.active or 'none'})")
+        self.x = x
+        self.k += 1
+        return m
+
+    def _step_compiled(self, demand: float | None) -> np.ndarray:
+        """:meth:`step` with sensors, electronics and integration in one kernel call (the faults'
+        schedule, the profile and the noise stream stay here, so both paths draw the same noise)."""
+        t = self.t
+        self._update_parameters(t)
+        m = self.measurement
+        sig = self.signals
+        noise = self.sensors._noise()
+        if demand is not None:
+            self.profile.external = demand
+        x_cmd = self.profile.value(t)
+        lvdt_limit, p_low, p_high = self._k_limits
+        x = kernels.sample.step(self.x, m, noise, x_cmd, sig.current_offset, sig.spool_offset, sig.stuck,
+                                sig.coil_voltage, self._applied_prev, self._k_gains, self._k_state,
+                                np.array([self.transient_voltage_jump, self.transient_spool_speed,
+                                          float(self.transient_refinement)]),
+                                lvdt_limit, p_low, p_high, self.dt, self.scenario.substeps, *self._arrays(self.params))
+        self.electronics.spool_command = float(self._k_state[kernels.sample.SPOOL_COMMAND])
         if not np.all(np.isfinite(x)):
             raise SimulationError(f"plant state became non-finite at t = {t + self.dt:.6f} s "
                                   f"(active faults: {self.active or 'none'})")

@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..channels import MEASUREMENT_CHANNELS
 from ..parameters import CYLINDER, DDV
-from . import cylinder, ddv, plant
+from . import cylinder, ddv, plant, sample
 
 
 def check_layout() -> None:
@@ -24,6 +25,8 @@ def check_layout() -> None:
         if tuple(spec.names) != kernel.LAYOUT:
             raise RuntimeError(f"actuator_sim.kernels.{kernel.__name__.rsplit('.', 1)[1]}: parameter order changed "
                                f"({spec.names} != {kernel.LAYOUT}); update the kernel's indices and LAYOUT")
+    if tuple(MEASUREMENT_CHANNELS) != sample.LAYOUT:
+        raise RuntimeError("actuator_sim.kernels.sample: measurement channel order changed; update its LAYOUT")
 
 
 check_layout()
@@ -38,6 +41,12 @@ def warm() -> None:
     args = (p.ddv, p.cylinders[0], p.cylinders[1], p.ram, np.asarray(p.supply_pressure, dtype=float),
             np.asarray(p.return_pressure, dtype=float))
     plant.integrate(x, v, 1e-3, 2, True, *args)
+    from ..scenario import from_mapping
+    from ..simulator import Simulator
+    sim = Simulator(from_mapping({"duration": 0.01, "faults": [{"kind": "sensor_hard", "lane": 1, "magnitude": 0.0,
+                                                                "onset": 0.0}]}))
+    for _ in range(3):
+        sim.step()
     u = np.array([1.0, 1.0, 1.0, 1.0, 2e7])
     ddv.derivatives(x[:7], u, p.ddv)
     ddv.jacobian_state(x[:7], u, p.ddv)
