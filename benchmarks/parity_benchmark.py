@@ -4,10 +4,13 @@
     source ros2_ws/env.sh && python benchmarks/parity_benchmark.py [--repeats 5] [--seconds 3] [--live-seconds 10]
 
 Feeds the same simulated 1 kHz frames through ResidualGenerator.process() (the code path of
-parity_node: validation, window, residuals, statistics, alarms, levels) with one family enabled,
-then with all of them; prints the median cost per sample over the repeats, and the design time
-of the parity matrices (all families; a re-design from /fdi/parity_model costs the same).
-Target (issue 4): all families together at most 50 us per sample.
+parity_node: validation, window, residuals, statistics, alarms, levels, spool lanes) with one
+family enabled, then with all of them, for both implementations (GeneratorOptions.implementation:
+"numpy", the reference, and "compiled", the numba kernels of actuator_parity.kernels); prints
+the median cost per sample over the repeats side by side, their ratio, the cost of frame_values()
+per sample, and the design time of the parity matrices (all families; a re-design from
+/fdi/parity_model costs the same). Targets: all families at most 50 us per sample (issue 4);
+compiled at most 5 us per sample for every family.
 """
 
 from __future__ import annotations
@@ -18,19 +21,38 @@ import time
 
 from live import node_cpu  # benchmarks/live.py
 
+from actuator_parity import kernels
 from actuator_parity.design import FAMILIES, design
-from actuator_parity.generator import GeneratorOptions, ResidualGenerator
+from actuator_parity.generator import GeneratorOptions, ResidualGenerator, frame_values
 from actuator_parity.offline import simulate_frames
 from actuator_sim.channels import MEASUREMENT_CHANNELS
 
+IMPLEMENTATIONS = ("numpy", "compiled")
 
-def per_sample_us(d, frames, families) -> float:
-    gen = ResidualGenerator(d, {}, GeneratorOptions(families=families))
+
+def generator(d, families, implementation: str) -> ResidualGenerator:
+    return ResidualGenerator(d, {}, GeneratorOptions(families=families, implementation=implementation))
+
+
+def per_sample_us(d, frames, families, implementation: str) -> float:
+    """Microseconds per sample of process() over ``frames`` (a fresh generator)."""
+    gen = generator(d, families, implementation)
     names = MEASUREMENT_CHANNELS
     t0 = time.perf_counter()
     for k, f in enumerate(frames):
         gen.process(k * 1_000_000, names, f)
     return (time.perf_counter() - t0) / len(frames) * 1e6
+
+
+def frame_values_us(d, frames, implementation: str) -> float:
+    """Microseconds per sample of frame_values() (all families), on the samples of ``frames``."""
+    gen = generator(d, FAMILIES, implementation)
+    samples = [gen.process(k * 1_000_000, MEASUREMENT_CHANNELS, f) for k, f in enumerate(frames)]
+    samples = [s for s in samples if s is not None]
+    t0 = time.perf_counter()
+    for s in samples:
+        frame_values(s)
+    return (time.perf_counter() - t0) / len(samples) * 1e6
 
 
 def main() -> int:
@@ -39,6 +61,9 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=3.0)
     ap.add_argument("--live-seconds", type=float, default=0.0, help="also measure parity_node's CPU on a live stream")
     a = ap.parse_args()
+    t0 = time.perf_counter()
+    kernels.warm()  # numba's cache: a load when setup.sh filled it, else a compile
+    print(f"kernels.warm(): {time.perf_counter() - t0:.2f} s")
     frames, _ = simulate_frames({"duration": a.seconds, "seed": 3, "profile": {"type": "pilot", "amplitude": 0.01}})
     designs = []
     for _ in range(a.repeats):
@@ -46,16 +71,33 @@ def main() -> int:
         designs.append(d.design_seconds)
     print(f"design of all families: median {statistics.median(designs) * 1e3:.0f} ms over {a.repeats}")
     cases = [(f,) for f in FAMILIES] + [FAMILIES]
-    results = {c: [] for c in cases}
+    results = {(c, i): [] for c in cases for i in IMPLEMENTATIONS}
+    fv = {i: [] for i in IMPLEMENTATIONS}
     for _ in range(a.repeats):
         for c in cases:  # interleaved, so that machine noise hits every case alike
-            results[c].append(per_sample_us(d, frames, c))
+            for i in IMPLEMENTATIONS:
+                results[c, i].append(per_sample_us(d, frames, c, i))
+        for i in IMPLEMENTATIONS:
+            fv[i].append(frame_values_us(d, frames, i))
+    print(f"per-sample cost of process(), median of {a.repeats} runs over {len(frames)} samples (min in brackets)")
+    print(f"{'families':15s} {'numpy us':>16s} {'compiled us':>16s} {'ratio':>7s}")
+    med = {}
     for c in cases:
         label = "all families" if len(c) > 1 else c[0]
-        med = statistics.median(results[c])
-        print(f"{label:15s} {med:7.1f} us per sample (median of {a.repeats}; min {min(results[c]):.1f})")
-    med_all = statistics.median(results[FAMILIES])
-    print(f"target all families <= 50 us per sample: {'met' if med_all <= 50 else 'NOT met'} ({med_all:.1f} us)")
+        cols = []
+        for i in IMPLEMENTATIONS:
+            med[c, i] = statistics.median(results[c, i])
+            cols.append(f"{med[c, i]:7.1f} ({min(results[c, i]):6.1f})")
+        print(f"{label:15s} {cols[0]:>16s} {cols[1]:>16s} {med[c, 'numpy'] / med[c, 'compiled']:6.1f}x")
+    print("frame_values() per sample, all families: "
+          + ", ".join(f"{i} {statistics.median(fv[i]):.2f} us" for i in IMPLEMENTATIONS)
+          + " (compiled: the frame the kernel wrote)")
+    worst = max(med[c, "compiled"] for c in cases)
+    print(f"target compiled <= 5 us per sample, every family: {'met' if worst <= 5 else 'NOT met'} "
+          f"(worst {worst:.1f} us)")
+    med_all = med[FAMILIES, "compiled"]
+    print(f"target all families <= 50 us per sample (compiled): {'met' if med_all <= 50 else 'NOT met'} "
+          f"({med_all:.1f} us)")
     if a.live_seconds > 0:
         cpu = node_cpu("actuator_parity", "parity_node", a.live_seconds, 72)
         print(f"parity_node CPU on a live 1 kHz stream (all families, a residual frame per sample): {cpu:.2f} core")

@@ -6,6 +6,12 @@ always one contiguous slice and a sample costs one matrix-vector product (all li
 the interpolated nonlinear rows. Bad input never reaches the statistics: non-finite samples are
 rejected and counted, stamps that do not advance are dropped and counted, and a gap (missing
 samples) restarts the window, so that no residual is computed across it.
+
+Two implementations of the per-sample work (``GeneratorOptions.implementation``): ``"compiled"``
+(default), one call of the numba kernel :func:`actuator_parity.kernels.process_sample` per
+sample, and ``"numpy"``, the readable reference below that the kernels are tested against
+(tests/actuator_parity/test_kernels.py). Both keep their state in the same flat arrays
+(:class:`actuator_parity.kernels.Layout`), viewed here under the reference's names.
 """
 
 from __future__ import annotations
@@ -20,9 +26,14 @@ import numpy as np
 from actuator_sim.channels import COIL_CURRENTS, COIL_VOLTAGES, SPOOL_SENSORS
 from actuator_sim.parameters import COILS, DDV
 
+from . import kernels
 from .design import FAMILIES, SECONDARY, Design
 from .evaluation import RecursiveStatistics, Threshold
+from .kernels import DROPPED, NONFINITE, READY, SATURATED, SHORT_FRAME, STAMP_BACK, STAMP_GAP, STAMP_OK, process_sample
 from .linear_model import N_RAW, RAW_ONE
+
+IMPLEMENTATIONS = ("compiled", "numpy")
+_SAMPLE_FIELDS = ("raw", "mean", "var", "alarm_mean", "alarm_var", "level", "spool_offset", "spool_fit")
 
 
 @dataclass
@@ -35,9 +46,13 @@ class Counters:
     saturated: int = 0
 
 
-@dataclass
+@dataclass(slots=True)
 class Sample:
-    """Residuals of one sample (vectors over :attr:`ResidualGenerator.names`)."""
+    """Residuals of one sample (vectors over :attr:`ResidualGenerator.names`).
+
+    The compiled generator builds it from the residual frame its kernel wrote (:attr:`frame`,
+    :func:`frame_names` order, see :meth:`of_frame`): the fields are then views of that frame,
+    made on first access; the numpy reference builds it from the fields (``frame`` None)."""
 
     stamp_ns: int
     raw: np.ndarray
@@ -50,6 +65,37 @@ class Sample:
     # per lane (4, 4): slope, intercept (V), spread of the others' median (V) and rms residual (V) of
     # the line fit of yS_j against the others' median
     spool_fit: np.ndarray
+    frame: np.ndarray | None = None  # the /parity/residuals values, when the generator wrote them
+    # (number of residuals, of secondary levels) of ``frame`` while the fields are not read from it yet
+    _layout: tuple[int, int] | None = field(default=None, init=False, repr=False, compare=False)
+
+    @classmethod
+    def of_frame(cls, stamp_ns: int, frame: np.ndarray, layout: tuple[int, int]) -> Sample:
+        """A sample whose fields are read from ``frame`` when first used (``layout``: number of
+        residuals and of secondary levels); costs an object, not nine arrays."""
+        s = _new(cls)
+        s.stamp_ns, s.frame, s._layout = stamp_ns, frame, layout
+        return s
+
+    def __getattr__(self, name: str) -> np.ndarray:  # only reached for the unset fields of an of_frame sample
+        if name not in _SAMPLE_FIELDS or self._layout is None:
+            raise AttributeError(name)
+        frame, (n, n_levels) = self.frame, self._layout
+        per = frame[:5 * n].reshape(n, 5)
+        k = 5 * n + n_levels
+        self.raw, self.mean, self.var = per[:, 0], per[:, 1], per[:, 2]
+        self.alarm_mean, self.alarm_var = per[:, 3] != 0.0, per[:, 4] != 0.0
+        self.level, self.spool_offset, self.spool_fit = frame[5 * n:k], frame[k:k + 4], frame[k + 4:].reshape(4, 4)
+        self._layout = None
+        return getattr(self, name)
+
+
+_new = object.__new__
+
+
+def _check_implementation(name: str) -> None:
+    if name not in IMPLEMENTATIONS:
+        raise ValueError(f"implementation: must be one of {', '.join(IMPLEMENTATIONS)}, got {name!r}")
 
 
 @dataclass
@@ -68,6 +114,11 @@ class GeneratorOptions:
     sample_time: float = 1.0e-3
     gap_factor: float = 1.5  # a stamp step above gap_factor*Ts is a gap
     saturation: float = 9.95  # V: LVDT signals beyond are counted as saturated
+    # "compiled": the numba kernels (actuator_parity.kernels); "numpy": the reference implementation
+    implementation: str = "compiled"
+
+    def __post_init__(self) -> None:
+        _check_implementation(self.implementation)
 
 
 # the coil resistances R_C1..R_C4 in a DDV parameter vector (Design.parameters)
@@ -91,6 +142,8 @@ class ResidualGenerator:
         unknown = set(o.families) - set(FAMILIES)
         if unknown or not o.families:
             raise ValueError(f"unknown or no residual families {sorted(unknown)}; known: {', '.join(FAMILIES)}")
+        _check_implementation(o.implementation)
+        self._compiled = o.implementation == "compiled"
         self.families = tuple(f for f in FAMILIES if f in o.families)
         self.names: tuple[str, ...] = tuple(f"{f}.{n}" for f in self.families for n in design.names[f])
         self.family_of = np.array([f for f in self.families for _ in design.names[f]])
@@ -99,25 +152,38 @@ class ResidualGenerator:
         self.counters = Counters()
         self._lock = threading.Lock()
         self._pending: Design | None = None
+        self.window = design.window
+        # parameters and state in the kernel's flat arrays; the attributes below are views of them
+        n_nonlinear = len(design.names["nonlinear"]) if "nonlinear" in self.families else 0
+        self._layout = lay = kernels.Layout(self.window, len(self.names), len(self.names) - n_nonlinear,
+                                            "secondary" in self.families)
+        self._index, self._param, self._state = lay.index(), lay.param(), lay.state()
+        self._frame_layout = (len(self.names), lay.n_levels)
+        self._frame = np.empty(lay.frame_size)  # the next sample's residual frame (compiled)
+        self.stats.mean, self.stats.var = lay.view(self._state, "mean"), lay.view(self._state, "var")
+        lay.view(self._param, "gain")[:] = self.stats.gain
+        self.mean_limit = lay.view(self._param, "mean_limit")
+        self.var_limit = lay.view(self._param, "var_limit")
+        self._r_delta = lay.view(self._state, "r_delta")  # correction in use: plant minus design resistance (ohm)
         self._install(design)
         self.set_thresholds(thresholds or {})
-        self.window = design.window
-        self._buf = np.zeros((2 * self.window, N_RAW))
+        self._buf = lay.view(self._state, "buf").reshape(2 * self.window, N_RAW)
         self._buf[:, RAW_ONE] = 1.0
         self._pos = 0
         self._filled = 0
         self._last_stamp: int | None = None
+        self._gap_ns = o.gap_factor * o.sample_time * 1e9
         self._frame_names: tuple[str, ...] | None = None
         self._cols = np.zeros(0, dtype=int)
-        self._offset = np.zeros(4)
+        self._offset = lay.view(self._state, "offset")
         self._r_target: np.ndarray | None = None  # coil resistances of the plant (EKF, via the fusion)
-        self._r_delta = np.zeros(COILS)  # correction in use: plant minus design resistance (ohm)
-        self._fit_sums = np.zeros((6, 4))  # weighted sums of 1, m, m^2, yS, m*yS, yS^2 per lane (m: others' median)
+        # weighted sums of 1, m, m^2, yS, m*yS, yS^2 per lane (m: others' median)
+        self._fit_sums = lay.view(self._state, "fit_sums").reshape(kernels.N_FIT, COILS)
         self._fit_term = np.ones((6, 4))
-        self._fit_line = np.array([np.ones(4), np.zeros(4)])  # last slope and intercept
-        n_sec = len(SECONDARY)
-        self._level_num = np.zeros(n_sec)
-        self._level_den = np.zeros(n_sec)
+        self._fit_line = lay.view(self._state, "fit_line").reshape(2, COILS)  # last slope and intercept
+        self._fit_line[0] = 1.0
+        self._level_num = lay.view(self._state, "level_num")
+        self._level_den = lay.view(self._state, "level_den")
 
     # -- design and thresholds ------------------------------------------------------------
     def _install(self, d: Design) -> None:
@@ -146,14 +212,36 @@ class ResidualGenerator:
         self._node0 = float(d.nonlinear_nodes[0])
         self._node_step = float(d.nonlinear_nodes[1] - d.nonlinear_nodes[0])
         self._vf = d.friction_velocity
+        self._pack(d)
+
+    def _pack(self, d: Design) -> None:
+        """The installed design and the options in the kernel's ``index``, ``param`` and columns."""
+        lay, ix, par, o = self._layout, self._index, self._param, self.options
+        self._columns = kernels.design_columns(self._lin, self._nl)
+        ix[kernels.N_LIN_ROWS] = len(self._lin_rows)
+        ix[kernels.N_NODES] = 0 if self._nl is None else self._nl.shape[0]
+        lay.view(ix, "lin_pos")[:] = self._lin_pos
+        lay.view(ix, "nl_pos")[:] = self._nl_pos
+        lay.view(ix, "sec_pos")[:] = self._sec_pos
+        lay.view(par, "r_design")[:] = self._r_design
+        lay.view(par, "r_step")[:] = self._r_step
+        lay.view(par, "level_gain")[:] = d.level_gain[:lay.n_levels]
+        par[kernels.P_OFFSET_FORGETTING] = o.offset_forgetting
+        par[kernels.P_FIT_FORGETTING] = o.fit_forgetting
+        par[kernels.P_FIT_RESTART] = o.fit_restart
+        par[kernels.P_LEVEL_FORGETTING] = o.level_forgetting
+        par[kernels.P_SATURATION] = o.saturation
+        par[kernels.P_NODE0] = self._node0
+        par[kernels.P_NODE_STEP] = self._node_step
+        par[kernels.P_FRICTION_VELOCITY] = self._vf
 
     def set_thresholds(self, thresholds: dict[str, Threshold]) -> None:
         """Alarm limits by residual name (``family.residual``); residuals without one never alarm."""
         unknown = set(thresholds) - set(self.names)
         if unknown:
             raise ValueError(f"thresholds for unknown residual(s) {sorted(unknown)}")
-        self.mean_limit = np.array([thresholds[n].mean_limit if n in thresholds else math.inf for n in self.names])
-        self.var_limit = np.array([thresholds[n].variance_limit if n in thresholds else math.inf for n in self.names])
+        self.mean_limit[:] = [thresholds[n].mean_limit if n in thresholds else math.inf for n in self.names]
+        self.var_limit[:] = [thresholds[n].variance_limit if n in thresholds else math.inf for n in self.names]
 
     def request_redesign(self, design: Design) -> None:
         """Install ``design`` at the next sample boundary (thread safe; the window is kept)."""
@@ -174,6 +262,8 @@ class ResidualGenerator:
             raise ValueError(f"coil resistances must be 4 finite positive values (ohm), got {resistances!r}")
         with self._lock:
             self._r_target = r.copy()
+            self._layout.view(self._param, "r_target")[:] = r
+            self._param[kernels.P_CORRECT] = 1.0  # after the target: a kernel call never sees a partial one
             r_design = self._r_design
         limit = self.options.redesign_threshold  # 0: every model is re-designed
         return limit <= 0.0 or bool(np.max(np.abs(r / r_design - 1.0)) > limit)
@@ -181,6 +271,7 @@ class ResidualGenerator:
     def reset(self) -> None:
         self.stats.reset()
         self._filled = 0
+        self._index[kernels.FILLED] = 0
         self._last_stamp = None
         self._level_num[:] = 0.0
         self._level_den[:] = 0.0
@@ -198,7 +289,48 @@ class ResidualGenerator:
             self.counters.redesigns += 1
         if names is not self._frame_names and tuple(names) != self._frame_names:
             self._cols = channel_indices(names)
+            self._layout.view(self._index, "cols")[:] = self._cols
             self._frame_names = tuple(names)
+        if not self._compiled:
+            return self._process_numpy(stamp_ns, values)
+        # compiled: one kernel call; the stamp checks and the counters stay here
+        last = self._last_stamp
+        if last is None:
+            check = STAMP_OK
+        else:
+            dt = stamp_ns - last
+            check = STAMP_OK if 0 < dt <= self._gap_ns else STAMP_BACK if dt <= 0 else STAMP_GAP
+        v = np.asarray(values, dtype=np.float64)
+        if not v.flags.carray or v.ndim != 1:  # the compiled signature: 1-d, C-contiguous, aligned, writeable
+            if v.ndim != 1:
+                raise ValueError(f"a measurement frame is one vector of values, got shape {v.shape}")
+            v = v.copy()
+        frame = self._frame
+        status = process_sample(v, check, self._columns, self._index, self._param, self._state, frame)
+        c = self.counters
+        if status < 0:
+            if status == NONFINITE:
+                c.rejected_nonfinite += 1
+            elif status == DROPPED:
+                c.dropped_stamps += 1
+            elif status == SHORT_FRAME:
+                raise ValueError(f"measurement frame has {v.size} values for {len(self._frame_names)} channel names")
+            return None
+        if check == STAMP_GAP:
+            c.gaps += 1
+        self._last_stamp = stamp_ns
+        c.accepted += 1
+        if status & SATURATED:
+            c.saturated += 1
+        if not status & READY:
+            return None
+        self._frame = np.empty(frame.size)
+        s = _new(Sample)  # Sample.of_frame, inlined
+        s.stamp_ns, s.frame, s._layout = stamp_ns, frame, self._frame_layout
+        return s
+
+    def _process_numpy(self, stamp_ns: int, values: np.ndarray) -> Sample | None:
+        """The reference implementation of :meth:`process` after the re-design and the frame names."""
         raw = np.asarray(values, dtype=float)[self._cols]
         if self._r_target is not None:
             self._r_delta += np.clip(self._r_target - self._r_design - self._r_delta, -self._r_step, self._r_step)
@@ -252,7 +384,7 @@ class ResidualGenerator:
         rank[order] = np.arange(4)
         m = np.where(rank < 2, s[2], s[1])
         lam = self.options.offset_forgetting
-        self._offset = lam * self._offset + (1.0 - lam) * (ys - m)
+        self._offset[:] = lam * self._offset + (1.0 - lam) * (ys - m)
         term, sums, line = self._fit_term, self._fit_sums, self._fit_line
         jumped = (sums[0] > 20.0) & (np.abs(ys - line[0] * m - line[1]) > self.options.fit_restart)
         if jumped.any():
@@ -311,6 +443,10 @@ def frame_names(gen: ResidualGenerator) -> list[str]:
 
 
 def frame_values(s: Sample) -> np.ndarray:
-    """Values of one sample's /parity/residuals frame (alarm flags as 0/1)."""
+    """Values of one sample's /parity/residuals frame (alarm flags as 0/1): the frame the compiled
+    kernel wrote (the sample's own array: do not modify it), else assembled from the fields; the
+    assembly below is the definition (the kernel's frame equals it, tests/actuator_parity/test_kernels.py)."""
+    if s.frame is not None:
+        return s.frame
     per_residual = np.column_stack((s.raw, s.mean, s.var, s.alarm_mean, s.alarm_var)).reshape(-1)
     return np.concatenate((per_residual, s.level, s.spool_offset, s.spool_fit.reshape(-1)))
