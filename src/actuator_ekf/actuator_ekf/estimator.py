@@ -244,7 +244,7 @@ class ParameterEKF:
         """Process one sample: ``z`` measured outputs at the stamp, ``u`` the inputs held from the
         stamp on (used for the next prediction). Returns True when the sample was used."""
         h = self.health
-        if not (np.isfinite(z).all() and np.isfinite(u).all()):
+        if not kernels.all_finite(z, u):
             h.rejected_nonfinite += 1
             return False
         if self.t_ns is not None and stamp_ns <= self.t_ns:
@@ -433,6 +433,5 @@ class ParameterEKF:
                     return
             else:
                 self._over_since = None
-        d = self.ekf.P.flat[self._diag]
-        if not (d.min() > 0.0 and np.isfinite(d.sum() + self.ekf.x.sum())):
+        if not kernels.covariance_healthy(self.ekf.P, self.ekf.x):
             self.reset("covariance lost positive definiteness or the state became non-finite")

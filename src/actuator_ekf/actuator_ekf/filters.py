@@ -71,7 +71,7 @@ class FilterBank:
         for name, f in self.filters.items():
             if name == "ddv":
                 z, u = fm.ddv(values)
-                self.excitation[name].update(float(np.mean(u[:COILS])), dt)
+                self.excitation[name].update((float(u[0]) + float(u[1]) + float(u[2]) + float(u[3])) / 4.0, dt)
             else:
                 if spool is None:
                     spool = fm.spool_position(values, self.sensor_valid[COILS:])

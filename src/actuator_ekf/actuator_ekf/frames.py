@@ -22,6 +22,8 @@ class FrameMap:
         if missing:
             raise ValueError(f"measurement frame lacks channel(s) {', '.join(missing)}")
         self.u = [idx[n] for n in COIL_VOLTAGES]
+        self._u = np.array(self.u)
+        self._z = np.array([idx[n] for n in COIL_CURRENTS + SPOOL_SENSORS])  # DDV outputs in one index
         self.i = [idx[n] for n in COIL_CURRENTS]
         self.ys = [idx[n] for n in SPOOL_SENSORS]
         self.p = [[idx[f"pA{j}"], idx[f"pB{j}"]] for j in (1, 2)]
@@ -31,16 +33,19 @@ class FrameMap:
 
     def ddv(self, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(z, u) of the DDV filter: z = [i1..i4, yS1..yS4], u = [U1..U4, mean(pS - pR)]."""
-        z = np.concatenate((v[self.i], v[self.ys]))
-        dp = 0.5 * (v[self.sup[0][0]] - v[self.sup[0][1]] + v[self.sup[1][0]] - v[self.sup[1][1]])
-        return z, np.append(v[self.u], dp)
+        u = np.empty(COILS + 1)
+        u[:COILS] = v[self._u]
+        u[COILS] = 0.5 * (v[self.sup[0][0]] - v[self.sup[0][1]] + v[self.sup[1][0]] - v[self.sup[1][1]])
+        return v[self._z], u
 
     def spool_position(self, v: np.ndarray, valid: np.ndarray | None = None) -> float:
         """Spool position (m) for the cylinder filters: mid-value of the valid LVDT lanes."""
-        ys = v[self.ys] if valid is None else v[self.ys][valid[:COILS]]
-        if ys.size == 0:
+        ys = sorted(float(v[k]) for j, k in enumerate(self.ys) if valid is None or valid[j])
+        n = len(ys)
+        if n == 0:
             return float("nan")
-        return float(np.median(ys)) / self.scale
+        mid = ys[n // 2] if n % 2 else (ys[n // 2 - 1] + ys[n // 2]) / 2.0  # = numpy.median
+        return mid / self.scale
 
     def cylinder(self, v: np.ndarray, system: int, spool: float) -> tuple[np.ndarray, np.ndarray]:
         """(z, u) of cylinder system ``system`` (1 or 2): z = [pA, pB], u = [y, xdot, x, pS, pR]."""

@@ -43,6 +43,31 @@ W_DT, W_STALE, W_VALID = 0, 1, 2
 
 
 @njit(cache=True)
+def all_finite(z: np.ndarray, u: np.ndarray) -> bool:
+    """Every entry of both vectors finite (one call instead of four numpy reductions)."""
+    for v in z:
+        if not np.isfinite(v):
+            return False
+    for v in u:
+        if not np.isfinite(v):
+            return False
+    return True
+
+
+@njit(cache=True)
+def covariance_healthy(P: np.ndarray, xi: np.ndarray) -> bool:
+    """P's diagonal positive and P's diagonal and the state finite (ParameterEKF._check)."""
+    s = 0.0
+    for k in range(P.shape[0]):
+        if not P[k, k] > 0.0:
+            return False
+        s += P[k, k]
+    for v in xi:
+        s += v
+    return np.isfinite(s)
+
+
+@njit(cache=True)
 def _params(nominal: np.ndarray, est: np.ndarray, x: np.ndarray, nd: int) -> np.ndarray:
     """The model's parameter vector: nominal values with the estimated entries from the state."""
     p = nominal.copy()
