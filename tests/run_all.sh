@@ -2,9 +2,22 @@
 # The project's test command (README): set-up, lint, unit tests, launch-free integration tests,
 # the CI-sized evaluation suite with its thresholds.
 # Works on a fresh clone: ros2_ws/setup.sh installs everything it needs.
+#
+#   bash tests/run_all.sh            the test command (README; CI runs it)
+#   bash tests/run_all.sh --busy     the same with one core kept busy by a spinning process the
+#                                    whole time: the live tests assert in sample time and must
+#                                    pass on a busy machine too
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
+if [ "${1:-}" = "--busy" ]; then
+  python3 -c 'while True: pass' &
+  burner=$!
+  trap 'kill "$burner" 2>/dev/null' EXIT
+  echo "== one core kept busy (pid $burner) for the whole run"
+elif [ -n "${1:-}" ]; then
+  echo "usage: bash tests/run_all.sh [--busy]" >&2; exit 2
+fi
 "$ROOT/ros2_ws/setup.sh" || { echo "setup failed"; exit 1; }
 # shellcheck disable=SC1091
 source "$ROOT/ros2_ws/env.sh"

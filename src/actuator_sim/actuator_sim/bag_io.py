@@ -17,6 +17,7 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.rosbag2.metadata import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.typesys import Stores, get_typestore
 
+from .frame_codec import FrameDecoder, FrameError
 from .mcap_salvage import StorageDamaged, salvage_messages
 
 JOINT_STATE = "sensor_msgs/msg/JointState"
@@ -83,7 +84,7 @@ class FrameSerializer:
 class Frame:
     stamp_ns: int  # header.stamp
     received_ns: int  # bag timestamp
-    names: list[str]
+    names: Sequence[str]  # one tuple object for all frames of one channel layout
     values: np.ndarray
 
     def as_dict(self) -> dict[str, float]:
@@ -161,6 +162,16 @@ def _deserialize_frame(raw: bytes, t_ns: int) -> Frame:
     return Frame(st.sec * 1_000_000_000 + st.nanosec, t_ns, list(msg.name), np.asarray(msg.position))
 
 
+def _frames(decoder: FrameDecoder, raw: bytes, t_ns: int) -> Frame:
+    """A frame by the lean decoder (the live nodes' path, some 20x faster than building the
+    message); what it refuses (big-endian CDR, another layout) goes through rosbags."""
+    try:
+        stamp, names, values = decoder.decode(raw)
+    except FrameError:
+        return _deserialize_frame(raw, t_ns)
+    return Frame(stamp, t_ns, names, values)
+
+
 def damaged_mcap(path: str | Path) -> Path | None:
     """The MCAP storage file of a bag directory that rosbags cannot open (None: not that case)."""
     path = Path(path)
@@ -190,12 +201,13 @@ def read_frames(path: str | Path, topic: str, salvage: bool = False) -> Iterator
     rosbags cannot open (truncated) is read record by record up to the damage, where
     :class:`~actuator_sim.mcap_salvage.StorageDamaged` is raised."""
     storage = damaged_mcap(path) if salvage else None
+    decoder = FrameDecoder()
     if storage is not None:
         for t, msgtype, t_ns, raw in salvage_messages(storage):
             if t == topic:
                 if msgtype != JOINT_STATE:
                     raise BagError(f"{path}: {topic} has type {msgtype}, expected {JOINT_STATE}")
-                yield _deserialize_frame(raw, t_ns)
+                yield _frames(decoder, raw, t_ns)
         return
     reader = open_reader(path)
     try:
@@ -206,7 +218,7 @@ def read_frames(path: str | Path, topic: str, salvage: bool = False) -> Iterator
         if conns[0].msgtype != JOINT_STATE:
             raise BagError(f"{path}: {topic} has type {conns[0].msgtype}, expected {JOINT_STATE}")
         for _conn, t_ns, raw in reader.messages(connections=conns):
-            yield _deserialize_frame(raw, t_ns)
+            yield _frames(decoder, raw, t_ns)
     finally:
         reader.close()
 
