@@ -21,6 +21,11 @@ def radau(x, voltages, params, dt):
 
 
 class RadauSimulator(Simulator):
+    """The simulator's Python path (numpy sensors and electronics) with Radau as the integrator."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, implementation="numpy", **kwargs)
+
     def advance(self, x, applied, params):
         return radau(x, applied, params, self.dt)
 
