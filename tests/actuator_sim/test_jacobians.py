@@ -34,13 +34,19 @@ DDV_POINTS = [
 ]
 
 
-@pytest.mark.parametrize("y,yd,dpsi", DDV_POINTS)
-def test_ddv_jacobians(y, yd, dpsi):
+def ddv_point(y, yd, dpsi):
+    """(x, u, p) at one of DDV_POINTS: off-nominal parameters, unequal coil fluxes and voltages."""
     p = DDV.vector(coil_resistance_2=7.0, sensor_bias_3=0.2, sensor_scale_4=1.1e4)
     x, u = ddv.equilibrium(float(np.clip(y, -9e-4, 9e-4)), 2.0e7, p)
     x[ddv.I_Y], x[ddv.I_YDOT] = y, yd
     x[:4] += dpsi * np.array([1.0, -0.5, 0.3, 0.0])
     u[:4] += np.array([1.0, -2.0, 0.5, 3.0])
+    return x, u, p
+
+
+@pytest.mark.parametrize("y,yd,dpsi", DDV_POINTS)
+def test_ddv_jacobians(y, yd, dpsi):
+    x, u, p = ddv_point(y, yd, dpsi)
     assert_close(ddv.jacobian_state(x, u, p), numeric(lambda z: ddv.derivatives(z, u, p), x))
     assert_close(ddv.jacobian_input(x, u, p), numeric(lambda z: ddv.derivatives(x, z, p), u))
     Jp = ddv.jacobian_params(x, u, p)

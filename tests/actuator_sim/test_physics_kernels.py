@@ -7,7 +7,7 @@ trajectory, faults included.
 
 import numpy as np
 import pytest
-from test_jacobians import CYL_POINTS, DDV_POINTS
+from test_jacobians import CYL_POINTS, DDV_POINTS, ddv_point
 
 from actuator_sim import cylinder, ddv, kernels, plant
 from actuator_sim.integrator import ros2_integrate
@@ -27,11 +27,7 @@ def close(a, b, rtol=RTOL):
 
 @pytest.mark.parametrize("y,yd,dpsi", DDV_POINTS)
 def test_ddv_kernels_equal_reference(y, yd, dpsi):
-    p = DDV.vector(coil_resistance_2=7.0, sensor_bias_3=0.2, sensor_scale_4=1.1e4)
-    x, u = ddv.equilibrium(float(np.clip(y, -9e-4, 9e-4)), 2.0e7, p)
-    x[ddv.I_Y], x[ddv.I_YDOT] = y, yd
-    x[:4] += dpsi * np.array([1.0, -0.5, 0.3, 0.0])
-    u[:4] += np.array([1.0, -2.0, 0.5, 3.0])
+    x, u, p = ddv_point(y, yd, dpsi)
     k = kernels.ddv
     assert close(k.derivatives(x, u, p), ddv.derivatives(x, u, p))
     assert close(k.jacobian_state(x, u, p), ddv.jacobian_state(x, u, p))

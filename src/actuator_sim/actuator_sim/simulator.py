@@ -63,6 +63,7 @@ class Simulator:
         self.signals = faults_mod.SignalFaults()
         self.active: dict[str, float] = {}
         self._applied_prev = np.zeros(COILS)
+        # (the transient settings are read at construction by the compiled path)
         self.transient_voltage_jump = 2.0  # V
         self.transient_refinement = 8
         self.transient_spool_speed = 0.02  # m/s (2 % of the stroke per ms)
@@ -72,6 +73,8 @@ class Simulator:
             spec = self.sensors.spec
             self._k_limits = (float(spec.spool_sensor_limit), float(spec.pressure_range[0]),
                               float(spec.pressure_range[1]))
+            self._k_transients = np.array([self.transient_voltage_jump, self.transient_spool_speed,
+                                           float(self.transient_refinement)])
 
     @property
     def t(self) -> float:
@@ -102,51 +105,39 @@ class Simulator:
     # -- one sample -------------------------------------------------------------------------
     def step(self, demand: float | None = None) -> np.ndarray:
         """Measurement frame at t_k; advances the plant to t_k+1. Returns an internal buffer."""
-        if self.implementation == "compiled":
-            return self._step_compiled(demand)
         t = self.t
         self._update_parameters(t)
-        m = self.measurement
-        sig = self.signals
-        self.sensors.measure(self.x, self.params, m, sig.current_offset, sig.spool_offset, sig.stuck)
         if demand is not None:
             self.profile.external = demand
-        x_cmd = self.profile.value(t)
+        x_cmd = self.profile.value(t)  # the profile and the sensor noise draw from separate generators
+        x = self._sample_compiled(x_cmd) if self.implementation == "compiled" else self._sample_numpy(x_cmd)
+        if not np.all(np.isfinite(x)):
+            raise SimulationError(f"plant state became non-finite at t = {t + self.dt:.6f} s "
+                                  f"(active faults: {self.active or 'none'})")
+        self.x = x
+        self.k += 1
+        return self.measurement
+
+    def _sample_numpy(self, x_cmd: float) -> np.ndarray:
+        """Sensors at t_k into the measurement, electronics, plant state at t_k+1 (the reference)."""
+        m, sig = self.measurement, self.signals
+        self.sensors.measure(self.x, self.params, m, sig.current_offset, sig.spool_offset, sig.stuck)
         m[MEASUREMENT_INDEX["x_cmd"]] = x_cmd
         u = self.electronics.voltages(m, x_cmd)
         m[_U] = u
-        x = self.advance(self.x, u + sig.coil_voltage, self.params)
-        if not np.all(np.isfinite(x)):
-            raise SimulationError(f"plant state became non-finite at t = {t + self.dt:.6f} s "
-                                  f"(active faults: {self.active or 'none'})")
-        self.x = x
-        self.k += 1
-        return m
+        return self.advance(self.x, u + sig.coil_voltage, self.params)
 
-    def _step_compiled(self, demand: float | None) -> np.ndarray:
-        """:meth:`step` with sensors, electronics and integration in one kernel call (the faults'
-        schedule, the profile and the noise stream stay here, so both paths draw the same noise)."""
-        t = self.t
-        self._update_parameters(t)
-        m = self.measurement
+    def _sample_compiled(self, x_cmd: float) -> np.ndarray:
+        """:meth:`_sample_numpy` as one call of :func:`actuator_sim.kernels.sample.step` (the
+        noise row is drawn here, from the same stream)."""
         sig = self.signals
-        noise = self.sensors._noise()
-        if demand is not None:
-            self.profile.external = demand
-        x_cmd = self.profile.value(t)
         lvdt_limit, p_low, p_high = self._k_limits
-        x = kernels.sample.step(self.x, m, noise, x_cmd, sig.current_offset, sig.spool_offset, sig.stuck,
-                                sig.coil_voltage, self._applied_prev, self._k_gains, self._k_state,
-                                np.array([self.transient_voltage_jump, self.transient_spool_speed,
-                                          float(self.transient_refinement)]),
-                                lvdt_limit, p_low, p_high, self.dt, self.scenario.substeps, *self._arrays(self.params))
+        x = kernels.sample.step(self.x, self.measurement, self.sensors._noise(), x_cmd, sig.current_offset,
+                                sig.spool_offset, sig.stuck, sig.coil_voltage, self._applied_prev, self._k_gains,
+                                self._k_state, self._k_transients, lvdt_limit, p_low, p_high, self.dt,
+                                self.scenario.substeps, *self._arrays(self.params))
         self.electronics.spool_command = float(self._k_state[kernels.sample.SPOOL_COMMAND])
-        if not np.all(np.isfinite(x)):
-            raise SimulationError(f"plant state became non-finite at t = {t + self.dt:.6f} s "
-                                  f"(active faults: {self.active or 'none'})")
-        self.x = x
-        self.k += 1
-        return m
+        return x
 
     def advance(self, x: np.ndarray, applied: np.ndarray, params: plant.PlantParameters) -> np.ndarray:
         """Plant state one sample later with ``applied`` coil voltages held.
