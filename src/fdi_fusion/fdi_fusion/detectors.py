@@ -106,7 +106,10 @@ def chi_square_median_limit(window: int, dof: int, false_alarm_probability: floa
 
 
 class Confirmation:
-    """Debounce: on after the raw test held for ``on_time`` s, off after ``off_time`` s without it."""
+    """Debounce: on after the raw test held for ``on_time`` s, off after ``off_time`` s without it.
+
+    While on, ``first_seen`` is set, so a raw test that holds only moves ``since``; while off with
+    ``first_seen`` None, a raw test that fails changes nothing (the evidence skips both updates)."""
 
     def __init__(self, on_time: float, off_time: float) -> None:
         self.on_time, self.off_time = on_time, off_time

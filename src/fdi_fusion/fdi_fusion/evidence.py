@@ -6,12 +6,20 @@ parity symptoms ``P.<residual>`` come from the residual frames' alarm flags (the
 already tests each statistic at P_fa 1e-7 per sample). Every symptom goes through a
 :class:`~fdi_fusion.detectors.Confirmation` and records when it was first confirmed, its last
 value (for the magnitude) and which method saw it.
+
+Per residual frame (1 kHz) the work is kept small: the frame's columns are resolved to index
+plans once per column layout, a symptom whose Confirmation is off with its raw test False is not
+touched (its update would change nothing), and :attr:`Evidence.version` counts the changes of the
+active set, so :meth:`Evidence.active` and the decision core rebuild only when a symptom flipped.
+``Evidence(reference=True)`` keeps the straightforward per-frame code as the reference.
 """
 
 from __future__ import annotations
 
+import math
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -95,6 +103,10 @@ def ekf_tests(o: EvidenceOptions) -> dict[str, list[tuple[str, ParameterTest]]]:
     return out
 
 
+_OVERLAP = tuple(f"overlap_{k}" for k in range(1, 5))
+_OVERLAP_SD = tuple(f"overlap_{k}.sd" for k in range(1, 5))
+_OVERLAP_SUPPORT = tuple(f"overlap_{k}.support" for k in range(1, 5))
+
 # parity residuals used as evidence (the families whose signatures are measured in docs/parity.md)
 PARITY_EVIDENCE = {
     "P.u": "nonlinear.u_independent", "P.yx": "nonlinear.yx_independent", "P.yi": "nonlinear.yi_independent",
@@ -103,11 +115,68 @@ PARITY_EVIDENCE = {
 }
 
 
+@dataclass(frozen=True)
+class _ParityPlan:
+    """Where a residual frame of one column layout keeps what the evidence reads."""
+
+    names: tuple[str, ...]
+    # (symptom, its confirmation, alarm_mean, alarm_var, level or -1)
+    alarms: tuple[tuple[Symptom, Confirmation, int, int, int], ...]
+    # per lane (P.Skf, P.stuck, slope, intercept, spread, residual); None when a lane's fit is missing
+    fit: tuple[tuple[Symptom, Symptom, int, int, int, int], ...] | None
+
+
+class _Levels(Mapping[str, float]):
+    """The levels of the latest residual frame, read from its values where asked (the frame's
+    level columns by name) instead of copied into a dict per frame; levels of an earlier column
+    layout that the current one lacks keep their last value, as in the reference dict."""
+
+    __slots__ = ("base", "idx", "vals")
+
+    def __init__(self) -> None:
+        self.base: dict[str, float] = {}
+        self.idx: dict[str, int] = {}
+        self.vals: list[float] = []
+
+    def relayout(self, idx: dict[str, int]) -> None:
+        """A new column layout: the current frame's levels become the kept ones."""
+        if self.vals:
+            self.base.update({n: self.vals[k] for n, k in self.idx.items()})
+        self.idx, self.vals = idx, []
+
+    def get(self, key: str, default: float | None = None) -> float | None:
+        k = self.idx.get(key)
+        if k is not None and self.vals:
+            return self.vals[k]
+        return self.base.get(key, default)
+
+    def __getitem__(self, key: str) -> float:
+        k = self.idx.get(key)
+        if k is not None and self.vals:
+            return self.vals[k]
+        return self.base[key]
+
+    def __contains__(self, key: object) -> bool:
+        return (key in self.idx and bool(self.vals)) or key in self.base
+
+    def __iter__(self) -> Iterator[str]:
+        current = self.idx if self.vals else {}
+        return iter({**self.base, **current})
+
+    def __len__(self) -> int:
+        return sum(1 for _ in self)
+
+
 @dataclass
 class Evidence:
-    """All symptoms, updated from frames; ``stamp`` of the latest input per source."""
+    """All symptoms, updated from frames; ``stamp`` of the latest input per source.
+
+    ``version`` grows whenever a symptom's confirmed state flips (and on reset): an unchanged
+    version means an unchanged :meth:`active` set. ``reference``: the per-frame parsing and the
+    active set without the shortcuts (the always-step reference of the decision core)."""
 
     options: EvidenceOptions = field(default_factory=EvidenceOptions)
+    reference: bool = False
 
     def __post_init__(self) -> None:
         o = self.options
@@ -135,39 +204,106 @@ class Evidence:
         self.nis_limit = {f: chi_square_limit(500, 2 * COILS if f == "ddv" else 2, o.nis_false_alarm)
                           for f in self.tests}
         self.estimates: dict[str, dict[str, float]] = {}
-        self.levels: dict[str, float] = {}
+        # the reference keeps a dict; the fast path a view on the latest frame (no per-frame copy)
+        self.levels: Mapping[str, float] = {} if self.reference else _Levels()
+        self._ekf_plan = {f: [(self.symptoms[name], test, test.parameter, f"{test.parameter}.sd",
+                               f"{test.parameter}.support") for name, test in tests]
+                          for f, tests in self.tests.items()}
+        self._nis_symptoms = {f: (self.symptoms[f"E.{f}.nis"], self.symptoms[f"E.{f}.nis_fast"]) for f in self.tests}
         self._parity_cols: tuple[tuple[str, ...], list[tuple[str, int, int, int]], dict[str, int]] | None = None
+        self._plan: _ParityPlan | None = None
+        self.version = 0
+        self._active: frozenset[str] = frozenset()
+        self._active_version = 0
 
-    def active(self) -> set[str]:
-        return {n for n, s in self.symptoms.items() if s.active}
+    def active(self) -> AbstractSet[str]:
+        """The confirmed symptoms: a frozenset rebuilt only after a symptom flipped (the reference:
+        a new set every call)."""
+        if self.reference:
+            return {n for n, s in self.symptoms.items() if s.active}
+        if self._active_version != self.version:
+            self._active = frozenset(n for n, s in self.symptoms.items() if s.active)
+            self._active_version = self.version
+        return self._active
 
     def _set(self, name: str, raw: bool, t: float, value: float = float("nan")) -> None:
-        s = self.symptoms[name]
+        self._update(self.symptoms[name], raw, t, value)
+
+    def _update(self, s: Symptom, raw: bool, t: float, value: float) -> None:
         state = s.confirm.update(raw, t)
-        if state and not s.active:
-            s.since = t
+        if state != s.active:
+            self.version += 1
+            if state:
+                s.since = t
         s.active = state
         if raw:
             s.value = value  # the value while the test holds (a gated or reset EKF does not erase it)
 
     # -- EKF estimate frames ---------------------------------------------------------------
     def update_ekf(self, filter_name: str, t: float, names: Sequence[str], values: Sequence[float]) -> None:
+        """One estimate frame of a filter: its parameter tests and the two NIS tests."""
         if filter_name not in self.tests:
             raise ValueError(f"unknown filter {filter_name!r}; known: {', '.join(self.tests)}")
+        if self.reference:
+            self._update_ekf_reference(filter_name, t, names, values)
+            return
+        d = dict(zip(names, np.asarray(values, dtype=float).tolist()))  # the same floats as float(v)
+        if filter_name.startswith("cyl"):
+            self._overlap_mean_fast(d)
+        self.estimates[filter_name] = d
+        updates = d.get("parameter_updates", 1.0) >= 0.5
+        get, update, nan = d.get, self._update, math.nan
+        for s, test, key, sd_key, support_key in self._ekf_plan[filter_name]:
+            v = get(key, nan)
+            raw = updates and test.evaluate(v, get(sd_key, nan), get(support_key, 1.0))
+            c = s.confirm
+            if raw or c.state or c.first_seen is not None or s.active:  # else: off, nothing pending, stays off
+                update(s, raw, t, v)
+        nis_sym, fast_sym = self._nis_symptoms[filter_name]
+        nis = get("nis_window_mean", nan)
+        update(nis_sym, bool(math.isfinite(nis) and nis > self.nis_limit[filter_name]), t, nis)
+        recent = self._nis_recent[filter_name]
+        last = get("nis", nan)
+        if math.isfinite(last):
+            recent.append(last)
+        # the median of an odd number of values is the middle one (np.median returns it exactly)
+        fast = sorted(recent)[len(recent) // 2] if len(recent) == recent.maxlen else nan
+        update(fast_sym, bool(fast > self.nis_fast_limit[filter_name]), t, fast)
+
+    def _overlap_mean(self, d: dict[str, float]) -> None:
+        """The mean overlap of the edges the data supports (the pilot profile excites the four
+        edges unevenly: some stay unsupported for seconds)."""
+        ov = np.array([d.get(f"overlap_{k}", np.nan) for k in range(1, 5)])
+        sd = np.array([d.get(f"overlap_{k}.sd", np.nan) for k in range(1, 5)])
+        sup = np.array([d.get(f"overlap_{k}.support", 0.0) for k in range(1, 5)])
+        ok = sup >= self.options.min_support
+        if ok.any():
+            d["overlap_mean"] = float(np.mean(ov[ok]))
+            d["overlap_mean.sd"] = float(np.mean(sd[ok]) / np.sqrt(ok.sum()))
+            d["overlap_mean.support"] = float(np.mean(sup[ok]))
+        else:
+            d["overlap_mean"], d["overlap_mean.sd"], d["overlap_mean.support"] = float(np.mean(ov)), np.inf, 0.0
+
+    def _overlap_mean_fast(self, d: dict[str, float]) -> None:
+        """:meth:`_overlap_mean` without the array set-up: ``np.mean(x)`` is ``np.add.reduce(x)``
+        divided by the count, so the sums stay numpy's (its pairwise order) and the results are
+        the same floats."""
+        ov = [d.get(k, math.nan) for k in _OVERLAP]
+        sup = [d.get(k, 0.0) for k in _OVERLAP_SUPPORT]
+        ok = [k for k in range(4) if sup[k] >= self.options.min_support]
+        if ok:
+            n = len(ok)
+            sd = [d.get(_OVERLAP_SD[k], math.nan) for k in ok]
+            d["overlap_mean"] = float(np.add.reduce(np.array([ov[k] for k in ok]))) / n
+            d["overlap_mean.sd"] = float(np.add.reduce(np.array(sd))) / n / math.sqrt(n)
+            d["overlap_mean.support"] = float(np.add.reduce(np.array([sup[k] for k in ok]))) / n
+        else:
+            d["overlap_mean"], d["overlap_mean.sd"], d["overlap_mean.support"] = float(np.mean(ov)), np.inf, 0.0
+
+    def _update_ekf_reference(self, filter_name: str, t: float, names: Sequence[str], values: Sequence[float]) -> None:
         d = dict(zip(names, (float(v) for v in values)))
         if filter_name.startswith("cyl"):
-            # the mean overlap of the edges the data supports (the pilot profile excites the four
-            # edges unevenly: some stay unsupported for seconds)
-            ov = np.array([d.get(f"overlap_{k}", np.nan) for k in range(1, 5)])
-            sd = np.array([d.get(f"overlap_{k}.sd", np.nan) for k in range(1, 5)])
-            sup = np.array([d.get(f"overlap_{k}.support", 0.0) for k in range(1, 5)])
-            ok = sup >= self.options.min_support
-            if ok.any():
-                d["overlap_mean"] = float(np.mean(ov[ok]))
-                d["overlap_mean.sd"] = float(np.mean(sd[ok]) / np.sqrt(ok.sum()))
-                d["overlap_mean.support"] = float(np.mean(sup[ok]))
-            else:
-                d["overlap_mean"], d["overlap_mean.sd"], d["overlap_mean.support"] = float(np.mean(ov)), np.inf, 0.0
+            self._overlap_mean(d)
         self.estimates[filter_name] = d
         updates = d.get("parameter_updates", 1.0) >= 0.5
         for name, test in self.tests[filter_name]:
@@ -186,6 +322,59 @@ class Evidence:
 
     # -- parity residual frames ------------------------------------------------------------
     def update_parity(self, t: float, names: Sequence[str], values: Sequence[float]) -> None:
+        """One residual frame: the alarm symptoms, the secondary levels and the LVDT line fit."""
+        if self.reference:
+            self._update_parity_reference(t, names, values)
+            return
+        plan = self._plan
+        key = tuple(names)
+        if plan is None or plan.names != key:
+            plan = self._plan = self._parity_plan(key)
+            self.levels.relayout(self._level_columns({n: k for k, n in enumerate(key)}))
+        vals = np.asarray(values, dtype=float).tolist()  # Python floats: the same values as float(v[k])
+        if len(vals) < len(key):
+            raise ValueError(f"residual frame with {len(key)} names and {len(vals)} values")
+        update = self._update
+        for s, c, km, kv, kl in plan.alarms:
+            if vals[km] > 0.5 or vals[kv] > 0.5:
+                if c.state and s.active:  # confirmed and held: only the last-held time and the value move
+                    c.since = t
+                    s.value = vals[kl] if kl >= 0 else math.nan
+                else:
+                    update(s, True, t, vals[kl] if kl >= 0 else math.nan)
+            elif c.state or c.first_seen is not None or s.active:
+                update(s, False, t, math.nan)  # (off, nothing pending and raw False: it stays as it is)
+        self.levels.vals = vals
+        if plan.fit is not None:
+            self._lane_fit_fast(t, plan.fit, vals)
+        elif "slope1" in self.levels:
+            self._lane_fit(t)
+
+    def _parity_plan(self, names: tuple[str, ...]) -> _ParityPlan:
+        idx = {n: k for k, n in enumerate(names)}
+        alarms = tuple((self.symptoms[sym], self.symptoms[sym].confirm, idx[f"{res}.alarm_mean"],
+                        idx[f"{res}.alarm_var"], idx.get(f"{res}.level", -1))
+                       for sym, res in PARITY_EVIDENCE.items() if f"{res}.alarm_mean" in idx)
+        fit = None
+        cols = [[idx.get(f"spool_fit.{q}.{j}") for q in ("slope", "intercept", "spread", "residual")]
+                for j in range(1, COILS + 1)]
+        if all(k is not None for lane in cols for k in lane):
+            fit = tuple((self.symptoms[f"P.Skf{j}"], self.symptoms[f"P.stuck{j}"], *cols[j - 1])
+                        for j in range(1, COILS + 1))
+        return _ParityPlan(names, alarms, fit)
+
+    @staticmethod
+    def _level_columns(idx: dict[str, int]) -> dict[str, int]:
+        """The level name -> frame column (secondary levels, spool offsets, the LVDT line fit)."""
+        levels = {f: idx[f"secondary.{f}.level"] for f in ("f_R", "f_d", "f_u", "f_yi", "f_yx")
+                  if f"secondary.{f}.level" in idx}
+        levels.update({f"offset{j}": idx[f"spool_offset.{j}"] for j in range(1, COILS + 1)
+                       if f"spool_offset.{j}" in idx})
+        levels.update({f"{q}{j}": idx[f"spool_fit.{q}.{j}"] for q in ("slope", "intercept", "spread", "residual")
+                       for j in range(1, COILS + 1) if f"spool_fit.{q}.{j}" in idx})
+        return levels
+
+    def _update_parity_reference(self, t: float, names: Sequence[str], values: Sequence[float]) -> None:
         names = tuple(names)
         if self._parity_cols is None or self._parity_cols[0] != names:
             idx = {n: k for k, n in enumerate(names)}
@@ -194,13 +383,7 @@ class Evidence:
                 if f"{res}.alarm_mean" in idx:
                     level = idx.get(f"{res}.level", -1)
                     cols.append((sym, idx[f"{res}.alarm_mean"], idx[f"{res}.alarm_var"], level))
-            levels = {f: idx[f"secondary.{f}.level"] for f in ("f_R", "f_d", "f_u", "f_yi", "f_yx")
-                      if f"secondary.{f}.level" in idx}
-            levels.update({f"offset{j}": idx[f"spool_offset.{j}"] for j in range(1, COILS + 1)
-                           if f"spool_offset.{j}" in idx})
-            levels.update({f"{q}{j}": idx[f"spool_fit.{q}.{j}"] for q in ("slope", "intercept", "spread", "residual")
-                           for j in range(1, COILS + 1) if f"spool_fit.{q}.{j}" in idx})
-            self._parity_cols = (names, cols, levels)
+            self._parity_cols = (names, cols, self._level_columns(idx))
         v = np.asarray(values, dtype=float)
         for sym, km, kv, kl in self._parity_cols[1]:
             raw = bool(v[km] > 0.5 or v[kv] > 0.5)
@@ -224,7 +407,29 @@ class Evidence:
             self._set(f"P.Skf{j}", slope >= o.stuck_slope and abs(slope - 1.0) > o.sensor_scale_band, t, slope - 1.0)
             self._set(f"P.stuck{j}", slope < o.stuck_slope, t, lv[f"intercept{j}"])
 
+    def _lane_fit_fast(self, t: float, fit: tuple[tuple[Symptom, Symptom, int, int, int, int], ...],
+                       vals: list[float]) -> None:
+        """:meth:`_lane_fit` on this frame's columns (the levels it reads were just set from them)."""
+        o = self.options
+        min_spread, max_res, stuck, band = o.fit_min_spread, o.fit_max_residual, o.stuck_slope, o.sensor_scale_band
+        update = self._update
+        for skf, stk, ks, ki, kp, kr in fit:
+            if not (vals[kp] >= min_spread and vals[kr] <= max_res):
+                continue
+            slope = vals[ks]
+            c = skf.confirm
+            if slope >= stuck and abs(slope - 1.0) > band:
+                update(skf, True, t, slope - 1.0)
+            elif c.state or c.first_seen is not None or skf.active:
+                update(skf, False, t, math.nan)
+            c = stk.confirm
+            if slope < stuck:
+                update(stk, True, t, vals[ki])
+            elif c.state or c.first_seen is not None or stk.active:
+                update(stk, False, t, math.nan)
+
     def reset(self) -> None:
+        self.version += 1
         for recent in self._nis_recent.values():
             recent.clear()
         for s in self.symptoms.values():

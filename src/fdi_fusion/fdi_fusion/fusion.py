@@ -15,12 +15,23 @@ Coupling schemes:
 Decisions latch until :meth:`FusionCore.reset`; each has the component, class, magnitude (EKF
 estimate where it estimates that parameter, else the secondary residual's level), confidence,
 times of detection and isolation, and the methods that saw it.
+
+Event-driven decisions (``FusionOptions.event_driven``, the default): whether a decision step
+decides anything depends only on the filtered active symptom set (evidence, EKF warm-up, blackout,
+gated lanes, the derived ``E.R<j>`` symptoms), on the decisions and on the candidates' delays;
+evidence values (levels, estimates, symptom times) only fill in a decision when it is made. So the
+step runs in full only when that set changed, when the previous step changed a decision (the
+single-fault rule, latching and refinements see it) or when a waiting candidate's delay expired;
+every other frame only moves the magnitudes of the latched decisions (the estimates they follow,
+the parity peaks they keep). ``event_driven=False`` runs the full step on every frame with the
+plain evidence code: the reference the event-driven core is tested against, decision by decision.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 
 from actuator_sim.parameters import COILS, CYLINDER, DDV
@@ -74,6 +85,9 @@ class FusionOptions:
     # small sd (the null flow of the valve and the leakage are not separable without spool motion)
     ekf_warmup: dict[str, float] = field(default_factory=lambda: {"ddv": 1.0, "cyl1": 3.0, "cyl2": 3.0})
     evidence: EvidenceOptions = field(default_factory=EvidenceOptions)
+    # decide when a symptom (or anything the isolation depends on) changes; False: the whole
+    # decision step on every frame (the reference; the decisions are identical)
+    event_driven: bool = True
 
 
 _DDV0, _CYL0 = DDV.default(), CYLINDER.default()
@@ -83,6 +97,10 @@ _CLASS_NOMINAL = {"valve_friction": float(_DDV0[DDV.idx("coulomb_friction")]),
                   "inner_leakage": float(_CYL0[CYLINDER.idx("inner_leakage")]),
                   "edge_wear": float(_CYL0[CYLINDER.idx("overlap_1")])}
 _SCALE0 = float(_DDV0[DDV.idx("sensor_scale_1")])
+# the names the derived symptoms use, once: (lane, R estimate, R0), (low, high, consistent), shift
+_R_LANES = tuple((j, f"coil_resistance_{j}", float(_R0[j - 1])) for j in range(1, COILS + 1))
+_CONSISTENT = tuple((f"E.R{j}.low", f"E.R{j}.high", f"E.R{j}.consistent") for j in range(1, COILS + 1))
+_SHIFT = tuple(f"E.R{j}.shift" for j in range(1, COILS + 1))
 
 
 def _nominal(fault_class: str, component: str) -> float:
@@ -115,7 +133,7 @@ class FusionCore:
         if o.scheme not in SCHEMES:
             raise ValueError(f"unknown coupling scheme {o.scheme!r}; known: {', '.join(SCHEMES)}")
         self.rows = signature_table()
-        self.evidence = Evidence(o.evidence)
+        self.evidence = Evidence(o.evidence, reference=not o.event_driven)
         self.decisions: dict[str, Decision] = {}
         self.last_input: dict[str, float] = {}
         self.t = 0.0
@@ -127,23 +145,45 @@ class FusionCore:
         self._ekf_last: dict[str, float] = {}
         self._gated_lanes: set[int] = set()
         self.ekf_reset_requested = False  # set when the gating changes (adaptive): restart the DDV filter
+        self.decision_steps = 0  # full decision steps run (event-driven: far fewer than frames)
+        # event-driven bookkeeping: what the last decision step saw and left pending
+        self._active: frozenset[str] | None = None  # filtered active set of the last step
+        self._seen_version = -1  # evidence.version the set was built from
+        self._seen_blackout = False
+        self._filters_changed = True  # warm-up or gated lanes changed since
+        self._estimates_changed = True  # the DDV estimates (derived symptoms) changed since
+        self._base: frozenset[str] = frozenset()  # the filtered set before the derived symptoms
+        self._changed = True  # the last decision step changed a decision (or reset): the next one runs
+        self._waiting: list[tuple[float, float]] = []  # (since, delay) of candidates still settling
+        # latched decisions whose row matched, with their magnitude plan: the magnitudes move per frame
+        self._following: list[tuple[Decision, tuple, bool, float]] = []
+        self._plans: dict[int, tuple[Row, tuple]] = {}  # id(row) -> (row, magnitude plan)
 
     # -- inputs ------------------------------------------------------------------------------
     def update_ekf(self, filter_name: str, t: float, names: Sequence[str], values: Sequence[float]) -> None:
         self.evidence.update_ekf(filter_name, t, names, values)
         self.last_input[f"ekf.{filter_name}"] = t
         last = self._ekf_last.get(filter_name)
+        warming = last is not None and self._warming(filter_name)
         self._ekf_last[filter_name] = t
         d = self.evidence.estimates.get(filter_name, {})
         excited = d.get("excitation", math.inf) >= self.options.excitation_threshold.get(filter_name, 0.0)
         if last is not None and excited:
             self._ekf_excited[filter_name] = self._ekf_excited.get(filter_name, 0.0) + (t - last)
+        # the filtered set changes with the DDV estimates (derived E.R<j> symptoms) and when a
+        # filter starts or ends its warm-up; a symptom that flipped shows in evidence.version
+        self._estimates_changed |= filter_name == "ddv"
+        self._filters_changed |= warming != self._warming(filter_name)
         self._step(t)
 
     def update_parity(self, t: float, names: Sequence[str], values: Sequence[float]) -> None:
         self.evidence.update_parity(t, names, values)
         self.last_input["parity"] = t
         self._step(t)
+
+    def _warming(self, filter_name: str) -> bool:
+        """The filter has not yet been excited long enough: its estimates are no evidence."""
+        return self._ekf_excited.get(filter_name, 0.0) < self.options.ekf_warmup.get(filter_name, 0.0)
 
     def stale(self, t: float | None = None) -> list[str]:
         """Sources without input for ``stale_after`` s (sample time of the newest input)."""
@@ -154,9 +194,10 @@ class FusionCore:
         self.decisions.clear()
         self.evidence.reset()
         self._candidates.clear()
+        self._changed = self._filters_changed = self._estimates_changed = True
 
     # -- isolation ---------------------------------------------------------------------------
-    def _derived(self, active: set[str]) -> set[str]:
+    def _derived(self, active: AbstractSet[str]) -> AbstractSet[str]:
         """``E.R<j>.shift``: the lane whose coil resistance estimate moved most (> shift_min);
         ``E.R<j>.consistent``: R_j is out of its band and the DDV filter explains the data (fast
         NIS healthy), i.e. the EKF sees a resistance fault, not the wandering R of an f_u."""
@@ -164,14 +205,16 @@ class FusionCore:
         if not d:
             return active
         if "E.ddv.nis_fast" not in active:
-            active = active | {f"E.R{j}.consistent" for j in range(1, COILS + 1)
-                               if f"E.R{j}.low" in active or f"E.R{j}.high" in active}
-        dev = [abs(d.get(f"coil_resistance_{j}", math.nan) / _R0[j - 1] - 1.0) for j in range(1, COILS + 1)]
-        finite = [(v, j) for j, v in zip(range(1, COILS + 1), dev) if math.isfinite(v)]
+            active = active | {c for low, high, c in _CONSISTENT if low in active or high in active}
+        finite = []
+        for j, key, r0 in _R_LANES:
+            v = abs(d.get(key, math.nan) / r0 - 1.0)
+            if math.isfinite(v):
+                finite.append((v, j))
         if finite:
             v, j = max(finite)
             if v > self.options.shift_min:
-                return active | {f"E.R{j}.shift"}
+                return active | {_SHIFT[j - 1]}
         return active
 
     def _magnitude(self, row: Row) -> float:
@@ -194,6 +237,29 @@ class FusionCore:
 
     def _step(self, t: float) -> None:
         self.t = max(self.t, t)
+        if not self.options.event_driven:
+            self._decide(t, self._derived(self._filtered(t)))
+            return
+        blackout = t < self._ekf_blackout_until
+        if self._filters_changed or self.evidence.version != self._seen_version or blackout != self._seen_blackout:
+            self._filters_changed, self._seen_version, self._seen_blackout = False, self.evidence.version, blackout
+            self._base = frozenset(self._filtered(t))
+            self._estimates_changed = True
+        if self._estimates_changed:
+            self._estimates_changed = False
+            active = frozenset(self._derived(self._base))
+            if active != self._active:
+                self._active, self._changed = active, True
+        # a candidate's delay is tested exactly as the step tests it (t - since < delay)
+        if self._changed or any(not t - since < delay for since, delay in self._waiting):
+            self._decide(t, self._active)
+        else:  # nothing the decisions depend on changed: only the latched magnitudes move
+            for entry in self._following:
+                self._follow_planned(*entry)
+
+    def _filtered(self, t: float) -> AbstractSet[str]:
+        """The active symptoms the isolation uses (before :meth:`_derived`): without a warming
+        filter's, without the DDV filter's during its blackout and those of gated sensors."""
         active = self.evidence.active()
         warming = {f for f in self._ekf_last if self._ekf_excited.get(f, 0.0) < self.options.ekf_warmup.get(f, 0.0)}
         if warming:  # a filter that has not yet been excited long enough: its estimates are no evidence
@@ -201,9 +267,69 @@ class FusionCore:
         if t < self._ekf_blackout_until:  # the restarted DDV filter converges again
             active = {s for s in active if not s.startswith("E.") or s.startswith("E.cyl")}
         if self._gated_lanes:  # the EKF knows nothing of a sensor it no longer uses
-            active = {s for s in active if not any(s.startswith(f"E.Sb{j}") or s == f"E.Skf{j}"
-                                                   for j in self._gated_lanes)}
-        active = self._derived(active)
+            sb = tuple(f"E.Sb{j}" for j in self._gated_lanes)
+            skf = {f"E.Skf{j}" for j in self._gated_lanes}
+            active = {s for s in active if not (s.startswith(sb) or s in skf)}
+        return active
+
+    def _follow(self, d: Decision) -> None:
+        """A latched decision's magnitude follows the EKF estimate while its symptoms last; a
+        parity size (which vanishes with the fault) keeps its peak."""
+        m = self._magnitude(d.row)
+        if not math.isfinite(m):
+            return
+        nominal = _nominal(d.fault_class, d.component)
+        if _follows(d.row) or not math.isfinite(d.magnitude) or abs(m - nominal) > abs(d.magnitude - nominal):
+            d.magnitude = m
+
+    def _magnitude_plan(self, row: Row) -> tuple:
+        """:meth:`_magnitude`'s sources of a row, resolved once: (kind, key, extra) with kind 0 a
+        spool offset, 1 a secondary level (extra: the R0 added to f_R), 2 a symptom's value
+        (extra: Skf, made relative)."""
+        got = self._plans.get(id(row))
+        if got is not None and got[0] is row:
+            return got[1]
+        plan = []
+        for src in row.magnitude_from:
+            if src.startswith("offset:"):
+                plan.append((0, f"offset{src[7:]}", None))
+            elif src.startswith("level:"):
+                plan.append((1, src[6:], _R0[lane_of(row.component) - 1] if src == "level:f_R" else None))
+            else:
+                plan.append((2, self.evidence.symptoms.get(src), src.startswith("E.Skf")))
+        self._plans[id(row)] = (row, tuple(plan))
+        return tuple(plan)
+
+    def _follow_planned(self, d: Decision, plan: tuple, follows: bool, nominal: float) -> None:
+        """:meth:`_follow` with the sources resolved (the same operations in the same order)."""
+        levels = self.evidence.levels
+        m = math.nan
+        for kind, key, extra in plan:
+            if kind == 0:
+                v = levels.get(key, math.nan)
+            elif kind == 1:
+                v = levels.get(key, math.nan) * COILS
+                if extra is not None:
+                    v += extra
+            else:
+                v = math.nan if key is None else key.value
+                if extra:
+                    v = v / _SCALE0 - 1.0
+            if math.isfinite(v):
+                m = v
+                break
+        if not math.isfinite(m):
+            return
+        if follows or not math.isfinite(d.magnitude) or abs(m - nominal) > abs(d.magnitude - nominal):
+            d.magnitude = m
+
+    def _decide(self, t: float, active: AbstractSet[str]) -> None:
+        """The decision step on the filtered active set; records what the event-driven core needs
+        to know when the next one is due (a decision changed, candidates still settling)."""
+        self.decision_steps += 1
+        self._changed = False
+        self._waiting = waiting = []
+        self._following = following = []
         if not active:
             self._candidates.clear()
             return
@@ -213,14 +339,12 @@ class FusionCore:
         for comp in list(self._candidates):
             if comp not in joint or joint[comp][0] is not self._candidates[comp][0]:
                 del self._candidates[comp]
-        for d in self.decisions.values():  # latched: the magnitude follows the EKF estimate while the
-            if d.row is not None and d.row.matches(active):  # symptoms last; a parity size (which
-                m = self._magnitude(d.row)                    # vanishes with the fault) keeps its peak
-                if not math.isfinite(m):
-                    continue
-                nominal = _nominal(d.fault_class, d.component)
-                if _follows(d.row) or not math.isfinite(d.magnitude) or abs(m - nominal) > abs(d.magnitude - nominal):
-                    d.magnitude = m
+        for d in self.decisions.values():  # latched: the magnitudes move while the row's symptoms last
+            if d.row is not None and d.row.matches(active):
+                if self.options.event_driven:
+                    following.append((d, self._magnitude_plan(d.row), _follows(d.row),
+                                      _nominal(d.fault_class, d.component)))
+                self._follow(d)
         ddv_decided = any(c.startswith(DDV_COMPONENTS) for c in self.decisions)
         for comp, (row, conf) in joint.items():
             score = row.score(active)[0]
@@ -256,6 +380,7 @@ class FusionCore:
                 delay = self.options.isolation_delay
             since = self._candidates.setdefault(comp, (row, t))[1]
             if t - since < delay:
+                waiting.append((since, delay))
                 continue  # the symptom pattern is still settling (lanes confirm one by one)
             syms = [self.evidence.symptoms[s] for s in row.required if s in self.evidence.symptoms]
             detected = min((s.since for s in syms if s.since is not None), default=t)
@@ -276,6 +401,7 @@ class FusionCore:
                 if not math.isfinite(d.magnitude) or (not _follows(row) and old.fault_class == fault_class):
                     d.magnitude = old.magnitude
             self.decisions[comp] = d
+            self._changed = True  # the next step sees it (single-fault rule, latching, refinements)
 
     def _refine_class(self, row: Row) -> str:
         """A parity-only coil resistance decision with a negative level is a short."""
@@ -332,7 +458,10 @@ class FusionCore:
                 names.append(f"sensor_valid.{channel}{j}")
                 values.append(0.0 if (j in flagged and adaptive) else 1.0)
         valid = tuple(values)
-        self._gated_lanes = {j for j in range(1, COILS + 1) if values[COILS + j - 1] < 0.5}
+        gated = {j for j in range(1, COILS + 1) if values[COILS + j - 1] < 0.5}
+        if gated != self._gated_lanes:
+            self._gated_lanes = gated
+            self._filters_changed = True
         if valid != self._gating:
             if self._gating and self.options.scheme == "adaptive":
                 # the EKF saw the faulty sensor until now: restart it on the valid sensors and do
