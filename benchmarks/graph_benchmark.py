@@ -55,10 +55,16 @@ def collect_diagnostics(until, domain: int) -> dict[str, dict[str, str]]:
     return last
 
 
-def live(seconds: float, domain: int) -> dict:
+def live(seconds: float, domain: int, batch_period: dict[str, float] | None = None) -> dict:
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     run = str(ROOT / "ros2_ws/run")
-    procs = {name: subprocess.Popen([run, pkg, exe], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    batch_period = batch_period or {}
+
+    def args(name: str) -> list[str]:
+        return ["--ros-args", "-p", f"batch_period:={batch_period[name]}"] if name in batch_period else []
+
+    procs = {name: subprocess.Popen([run, pkg, exe, *args(name)], env=env,
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
              for name, pkg, exe in NODES}
     procs["sim"] = subprocess.Popen([run, "actuator_sim", "sim_node", "--ros-args", "-p", "wait_for_subscribers:=2",
                                      "-p", f"duration:={seconds + 8.0}"], env=env,
@@ -150,13 +156,16 @@ def main() -> int:
     ap.add_argument("--skip-live", action="store_true")
     ap.add_argument("--skip-analyze", action="store_true")
     ap.add_argument("--profile", action="store_true", help="also print where fdi_analyze's time goes")
+    ap.add_argument("--batch-period", action="append", default=[], metavar="NODE=S",
+                    help="batch_period of ekf, parity or fusion (s; default: the config files), e.g. fusion=0.005")
     a = ap.parse_args()
     if not a.skip_analyze:
         s = analyze_speed(a.repeats, a.profile)
         print(f"fdi_analyze on a 20 s 1 kHz bag, one process: median {statistics.median(s):.2f}x real time "
               f"(runs: {', '.join(f'{x:.2f}' for x in s)}; target >= 10x)")
     if not a.skip_live:
-        r = live(a.seconds, domain=100 + os.getpid() % 50)
+        periods = {k: float(v) for k, v in (b.split("=", 1) for b in a.batch_period)}
+        r = live(a.seconds, domain=100 + os.getpid() % 50, batch_period=periods)
         cpu = ", ".join(f"{n} {v:.2f}" for n, v in r["cpu"].items())
         total = sum(r["cpu"].values())
         print(f"live graph at 1 kHz, {a.seconds:.0f} s: CPU (cores) {cpu}; total {total:.2f} of 2")

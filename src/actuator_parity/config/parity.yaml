@@ -4,7 +4,10 @@
   ros__parameters:
     families: ["primary", "secondary", "nonlinear", "set_of_models"]  # Residual families to run
     sample_rate: 1000.0  # Nominal measurement rate (Hz)
-    batch_period: 0.002  # Measurements are taken from the queue every this many seconds
+    # every wake-up of rclpy's executor costs about 0.5 ms of CPU here: 3 ms keeps the node near
+    # 0.25 core with 1-2 ms of added latency (graph_benchmark --batch-period parity=...: 2 ms 0.32
+    # core, 3 ms 0.24, 4 ms 0.20)
+    batch_period: 0.003  # Measurements are taken from the queue every this many seconds
     publish_every: 1  # Publish the residual frame of every N-th sample
     thresholds_file: ""  # '' = config/parity_thresholds.yaml of this package
     threshold_scale: 1.0  # Factor on every alarm limit (changeable at run time)

@@ -51,6 +51,9 @@ PARAMS = [
           "Trigger service that restarts the DDV filter after a gating change",
           read_only=True),
     Param("parity_every", 1, "Use every N-th residual frame", 1, 100, read_only=True),
+    Param("batch_period", 0.003, "Residual frames are taken from the queue every this many seconds: each "
+          "wake-up of the executor costs a few hundred us of CPU, each period adds up to its length to the "
+          "decision latency", 0.0005, 0.1, read_only=True),
     Param("log_symptoms", False, "Log the set of active symptoms whenever it changes (diagnosis of the diagnosis)"),
 ]
 
@@ -91,7 +94,7 @@ class FusionNode(Node):
         self.bad_frames = 0
         self.log_symptoms = bool(v["log_symptoms"])  # read per frame: kept here, updated on set
         self.add_on_set_parameters_callback(self._on_set)
-        self.create_timer(0.002, lambda: ros_main.drain(self.sub_res, self._on_parity, limit=5000))
+        self.create_timer(v["batch_period"], lambda: ros_main.drain(self.sub_res, self._on_parity, limit=5000))
         latched = ros_main.latched_qos()
         self.pub_decisions = self.create_publisher(DiagnosticArray, TOPIC_DECISIONS, latched)
         self.pub_model = self.create_publisher(JointState, TOPIC_PARITY_MODEL, latched)
