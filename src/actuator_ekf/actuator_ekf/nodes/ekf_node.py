@@ -23,6 +23,7 @@ from actuator_sim.channels import TOPIC_DIAGNOSTICS
 from actuator_sim.frame_codec import FrameDecoder
 from actuator_sim.ros_params import Param, config_defaults, declare
 
+from .. import kernels
 from ..estimator import Tuning
 from ..filters import FILTERS, FilterBank
 from ..tuning import PAPER_UPDATE_EVERY, cylinder_tuning, ddv_tuning
@@ -76,6 +77,9 @@ def _tuning(v: dict, prefix: str, base: Tuning) -> Tuning:
 class EkfNode(Node):
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
+        # numba loads each cached kernel at its first call (some 0.5 s for all): load them now, not
+        # at the first sample (measured: the first second of samples was processed 0.5 s late)
+        kernels.warm()
         v = declare(self, PARAMS, config_defaults("actuator_ekf", "ekf.yaml", NODE_NAME))
         tunings = {"ddv": _tuning(v, "ddv", ddv_tuning())}
         tunings["cyl1"] = tunings["cyl2"] = _tuning(v, "cylinder", cylinder_tuning())

@@ -30,6 +30,7 @@ from actuator_sim.frame_codec import FrameDecoder
 from actuator_sim.parameters import DDV
 from actuator_sim.ros_params import Param, config_defaults, declare
 
+from .. import kernels
 from ..design import FAMILIES, DesignOptions, design
 from ..generator import COIL_RESISTANCES, GeneratorOptions, ResidualGenerator, frame_names, frame_values
 from ..thresholds_io import default_thresholds_path, load
@@ -67,6 +68,9 @@ PARAMS = [
 class ParityNode(Node):
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
+        # numba loads each cached kernel at its first call: now, not at the first sample (measured:
+        # the first second of residual frames came out 0.5 s late)
+        kernels.warm()
         v = declare(self, PARAMS, config_defaults("actuator_parity", "parity.yaml", NODE_NAME))
         self.v = v
         self.options = DesignOptions(sample_time=1.0 / v["sample_rate"], primary_order=v["design.primary_order"],

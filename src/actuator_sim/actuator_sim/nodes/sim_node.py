@@ -22,7 +22,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from .. import ros_main
+from .. import kernels, ros_main
 from ..bag_io import FrameSerializer
 from ..channels import MEASUREMENT_CHANNELS, TOPIC_DEMAND, TOPIC_DIAGNOSTICS, TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
 from ..fault_params import FAULT_PARAMS, HARD_FAULT_VALUES
@@ -81,6 +81,7 @@ PARAM_BY_NAME = {p.name: p for p in PARAMS}
 class SimNode(Node):
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
+        kernels.warm()  # load the compiled plant from numba's cache now, not at the first sample
         v = declare(self, PARAMS, config_defaults("actuator_sim", "sim.yaml", NODE_NAME))
         self.scenario = self._scenario(v)
         self.sim = Simulator(self.scenario)
