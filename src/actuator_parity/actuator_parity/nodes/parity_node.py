@@ -92,7 +92,9 @@ class ParityNode(Node):
         self.decoder = FrameDecoder()
         self.create_timer(v["batch_period"], self._take_batch)
         self.create_subscription(JointState, TOPIC_PARITY_MODEL, self._on_model, ros_main.latched_qos())
-        self.pub = self.create_publisher(JointState, TOPIC_RESIDUALS, 5000)
+        # transient local like the measurements: a fusion node whose match completes late (Fast DDS
+        # took 0.8 s in a demo run) still gets every frame from the first on (5 s of history)
+        self.pub = self.create_publisher(JointState, TOPIC_RESIDUALS, ros_main.latched_qos(5000))
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_timer(1.0, self._diagnostics)

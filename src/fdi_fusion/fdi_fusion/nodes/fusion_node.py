@@ -21,7 +21,6 @@ from collections import deque
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
@@ -84,12 +83,12 @@ class FusionNode(Node):
                                              isolation_delay=v["isolation_delay"],
                                              model_update_interval=v["model_update_interval"]))
         self.parity_every = v["parity_every"]
-        q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE)
         for f in FILTERS:
             self.create_subscription(JointState, f"/ekf/{f}/estimates", lambda m, f=f: self._on_ekf(f, m), 100)
         # residual frames (1 kHz) are taken in batches from a timer: one wake-up per batch, as CDR
         # bytes (a message object of ~100 channels would cost some 90 us to build per frame)
-        self.intake, self.sub_res = ros_main.batched_intake(self, JointState, "/parity/residuals", q, raw=True)
+        self.intake, self.sub_res = ros_main.batched_intake(self, JointState, "/parity/residuals",
+                                                            ros_main.latched_qos(5000), raw=True)
         self.decoder = FrameDecoder()
         self.bad_frames = 0
         self.log_symptoms = bool(v["log_symptoms"])  # read per frame: kept here, updated on set
