@@ -30,7 +30,7 @@ if ruff check --quiet src tests benchmarks; then echo "ruff: clean"; else status
 
 echo "== unit tests (pytest)"
 xml=$(mktemp)
-python -m pytest tests -q -p no:cacheprovider --junitxml="$xml"
+python -m pytest tests -q -p no:cacheprovider -n 2 --junitxml="$xml"
 rc=$?
 if [ "$rc" -eq 5 ]; then echo "pytest collected no tests: that is a failure"; status=1; fi
 [ "$rc" -ne 0 ] && status=1

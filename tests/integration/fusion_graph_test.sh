@@ -2,11 +2,14 @@
 # Launch-free integration test of the full graph: sim_node, ekf_node, parity_node and
 # fusion_node as processes through ros2_ws/run. One run per fault class of DESIGN 5 (fault at 3 s of sim
 # time): the decision on /fdi/decisions names the right component and class within the delay
-# bound. A healthy run makes no decision; the EKF node killed mid-run is reported stale by the
-# fusion node, and after its restart the inputs are fresh again. SIGINT everywhere.
+# bound. Every fault run is recorded and analysed offline with fdi_analyze: live = offline (the
+# same components and classes, isolation and classification times within LIVE_OFFLINE_TOLERANCE
+# s of sample time). A healthy run makes no decision; the EKF node killed mid-run is reported
+# stale by the fusion node, and after its restart the inputs are fresh again. SIGINT everywhere.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 json() { python3 -c "import json,sys; d=json.load(open('$1')); sys.exit(0 if ($2) else 1)"; }
 ONSET=3.0
+LIVE_OFFLINE_TOLERANCE=0.05
 
 scenario() {  # scenario FILE DURATION [fault mapping]
   { echo "name: fusion_it"; echo "duration: $2"; echo "seed: 9"
@@ -33,8 +36,11 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
   local name=$1 fault=$2 comp=$3 cls=$4 bound=$5 mag=$6 tol=${7:-0} duration=${8:-7.0}
   scenario "$IT_TMP/$name.yaml" "$duration" "$fault"
   check "$name: graph up" graph_up
+  start rec "$RUN" actuator_sim bag_recorder --ros-args -p output:="$IT_TMP/$name.bag" \
+    -p topics:="['/actuator/measurements', '/actuator/ground_truth']"
+  check "$name: recorder up" wait_log rec "recording" 60
   start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/$name.yaml" -p publish_clock:=true \
-    -p wait_for_subscribers:=2
+    -p wait_for_subscribers:=3
   # until the component is decided with the right class (a parity-named class may be refined by
   # later evidence), then 3 s more: a class that flips away again fails the class check
   python3 "$IT_DIR/decision_watch.py" --component "$comp" --classes "$cls" --timeout $((40 + ${duration%.*})) \
@@ -48,6 +54,31 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
     "0 <= d['decided']['$comp']['isolated_at'] - $ONSET <= d['decided']['$comp']['named_at'] - $ONSET <= $bound"
   check "$name: no other component decided" json "$IT_TMP/$name.json" "list(d['decided']) == ['$comp']"
   graph_down "$name"
+  stop rec INT
+  check "$name: recorder exits 0 on SIGINT" test "$IT_RC" -eq 0
+  live_equals_offline "$name"
+}
+
+live_equals_offline() {  # live_equals_offline CASE: the recorded run analysed offline decides the same
+  local name=$1
+  check "$name: fdi_analyze of the recorded run exits 0" "$RUN" fdi_fusion fdi_analyze "$IT_TMP/$name.bag" \
+    --out "$IT_TMP/$name.analysis" --quiet --no-plots
+  python3 - "$IT_TMP/$name.json" "$IT_TMP/$name.analysis/summary.json" > "$IT_TMP/$name.cmp.json" <<'PY'
+import json, sys
+live = json.load(open(sys.argv[1]))["decided"]
+off = {d["component"]: d for d in json.load(open(sys.argv[2]))["decisions"]}
+rows = {c: {"live": (v["class"], v["isolated_at"], v["named_at"]),
+            "offline": (off[c]["class"], off[c]["isolated_at"], off[c]["classified_at"]) if c in off else None}
+        for c, v in live.items()}
+rows.update({c: {"live": None, "offline": (d["class"], d["isolated_at"], d["classified_at"])}
+             for c, d in off.items() if c not in live})
+print(json.dumps(rows))
+PY
+  log "$name: live vs offline (class, isolated_at, classified_at): $(cat "$IT_TMP/$name.cmp.json")"
+  check "$name: live = offline (components, classes, times within $LIVE_OFFLINE_TOLERANCE s)" json \
+    "$IT_TMP/$name.cmp.json" "all(r['live'] and r['offline'] and r['live'][0] == r['offline'][0] and \
+    max(abs(r['live'][1] - r['offline'][1]), abs(r['live'][2] - r['offline'][2])) <= $LIVE_OFFLINE_TOLERANCE \
+    for r in d.values())"
 }
 
 # a constant LVDT offset is a bias (EKF: S_b) and an additive spool sensor fault f_yx (parity):
