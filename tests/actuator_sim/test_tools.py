@@ -33,7 +33,7 @@ def test_simulate_writes_every_sample_and_the_ground_truth(tmp_path, capsys):
     assert counts["/actuator/measurements"][1] == 1000
     assert counts["/actuator/ground_truth"][1] == 100
     frames = list(read_frames(out, "/actuator/measurements"))
-    assert frames[0].names == list(MEASUREMENT_CHANNELS)
+    assert tuple(frames[0].names) == tuple(MEASUREMENT_CHANNELS)
     assert np.all(np.diff([f.stamp_ns for f in frames]) == 1_000_000)
     ys = np.array([f.values for f in frames])[:, MEASUREMENT_INDEX["yS1"]:MEASUREMENT_INDEX["yS1"] + 4]
     dev = ys[:, 1] - np.median(ys[:, [0, 2, 3]], axis=1)

@@ -159,7 +159,7 @@ def header_stamp(cdr: bytes | memoryview) -> tuple[int, int]:
 def _deserialize_frame(raw: bytes, t_ns: int) -> Frame:
     msg = TYPESTORE.deserialize_cdr(raw, JOINT_STATE)
     st = msg.header.stamp
-    return Frame(st.sec * 1_000_000_000 + st.nanosec, t_ns, list(msg.name), np.asarray(msg.position))
+    return Frame(st.sec * 1_000_000_000 + st.nanosec, t_ns, tuple(msg.name), np.asarray(msg.position))
 
 
 def _frames(decoder: FrameDecoder, raw: bytes, t_ns: int) -> Frame:
