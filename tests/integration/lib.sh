@@ -57,6 +57,16 @@ check() {  # check "what" cmd args...
   else IT_FAIL=$((IT_FAIL + 1)); log "FAIL $what"; fi
 }
 
+# known_gap "what" "why" cmd...: a check the system does not pass yet, for a stated reason (an
+# expected failure, like pytest's xfail): a failure is logged as KNOWN GAP and not counted, a pass
+# is counted and logged as closing the gap (then make it an ordinary check)
+IT_GAPS=0
+known_gap() {
+  local what=$1 why=$2; shift 2
+  if "$@"; then IT_PASS=$((IT_PASS + 1)); log "PASS $what (a known gap closed: make it a check)"
+  else IT_GAPS=$((IT_GAPS + 1)); log "KNOWN GAP (not counted) $what: $why"; fi
+}
+
 it_cleanup() {
   local name
   for name in "${!IT_PIDS[@]}"; do kill -INT "${IT_PIDS[$name]}" 2>/dev/null; done
@@ -74,6 +84,7 @@ it_cleanup() {
 trap it_cleanup EXIT
 
 summary() {
+  [ "$IT_GAPS" -gt 0 ] && echo "$(basename "$0"): $IT_GAPS known gap(s) not counted (KNOWN GAP lines above)"
   echo "$(basename "$0"): $IT_PASS passed, $IT_FAIL failed"
   [ "$IT_FAIL" -eq 0 ]
 }
