@@ -98,6 +98,7 @@ class EkfNode(Node):
         for name in self.bank.filters:  # ~/reset_ddv, ~/reset_cyl1, ...: one filter only
             self.create_service(Trigger, f"~/reset_{name}", lambda req, resp, name=name: self._on_reset_one(name, resp))
         self.publish_period_ns = round(1e9 / v["publish_rate"])
+        self.sample_period_ns = round(1e9 / v["sample_rate"])
         self.due_ns: int | None = None
         self.create_timer(1.0, self._diagnostics)
         self.processed = 0
@@ -113,7 +114,10 @@ class EkfNode(Node):
         if st is None:
             return
         if self.due_ns is None or st - self.due_ns > 10 * self.publish_period_ns:
-            self.due_ns = st  # start, or after a gap: restart the schedule
+            # start, or after a gap: restart the schedule. The first frame goes out after the last
+            # sample of the first period (the 20th at 1 kHz and 50 Hz), as the offline pipeline's
+            # do: the same estimates at the same sample instants live and offline
+            self.due_ns = st + self.publish_period_ns - self.sample_period_ns
         if st >= self.due_ns:
             self.due_ns += self.publish_period_ns
             self._publish()

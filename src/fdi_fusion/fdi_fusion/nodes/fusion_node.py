@@ -130,17 +130,23 @@ class FusionNode(Node):
         self.last_rx[f"ekf.{name}"] = now
         self._ekf_queue.append((self._t(msg), name, list(msg.name), list(msg.position), now))
 
-    def _flush_ekf(self, upto: float | None) -> None:
-        """Feed queued EKF frames with stamps up to ``upto`` (None: those waiting too long)."""
+    def _flush_ekf(self, upto: float | None, strict: bool = False) -> None:
+        """Feed queued EKF frames with stamps up to ``upto`` (before it with ``strict``; None: those
+        waiting too long), then the coupling outputs, as the offline pipeline computes them right
+        after the EKF frames of a sample."""
         now = time.monotonic()
+        fed = False
         while self._ekf_queue:
             t, name, names, values, arrived = self._ekf_queue[0]
-            if upto is not None and t > upto:
+            if upto is not None and (t >= upto if strict else t > upto):
                 break
             if upto is None and now - arrived < self.REORDER_WAIT:
                 break
             self._ekf_queue.popleft()
             self.core.update_ekf(name, t, names, values)
+            fed = True
+        if fed:
+            self._coupling_outputs()
         self._maybe_publish()
 
     def _on_set(self, params):
@@ -162,8 +168,10 @@ class FusionNode(Node):
         self.frames += 1
         sec, nsec = divmod(stamp_ns, 1_000_000_000)
         t = sec + nsec * 1e-9  # as _t() computes the EKF frames' times (same rounding: same order)
-        if self._ekf_queue and self._ekf_queue[0][0] <= t:
-            self._flush_ekf(t)
+        # the order of the offline pipeline: a sample's residual frame, then the EKF frames of that
+        # sample, then the next sample's residual frame
+        if self._ekf_queue and self._ekf_queue[0][0] < t:
+            self._flush_ekf(t, strict=True)
         if self.frames % self.parity_every:
             return
         self.core.update_parity(t, names, values)
@@ -214,7 +222,11 @@ class FusionNode(Node):
                                      [decision_status(c, d, stale) for c, d in self.core.status().items()])
 
     def _coupling(self) -> None:
+        """50 Hz: EKF frames that waited too long for their residual frames are fed anyway."""
         self._flush_ekf(None)
+
+    def _coupling_outputs(self) -> None:
+        """Gating, EKF restart and parity model from the core (scheme b), published on change."""
         gn, gv = self.core.ekf_gating()
         if tuple(gv) != self._gating and gn:
             self._gating = tuple(gv)
