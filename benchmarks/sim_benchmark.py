@@ -38,7 +38,7 @@ def offline(repeats: int) -> None:
     from actuator_sim.simulator import Simulator
     from actuator_sim.tools import simulate
 
-    core, bag = [], []
+    core, ref, bag = [], [], []
     with tempfile.TemporaryDirectory() as d:
         path = Path(d) / "s.yaml"
         path.write_text(yaml.safe_dump(SCENARIO))
@@ -48,12 +48,20 @@ def offline(repeats: int) -> None:
             for _ in range(sim.scenario.samples):
                 sim.step()
             core.append(SCENARIO["duration"] / (time.perf_counter() - t0))
+            sim = Simulator(from_mapping(SCENARIO), implementation="numpy")  # the reference, side by side
+            t0 = time.perf_counter()
+            for _ in range(sim.scenario.samples):
+                sim.step()
+            ref.append(SCENARIO["duration"] / (time.perf_counter() - t0))
             t0 = time.perf_counter()
             simulate.run(str(path), str(Path(d) / f"bag{r}"), progress=False)
             bag.append(SCENARIO["duration"] / (time.perf_counter() - t0))
     print("offline simulation, 10 s healthy pilot profile at 1 kHz (multiple of real time, median of "
           f"{repeats}; min..max):")
-    print(f"  Simulator.step only        {statistics.median(core):6.2f}x   ({min(core):.2f}..{max(core):.2f})")
+    print(f"  Simulator.step only        {statistics.median(core):6.2f}x   ({min(core):.2f}..{max(core):.2f})"
+          "   target >= 50x")
+    print(f"  the same, numpy reference  {statistics.median(ref):6.2f}x   ({min(ref):.2f}..{max(ref):.2f})"
+          f"   compiled / numpy {statistics.median(core) / statistics.median(ref):.1f}x")
     print(f"  simulate -> MCAP bag       {statistics.median(bag):6.2f}x   ({min(bag):.2f}..{max(bag):.2f})"
           "   target >= 5x")
 
