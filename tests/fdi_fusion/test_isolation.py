@@ -20,15 +20,17 @@ def test_signature_table_is_complete_and_unambiguous():
 
 
 def test_parity_lane_pattern_locates_a_spool_sensor_and_a_coil():
-    sensor = isolate(ROWS, {"P.lane1", "P.lane2", "P.lane4", "P.u", "P.yi"})
+    sensor = isolate(ROWS, {"P.lane1", "P.lane2", "P.lane4", "P.u", "P.yi", "P.offset3"})
     assert set(sensor) == {"spool_sensor3"} and sensor["spool_sensor3"][0].fault_class == "spool_sensor_fault"
+    # the lane pattern alone, with lane 3 agreeing with the other LVDTs (no offset): no sensor fault
+    assert "spool_sensor3" not in isolate(ROWS, {"P.lane1", "P.lane2", "P.lane4", "P.u", "P.yi"})
     coil = isolate(ROWS, {"P.lane2", "P.f_R", "P.yx"})
     assert set(coil) == {"coil2"} and coil["coil2"][0].fault_class == "coil_resistance"
 
 
 def test_an_ekf_sensor_symptom_contradicted_by_the_parity_lanes_is_not_a_sensor_fault():
     # the EKF's S_b2 pulled by a fault on lane 1: lane 2's residual alarms, so it is not sensor 2
-    got = isolate(ROWS, {"E.Sb2", "P.lane2", "P.lane3", "P.lane4"})
+    got = isolate(ROWS, {"E.Sb2", "P.lane2", "P.lane3", "P.lane4", "P.offset1"})
     assert "spool_sensor2" not in got and "spool_sensor1" in got
 
 
@@ -37,6 +39,7 @@ def test_decisions_latch_until_reset_and_unknown_scheme_is_refused():
     names = ["nonlinear.u_independent.alarm_mean", "nonlinear.u_independent.alarm_var"]
     names += [f"set_of_models.lane{j}.alarm_{s}" for j in (1, 2, 4) for s in ("mean", "var")]
     names += ["nonlinear.yi_independent.alarm_mean", "nonlinear.yi_independent.alarm_var"]
+    names += ["spool_offset.3"]  # LVDT 3 off the others by 1 V
     for k in range(200):
         core.update_parity(k * 1e-3, names, [1.0] * len(names))
     assert "spool_sensor3" in core.decisions

@@ -70,6 +70,12 @@ class EvidenceOptions:
     fit_min_spread: float = 0.2  # V: the others' median must move this much (std over the fit's 0.2 s)
     stuck_slope: float = 0.2  # a lane whose slope is below this no longer follows the spool (stuck sensor)
     fit_max_residual: float = 0.03  # V rms: a worse fit (a step inside the fit's memory) is no evidence
+    # ``P.offset<j>``: lane j's LVDT differs from the median of the others by more than this (V). The
+    # parity node filters that offset over 0.1 s: with 5 mV of LVDT noise its sd is about 0.5 mV, so
+    # 10 mV is 20 sd. A spool sensor fault the parity space locates by its lane pattern but the
+    # hardware redundancy does not see is no sensor fault (seen live: a coil-1 voltage fault with
+    # lanes 1, 3 and 4 alarming was decided as spool_sensor2 with a 1 mV offset)
+    spool_offset_min: float = 0.01
 
 
 def ekf_tests(o: EvidenceOptions) -> dict[str, list[tuple[str, ParameterTest]]]:
@@ -195,6 +201,7 @@ class Evidence:
         for j in range(1, COILS + 1):
             for name in (f"P.Skf{j}", f"P.stuck{j}"):
                 self.symptoms[name] = Symptom(name, "parity", Confirmation(o.fit_confirm, o.release))
+            self.symptoms[f"P.offset{j}"] = Symptom(f"P.offset{j}", "parity", Confirmation(o.parity_confirm, o.release))
         # the EKF reports the mean NIS over its last 500 updates (actuator_ekf Tuning.nis_window)
         # and each frame its last NIS: the median of the last frames' tells within 0.2 s whether the
         # filter explains the data now (the 500-update window keeps a transient for seconds)
@@ -345,6 +352,7 @@ class Evidence:
             elif c.state or c.first_seen is not None or s.active:
                 update(s, False, t, math.nan)  # (off, nothing pending and raw False: it stays as it is)
         self.levels.vals = vals
+        self._lane_offsets(t)
         if plan.fit is not None:
             self._lane_fit_fast(t, plan.fit, vals)
         elif "slope1" in self.levels:
@@ -390,8 +398,21 @@ class Evidence:
             self._set(sym, raw, t, float(v[kl]) if kl >= 0 else float("nan"))
         for f, k in self._parity_cols[2].items():
             self.levels[f] = float(v[k])
+        self._lane_offsets(t)
         if "slope1" in self.levels:
             self._lane_fit(t)
+
+    def _lane_offsets(self, t: float) -> None:
+        """``P.offset<j>``: lane j's LVDT off the median of the other lanes (hardware redundancy)."""
+        lv, limit = self.levels, self.options.spool_offset_min
+        for j in range(1, COILS + 1):
+            off = lv.get(f"offset{j}")
+            if off is None:  # a frame without that lane's offset
+                continue
+            s = self.symptoms[f"P.offset{j}"]
+            raw = abs(off) >= limit
+            if raw or s.active or s.confirm.first_seen is not None or s.confirm.state:
+                self._set(f"P.offset{j}", raw, t, off)
 
     def _lane_fit(self, t: float) -> None:
         """``P.Skf<j>``: lane j's LVDT scale differs from the others' (relative slope beyond the

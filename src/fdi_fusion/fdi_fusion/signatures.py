@@ -53,7 +53,8 @@ def signature_table() -> tuple[Row, ...]:
     rows: list[Row] = []
     for j in range(1, COILS + 1):
         others, own = _lanes(j), frozenset({f"P.lane{j}"})
-        sensor = frozenset({"P.u", "P.yi"}) | others
+        offset = frozenset({f"P.offset{j}"})  # lane j off the other LVDTs: supports every sensor-j row
+        sensor = frozenset({"P.u", "P.yi"}) | others | offset
         # a faulty spool sensor j leaves the lane-j set-of-models residual (which does not use
         # yS_j) quiet: an EKF sensor symptom with that residual alarming is the EKF being pulled
         # by another lane's fault, not this sensor
@@ -65,14 +66,15 @@ def signature_table() -> tuple[Row, ...]:
             Row(f"spool_sensor{j}", "sensor_bias", frozenset({f"E.Sb{j}"}), own | {f"E.Sb{j}.hard"},
                 supporting=sensor, magnitude_from=(f"offset:{j}", f"E.Sb{j}")),
             Row(f"spool_sensor{j}", "sensor_scale", frozenset({f"E.Skf{j}"}), own | {f"E.Sb{j}"},
-                supporting=others, magnitude_from=(f"E.Skf{j}",)),
+                supporting=others | offset, magnitude_from=(f"E.Skf{j}",)),
             # once located, the kind of an LVDT fault from the lane's line fit against the others
             # (parity node): slope near 0 is a stuck sensor, a slope off 1 a scale fault
-            Row(f"spool_sensor{j}", "sensor_hard", others | {f"P.stuck{j}"}, own, supporting=frozenset({"P.u", "P.yi"}),
-                magnitude_from=(f"P.stuck{j}",), priority=1),
+            Row(f"spool_sensor{j}", "sensor_hard", others | {f"P.stuck{j}"}, own,
+                supporting=frozenset({"P.u", "P.yi"}) | offset, magnitude_from=(f"P.stuck{j}",), priority=1),
             Row(f"spool_sensor{j}", "sensor_scale", others | {f"P.Skf{j}"}, own | {f"P.stuck{j}"},
-                supporting=frozenset({"P.u", "P.yi"}), magnitude_from=(f"P.Skf{j}",)),
-            Row(f"spool_sensor{j}", "spool_sensor_fault", others, own | {f"E.Sb{j}", f"E.Skf{j}"},
+                supporting=frozenset({"P.u", "P.yi"}) | offset, magnitude_from=(f"P.Skf{j}",)),
+            # the lane pattern locates it; the lane's offset against the other LVDTs confirms it
+            Row(f"spool_sensor{j}", "spool_sensor_fault", others | {f"P.offset{j}"}, own | {f"E.Sb{j}", f"E.Skf{j}"},
                 supporting=frozenset({"P.u", "P.yi"}), magnitude_from=(f"offset:{j}", "level:f_yx")),
             Row(f"coil{j}", "coil_break", frozenset({f"E.R{j}.break"}), supporting=own,
                 magnitude_from=(f"E.R{j}.break",), priority=1),
