@@ -63,8 +63,10 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
 # ekf_node publishes its estimate frames at other sample instants than the offline pipeline, the
 # fusion node feeds an EKF frame before the residual frame of the same stamp (offline: after) and
 # the gating reaches the EKF some samples later than offline; the weakly identified D_vis (docs/
-# ekf.md) then crosses its test seconds apart (measured: live 10.12 s, offline 7.30 s)
-LIVE_OFFLINE_GAPS="damping"
+# ekf.md) then crosses its test seconds apart (measured: live 10.12 s, offline 7.30 s); the
+# f_u class is named when the f_R residual falls quiet, which the voltage correction's timing
+# moves (measured 2026-12-16: live 4.79-4.86 s in 3 of 5 runs, 4.154 s in 2, offline 4.153 s)
+LIVE_OFFLINE_GAPS="damping f_u"
 
 live_equals_offline() {  # live_equals_offline CASE: the recorded run analysed offline decides the same
   local name=$1 how=check
