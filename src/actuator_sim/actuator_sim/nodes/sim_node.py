@@ -16,6 +16,7 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -273,6 +274,10 @@ class SimNode(Node):
 
 def _stop(node: SimNode) -> None:
     node.shutdown()
+    # the last samples may still be unacknowledged by a reliable subscriber (a recorder) when the
+    # node is destroyed; seen as 2 of 1900 missing at the end of an as-fast-as-possible run on a
+    # busy machine. Wait (bounded) until every reliable reader has them.
+    node.pub_meas.wait_for_all_acked(Duration(seconds=2.0))
     node._publish_diagnostics()
     node.get_logger().info(f"stopped at t = {node.sim.t:.3f} s after {node.published} samples")
 
