@@ -78,10 +78,15 @@ def test_cylinder_jacobians(pa, pb, y, xd, xr):
     assert np.array_equal(F, cylinder.jacobian_state(x, u, p)) and np.array_equal(B, cylinder.jacobian_input(x, u, p))
 
 
-def test_plant_jacobian():
+def plant_point():
+    """(params, state, coil voltages): a moving ram, unbalanced chambers, unequal voltages."""
     params = plant.PlantParameters()
     xp = plant.equilibrium(params, 2e-4)
     xp[plant.I_RAM_V], xp[plant.I_RAM_X] = 0.03, 4e-3
     xp[7:11] += np.array([1e6, -1e6, 5e5, -2e5])
-    v = np.array([3.0, 2.5, 3.5, 3.0])
+    return params, xp, np.array([3.0, 2.5, 3.5, 3.0])
+
+
+def test_plant_jacobian():
+    params, xp, v = plant_point()
     assert_close(plant.jacobian(xp, v, params), numeric(lambda z: plant.derivatives(z, v, params), xp, 1e-7))

@@ -7,7 +7,7 @@ trajectory, faults included.
 
 import numpy as np
 import pytest
-from test_jacobians import CYL_POINTS, DDV_POINTS, ddv_point
+from test_jacobians import CYL_POINTS, DDV_POINTS, ddv_point, plant_point
 
 from actuator_sim import cylinder, ddv, kernels, plant
 from actuator_sim.integrator import ros2_integrate
@@ -58,11 +58,7 @@ def _plant_args(params: plant.PlantParameters):
 
 
 def test_plant_kernels_equal_reference():
-    params = plant.PlantParameters()
-    xp = plant.equilibrium(params, 2e-4)
-    xp[plant.I_RAM_V], xp[plant.I_RAM_X] = 0.03, 4e-3
-    xp[7:11] += np.array([1e6, -1e6, 5e5, -2e5])
-    v = np.array([3.0, 2.5, 3.5, 3.0])
+    params, xp, v = plant_point()
     args = _plant_args(params)
     d, dr = kernels.plant.derivatives(xp, v, *args), plant.derivatives(xp, v, params)
     J, Jr = kernels.plant.jacobian(xp, v, *args), plant.jacobian(xp, v, params)
