@@ -39,7 +39,7 @@ def record(scenario: dict) -> tuple[list[str], list[tuple]]:
     sc = from_mapping(scenario)
     sim, pipe = Simulator(sc), Pipeline()
     core, calls, names = pipe.core, [], []
-    parity, ekf, gating, model = core.update_parity, core.update_ekf, core.ekf_gating, core.parity_model
+    parity, ekf, gating, model = core.update_parity, core.update_ekf, core.gating_update, core.parity_model
 
     def on_parity(t, n, v):
         names[:] = names or list(n)
@@ -50,17 +50,18 @@ def record(scenario: dict) -> tuple[list[str], list[tuple]]:
         calls.append(("e", f, t, list(n), np.array(v, dtype=float)))
         ekf(f, t, n, v)
 
-    def on_gating():
-        calls.append(("g",))
-        return gating()
+    def on_gating(apply_t):
+        calls.append(("g", apply_t))
+        return gating(apply_t)
 
     def on_model(t):
         calls.append(("m", t))
         return model(t)
 
-    core.update_parity, core.update_ekf, core.ekf_gating, core.parity_model = on_parity, on_ekf, on_gating, on_model
+    core.update_parity, core.update_ekf, core.gating_update, core.parity_model = on_parity, on_ekf, on_gating, on_model
     for k in range(sc.samples):
         pipe.feed(round(k * 1e9 / sc.rate), MEASUREMENT_CHANNELS, sim.step())
+    pipe.finish()
     return names, calls
 
 
@@ -80,8 +81,7 @@ def replay(names: list[str], calls: list[tuple], event_driven: bool) -> tuple[Fu
             core.update_ekf(c[1], c[2], c[3], c[4])
             ekf_ns.append((c[2], clock() - t0))
         elif kind == "g":
-            core.ekf_gating()
-            core.ekf_reset_requested = False
+            core.gating_update(c[1])
         else:
             core.parity_model(c[1])
     return core, parity_ns, ekf_ns

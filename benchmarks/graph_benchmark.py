@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import signal
 import statistics
 import subprocess
 import sys
@@ -27,7 +26,7 @@ import time
 from pathlib import Path
 
 import yaml
-from live import ROOT, cpu_seconds
+from live import ROOT, cpu_seconds, stop_all
 
 NODES = [("ekf", "actuator_ekf", "ekf_node"), ("parity", "actuator_parity", "parity_node"),
          ("fusion", "fdi_fusion", "fusion_node")]
@@ -90,13 +89,7 @@ def live(seconds: float, domain: int, batch_period: dict[str, float] | None = No
     try:
         diag = collect_diagnostics(until, domain)
     finally:
-        for p in procs.values():
-            p.send_signal(signal.SIGINT)
-        for p in procs.values():
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
+        stop_all(procs.values())
     sim = diag.get("sim_node: simulation", {})
     par = diag.get("parity_node: residuals", {})
     ekf = diag.get("ekf_node: ddv filter", {})

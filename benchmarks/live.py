@@ -34,3 +34,14 @@ def node_cpu(package: str, executable: str, seconds: float, domain: int, settle:
         for p in (sim, node):
             p.send_signal(signal.SIGINT)
             p.wait(timeout=20)
+
+
+def stop_all(procs) -> None:
+    """SIGINT to every process, then wait for each (killed if it is still running after 20 s)."""
+    for p in procs:
+        p.send_signal(signal.SIGINT)
+    for p in procs:
+        try:
+            p.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            p.kill()

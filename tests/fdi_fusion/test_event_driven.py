@@ -39,7 +39,7 @@ def record(scenario: dict) -> Recording:
     sim, pipe = Simulator(sc), Pipeline()
     core, rec = pipe.core, Recording()
     rec.core = core
-    parity, ekf, gating, model = core.update_parity, core.update_ekf, core.ekf_gating, core.parity_model
+    parity, ekf, gating, model = core.update_parity, core.update_ekf, core.gating_update, core.parity_model
 
     def on_parity(t, names, values):
         if not rec.parity_names:
@@ -51,17 +51,18 @@ def record(scenario: dict) -> Recording:
         rec.calls.append(("e", name, t, list(names), np.array(values, dtype=float)))
         ekf(name, t, names, values)
 
-    def on_gating():
-        rec.calls.append(("g",))
-        return gating()
+    def on_gating(apply_t):
+        rec.calls.append(("g", apply_t))
+        return gating(apply_t)
 
     def on_model(t):
         rec.calls.append(("m", t))
         return model(t)
 
-    core.update_parity, core.update_ekf, core.ekf_gating, core.parity_model = on_parity, on_ekf, on_gating, on_model
+    core.update_parity, core.update_ekf, core.gating_update, core.parity_model = on_parity, on_ekf, on_gating, on_model
     for k in range(sc.samples):
         pipe.feed(round(k * 1e9 / sc.rate), MEASUREMENT_CHANNELS, sim.step())
+    pipe.finish()
     return rec
 
 
@@ -103,9 +104,7 @@ def replay(rec: Recording, scheme: str = "adaptive", **options) -> tuple[FusionC
         where = f"call {k} {call[0]} {call[1:3] if call[0] == 'e' else call[1:2]}"
         kind = call[0]
         if kind == "g":
-            assert fast.ekf_gating() == ref.ekf_gating(), where
-            assert fast.ekf_reset_requested == ref.ekf_reset_requested, where
-            fast.ekf_reset_requested = ref.ekf_reset_requested = False
+            assert fast.gating_update(call[1]) == ref.gating_update(call[1]), where
             continue
         if kind == "m":
             assert fast.parity_model(call[1]) == ref.parity_model(call[1]), where
@@ -222,7 +221,7 @@ def test_a_gated_sensor_leaves_the_set_at_once():
     0): its symptom leaves the active set at the gating, not at the next symptom change."""
     rec = Recording()
     for k in range(150):  # 3 s of 50 Hz estimate frames, the gating after each (as the pipeline)
-        rec.calls += [("e", "ddv", 0.02 * k, *_ddv_frame(0.5 + 1e-3 * k)), ("g",)]
+        rec.calls += [("e", "ddv", 0.02 * k, *_ddv_frame(0.5 + 1e-3 * k)), ("g", 0.02 * k)]
     fast, _ = replay(rec, ekf_settle=0.0)
     assert "spool_sensor1" in fast.decisions and fast._gated_lanes == {1}
     assert "E.Sb1" in fast.evidence.active() and "E.Sb1" not in fast._active

@@ -2,14 +2,16 @@
 # Launch-free integration test of the full graph: sim_node, ekf_node, parity_node and
 # fusion_node as processes through ros2_ws/run. One run per fault class of DESIGN 5 (fault at 3 s of sim
 # time): the decision on /fdi/decisions names the right component and class within the delay
-# bound. Every fault run is recorded and analysed offline with fdi_analyze: live = offline (the
-# same components and classes, isolation and classification times within LIVE_OFFLINE_TOLERANCE
-# s of sample time). A healthy run makes no decision; the EKF node killed mid-run is reported
+# bound. Every fault run is recorded and analysed offline with fdi_analyze (with the nodes'
+# parameter file where the case has one): live = offline (the same components and classes, the
+# same isolation and classification times, to the 0.1 ms the decisions print), and no coupling
+# command reached ekf_node or parity_node after its sample. A healthy run makes no decision; the EKF node killed mid-run is reported
 # stale by the fusion node, and after its restart the inputs are fresh again. SIGINT everywhere.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 json() { python3 -c "import json,sys; d=json.load(open('$1')); sys.exit(0 if ($2) else 1)"; }
 ONSET=3.0
-LIVE_OFFLINE_TOLERANCE=0.05
+LIVE_OFFLINE_TOLERANCE=0.0002  # s: the decisions print their times to 0.1 ms
+PARAMS_FILE=""  # a ROS 2 parameter file for the three diagnosis nodes and fdi_analyze (one case)
 
 scenario() {  # scenario FILE DURATION [fault mapping]
   { echo "name: fusion_it"; echo "duration: $2"; echo "seed: 9"
@@ -18,9 +20,11 @@ scenario() {  # scenario FILE DURATION [fault mapping]
 }
 
 graph_up() {
-  start ekf "$RUN" actuator_ekf ekf_node
-  start parity "$RUN" actuator_parity parity_node
-  start fusion "$RUN" fdi_fusion fusion_node
+  local args=()
+  [ -n "$PARAMS_FILE" ] && args=(--ros-args --params-file "$PARAMS_FILE")
+  start ekf "$RUN" actuator_ekf ekf_node "${args[@]}"
+  start parity "$RUN" actuator_parity parity_node "${args[@]}"
+  start fusion "$RUN" fdi_fusion fusion_node "${args[@]}"
   wait_log ekf "running filters" 60 && wait_log parity "families" 60 && wait_log fusion "coupling scheme" 60
 }
 
@@ -59,20 +63,15 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
   live_equals_offline "$name"
 }
 
-# Cases where live and offline do not agree yet, with the reason (issue 11, "one coupling core"):
-# ekf_node publishes its estimate frames at other sample instants than the offline pipeline, the
-# fusion node feeds an EKF frame before the residual frame of the same stamp (offline: after) and
-# the gating reaches the EKF some samples later than offline; the weakly identified D_vis (docs/
-# ekf.md) then crosses its test seconds apart (measured: live 10.12 s, offline 7.30 s); the
-# f_u class is named when the f_R residual falls quiet, which the voltage correction's timing
-# moves (measured 2026-12-16: live 4.79-4.86 s in 3 of 5 runs, 4.154 s in 2, offline 4.153 s)
-LIVE_OFFLINE_GAPS="damping f_u"
-
 live_equals_offline() {  # live_equals_offline CASE: the recorded run analysed offline decides the same
-  local name=$1 how=check
-  [[ " $LIVE_OFFLINE_GAPS " == *" $name "* ]] && how="known_gap"
+  local name=$1 args=()
+  [ -n "$PARAMS_FILE" ] && args=(--params-file "$PARAMS_FILE")
+  # a coupling command (gating, parity model, re-design) applied after its sample would make the
+  # live run differ from the offline one: the nodes log each one
+  check "$name: every coupling command applied at its sample (none late)" \
+    bash -c "! grep -E 'arrived after that sample|not ready at its installation' '$IT_TMP/ekf.log' '$IT_TMP/parity.log'"
   check "$name: fdi_analyze of the recorded run exits 0" "$RUN" fdi_fusion fdi_analyze "$IT_TMP/$name.bag" \
-    --out "$IT_TMP/$name.analysis" --quiet --no-plots
+    --out "$IT_TMP/$name.analysis" --quiet --no-plots "${args[@]}"
   python3 - "$IT_TMP/$name.json" "$IT_TMP/$name.analysis/summary.json" > "$IT_TMP/$name.cmp.json" <<'PY'
 import json, sys
 live = json.load(open(sys.argv[1]))["decided"]
@@ -85,9 +84,7 @@ rows.update({c: {"live": None, "offline": (d["class"], d["isolated_at"], d["clas
 print(json.dumps(rows))
 PY
   log "$name: live vs offline (class, isolated_at, classified_at): $(cat "$IT_TMP/$name.cmp.json")"
-  local what="$name: live = offline (components, classes, times within $LIVE_OFFLINE_TOLERANCE s)"
-  [ "$how" = known_gap ] && set -- "$what" "EKF schedule and coupling not yet one core (issue 11)" || set -- "$what"
-  "$how" "$@" json \
+  check "$name: live = offline (components, classes, times within $LIVE_OFFLINE_TOLERANCE s)" json \
     "$IT_TMP/$name.cmp.json" "all(r['live'] and r['offline'] and r['live'][0] == r['offline'][0] and \
     max(abs(r['live'][1] - r['offline'][1]), abs(r['live'][2] - r['offline'][2])) <= $LIVE_OFFLINE_TOLERANCE \
     for r in d.values())"
@@ -110,6 +107,12 @@ run_case f_yi "{kind: current_sensor, lane: 2, magnitude: 0.1, onset: $ONSET}" c
   0.5 0.1
 run_case leak "{kind: inner_leakage, lane: 1, magnitude: 10.0, onset: $ONSET}" cylinder1 inner_leakage 2.0 1.0e-12
 run_case damping "{kind: damping, lane: 0, magnitude: 3.0, onset: $ONSET}" valve damping 8.0 80.0 0 14.0
+# the same LVDT bias with other settings for every node (graph_settings.yaml): offline = live
+# at these settings too, not only at the defaults
+PARAMS_FILE="$IT_DIR/graph_settings.yaml"
+run_case settings "{kind: sensor_bias, lane: 1, magnitude: 0.5, onset: $ONSET}" spool_sensor1 \
+  "sensor_bias spool_sensor_fault" 1.0 0.5
+PARAMS_FILE=""
 # edge wear is not in this list: on this profile the cylinder filter's overlap estimates stay
 # unsupported and the wear is decided as inner_leakage of the right system (docs/fusion.md);
 # fdi_evaluate's suites measure it

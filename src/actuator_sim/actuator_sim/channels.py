@@ -48,6 +48,35 @@ TOPIC_MEASUREMENTS = "/actuator/measurements"
 TOPIC_GROUND_TRUTH = "/actuator/ground_truth"
 TOPIC_DEMAND = "/actuator/demand"
 TOPIC_DIAGNOSTICS = "/diagnostics"
+TOPIC_RESIDUALS = "/parity/residuals"
+TOPIC_DECISIONS = "/fdi/decisions"
+# the coupling (paper section 5): fusion -> ekf_node and fusion -> parity_node; each frame's stamp
+# is the sample time it takes effect at (actuator_sim.stamped_commands)
+TOPIC_EKF_GATING = "/fdi/ekf_gating"
+TOPIC_PARITY_MODEL = "/fdi/parity_model"
+
+
+EKF_FILTERS = ("ddv", "cyl1", "cyl2")  # the EKF's filters: the DDV and one cylinder per hydraulic system
+
+
+def ekf_topic(filter_name: str) -> str:
+    """Estimate topic of one EKF filter (``ddv``, ``cyl1``, ``cyl2``)."""
+    return f"/ekf/{filter_name}/estimates"
+
+
+# channels of a /fdi/ekf_gating frame: sensor validity per lane, parameter updates per filter, and
+# a restart of the DDV filter on the valid sensors (1.0 in the frame whose gating requires it)
+def sensor_valid_channel(channel: str) -> str:
+    """``sensor_valid.i2``, ``sensor_valid.yS3``: 1.0 when the EKF may use that sensor."""
+    return f"sensor_valid.{channel}"
+
+
+def parameter_update_channel(filter_name: str) -> str:
+    """``parameter_update.cyl1``: 1.0 when that filter's parameters may move (excitation)."""
+    return f"parameter_update.{filter_name}"
+
+
+RESTART_DDV_CHANNEL = "restart.ddv"
 
 # Types of the project's topics (the recorder subscribes to these before a publisher appears)
 TOPIC_TYPES = {
@@ -55,18 +84,18 @@ TOPIC_TYPES = {
     TOPIC_GROUND_TRUTH: "sensor_msgs/msg/JointState",
     TOPIC_DEMAND: "std_msgs/msg/Float64",
     TOPIC_DIAGNOSTICS: "diagnostic_msgs/msg/DiagnosticArray",
-    "/ekf/ddv/estimates": "sensor_msgs/msg/JointState",
-    "/ekf/cyl1/estimates": "sensor_msgs/msg/JointState",
-    "/ekf/cyl2/estimates": "sensor_msgs/msg/JointState",
-    "/parity/residuals": "sensor_msgs/msg/JointState",
-    "/fdi/parity_model": "sensor_msgs/msg/JointState",
-    "/fdi/ekf_gating": "sensor_msgs/msg/JointState",
-    "/fdi/decisions": "diagnostic_msgs/msg/DiagnosticArray",
+    ekf_topic("ddv"): "sensor_msgs/msg/JointState",
+    ekf_topic("cyl1"): "sensor_msgs/msg/JointState",
+    ekf_topic("cyl2"): "sensor_msgs/msg/JointState",
+    TOPIC_RESIDUALS: "sensor_msgs/msg/JointState",
+    TOPIC_PARITY_MODEL: "sensor_msgs/msg/JointState",
+    TOPIC_EKF_GATING: "sensor_msgs/msg/JointState",
+    TOPIC_DECISIONS: "diagnostic_msgs/msg/DiagnosticArray",
     "/clock": "rosgraph_msgs/msg/Clock",
 }
 # Topics published transient-local: a subscriber that asks for it gets the publisher's history on
 # joining (the latched coupling topics; the last seconds of measurements and ground truth, so that
 # a recorder loses nothing to the few seconds DDS may take to complete a match). Volatile
 # subscribers are compatible and get no history.
-TRANSIENT_LOCAL_TOPICS = frozenset({"/fdi/parity_model", "/fdi/ekf_gating", "/fdi/decisions",
+TRANSIENT_LOCAL_TOPICS = frozenset({TOPIC_PARITY_MODEL, TOPIC_EKF_GATING, TOPIC_DECISIONS, TOPIC_RESIDUALS,
                                     TOPIC_MEASUREMENTS, TOPIC_GROUND_TRUTH})

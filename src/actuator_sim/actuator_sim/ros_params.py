@@ -10,53 +10,15 @@ the range in the reason; :func:`check` adds the project's own checks.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
-import yaml
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
+from .param_spec import Param, check, config_defaults
 
-@dataclass(frozen=True)
-class Param:
-    name: str
-    default: Any
-    description: str
-    low: float | None = None
-    high: float | None = None
-    read_only: bool = False
-    choices: tuple[str, ...] | None = None
-
-
-def config_defaults(package: str, filename: str, node_name: str) -> dict[str, Any]:
-    """Flattened ``ros__parameters`` of ``/**`` and of ``node_name`` in the installed config file."""
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        path = Path(get_package_share_directory(package)) / "config" / filename
-    except Exception:
-        return {}
-    if not path.is_file():
-        return {}
-    data = yaml.safe_load(path.read_text()) or {}
-    out: dict[str, Any] = {}
-    for key in ("/**", node_name, f"/{node_name}"):
-        section = (data.get(key) or {}).get("ros__parameters") or {}
-        out.update(_flatten(section))
-    return out
-
-
-def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for k, v in d.items():
-        name = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out.update(_flatten(v, name + "."))
-        else:
-            out[name] = v
-    return out
+__all__ = ["Param", "check", "config_defaults", "declare", "descriptor"]
 
 
 def descriptor(p: Param, value: Any) -> ParameterDescriptor:
@@ -101,15 +63,3 @@ def declare(node, params: list[Param], defaults: dict[str, Any]) -> dict[str, An
         if reason:
             raise ValueError(f"parameter {reason}")
     return values
-
-
-def check(p: Param, value: Any) -> str | None:
-    """Project-level validation beyond rclpy's ranges; returns a reason or None."""
-    if p.choices and value not in p.choices:
-        return f"{p.name}: {value!r} is not one of {', '.join(p.choices)}"
-    if isinstance(value, float) and not math.isfinite(value):
-        return f"{p.name}: must be finite, got {value}"
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        if (p.low is not None and value < p.low) or (p.high is not None and value > p.high):
-            return f"{p.name}: {value} outside [{p.low}, {p.high}]"
-    return None

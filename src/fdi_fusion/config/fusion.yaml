@@ -5,7 +5,19 @@
     stale_after: 1.0  # Seconds without input after which a source is reported stale
     isolation_delay: 0.05  # Seconds a candidate must stay the best match before it is decided
     model_update_interval: 0.2  # Minimum seconds between two parity models (adaptive)
-    ekf_reset_service: "/ekf_node/reset_ddv"  # Trigger service that restarts the DDV filter after a gating change
+    # the coupling outputs (gating, DDV restart, parity model) take effect this long after the
+    # sample they were computed at, in ekf_node and parity_node as in the offline pipeline. It must
+    # exceed the graph's lag: ekf_join + the residual path (p99 6-9 ms) + one ekf_node batch
+    # (10 ms) + a margin for a busy machine; a late frame is applied at the next sample and
+    # counted (late_gating, late_models in /diagnostics). 0.2 s delays a gating by 10 EKF frames,
+    # well inside the 3 s the restarted filter's symptoms are ignored anyway (ekf_settle).
+    coupling_delay: 0.2
+    # an EKF frame joins the residual stream this long after its stamp: ekf_node takes samples in
+    # 10 ms batches, so its frames reach the fusion 10-20 ms after the residual frames of the same
+    # sample; with 50 ms no residual frame waits for them unless the EKF lags more than that
+    ekf_join: 0.05
+    # a residual frame waits at most this long (wall) for an EKF frame that is due (ekf_node stopped)
+    reorder_wait: 0.5
     parity_every: 1  # Use every N-th residual frame
     # as parity_node's: about 0.5 ms of CPU per executor wake-up against up to one period of latency
     # (graph_benchmark --batch-period fusion=...: 2 ms 0.39 core, 3 ms 0.30, 5 ms 0.24)

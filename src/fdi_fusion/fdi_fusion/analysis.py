@@ -30,10 +30,12 @@ from actuator_sim.bag_io import (
 )
 from actuator_sim.channels import TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
 
+from .coupling import DecisionChanges
 from .fusion import Decision, FusionOptions
 from .offline import track_decisions
-from .pipeline import Pipeline, PipelineOptions
+from .pipeline import Pipeline
 from .scoring import FaultResult, TrueFault, faults_from_ground_truth, score
+from .settings import GraphSettings
 
 # the residuals the plots show (statistic mean against its limit), by family
 PLOTTED_RESIDUALS = ("nonlinear.u_independent", "nonlinear.yx_independent", "nonlinear.yi_independent",
@@ -93,10 +95,12 @@ def _read_truth(path: str, t0_ns: int | None, traces: Traces) -> tuple[list[tupl
     return frames, damage
 
 
-def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, pipeline: PipelineOptions | None = None,
+def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, graph: GraphSettings | None = None,
                 progress: Callable[[int, int], None] | None = None, residual_every: int = 10) -> BagAnalysis:
-    """Analyse a bag; raises :class:`~actuator_sim.bag_io.BagError` for a bag that cannot be
-    analysed at all (missing, not a rosbag2 directory, no or mistyped measurement topic)."""
+    """Analyse a bag with the nodes' settings ``graph`` (default: the package configs; see
+    :func:`fdi_fusion.settings.graph_settings`); raises :class:`~actuator_sim.bag_io.BagError`
+    for a bag that cannot be analysed at all (missing, not a rosbag2 directory, no or mistyped
+    measurement topic)."""
     path = str(path)
     storage = damaged_mcap(path)
     damage = ""
@@ -117,7 +121,7 @@ def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, pipeline:
         tr.estimate_t.setdefault(name, []).append(t)
         tr.estimates.setdefault(name, []).append(d)
 
-    pipe = Pipeline(fusion, pipeline, on_estimates=on_estimates)
+    pipe = Pipeline(fusion, graph, on_estimates=on_estimates)
     gen = pipe.gen
     plotted = [gen.names.index(n) for n in PLOTTED_RESIDUALS if n in gen.names]
     tr.residual_ratio = {gen.names[k]: [] for k in plotted}
@@ -129,7 +133,7 @@ def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, pipeline:
                 tr.residual_ratio[gen.names[k]].append(float(abs(s.mean[k]) / gen.mean_limit[k]))
 
     pipe.on_residuals = on_residuals
-    seen: dict[str, str] = {}
+    changes = DecisionChanges()
     t0 = time.perf_counter()
     first = last = None
     frames = read_frames(path, TOPIC_MEASUREMENTS, salvage=True)
@@ -138,7 +142,7 @@ def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, pipeline:
             first = f.stamp_ns if first is None else first
             last = f.stamp_ns
             pipe.feed(f.stamp_ns, f.names, f.values)
-            track_decisions(pipe.core, pipe.time_of(f.stamp_ns), seen, out.timeline)
+            track_decisions(changes, pipe.core, pipe.time_of(f.stamp_ns), out.timeline)
             if progress is not None and pipe.samples % 500 == 0:
                 progress(pipe.samples, total)
     except BagError:
@@ -148,13 +152,16 @@ def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, pipeline:
     except Exception as e:  # a damaged sqlite3 file raises whatever its reader raises
         out.damage = (f"{TOPIC_MEASUREMENTS} unreadable after {pipe.samples} of {total} messages "
                       f"({type(e).__name__}: {e}); the readable part was analysed")
+    pipe.finish()
+    if last is not None:
+        track_decisions(changes, pipe.core, pipe.time_of(last), out.timeline)
     if damage and not out.damage:
         out.damage = f"storage damaged: {damage}"
     if pipe.samples == 0:
         raise BagError(f"{path}: no readable {TOPIC_MEASUREMENTS} message" + (f" ({out.damage})" if out.damage else ""))
     out.wall_s = time.perf_counter() - t0
     out.samples = pipe.samples
-    out.span_s = (last - first) * 1e-9 + 1.0 / pipe.options.sample_rate
+    out.span_s = (last - first) * 1e-9 + 1.0 / pipe.settings.ekf["sample_rate"]
     out.decisions = pipe.core.decisions
     out.rejected_frames = pipe.rejected
     c = gen.counters

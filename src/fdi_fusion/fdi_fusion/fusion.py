@@ -10,7 +10,8 @@ Coupling schemes:
   is healthy and no decision is active; rate-limited; only values inside the healthy bands, so a
   healthy drift is absorbed and a fault is not) and the EKF's input is ensured by the parity
   space (:meth:`FusionCore.ekf_gating`: a spool sensor the parity space flags is taken out of the
-  EKF update; parameter updates pause without excitation).
+  EKF update; parameter updates pause without excitation). :class:`fdi_fusion.coupling.Coupling`
+  turns both into commands stamped with the sample time they take effect at.
 
 Decisions latch until :meth:`FusionCore.reset`; each has the component, class, magnitude (EKF
 estimate where it estimates that parameter, else the secondary residual's level), confidence,
@@ -34,6 +35,7 @@ from collections.abc import Sequence
 from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 
+from actuator_sim.channels import EKF_FILTERS, RESTART_DDV_CHANNEL, parameter_update_channel, sensor_valid_channel
 from actuator_sim.parameters import COILS, CYLINDER, DDV
 
 from .catalog import COMPONENTS, FAULT_CLASSES, lane_of
@@ -41,6 +43,7 @@ from .evidence import Evidence, EvidenceOptions
 from .signatures import Row, isolate, signature_table
 
 SCHEMES = ("none", "comparison", "adaptive")
+_FILTER_ORDER = {name: k for k, name in enumerate(EKF_FILTERS)}  # the gating frame's order, whatever came first
 DDV_COMPONENTS = ("coil", "spool_sensor", "current_sensor", "valve")
 
 
@@ -144,7 +147,7 @@ class FusionCore:
         self._ekf_excited: dict[str, float] = {}  # filter -> s of excitation seen since its first frame
         self._ekf_last: dict[str, float] = {}
         self._gated_lanes: set[int] = set()
-        self.ekf_reset_requested = False  # set when the gating changes (adaptive): restart the DDV filter
+        self._gating_sent: tuple = ()  # the last gating frame gating_update returned
         self.decision_steps = 0  # full decision steps run (event-driven: far fewer than frames)
         # event-driven bookkeeping: what the last decision step saw and left pending
         self._active: frozenset[str] | None = None  # filtered active set of the last step
@@ -449,30 +452,44 @@ class FusionCore:
         return names, values
 
     def ekf_gating(self) -> tuple[list[str], list[float]]:
-        """Sensor validity and parameter-update enable for the EKF."""
+        """Sensor validity and parameter-update enable for the EKF, as the decisions and the
+        excitation stand now (no side effects; :meth:`gating_update` sends it)."""
         names, values = [], []
         adaptive = self.options.scheme == "adaptive"
         for family, channel in (("current_sensor", "i"), ("spool_sensor", "yS")):
             flagged = {lane_of(c) for c in self.decisions if c.startswith(family)}
             for j in range(1, COILS + 1):
-                names.append(f"sensor_valid.{channel}{j}")
+                names.append(sensor_valid_channel(f"{channel}{j}"))
                 values.append(0.0 if (j in flagged and adaptive) else 1.0)
-        valid = tuple(values)
-        gated = {j for j in range(1, COILS + 1) if values[COILS + j - 1] < 0.5}
+        for f, d in sorted(self.evidence.estimates.items(), key=lambda e: _FILTER_ORDER.get(e[0], len(EKF_FILTERS))):
+            names.append(parameter_update_channel(f))
+            excited = d.get("excitation", math.inf) >= self.options.excitation_threshold.get(f, 0.0)
+            values.append(1.0 if excited or not adaptive else 0.0)
+        return names, values
+
+    def gating_update(self, apply_t: float) -> tuple[list[str], list[float]] | None:
+        """The gating frame if it changed since the last call (None: unchanged), taking effect
+        at sample time ``apply_t``. When a sensor's validity changed (adaptive) the frame carries
+        ``restart.ddv`` = 1: the EKF saw the faulty sensor until then and restarts on the valid
+        sensors, and its symptoms are not used until ``ekf_settle`` s after the restart."""
+        names, values = self.ekf_gating()
+        valid = tuple(values[:2 * COILS])
+        gated = {j for j in range(1, COILS + 1) if valid[COILS + j - 1] < 0.5}
         if gated != self._gated_lanes:
             self._gated_lanes = gated
             self._filters_changed = True
+        restart = False
         if valid != self._gating:
             if self._gating and self.options.scheme == "adaptive":
-                # the EKF saw the faulty sensor until now: restart it on the valid sensors and do
-                # not use its symptoms while it converges again
-                self.ekf_reset_requested = True
-                self._ekf_blackout_until = self.t + self.options.ekf_settle
+                restart = True
+                self._ekf_blackout_until = apply_t + self.options.ekf_settle
             self._gating = valid
-        for f, d in self.evidence.estimates.items():
-            names.append(f"parameter_update.{f}")
-            excited = d.get("excitation", math.inf) >= self.options.excitation_threshold.get(f, 0.0)
-            values.append(1.0 if excited or not adaptive else 0.0)
+        frame = (tuple(names), tuple(values), restart)
+        if frame == self._gating_sent:
+            return None
+        self._gating_sent = frame
+        if restart:
+            return names + [RESTART_DDV_CHANNEL], values + [1.0]
         return names, values
 
     def status(self) -> dict[str, Decision | None]:

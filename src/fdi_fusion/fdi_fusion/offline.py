@@ -12,8 +12,10 @@ from actuator_sim.channels import MEASUREMENT_CHANNELS
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
 
+from .coupling import DecisionChanges
 from .fusion import Decision, FusionOptions
-from .pipeline import EstimateHook, Pipeline, PipelineOptions
+from .pipeline import EstimateHook, Pipeline
+from .settings import GraphSettings
 
 
 @dataclass
@@ -27,25 +29,24 @@ class Run:
     truth: dict[str, float] = field(default_factory=dict)  # the simulator's ground truth at the end
 
 
-def track_decisions(core, t: float, seen: dict[str, str], timeline: list[tuple[float, str, str]]) -> None:
-    """Append to ``timeline`` every decision that is new or changed class since the last call."""
-    for comp, d in core.decisions.items():
-        if seen.get(comp) != d.fault_class:
-            seen[comp] = d.fault_class
-            timeline.append((t, comp, d.fault_class))
+def track_decisions(changes: DecisionChanges, core, t: float, timeline: list[tuple[float, str, str]]) -> None:
+    """Append to ``timeline`` every decision that is new or changed class since the last call
+    (the change detection fusion_node publishes on)."""
+    for comp, d in changes.poll(core.decisions):
+        timeline.append((t, comp, d.fault_class))
 
 
 def run_scenario(scenario: dict, options: FusionOptions | None = None,
                  count_window: tuple[float, float] = (0.0, 0.0), on_estimates: EstimateHook | None = None,
-                 pipeline: PipelineOptions | None = None, symptoms_after: float = 0.0) -> Run:
+                 graph: GraphSettings | None = None, symptoms_after: float = 0.0) -> Run:
     """Simulate ``scenario`` (actuator_sim mapping) and run the cores over it. ``first_symptom``:
     the first time after ``symptoms_after`` that each method had a symptom (EKF NIS excluded)."""
     sc = from_mapping(scenario)
     sim = Simulator(sc)
-    pipe = Pipeline(options, pipeline, on_estimates=on_estimates)
+    pipe = Pipeline(options, graph, on_estimates=on_estimates)
     core = pipe.core
     run = Run(core.decisions)
-    seen: dict[str, str] = {}
+    changes = DecisionChanges()
     for k in range(sc.samples):
         m = sim.step()
         stamp = round(k * 1e9 / sc.rate)  # the stamps sim_node and the simulate tool give
@@ -58,7 +59,9 @@ def run_scenario(scenario: dict, options: FusionOptions | None = None,
         if count_window[0] <= t < count_window[1] and any(
                 s.active for n, s in core.evidence.symptoms.items() if n.startswith("P.")):
             run.parity_alarm_samples += 1
-        track_decisions(core, t, seen, run.timeline)
+        track_decisions(changes, core, t, run.timeline)
+    pipe.finish()
+    track_decisions(changes, core, pipe.time_of(round((sc.samples - 1) * 1e9 / sc.rate)), run.timeline)
     run.redesigns = pipe.redesigns
     run.truth = dict(zip(*sim.ground_truth()))
     return run

@@ -2,102 +2,135 @@
 
 One definition of what the four-node graph does with a sample, for the offline harness
 (simulated scenarios, :mod:`fdi_fusion.offline`), the bag analysis (``fdi_analyze``) and the
-evaluation (``fdi_evaluate``): the parity generator on every sample and its residual frame to
-the fusion core; the EKF filter bank at the paper's cycles (``actuator_ekf.tuning``, like
-ekf_node) and its estimate frames to the fusion core every ``ekf_every`` samples (50 Hz, like
-ekf_node's publish rate); then the coupling (scheme b): the gating frame to the filter bank, a
-DDV filter restart when the gating changed, the parity model to the generator (voltages
-corrected at once, re-design when far off, rate-limited like parity_node).
+evaluation (``fdi_evaluate``), built from the nodes' own parameters
+(:func:`fdi_fusion.settings.graph_settings`) and the same classes the nodes call:
+
+- the gating and the parity model due at the sample are applied first
+  (:class:`actuator_ekf.gating_input.GatingInput`, :class:`actuator_parity.model_input.ModelInput`,
+  as ekf_node and parity_node do before they process the sample);
+- the parity generator on the sample, its residual frame to the coupling core
+  (:class:`fdi_fusion.coupling.Coupling`, as fusion_node);
+- the EKF filter bank on the sample, and its estimate frames on ekf_node's schedule
+  (:class:`actuator_ekf.schedule.EstimateSchedule`) to the coupling core;
+- the coupling outputs (gating, DDV restart, parity model), stamped with the sample they take
+  effect at, back to the filter bank and the generator.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
-from actuator_ekf.filters import FILTERS, FilterBank
-from actuator_ekf.tuning import paper_tunings
-from actuator_parity.design import design
-from actuator_parity.generator import COIL_RESISTANCES, ResidualGenerator, Sample, frame_names, frame_values
-from actuator_parity.thresholds_io import default_thresholds_path, load
-from actuator_sim.parameters import DDV
+from actuator_ekf import settings as ekf_settings
+from actuator_ekf.gating_input import GatingInput
+from actuator_ekf.schedule import EstimateSchedule
+from actuator_parity import settings as parity_settings
+from actuator_parity.design import Design
+from actuator_parity.generator import Sample, frame_names, frame_values
+from actuator_parity.model_input import ModelInput
 
+from . import settings
+from .coupling import Outputs, time_of_stamp
 from .fusion import FusionCore, FusionOptions
+from .settings import GraphSettings, graph_settings
 
 EstimateHook = Callable[[float, str, dict[str, float]], None]  # (sample time s, filter, estimate frame)
 ResidualHook = Callable[[float, Sample], None]
 
+_DEFAULT_SETTINGS: GraphSettings | None = None
+_DEFAULT_DESIGN: tuple[tuple, Design] | None = None
 
-@dataclass
-class PipelineOptions:
-    ekf_every: int = 20  # samples between two EKF estimate frames (ekf_node publish_rate 50 Hz at 1 kHz)
-    parity_every: int = 1  # samples between two residual frames fed to the fusion core
-    filters: tuple[str, ...] = FILTERS
-    sample_rate: float = 1000.0  # Hz (nominal; the filters take dt from the stamps)
-    redesign_min_interval: float = 5.0  # s of sample time (parity_node's redesign_min_interval)
+
+def default_settings() -> GraphSettings:
+    """The graph's settings from the package configs alone (resolved once per process)."""
+    global _DEFAULT_SETTINGS
+    if _DEFAULT_SETTINGS is None:
+        _DEFAULT_SETTINGS = graph_settings()
+    return _DEFAULT_SETTINGS
+
+
+def _initial_design(v: dict) -> Design | None:
+    """The first design for parity settings ``v``, made once per process and options (the
+    generator copies what it changes): an evaluation suite builds hundreds of pipelines."""
+    global _DEFAULT_DESIGN
+    from actuator_parity.design import design
+    key = tuple(sorted((k, str(v[k])) for k in ("sample_rate", "design.primary_order", "design.set_order")))
+    if _DEFAULT_DESIGN is None or _DEFAULT_DESIGN[0] != key:
+        _DEFAULT_DESIGN = (key, design(options=parity_settings.design_options(v)))
+    return _DEFAULT_DESIGN[1]
 
 
 class Pipeline:
-    def __init__(self, fusion: FusionOptions | None = None, options: PipelineOptions | None = None,
+    def __init__(self, fusion: FusionOptions | None = None, graph: GraphSettings | None = None,
                  on_estimates: EstimateHook | None = None, on_residuals: ResidualHook | None = None) -> None:
-        self.options = o = options or PipelineOptions()
-        tunings = paper_tunings()
-        self.bank = FilterBank(o.filters, 1.0 / o.sample_rate, {f: tunings[f] for f in o.filters})
-        th, _ = load(default_thresholds_path())
-        self.gen = ResidualGenerator(design(), th)
-        self.core = FusionCore(fusion)
+        """``graph``: the nodes' parameter values (default: their package configs); ``fusion``
+        replaces the fusion options derived from them (tests and evaluation variants)."""
+        self.settings = g = graph or default_settings()
+        self.bank = ekf_settings.build(g.ekf)
+        self.gating = GatingInput(self.bank)
+        setup = parity_settings.build(g.parity, background=False, initial=_initial_design(g.parity))
+        self.gen = setup.gen
+        self.model_input = ModelInput(self.gen, setup.design_options, setup.model_options)
+        self.core = FusionCore(fusion or settings.fusion_options(g.fusion))
+        self.coupling = settings.coupling(self.core, g.fusion, clock=lambda: 0.0, time_of=self.time_of)
+        self.schedule = EstimateSchedule(g.ekf["publish_rate"], g.ekf["sample_rate"])
         self.on_estimates, self.on_residuals = on_estimates, on_residuals
-        self.redesigns = 0
         self.samples = 0
         self.rejected = 0  # frames the EKF refused (missing channels)
         self._t0: int | None = None
         self._pnames: list[str] | None = None
-        self._last_redesign = -np.inf
+
+    @property
+    def redesigns(self) -> int:
+        return self.gen.counters.redesigns
 
     def time_of(self, stamp_ns: int) -> float:
-        """Sample time (s) of a stamp: seconds since the first sample fed."""
-        return (stamp_ns - (self._t0 if self._t0 is not None else stamp_ns)) * 1e-9
+        """Sample time (s) of a stamp: seconds since the first sample fed, with fusion_node's
+        rounding (:func:`~fdi_fusion.coupling.time_of_stamp`): for a recording whose stamps start
+        at 0 (sim_node, simulate) the core sees the very same times live and offline."""
+        return time_of_stamp(stamp_ns - (self._t0 if self._t0 is not None else stamp_ns))
 
     def feed(self, stamp_ns: int, names: Sequence[str], values: np.ndarray) -> None:
         """One measurement frame (names and values of /actuator/measurements)."""
         if self._t0 is None:
             self._t0 = stamp_ns
         t = self.time_of(stamp_ns)
-        k = self.samples
         self.samples += 1
-        o, core = self.options, self.core
+        self.model_input.before_sample(stamp_ns)
         s = self.gen.process(stamp_ns, names, values)
         if s is not None:
             if self.on_residuals is not None:
                 self.on_residuals(t, s)
-            if k % o.parity_every == 0:
-                if self._pnames is None:
-                    self._pnames = frame_names(self.gen)
-                core.update_parity(t, self._pnames, frame_values(s))
+            if self._pnames is None:
+                self._pnames = frame_names(self.gen)
+            self._apply(self.coupling.residual_frame(stamp_ns, self._pnames, frame_values(s)))
+        self.gating.before_sample(stamp_ns)
         try:
-            self.bank.process(stamp_ns, names, values)
+            used = self.bank.process(stamp_ns, names, values)
         except ValueError:
             self.rejected += 1
-        if k % o.ekf_every != o.ekf_every - 1:
             return
+        if used and self.schedule.due(stamp_ns):
+            self._estimates(t)
+
+    def finish(self) -> None:
+        """Feed what the coupling core still holds (the EKF frames of the last samples)."""
+        self._apply(self.coupling.finish())
+
+    def _estimates(self, t: float) -> None:
+        stamp_ns = self.bank.stamp_ns
         for name, f in self.bank.filters.items():
             if f.initialized:
                 n, v = self.bank.estimates(name)
-                core.update_ekf(name, t, n, v)
+                self._apply(self.coupling.ekf_frame(name, stamp_ns, n, v))
                 if self.on_estimates is not None:
                     self.on_estimates(t, name, dict(zip(n, v)))
-        self.bank.set_gating(*core.ekf_gating())
-        if core.ekf_reset_requested:
-            core.ekf_reset_requested = False
-            self.bank.filters["ddv"].reset("sensor gated by the parity space")
-        model = core.parity_model(t)
-        if model is not None:
-            p = self.gen.design.parameters.copy()
-            for n, v in zip(*model):
-                p[DDV.idx(n[4:])] = v
-            if self.gen.set_resistances(p[COIL_RESISTANCES]) and t - self._last_redesign >= o.redesign_min_interval:
-                self.gen.request_redesign(design(p))
-                self.redesigns += 1
-                self._last_redesign = t
+
+    def _apply(self, outputs: list[Outputs]) -> None:
+        """The coupling outputs to the filter bank and the generator (at their stamps)."""
+        for o in outputs:
+            if o.gating is not None:
+                self.gating.receive(o.gating.apply_ns, o.gating.names, o.gating.values)
+            if o.model is not None:
+                self.model_input.receive(o.model.apply_ns, o.model.names, o.model.values)

@@ -1,77 +1,32 @@
 """ekf_node: the paper's EKF parameter estimation (section 3) as a ROS 2 node.
 
-Subscribes ``/actuator/measurements`` and ``/fdi/ekf_gating`` (sensor validity and parameter-update
-enable from the fusion stage; without it all sensors are valid); publishes
+Subscribes ``/actuator/measurements`` and ``/fdi/ekf_gating`` (sensor validity, parameter-update
+enable and DDV restart from the fusion stage, applied at the sample each frame is stamped with:
+``actuator_ekf.gating_input``; without it all sensors are valid); publishes
 ``/ekf/{ddv,cyl1,cyl2}/estimates`` at ``publish_rate`` (named-channel frames: estimates, their
 standard deviations, parameter support, NIS, excitation, counters) and its health on
 ``/diagnostics``; ``~/reset`` (std_srvs/Trigger) restarts the filters. It never subscribes to
-``/actuator/ground_truth``.
+``/actuator/ground_truth``. Parameters: ``actuator_ekf.settings``.
 """
 
 from __future__ import annotations
 
 import sys
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from actuator_sim import ros_main
-from actuator_sim.channels import TOPIC_DIAGNOSTICS
+from actuator_sim.channels import TOPIC_DIAGNOSTICS, TOPIC_EKF_GATING, ekf_topic
 from actuator_sim.frame_codec import FrameDecoder
-from actuator_sim.ros_params import Param, config_defaults, declare
+from actuator_sim.ros_params import config_defaults, declare
 
-from .. import kernels
-from ..estimator import Tuning
-from ..filters import FILTERS, FilterBank
-from ..tuning import PAPER_UPDATE_EVERY, cylinder_tuning, ddv_tuning
-
-NODE_NAME = "ekf_node"
-TOPIC_GATING = "/fdi/ekf_gating"
-
-
-def _tuning_params(prefix: str, t: Tuning, update_every: int) -> list[Param]:
-    return [
-        Param(f"{prefix}.process_sd", t.process_sd.tolist(), "Process noise sd per dynamic state (per sqrt(s))",
-              read_only=True),
-        Param(f"{prefix}.parameter_sd", t.parameter_sd.tolist(), "Random-walk sd per parameter (per sqrt(s)), eq. 7",
-              read_only=True),
-        Param(f"{prefix}.measurement_sd", t.measurement_sd.tolist(), "Measurement noise sd per output",
-              read_only=True),
-        Param(f"{prefix}.initial_sd", t.initial_sd.tolist(), "Initial sd per state (P0)", read_only=True),
-        Param(f"{prefix}.t_para", t.t_para, "T_para of eq. 8-9 (s): how long missing excitation is tolerated",
-              0.01, 1e5, read_only=True),
-        Param(f"{prefix}.update_every", update_every, "Covariance step and measurement update every N samples "
-              "(state: every sample); the paper's DSP cycle was 5 ms (DDV) and 2 ms (cylinder)", 1, 100,
-              read_only=True),
-    ]
-
-
-PARAMS = [
-    Param("filters", list(FILTERS), "Filters to run (ddv, cyl1, cyl2)", read_only=True),
-    Param("sample_rate", 1000.0, "Nominal measurement rate (Hz)", 10.0, 20000.0, read_only=True),
-    Param("publish_rate", 50.0, "Rate of the estimate topics (Hz of sample time)",
-          0.1, 1000.0, read_only=True),
-    Param("batch_period", 0.01, "Measurements are taken from the queue in batches every this many seconds "
-          "(one wake-up per batch instead of per sample)", 0.0005, 1.0, read_only=True),
-    *_tuning_params("ddv", ddv_tuning(), PAPER_UPDATE_EVERY["ddv"]),
-    *_tuning_params("cylinder", cylinder_tuning(), PAPER_UPDATE_EVERY["cylinder"]),
-]
-
-
-def _tuning(v: dict, prefix: str, base: Tuning) -> Tuning:
-    arrays = {}
-    for key, ref in (("process_sd", base.process_sd), ("parameter_sd", base.parameter_sd),
-                     ("measurement_sd", base.measurement_sd), ("initial_sd", base.initial_sd)):
-        a = np.asarray(v[f"{prefix}.{key}"], dtype=float)
-        if a.shape != ref.shape:
-            raise ValueError(f"parameter {prefix}.{key}: needs {ref.size} values, got {a.size}")
-        if not np.all(np.isfinite(a)) or np.any(a <= 0):
-            raise ValueError(f"parameter {prefix}.{key}: every value must be finite and > 0, got {a.tolist()}")
-        arrays[key] = a
-    return Tuning(**arrays, t_para=v[f"{prefix}.t_para"], update_every=v[f"{prefix}.update_every"])
+from .. import kernels, settings
+from ..gating_input import GatingInput
+from ..schedule import EstimateSchedule
+from ..settings import CONFIG, NODE_NAME, PARAMS
 
 
 class EkfNode(Node):
@@ -80,47 +35,29 @@ class EkfNode(Node):
         # numba loads each cached kernel at its first call (some 0.5 s for all): load them now, not
         # at the first sample (measured: the first second of samples was processed 0.5 s late)
         kernels.warm()
-        v = declare(self, PARAMS, config_defaults("actuator_ekf", "ekf.yaml", NODE_NAME))
-        tunings = {"ddv": _tuning(v, "ddv", ddv_tuning())}
-        tunings["cyl1"] = tunings["cyl2"] = _tuning(v, "cylinder", cylinder_tuning())
-        self.bank = FilterBank(v["filters"], 1.0 / v["sample_rate"], tunings)
+        v = declare(self, PARAMS, config_defaults(*CONFIG, NODE_NAME))
+        self.bank = settings.build(v)
+        self.gating = GatingInput(self.bank)
         self.bad_frames = 0
         self.last_bad = ""
         # batches every batch_period: the process wakes 100 times a second, not 1000
         self.intake, self.sub_meas = ros_main.measurement_intake(self)
         self.decoder = FrameDecoder()
         self.create_timer(v["batch_period"], self._take_batch)
-        self.create_subscription(JointState, TOPIC_GATING, self._on_gating, ros_main.latched_qos())
-        self.pubs = {name: self.create_publisher(JointState, f"/ekf/{name}/estimates", 10)
+        self.create_subscription(JointState, TOPIC_EKF_GATING, self._on_gating, ros_main.latched_qos())
+        self.pubs = {name: self.create_publisher(JointState, ekf_topic(name), 10)
                      for name in self.bank.filters}
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
         for name in self.bank.filters:  # ~/reset_ddv, ~/reset_cyl1, ...: one filter only
             self.create_service(Trigger, f"~/reset_{name}", lambda req, resp, name=name: self._on_reset_one(name, resp))
-        self.publish_period_ns = round(1e9 / v["publish_rate"])
-        self.sample_period_ns = round(1e9 / v["sample_rate"])
-        self.due_ns: int | None = None
+        self.schedule = EstimateSchedule(v["publish_rate"], v["sample_rate"])  # in sample time, as offline
         self.create_timer(1.0, self._diagnostics)
         self.processed = 0
         self.get_logger().info(f"running filters {', '.join(self.bank.filters)}")
 
     def _take_batch(self) -> None:
         ros_main.drain(self.sub_meas, self._on_measurement, limit=5000)
-
-    def _schedule(self) -> None:
-        """Publish estimates once per publish period of *sample* time (also right for a replay
-        faster than real time, and independent of how the samples were batched)."""
-        st = self.bank.stamp_ns
-        if st is None:
-            return
-        if self.due_ns is None or st - self.due_ns > 10 * self.publish_period_ns:
-            # start, or after a gap: restart the schedule. The first frame goes out after the last
-            # sample of the first period (the 20th at 1 kHz and 50 Hz), as the offline pipeline's
-            # do: the same estimates at the same sample instants live and offline
-            self.due_ns = st + self.publish_period_ns - self.sample_period_ns
-        if st >= self.due_ns:
-            self.due_ns += self.publish_period_ns
-            self._publish()
 
     def destroy_node(self) -> None:
         self.intake.destroy_node()
@@ -129,9 +66,11 @@ class EkfNode(Node):
     def _on_measurement(self, cdr: bytes) -> None:
         try:
             stamp, names, values = self.decoder.decode(cdr)
+            self.gating.before_sample(stamp)
             if self.bank.process(stamp, names, values):
                 self.processed += 1
-                self._schedule()
+                if self.schedule.due(stamp):
+                    self._publish()
         except ValueError as e:
             self.bad_frames += 1
             if self.bad_frames == 1 or self.bad_frames % 1000 == 0:
@@ -139,7 +78,17 @@ class EkfNode(Node):
             self.last_bad = str(e)
 
     def _on_gating(self, msg: JointState) -> None:
-        self.bank.set_gating(list(msg.name), list(msg.position))
+        """Applied at the sample it is stamped with (``actuator_ekf.gating_input``; stamp 0: at once)."""
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        try:
+            late = self.gating.receive(stamp, list(msg.name), list(msg.position))
+        except ValueError as e:
+            self.get_logger().warning(f"gating frame refused: {e}")
+            return
+        if late:
+            self.get_logger().warning(
+                f"gating stamped {stamp * 1e-9:.3f} s arrived after that sample "
+                f"({self.gating.queue.last_late_ns * 1e-6:.1f} ms late): applied at the next sample")
 
     def _on_reset_one(self, name: str, response):
         self.bank.filters[name].reset(f"reset requested through ~/reset_{name}")
@@ -180,7 +129,8 @@ class EkfNode(Node):
                 "accepted": h.accepted, "rejected_nonfinite": h.rejected_nonfinite,
                 "dropped_stamps": h.dropped_stamps, "gaps": h.gaps, "resets": h.resets,
                 "nis_window_mean": f"{h.nis_window_mean:.3f}", "bad_frames": self.bad_frames,
-                "parameter_updates": f.parameters_enabled}))
+                "parameter_updates": f.parameters_enabled, "gating_frames": self.gating.applied,
+                "late_gating": self.gating.late, "coupling_restarts": self.gating.restarts}))
         ros_main.publish_diagnostics(self, self.pub_diag, statuses)
 
 

@@ -5,10 +5,12 @@ Subscribes ``/ekf/{ddv,cyl1,cyl2}/estimates`` and ``/parity/residuals``; publish
 level, class, magnitude, confidence, times, methods and evidence as key/values; reliable,
 transient local) whenever a decision changes and once a second, a summary on ``/diagnostics``,
 and for the adaptive scheme the coupling topics ``/fdi/parity_model`` and ``/fdi/ekf_gating``
-(reliable, transient local). ``~/reset`` clears the latched decisions. When the adaptive scheme
-gates a sensor it asks ``/ekf_node/reset`` to restart the EKF on the valid sensors. Inputs that
-stop are reported as stale (level STALE), not as healthy. It never subscribes to
-``/actuator/ground_truth``.
+(reliable, transient local), each frame stamped with the sample time it takes effect at (the
+sample it was computed at plus ``coupling_delay``; a gating change that takes a sensor out
+carries ``restart.ddv``: the EKF restarts on the valid sensors). The frames of both methods go
+through :class:`fdi_fusion.coupling.Coupling`, as offline. ``~/reset`` clears the latched
+decisions. Inputs that stop are reported as stale (level STALE), not as healthy. It never
+subscribes to ``/actuator/ground_truth``. Parameters: ``fdi_fusion.settings``.
 """
 
 from __future__ import annotations
@@ -25,37 +27,26 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from actuator_sim import ros_main
-from actuator_sim.channels import TOPIC_DIAGNOSTICS
+from actuator_sim.channels import (
+    EKF_FILTERS,
+    RESTART_DDV_CHANNEL,
+    TOPIC_DECISIONS,
+    TOPIC_DIAGNOSTICS,
+    TOPIC_EKF_GATING,
+    TOPIC_PARITY_MODEL,
+    TOPIC_RESIDUALS,
+    ekf_topic,
+)
 from actuator_sim.frame_codec import FrameDecoder
-from actuator_sim.ros_params import Param, config_defaults, declare
+from actuator_sim.ros_params import config_defaults, declare
 
+from .. import settings
 from ..catalog import COMPONENTS
-from ..fusion import SCHEMES, Decision, FusionCore, FusionOptions
+from ..coupling import DecisionChanges, Outputs
+from ..fusion import Decision, FusionCore
+from ..settings import CONFIG, NODE_NAME, PARAMS
 
-NODE_NAME = "fusion_node"
-TOPIC_DECISIONS = "/fdi/decisions"
-TOPIC_PARITY_MODEL = "/fdi/parity_model"
-TOPIC_GATING = "/fdi/ekf_gating"
-FILTERS = ("ddv", "cyl1", "cyl2")
-
-PARAMS = [
-    Param("scheme", "adaptive", "Coupling scheme: none, comparison or adaptive (paper section 5)",
-          read_only=True, choices=SCHEMES),
-    Param("stale_after", 1.0, "Seconds without input after which a source is reported stale", 0.1, 60.0),
-    Param("isolation_delay", 0.05, "Seconds a candidate must stay the best match before it is decided", 0.0, 10.0,
-          read_only=True),
-    Param("model_update_interval", 0.2, "Minimum seconds between two parity models (adaptive)", 0.05, 3600.0,
-          read_only=True),
-    Param("ekf_reset_service", "/ekf_node/reset_ddv",
-          "Trigger service that restarts the DDV filter after a gating change",
-          read_only=True),
-    Param("parity_every", 1, "Use every N-th residual frame", 1, 100, read_only=True),
-    Param("batch_period", 0.003, "Residual frames are taken from the queue every this many seconds: each "
-          "wake-up of the executor costs a few hundred us of CPU, each period adds up to its length to the "
-          "decision latency", 0.0005, 0.1, read_only=True),
-    Param("log_symptoms", False, "Log the set of active symptoms whenever it changes (diagnosis of the diagnosis)"),
-]
-
+FILTERS = EKF_FILTERS
 
 def decision_status(component: str, d: Decision | None, stale: list[str]) -> DiagnosticStatus:
     """One component's status: OK (no decision), ERROR (fault decided), STALE (inputs missing)."""
@@ -78,76 +69,42 @@ def decision_status(component: str, d: Decision | None, stale: list[str]) -> Dia
 class FusionNode(Node):
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        v = declare(self, PARAMS, config_defaults("fdi_fusion", "fusion.yaml", NODE_NAME))
-        self.core = FusionCore(FusionOptions(scheme=v["scheme"], stale_after=v["stale_after"],
-                                             isolation_delay=v["isolation_delay"],
-                                             model_update_interval=v["model_update_interval"]))
-        self.parity_every = v["parity_every"]
+        v = declare(self, PARAMS, config_defaults(*CONFIG, NODE_NAME))
+        self.core = FusionCore(settings.fusion_options(v))
+        self.coupling = settings.coupling(self.core, v)  # wall clock for reorder_wait
+        self.changes = DecisionChanges()
         for f in FILTERS:
-            self.create_subscription(JointState, f"/ekf/{f}/estimates", lambda m, f=f: self._on_ekf(f, m), 100)
+            self.create_subscription(JointState, ekf_topic(f), lambda m, f=f: self._on_ekf(f, m), 100)
         # residual frames (1 kHz) are taken in batches from a timer: one wake-up per batch, as CDR
         # bytes (a message object of ~100 channels would cost some 90 us to build per frame)
-        self.intake, self.sub_res = ros_main.batched_intake(self, JointState, "/parity/residuals",
+        self.intake, self.sub_res = ros_main.batched_intake(self, JointState, TOPIC_RESIDUALS,
                                                             ros_main.latched_qos(5000), raw=True)
         self.decoder = FrameDecoder()
         self.bad_frames = 0
         self.log_symptoms = bool(v["log_symptoms"])  # read per frame: kept here, updated on set
         self.add_on_set_parameters_callback(self._on_set)
-        self.create_timer(v["batch_period"], lambda: ros_main.drain(self.sub_res, self._on_parity, limit=5000))
+        self.create_timer(v["batch_period"], self._take_batch)
         latched = ros_main.latched_qos()
         self.pub_decisions = self.create_publisher(DiagnosticArray, TOPIC_DECISIONS, latched)
         self.pub_model = self.create_publisher(JointState, TOPIC_PARITY_MODEL, latched)
-        self.pub_gating = self.create_publisher(JointState, TOPIC_GATING, latched)
+        self.pub_gating = self.create_publisher(JointState, TOPIC_EKF_GATING, latched)
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
-        self.reset_client = self.create_client(Trigger, v["ekf_reset_service"])
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_timer(1.0, self._periodic)
-        self.create_timer(0.02, self._coupling)
-        self._ekf_queue: deque = deque()
+        self.create_timer(0.05, self._reorder_timeout)
         self._latency_ms: deque[float] = deque(maxlen=20000)  # parity path, last 20 s at 1 kHz
         self._symptoms: tuple = ()
         self.frames = 0
-        self._published: tuple = ()
-        self._gating: tuple = ()
+        self.restarts = 0
         self.last_rx: dict[str, float] = {}
-        self.get_logger().info(f"coupling scheme {v['scheme']}; monitoring {len(COMPONENTS)} components")
+        self.get_logger().info(f"coupling scheme {v['scheme']}; monitoring {len(COMPONENTS)} components; "
+                               f"coupling outputs take effect {v['coupling_delay']} s after their sample")
 
     # -- inputs ----------------------------------------------------------------------------
-    @staticmethod
-    def _t(msg: JointState) -> float:
-        """Sample time (s) of a frame: its stamp, so decision times match the bag and the sim."""
-        return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-
-    # The EKF (50 Hz) and the parity space (1 kHz) arrive on two topics with different delays.
-    # The core must see them in sample-time order, as offline (fusion_report, fdi_analyze) does:
-    # an EKF frame waits until the residual frames up to its stamp are in, or at most
-    # ``REORDER_WAIT`` s of wall time (the parity node may be gone; under load on two cores the
-    # residual frames were seen more than 0.2 s late).
-    REORDER_WAIT = 1.0
-
     def _on_ekf(self, name: str, msg: JointState) -> None:
-        now = time.monotonic()
-        self.last_rx[f"ekf.{name}"] = now
-        self._ekf_queue.append((self._t(msg), name, list(msg.name), list(msg.position), now))
-
-    def _flush_ekf(self, upto: float | None, strict: bool = False) -> None:
-        """Feed queued EKF frames with stamps up to ``upto`` (before it with ``strict``; None: those
-        waiting too long), then the coupling outputs, as the offline pipeline computes them right
-        after the EKF frames of a sample."""
-        now = time.monotonic()
-        fed = False
-        while self._ekf_queue:
-            t, name, names, values, arrived = self._ekf_queue[0]
-            if upto is not None and (t >= upto if strict else t > upto):
-                break
-            if upto is None and now - arrived < self.REORDER_WAIT:
-                break
-            self._ekf_queue.popleft()
-            self.core.update_ekf(name, t, names, values)
-            fed = True
-        if fed:
-            self._coupling_outputs()
-        self._maybe_publish()
+        self.last_rx[f"ekf.{name}"] = time.monotonic()
+        stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        self._send(self.coupling.ekf_frame(name, stamp_ns, list(msg.name), list(msg.position)))
 
     def _on_set(self, params):
         from rcl_interfaces.msg import SetParametersResult
@@ -155,6 +112,10 @@ class FusionNode(Node):
             if p.name == "log_symptoms":
                 self.log_symptoms = bool(p.value)
         return SetParametersResult(successful=True)
+
+    def _take_batch(self) -> None:
+        ros_main.drain(self.sub_res, self._on_parity, limit=5000)
+        self._maybe_publish()
 
     def _on_parity(self, cdr: bytes) -> None:
         self.last_rx["parity"] = time.monotonic()
@@ -166,16 +127,20 @@ class FusionNode(Node):
                 self.get_logger().warning(f"ignoring residual frame ({self.bad_frames} so far): {e}")
             return
         self.frames += 1
-        sec, nsec = divmod(stamp_ns, 1_000_000_000)
-        t = sec + nsec * 1e-9  # as _t() computes the EKF frames' times (same rounding: same order)
-        # the order of the offline pipeline: a sample's residual frame, then the EKF frames of that
-        # sample, then the next sample's residual frame
-        if self._ekf_queue and self._ekf_queue[0][0] < t:
-            self._flush_ekf(t, strict=True)
-        if self.frames % self.parity_every:
-            return
-        self.core.update_parity(t, names, values)
-        self._latency_ms.append((time.time_ns() - stamp_ns) * 1e-6)
+        self._send(self.coupling.residual_frame(stamp_ns, names, values))
+        fed = self.coupling.fed_ns  # the newest frame the core has (a frame may wait for the EKF)
+        if fed is not None:
+            self._latency_ms.append((time.time_ns() - fed) * 1e-6)
+        if self.log_symptoms:
+            self._log_symptoms()
+
+    def _reorder_timeout(self) -> None:
+        """20 Hz: residual frames that waited ``reorder_wait`` s for an EKF frame go on without it."""
+        timeouts = self.coupling.timeouts
+        self._send(self.coupling.waiting())
+        if self.coupling.timeouts != timeouts:
+            self.get_logger().warning(f"no EKF frame for {self.coupling.reorder_wait} s: residual frames go on "
+                                      "without waiting for it (until the EKF is back)")
         self._maybe_publish()
 
     def latency(self) -> tuple[float, float, int] | None:
@@ -196,24 +161,22 @@ class FusionNode(Node):
         return sorted(s for s in expected if now - self.last_rx.get(s, -math.inf) > limit)
 
     # -- outputs ---------------------------------------------------------------------------
+    def _log_symptoms(self) -> None:
+        active = tuple(sorted(self.core.evidence.active()))
+        if active != self._symptoms:
+            self._symptoms = active
+            self.get_logger().info(f"symptoms at {self.core.t:.3f} s: {' '.join(active) or 'none'}")
+
     def _maybe_publish(self) -> None:
-        if self.log_symptoms:
-            active = tuple(sorted(self.core.evidence.active()))
-            if active != self._symptoms:
-                self._symptoms = active
-                self.get_logger().info(f"symptoms at {self.core.t:.3f} s: {' '.join(active) or 'none'}")
-        # a new or re-classified decision goes out at once; magnitudes that follow the estimates
-        # go out with the periodic (1 Hz) array
-        key = tuple((c, d.fault_class) for c, d in sorted(self.core.decisions.items()))
-        if key != self._published:
-            old = {k[0]: k[1] for k in self._published}
-            for c, d in sorted(self.core.decisions.items()):
-                if old.get(c) != d.fault_class:
-                    self.get_logger().info(
-                        f"decision: {c} {d.fault_class} {d.magnitude:.4g} {d.unit} (conf {d.confidence:.2f}, "
-                        f"detected {d.detected_at:.3f} s, isolated {d.isolated_at:.3f} s, {d.methods}; "
-                        f"evidence {' '.join(d.evidence)})")
-            self._published = key
+        """A new or re-classified decision goes out at once; magnitudes that follow the
+        estimates go out with the periodic (1 Hz) array."""
+        changed = self.changes.poll(self.core.decisions)
+        for c, d in changed:
+            self.get_logger().info(
+                f"decision: {c} {d.fault_class} {d.magnitude:.4g} {d.unit} (conf {d.confidence:.2f}, "
+                f"detected {d.detected_at:.3f} s, isolated {d.isolated_at:.3f} s, {d.methods}; "
+                f"evidence {' '.join(d.evidence)})")
+        if changed or self.changes.cleared(self.core.decisions):
             self._publish_decisions()
 
     def _publish_decisions(self) -> None:
@@ -221,26 +184,19 @@ class FusionNode(Node):
         ros_main.publish_diagnostics(self, self.pub_decisions,
                                      [decision_status(c, d, stale) for c, d in self.core.status().items()])
 
-    def _coupling(self) -> None:
-        """50 Hz: EKF frames that waited too long for their residual frames are fed anyway."""
-        self._flush_ekf(None)
-
-    def _coupling_outputs(self) -> None:
-        """Gating, EKF restart and parity model from the core (scheme b), published on change."""
-        gn, gv = self.core.ekf_gating()
-        if tuple(gv) != self._gating and gn:
-            self._gating = tuple(gv)
-            self.pub_gating.publish(JointState(name=gn, position=[float(x) for x in gv]))
-        if self.core.ekf_reset_requested:
-            self.core.ekf_reset_requested = False
-            if self.reset_client.service_is_ready():
-                self.reset_client.call_async(Trigger.Request())
-                self.get_logger().info("sensor gated out of the EKF: EKF restart requested")
-            else:
-                self.get_logger().warning("sensor gated, but the EKF reset service is not available")
-        model = self.core.parity_model(self.core.t)
-        if model is not None:
-            self.pub_model.publish(JointState(name=model[0], position=[float(x) for x in model[1]]))
+    def _send(self, outputs: list[Outputs]) -> None:
+        """Publish the coupling outputs, each stamped with the sample time it takes effect at."""
+        for o in outputs:
+            for command, pub in ((o.gating, self.pub_gating), (o.model, self.pub_model)):
+                if command is None:
+                    continue
+                msg = JointState(name=list(command.names), position=list(command.values))
+                msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(command.apply_ns, 1_000_000_000)
+                pub.publish(msg)
+            if o.gating is not None and RESTART_DDV_CHANNEL in o.gating.names:
+                self.restarts += 1
+                self.get_logger().info(f"sensor gated out of the EKF: the DDV filter restarts at "
+                                       f"{o.gating.apply_ns * 1e-9:.3f} s")
 
     def _periodic(self) -> None:
         self._publish_decisions()
@@ -257,8 +213,11 @@ class FusionNode(Node):
             f"{NODE_NAME}: decisions", "fdi_fusion", level, message, self._health(stale))])
 
     def _health(self, stale: list[str]) -> dict:
+        c = self.coupling
         values = {"decisions": len(self.core.decisions), "scheme": self.core.options.scheme,
-                  "stale": ", ".join(stale), "residual_frames": self.frames, "bad_frames": self.bad_frames}
+                  "stale": ", ".join(stale), "residual_frames": self.frames, "bad_frames": self.bad_frames,
+                  "late_ekf_frames": c.late_ekf_frames, "reorder_timeouts": c.timeouts,
+                  "waiting_frames": c.waiting_frames, "ekf_restarts": self.restarts}
         lat = self.latency()
         if lat is not None:
             values.update({"parity_latency_ms_median": f"{lat[0]:.3f}", "parity_latency_ms_p99": f"{lat[1]:.3f}",
@@ -271,8 +230,7 @@ class FusionNode(Node):
 
     def _on_reset(self, _request, response):
         self.core.reset()
-        self._published = ()
-        self._publish_decisions()
+        self._maybe_publish()
         response.success = True
         response.message = "decisions cleared"
         return response

@@ -1,9 +1,12 @@
 """fdi_analyze: the EKF, parity and fusion cores over a recorded bag, without ROS transport.
 
-    fdi_analyze <bag> [--out DIR] [--scheme adaptive|comparison|none] [--no-plots] [--quiet]
+    fdi_analyze <bag> [--out DIR] [--params-file FILE] [--scheme adaptive|comparison|none]
+                [--no-plots] [--quiet]
 
 Reads /actuator/measurements (and /actuator/ground_truth when recorded), runs the same cores as
-the four-node graph (fdi_fusion.pipeline) faster than real time with a progress bar, and writes
+the four-node graph (fdi_fusion.pipeline) faster than real time with a progress bar, with the
+nodes' settings: their package configs and FILE (the ROS 2 parameter file given to the nodes with
+--ros-args --params-file: the same decisions as the live run), and writes
 to DIR (default: <bag>_analysis next to the bag):
   summary.json, summary.md   decisions (final and timeline) and, with ground truth, the score
                              (each fault detected / isolated / classified, delays, magnitude error,
@@ -27,7 +30,8 @@ from actuator_sim.bag_io import BagError
 from actuator_sim.progress import Progress
 
 from ..analysis import analyze_bag, markdown, summary
-from ..fusion import SCHEMES, FusionOptions
+from ..fusion import SCHEMES
+from ..settings import graph_settings
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -35,7 +39,10 @@ def main(argv: list[str] | None = None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("bag")
     ap.add_argument("--out", default=None, help="output directory (default: <bag>_analysis)")
-    ap.add_argument("--scheme", choices=SCHEMES, default="adaptive")
+    ap.add_argument("--params-file", default=None, metavar="FILE",
+                    help="ROS 2 parameter file of the live run (ekf_node, parity_node, fusion_node sections)")
+    ap.add_argument("--scheme", choices=SCHEMES, default=None,
+                    help="coupling scheme (default: fusion_node's, adaptive unless FILE sets it)")
     ap.add_argument("--no-plots", action="store_true")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     a = ap.parse_args(argv)
@@ -46,7 +53,12 @@ def main(argv: list[str] | None = None) -> int:
         bar.update(done)
 
     try:
-        res = analyze_bag(a.bag, FusionOptions(scheme=a.scheme), progress=progress)
+        graph = graph_settings(a.params_file, {"fusion_node": {"scheme": a.scheme}} if a.scheme else None)
+    except ValueError as e:
+        print(f"fdi_analyze: error: {e}", file=sys.stderr)
+        return 2
+    try:
+        res = analyze_bag(a.bag, graph=graph, progress=progress)
     except BagError as e:
         bar.close()
         print(f"fdi_analyze: error: {e}", file=sys.stderr)

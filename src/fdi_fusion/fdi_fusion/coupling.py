@@ -1,0 +1,192 @@
+"""The coupling core: one implementation of what fusion_node and the offline pipeline do with
+the two methods' frames (paper section 5), with the clock injected.
+
+- **Order.** The EKF (50 Hz) and the parity space (1 kHz) arrive on two topics with different
+  delays (ekf_node takes its samples in 10 ms batches, parity_node in 3 ms ones). The fusion
+  core sees them in one order fixed by the stamps alone: an EKF frame stamped ``e`` right before
+  the first residual frame stamped after ``e + ekf_join`` (``ekf_join``: a fixed sample-time
+  delay, longer than the EKF's usual lag behind the parity node). A residual frame that could be
+  preceded by an EKF frame not yet received (its stamp is after the next expected EKF stamp
+  plus ``ekf_join``) waits for it, at most ``reorder_wait`` s of the injected clock (wall time
+  live: ekf_node may be gone, then the frames flow without waiting until it is back; offline the
+  frames come in order and nothing waits). EKF frames that come after their place was passed are
+  fed at once and counted (``late_ekf_frames``).
+- **Outputs.** Right after the EKF frames of a sample the gating frame (when it changed) and the
+  parity model (adaptive scheme, rate-limited) are computed and stamped with the sample time
+  they take effect at: that sample plus ``delay`` s (:mod:`actuator_sim.stamped_commands`).
+  ekf_node and parity_node (or the pipeline's filter bank and generator) apply them at that
+  sample, so live and offline runs see the same coupling at the same samples.
+- **Decision changes.** :class:`DecisionChanges` says which decisions are new or re-classified
+  since it last looked (fusion_node publishes and logs them, the offline tools put them in their
+  timelines).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import deque
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from actuator_sim.channels import EKF_FILTERS
+from actuator_sim.stamped_commands import Command
+
+from .fusion import Decision, FusionCore
+
+_FILTER_ORDER = {name: k for k, name in enumerate(EKF_FILTERS)}  # the order the pipeline feeds a sample's frames in
+DEFAULT_DELAY = 0.2  # s of sample time from a coupling output's sample to the sample it takes effect at
+DEFAULT_EKF_JOIN = 0.05  # s of sample time an EKF frame waits for the residual stream (see the module doc)
+
+
+def time_of_stamp(stamp_ns: int) -> float:
+    """Sample time (s) of a stamp, as the cores take it (the same rounding for every frame)."""
+    sec, nsec = divmod(stamp_ns, 1_000_000_000)
+    return sec + nsec * 1e-9
+
+
+@dataclass(frozen=True)
+class Outputs:
+    """The coupling outputs of one sample (None: nothing to send)."""
+
+    gating: Command | None = None
+    model: Command | None = None
+
+
+class Coupling:
+    def __init__(self, core: FusionCore, delay: float = DEFAULT_DELAY, ekf_join: float = DEFAULT_EKF_JOIN,
+                 parity_every: int = 1, reorder_wait: float = 0.5, clock: Callable[[], float] = time.monotonic,
+                 time_of: Callable[[int], float] = time_of_stamp) -> None:
+        """``delay``: s of sample time between computing an output and its taking effect (longer
+        than the graph's lag behind the actuator, see fusion.yaml); ``ekf_join``: s of sample time
+        after its stamp an EKF frame joins the residual stream; ``parity_every``: use every N-th
+        residual frame; ``clock``: the clock of ``reorder_wait`` (s); ``time_of``: stamp (ns) to
+        the core's sample time (s)."""
+        for name, value in (("coupling delay", delay), ("ekf_join", ekf_join), ("reorder_wait", reorder_wait)):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} must be finite and >= 0 s, got {value}")
+        if parity_every < 1:
+            raise ValueError(f"parity_every must be >= 1, got {parity_every}")
+        self.core = core
+        self.delay_ns = round(delay * 1e9)
+        self.join_ns = round(ekf_join * 1e9)
+        self.parity_every = parity_every
+        self.reorder_wait = reorder_wait
+        self.clock = clock
+        self.time_of = time_of
+        self.residual_frames = 0  # residual frames fed (before parity_every)
+        self.late_ekf_frames = 0  # EKF frames that came after their place in the order was passed
+        self.timeouts = 0  # waits for an EKF frame given up after reorder_wait
+        self._res: deque[tuple[int, Sequence[str], Sequence[float], float]] = deque()
+        self._ekf: deque[tuple[int, str, Sequence[str], Sequence[float]]] = deque()
+        self._last_ekf_ns: int | None = None
+        self._period_ns: int | None = None  # smallest spacing of two EKF stamps seen
+        self._expected_ns: int | None = None  # no EKF frame before this stamp is still to come
+        self.fed_ns: int | None = None  # stamp of the last residual frame fed to the core
+        self._outputs: list[Outputs] = []
+
+    def ekf_frame(self, filter_name: str, stamp_ns: int, names: Sequence[str],
+                  values: Sequence[float]) -> list[Outputs]:
+        """One estimate frame; returns the coupling outputs of what could be fed."""
+        last = self._last_ekf_ns
+        if last is None or stamp_ns > last:
+            if last is not None:
+                gap = stamp_ns - last
+                self._period_ns = gap if self._period_ns is None else min(self._period_ns, gap)
+            self._last_ekf_ns = stamp_ns
+            if self._period_ns is not None:
+                self._expected_ns = stamp_ns + self._period_ns
+        if self.fed_ns is not None and stamp_ns + self.join_ns < self.fed_ns:
+            self.late_ekf_frames += 1  # its place in the order is gone: feed it now
+            self._feed_ekf_frame(stamp_ns, filter_name, names, values)
+            self._sample_outputs(stamp_ns)
+        else:
+            self._ekf.append((stamp_ns, filter_name, names, values))
+            if len(self._ekf) > 1 and stamp_ns < self._ekf[-2][0]:  # reordered on the way: keep stamp order
+                self._ekf = deque(sorted(self._ekf, key=lambda f: f[0]))
+        return self._pump()
+
+    def residual_frame(self, stamp_ns: int, names: Sequence[str], values: Sequence[float]) -> list[Outputs]:
+        """One residual frame; returns the coupling outputs of what could be fed."""
+        self._res.append((stamp_ns, names, values, self.clock()))
+        return self._pump()
+
+    def waiting(self) -> list[Outputs]:
+        """Give up waiting for an EKF frame after ``reorder_wait`` s of the clock (call
+        periodically); returns the outputs of what could then be fed."""
+        if self._res and self.clock() - self._res[0][3] >= self.reorder_wait and self._blocked(self._res[0][0]):
+            self.timeouts += 1
+            self._expected_ns = None  # flow without waiting until the next EKF frame
+        return self._pump()
+
+    def finish(self) -> list[Outputs]:
+        """Feed everything queued (end of an offline run)."""
+        self._expected_ns = None
+        out = self._pump()
+        while self._ekf:
+            self._feed_ekf_group()
+        return out + self._take()
+
+    @property
+    def waiting_frames(self) -> int:
+        return len(self._res)
+
+    def _blocked(self, stamp_ns: int) -> bool:
+        return self._expected_ns is not None and stamp_ns > self._expected_ns + self.join_ns
+
+    def _pump(self) -> list[Outputs]:
+        while self._res and not self._blocked(self._res[0][0]):
+            stamp_ns, names, values, _arrived = self._res.popleft()
+            while self._ekf and self._ekf[0][0] + self.join_ns < stamp_ns:
+                self._feed_ekf_group()
+            self.fed_ns = stamp_ns
+            self.residual_frames += 1
+            if self.residual_frames % self.parity_every == 0:
+                self.core.update_parity(self.time_of(stamp_ns), names, values)
+        return self._take()
+
+    def _take(self) -> list[Outputs]:
+        out, self._outputs = self._outputs, []
+        return out
+
+    def _feed_ekf_group(self) -> None:
+        """The queued EKF frames of the first stamp, in the filter bank's order whatever order
+        they arrived in, then that sample's coupling outputs."""
+        stamp_ns = self._ekf[0][0]
+        group = []
+        while self._ekf and self._ekf[0][0] == stamp_ns:
+            group.append(self._ekf.popleft())
+        for frame in sorted(group, key=lambda f: _FILTER_ORDER.get(f[1], len(_FILTER_ORDER))):
+            self._feed_ekf_frame(*frame)
+        self._sample_outputs(stamp_ns)
+
+    def _feed_ekf_frame(self, stamp_ns: int, name: str, names: Sequence[str], values: Sequence[float]) -> None:
+        self.core.update_ekf(name, self.time_of(stamp_ns), names, values)
+
+    def _sample_outputs(self, stamp_ns: int) -> None:
+        apply_ns = stamp_ns + self.delay_ns
+        gating = self.core.gating_update(self.time_of(apply_ns))
+        model = self.core.parity_model(self.time_of(stamp_ns))
+        if gating is not None or model is not None:
+            self._outputs.append(Outputs(None if gating is None else Command.of(apply_ns, *gating),
+                                         None if model is None else Command.of(apply_ns, *model)))
+
+
+class DecisionChanges:
+    """Which decisions are new or changed class since the last :meth:`poll`."""
+
+    def __init__(self) -> None:
+        self._seen: dict[str, str] = {}
+
+    def poll(self, decisions: dict[str, Decision]) -> list[tuple[str, Decision]]:
+        changed = [(c, d) for c, d in sorted(decisions.items()) if self._seen.get(c) != d.fault_class]
+        for c, d in changed:
+            self._seen[c] = d.fault_class
+        return changed
+
+    def cleared(self, decisions: dict[str, Decision]) -> bool:
+        """Decisions were removed (a reset) since the last poll; forgets them."""
+        gone = [c for c in self._seen if c not in decisions]
+        for c in gone:
+            del self._seen[c]
+        return bool(gone)

@@ -1,0 +1,292 @@
+"""The coupling core (fdi_fusion.coupling) and the stamped coupling commands: offline = live.
+
+The central test runs the graph's data flow in one process with the nodes' own classes and the
+timing of the live graph: ekf_node takes its samples in 10 ms batches and parity_node and
+fusion_node in 3 ms ones, every message arrives after a random transport delay, and on a "busy"
+machine a batch is sometimes held back by tens of ms. The decisions (every field), the
+estimate frames and the coupling commands must equal those of the offline pipeline.
+"""
+
+from __future__ import annotations
+
+import heapq
+import random
+from dataclasses import fields
+
+import numpy as np
+import pytest
+
+from actuator_ekf import settings as ekf_settings
+from actuator_ekf.gating_input import GatingInput
+from actuator_ekf.schedule import EstimateSchedule
+from actuator_parity import settings as parity_settings
+from actuator_parity.generator import frame_names, frame_values
+from actuator_parity.model_input import ModelInput
+from actuator_sim.channels import MEASUREMENT_CHANNELS, RESTART_DDV_CHANNEL
+from actuator_sim.scenario import from_mapping
+from actuator_sim.simulator import Simulator
+from actuator_sim.stamped_commands import StampedQueue
+from fdi_fusion import settings
+from fdi_fusion.coupling import Coupling, DecisionChanges
+from fdi_fusion.fusion import FusionCore, FusionOptions
+from fdi_fusion.pipeline import Pipeline, _initial_design, default_settings
+
+PILOT = {"type": "pilot", "amplitude": 0.01}
+MS = 1_000_000
+
+
+def frames_of(scenario: dict) -> list[tuple[int, np.ndarray]]:
+    sc = from_mapping(scenario)
+    sim = Simulator(sc)
+    return [(round(k * 1e9 / sc.rate), sim.step().copy()) for k in range(sc.samples)]
+
+
+def offline(frames, graph=None) -> tuple[Pipeline, list]:
+    pipe = Pipeline(graph=graph)
+    commands = []
+    receive_g, receive_m = pipe.gating.receive, pipe.model_input.receive
+    pipe.gating.receive = lambda a, n, v: commands.append(("g", a, tuple(n), tuple(v))) or receive_g(a, n, v)
+    pipe.model_input.receive = lambda a, n, v: commands.append(("m", a, tuple(n), tuple(v))) or receive_m(a, n, v)
+    for stamp, m in frames:
+        pipe.feed(stamp, MEASUREMENT_CHANNELS, m)
+    pipe.finish()
+    return pipe, commands
+
+
+class LiveGraph:
+    """ekf_node, parity_node and fusion_node as three batch-driven processes exchanging messages
+    with delays, in simulated wall time (ns); each built from the same settings and classes."""
+
+    def __init__(self, seed: int, busy: bool, graph=None) -> None:
+        g = graph or default_settings()
+        self.rng = random.Random(seed)
+        self.busy = busy
+        self.bank = ekf_settings.build(g.ekf)
+        self.gating = GatingInput(self.bank)
+        self.schedule = EstimateSchedule(g.ekf["publish_rate"], g.ekf["sample_rate"])
+        setup = parity_settings.build(g.parity, initial=_initial_design(g.parity))
+        self.gen = setup.gen
+        self.model_input = ModelInput(self.gen, setup.design_options, setup.model_options)
+        self.core = FusionCore(settings.fusion_options(g.fusion))
+        self.now = 0
+        self.coupling = settings.coupling(self.core, g.fusion, clock=lambda: self.now * 1e-9)
+        self.events: list = []
+        self.seq = 0
+        self.inbox = {"ekf": [], "parity": [], "fusion": []}  # measurement or message arrivals
+        self.commands: list = []
+        self.pnames = frame_names(self.gen)
+        self.last_arrival: dict[str, int] = {}
+
+    def at(self, t: int, what, *args) -> None:
+        heapq.heappush(self.events, (t, self.seq, what, args))
+        self.seq += 1
+
+    def send(self, topic: str, node: str, message, sent: int | None = None) -> None:
+        """Deliver ``message`` after a random transport delay, in order per topic (DDS keeps a
+        publisher's order on a reliable topic)."""
+        arrival = max((self.now if sent is None else sent) + self.rng.randint(200_000, 2 * MS),
+                      self.last_arrival.get(topic, 0))
+        self.last_arrival[topic] = arrival
+        self.at(arrival, "deliver", node, message)
+
+    def hold(self) -> int:
+        """A busy machine sometimes runs a batch late (another process had the core)."""
+        return self.rng.choice([0] * 8 + [15 * MS, 40 * MS]) if self.busy else 0
+
+    def run(self, frames) -> None:
+        for stamp, m in frames:  # the simulator publishes each sample at its stamp (real time)
+            for node in ("ekf", "parity"):
+                self.send(f"measurements>{node}", node, ("meas", stamp, m), sent=stamp)
+        end = frames[-1][0] + 2_000 * MS
+        for node, period in (("ekf", 10 * MS), ("parity", 3 * MS), ("fusion", 3 * MS)):
+            self.at(period, "batch", node, period, end)
+        while self.events:
+            self.now, _, what, args = heapq.heappop(self.events)
+            getattr(self, what)(*args)
+        self.commands.sort(key=lambda c: (c[1], c[0]))
+
+    def deliver(self, node: str, message) -> None:
+        self.inbox[node].append(message)
+
+    def batch(self, node: str, period: int, end: int) -> None:
+        queued, self.inbox[node] = self.inbox[node], []
+        for message in queued:
+            getattr(self, f"_{node}")(message)
+        if self.now < end:
+            self.at(self.now + period + self.hold(), "batch", node, period, end)
+        elif node == "fusion":
+            self._send(self.coupling.finish())
+
+    def _ekf(self, message) -> None:
+        kind, stamp, payload = message
+        if kind == "gating":
+            self.gating.receive(stamp, *payload)
+            return
+        self.gating.before_sample(stamp)
+        if self.bank.process(stamp, MEASUREMENT_CHANNELS, payload) and self.schedule.due(stamp):
+            for name, f in self.bank.filters.items():
+                if f.initialized:
+                    n, v = self.bank.estimates(name)
+                    self.send(f"ekf/{name}", "fusion", ("ekf", stamp, (name, n, v)))
+
+    def _parity(self, message) -> None:
+        kind, stamp, payload = message
+        if kind == "model":
+            self.model_input.receive(stamp, *payload)
+            return
+        self.model_input.before_sample(stamp)
+        s = self.gen.process(stamp, MEASUREMENT_CHANNELS, payload)
+        if s is not None:
+            self.send("residuals", "fusion", ("res", stamp, frame_values(s).copy()))
+
+    def _fusion(self, message) -> None:
+        kind, stamp, payload = message
+        if kind == "ekf":
+            self._send(self.coupling.ekf_frame(payload[0], stamp, payload[1], payload[2]))
+        else:
+            self._send(self.coupling.residual_frame(stamp, self.pnames, payload))
+        self._send(self.coupling.waiting())
+
+    def _send(self, outputs) -> None:
+        for o in outputs:
+            for c, node, kind in ((o.gating, "ekf", "gating"), (o.model, "parity", "model")):
+                if c is not None:
+                    self.commands.append((kind[0], c.apply_ns, c.names, c.values))
+                    self.send(kind, node, (kind, c.apply_ns, (c.names, c.values)))
+
+
+def assert_same_decisions(a: FusionCore, b: FusionCore) -> None:
+    assert list(a.decisions) == list(b.decisions)
+    for comp, da in a.decisions.items():
+        for f in fields(da):
+            va, vb = getattr(da, f.name), getattr(b.decisions[comp], f.name)
+            assert va == vb or (va != va and vb != vb), f"{comp}.{f.name}: live {va!r}, offline {vb!r}"
+
+
+SCENARIOS = {
+    # a spool sensor fault: decided, gated out of the EKF, the DDV filter restarted
+    "sensor_bias": {"duration": 6.0, "seed": 3, "profile": PILOT,
+                    "faults": [{"kind": "sensor_bias", "lane": 2, "magnitude": 0.5, "onset": 2.0}]},
+    # a healthy heating: parity models every 0.2 s, re-designs (installed 5 s after their start)
+    "heating": {"duration": 22.0, "seed": 5, "profile": PILOT,
+                "drifts": [{"kind": "coil_temperature", "delta_kelvin": 40, "onset": 1.0, "duration": 12.0}]},
+}
+
+
+@pytest.mark.parametrize("busy", [False, True])
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_live_timing_gives_the_offline_decisions_and_coupling(name, busy):
+    frames = frames_of(SCENARIOS[name])
+    pipe, commands = offline(frames)
+    live = LiveGraph(seed=7, busy=busy)
+    live.run(frames)
+    assert live.gating.late == 0 and live.model_input.late == 0 and live.coupling.late_ekf_frames == 0
+    assert live.commands == sorted(commands, key=lambda c: (c[1], c[0]))
+    assert_same_decisions(live.core, pipe.core)
+    assert live.gen.counters.redesigns == pipe.gen.counters.redesigns
+    assert np.array_equal(live.bank.filters["ddv"].x, pipe.bank.filters["ddv"].x)
+    if name == "sensor_bias":
+        assert "spool_sensor2" in pipe.core.decisions
+        assert pipe.gating.restarts == 1 and any(RESTART_DDV_CHANNEL in c[2] for c in commands)
+    else:
+        assert pipe.core.decisions == {} and pipe.redesigns >= 1 and pipe.model_input.models > 10
+
+
+def test_a_command_stamped_later_than_the_lag_would_be_counted_late():
+    """With no coupling delay the live timing cannot meet the offline samples: the late
+    commands are counted (the node reports them), not hidden."""
+    g = default_settings()
+    graph = settings.GraphSettings(g.ekf, g.parity, {**g.fusion, "coupling_delay": 0.0})
+    frames = frames_of(SCENARIOS["sensor_bias"])
+    live = LiveGraph(seed=7, busy=False, graph=graph)
+    live.run(frames)
+    assert live.gating.late >= 1
+
+
+def test_frames_in_any_arrival_order_reach_the_core_in_stamp_order():
+    """Residual frames and EKF frames interleaved at random (the EKF up to ekf_join late): the
+    core gets the same call sequence as from frames in stamp order."""
+    calls: dict[str, list] = {"sorted": [], "shuffled": []}
+
+    def make(key):
+        core = FusionCore(FusionOptions())
+        core.update_parity = lambda t, n, v: calls[key].append(("p", t))
+        core.update_ekf = lambda f, t, n, v: calls[key].append(("e", f, t))
+        core.gating_update = lambda t: None
+        core.parity_model = lambda t: None
+        return Coupling(core, delay=0.2, ekf_join=0.05, clock=lambda: 0.0)
+
+    residuals = [(k * MS, "r") for k in range(400)]
+    ekf = [(k * MS, f) for k in range(19, 400, 20) for f in ("ddv", "cyl1", "cyl2")]
+    c = make("sorted")
+    for stamp, kind in sorted(residuals + ekf, key=lambda e: (e[0], e[1] != "r")):
+        c.residual_frame(stamp, [], []) if kind == "r" else c.ekf_frame(kind, stamp, [], [])
+    c.finish()
+    rng = random.Random(1)
+    last: dict[str, int] = {}
+
+    def arrival(stamp: int, topic: str, low: int, high: int) -> int:  # in order per topic, as DDS
+        last[topic] = max(last.get(topic, 0), stamp + rng.randint(low, high))
+        return last[topic]
+
+    arrivals = [(arrival(s, k, 0, 3 * MS), s, k) for s, k in residuals]
+    arrivals += [(arrival(s, k, 5 * MS, 45 * MS), s, k) for s, k in ekf]
+    c = make("shuffled")
+    for _, stamp, kind in sorted(arrivals):
+        c.residual_frame(stamp, [], []) if kind == "r" else c.ekf_frame(kind, stamp, [], [])
+    c.finish()
+    assert calls["shuffled"] == calls["sorted"] and c.late_ekf_frames == 0
+    # an EKF frame is fed right before the first residual frame stamped after it + ekf_join
+    first = calls["sorted"].index(("e", "ddv", 0.019))
+    assert calls["sorted"][first - 1] == ("p", 0.069) and calls["sorted"][first + 3] == ("p", 0.07)
+
+
+def test_residual_frames_wait_for_a_due_ekf_frame_then_give_up_after_reorder_wait():
+    now = [0.0]
+    core = FusionCore(FusionOptions())
+    seen = []
+    core.update_parity = lambda t, n, v: seen.append(("p", round(t * 1e3)))
+    core.update_ekf = lambda f, t, n, v: seen.append(("e", round(t * 1e3)))
+    core.gating_update = lambda t: None
+    core.parity_model = lambda t: None
+    c = Coupling(core, delay=0.2, ekf_join=0.05, reorder_wait=0.5, clock=lambda: now[0])
+    c.ekf_frame("ddv", 19 * MS, [], [])
+    c.ekf_frame("ddv", 39 * MS, [], [])  # the EKF's period (20 ms) is known: the next is due at 59 ms
+    for k in range(0, 120):
+        c.residual_frame(k * MS, [], [])
+    assert seen[-1] == ("p", 109) and c.waiting_frames == 10  # 110 ms > 59 + 50: waits for it
+    now[0] = 0.4
+    c.waiting()
+    assert c.waiting_frames == 10 and c.timeouts == 0
+    now[0] = 0.6  # ekf_node is gone: after reorder_wait the frames go on without it
+    c.waiting()
+    assert c.waiting_frames == 0 and c.timeouts == 1 and seen[-1] == ("p", 119)
+    c.ekf_frame("ddv", 59 * MS, [], [])  # it does come, late: fed at once and counted
+    assert c.late_ekf_frames == 1 and seen[-1] == ("e", 59)
+
+
+def test_stamped_queue_releases_in_stamp_order_and_counts_late_items():
+    q: StampedQueue[str] = StampedQueue()
+    q.push(5, "b")
+    q.push(3, "a")
+    q.push(5, "c")
+    assert q.due(2) == [] and q.due(4) == ["a"] and q.due(5) == ["b", "c"]
+    assert q.push(5, "late") and q.late == 1 and q.last_late_ns == 0
+    assert not q.push(0, "at once") and q.due(6) == ["at once", "late"] and q.late == 1
+
+
+def test_decision_changes_report_new_and_reclassified_decisions_once():
+    from fdi_fusion.fusion import Decision
+    ch = DecisionChanges()
+    d = Decision("coil3", "coil_break", 1.0, "ohm", 0.9, 1.0, 1.1, "parity", "parity only", ())
+    assert ch.poll({"coil3": d}) == [("coil3", d)] and ch.poll({"coil3": d}) == []
+    d2 = Decision("coil3", "coil_short", 1.0, "ohm", 0.9, 1.0, 1.1, "parity", "parity only", ())
+    assert ch.poll({"coil3": d2}) == [("coil3", d2)]
+    assert ch.cleared({}) and not ch.cleared({})
+
+
+def test_coupling_rejects_invalid_delays():
+    with pytest.raises(ValueError, match="coupling delay"):
+        Coupling(FusionCore(), delay=float("nan"))
+    with pytest.raises(ValueError, match="parity_every"):
+        Coupling(FusionCore(), parity_every=0)
