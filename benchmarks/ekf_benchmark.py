@@ -10,7 +10,8 @@ filterpy — finite-difference Jacobians (central), transition Phi = scipy.linal
 Euler state prediction, filterpy's update. All run the same 3 s of simulated 1 kHz data;
 figures are medians over the repeats (us per filter step). Targets (issue 11): DDV step <= 20 us,
 cylinder step <= 10 us (a full step: prediction of state and covariance, measurement update).
-With --live-seconds, also the CPU of ekf_node on a live 1 kHz stream.
+Also FilterBank.process per frame (the three filters at the paper's cycles, fdi_analyze's offline
+path). With --live-seconds, also the CPU of ekf_node on a live 1 kHz stream.
 """
 
 from __future__ import annotations
@@ -26,9 +27,10 @@ import scipy.linalg
 from live import node_cpu  # benchmarks/live.py
 
 from actuator_ekf.estimator import ParameterEKF
+from actuator_ekf.filters import FILTERS, FilterBank
 from actuator_ekf.frames import FrameMap
 from actuator_ekf.models import CylinderFilterModel, DdvFilterModel
-from actuator_ekf.tuning import cylinder_tuning, ddv_tuning
+from actuator_ekf.tuning import cylinder_tuning, ddv_tuning, paper_tunings
 from actuator_sim.channels import MEASUREMENT_CHANNELS
 from actuator_sim.integrator import GAMMA, ros2_step
 from actuator_sim.scenario import from_mapping
@@ -104,7 +106,7 @@ def data(seconds=3.0):
     frames = [sim.step().copy() for _ in range(sc.samples)]
     ddv = [fm.ddv(m) for m in frames]
     cyl = [fm.cylinder(m, 1, fm.spool_position(m)) for m in frames]
-    return ddv, cyl
+    return ddv, cyl, frames
 
 
 def time_ours(model, tuning, samples, update_every=1, implementation="compiled"):
@@ -115,6 +117,15 @@ def time_ours(model, tuning, samples, update_every=1, implementation="compiled")
     for k, (z, u) in enumerate(samples):
         f.step(k * 1_000_000, z, u)
     return (time.perf_counter() - t0) / len(samples) * 1e6
+
+
+def time_bank(frames, implementation):
+    bank = FilterBank(FILTERS, 1e-3, paper_tunings(), implementation=implementation)
+    names = list(MEASUREMENT_CHANNELS)
+    t0 = time.perf_counter()
+    for k, m in enumerate(frames):
+        bank.process(k * 1_000_000, names, m)
+    return (time.perf_counter() - t0) / len(frames) * 1e6
 
 
 def time_naive(model, tuning, samples, n=300):
@@ -130,7 +141,7 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--live-seconds", type=float, default=0.0)
     a = ap.parse_args()
-    ddv, cyl = data()
+    ddv, cyl, frames = data()
     rows = []
     time_ours(DdvFilterModel, ddv_tuning, ddv[:10])  # load the compiled kernels before timing
     for name, model, tuning, samples, target, dsp in (("DDV (21 states)", DdvFilterModel, ddv_tuning, ddv, 20, 5000),
@@ -166,6 +177,10 @@ def main() -> int:
         comp = statistics.median(time_ours(model, tuning, samples, n) for _ in range(a.repeats))
         ref = statistics.median(time_ours(model, tuning, samples, n, "numpy") for _ in range(a.repeats))
         print(f"  {name:22s} compiled {comp:6.1f}, numpy {ref:6.1f} us per sample ({ref / comp:.1f}x)")
+    print("FilterBank.process per 1 kHz frame (ddv, cyl1, cyl2 at the paper's cycles; fdi_analyze's offline path):")
+    comp = statistics.median(time_bank(frames, "compiled") for _ in range(a.repeats))
+    ref = statistics.median(time_bank(frames, "numpy") for _ in range(a.repeats))
+    print(f"  {'3 filters':22s} compiled {comp:6.1f}, numpy {ref:6.1f} us per frame ({ref / comp:.1f}x)")
     if a.live_seconds > 0:
         cpu = node_cpu("actuator_ekf", "ekf_node", a.live_seconds, 71)
         print(f"ekf_node CPU on a live 1 kHz stream (3 filters): {cpu:.2f} core")

@@ -12,9 +12,10 @@
   ``update_method="filterpy"``, or by default the same equations without filterpy's per-call
   bookkeeping (deep copies of z, x and P, two extra n x n products of the Joseph form): the same
   estimate to rounding (tested), at a fraction of the cost (benchmarks/ekf_benchmark.py);
-- ``implementation="compiled"`` (default) runs a sample's prediction and update as one numba
-  kernel (:mod:`actuator_ekf.kernels`); ``"numpy"`` runs the numpy code below, the reference the
-  kernel is tested against (tests/actuator_ekf/test_kernels.py).
+- ``implementation="compiled"`` (default) runs the whole of :meth:`ParameterEKF.step` (checks,
+  counters, prediction, update, NIS test) as one numba kernel call (:func:`actuator_ekf.kernels.step`),
+  Python only for a (re)start or a reset; ``"numpy"`` runs the numpy code below, the reference the
+  kernel is tested against (tests/actuator_ekf/test_ekf_kernels.py, test_ekf_step_kernel.py).
 
 The filter works on scaled states ``xi = x / scale`` so that all entries of P are of order one.
 Bad input never reaches the filter: non-finite samples are rejected and counted, the step is
@@ -39,6 +40,7 @@ from actuator_sim.integrator import GAMMA, ros2_step
 from . import kernels
 
 IMPLEMENTATIONS = ("compiled", "numpy")
+UNHEALTHY = "covariance lost positive definiteness or the state became non-finite"
 
 
 def inv_small(M: np.ndarray) -> np.ndarray:
@@ -104,13 +106,19 @@ class Tuning:
 class Excitation:
     """Online excitation measure: exponentially weighted standard deviation of one input signal
     over ``window`` seconds. Below a filter's threshold the estimates are not backed by data
-    (the fusion stage pauses parameter updates then)."""
+    (the fusion stage pauses parameter updates then).
 
-    def __init__(self, window: float = 1.0) -> None:
-        self.window = window
-        self.mean = 0.0
-        self.var = 0.0
-        self.started = False
+    The state lives in ``state`` ([mean, var, started, window], float64), which the compiled
+    FilterBank.process updates in place (kernels._excite)."""
+
+    def __init__(self, window: float = 1.0, state: np.ndarray | None = None) -> None:
+        self._s = np.zeros(4) if state is None else state
+        self._s[:] = (0.0, 0.0, 0.0, window)
+
+    window = property(lambda self: float(self._s[3]), lambda self, v: self._s.__setitem__(3, v))
+    mean = property(lambda self: float(self._s[0]), lambda self, v: self._s.__setitem__(0, v))
+    var = property(lambda self: float(self._s[1]), lambda self, v: self._s.__setitem__(1, v))
+    started = property(lambda self: bool(self._s[2]), lambda self, v: self._s.__setitem__(2, float(v)))
 
     def update(self, value: float, dt: float) -> float:
         if not self.started:
@@ -159,11 +167,24 @@ class ParameterEKF:
         self.n, self.m, self.nd = n, m, model.n_dyn
         self.scale = np.asarray(model.scale, dtype=float)
         self.ekf = ExtendedKalmanFilter(dim_x=n, dim_z=m)
-        self.health = Health()
-        self.t_ns: int | None = None
+        self._health = Health()
+        # the kernel state (kernels.filter_arrays): also the storage of t_ns, initialized, nis,
+        # parameters_enabled, output_valid and (compiled) the counters, in both implementations
+        nominal = np.asarray(getattr(model, "nominal", np.zeros(0)), dtype=float)
+        est = np.asarray(getattr(model, "est", np.arange(n - model.n_dyn)), dtype=np.int64)
+        low = np.asarray(getattr(model, "low", np.full(n - model.n_dyn, -np.inf)), dtype=float)
+        high = np.asarray(getattr(model, "high", np.full(n - model.n_dyn, np.inf)), dtype=float)
+        nu = int(getattr(model, "n_inputs", 5))
+        self._kf, self._ki = kernels.filter_arrays(
+            getattr(model, "kernel_kind", None) or 0, np.asarray(model.scale, dtype=float), nominal, est, low, high,
+            (tuning.process_sd / np.asarray(model.scale[:model.n_dyn], dtype=float)) ** 2,
+            (tuning.parameter_sd / np.asarray(model.scale[model.n_dyn:], dtype=float)) ** 2,
+            np.diag(tuning.measurement_sd ** 2), nu, tuning.state_substeps, tuning.update_every, tuning.nis_window,
+            dt_nominal, tuning.max_gap, tuning.max_step, tuning.t_para,
+            chi2.ppf(1.0 - tuning.nis_alpha, tuning.nis_window * m) / tuning.nis_window, tuning.nis_persist)
+        self._u_slice = slice(int(self._ki[kernels.O_UPREV]), int(self._ki[kernels.O_UPREV]) + nu)
+        self._valid_slice = slice(int(self._ki[kernels.O_VALID]), int(self._ki[kernels.O_VALID]) + m)
         self.u_prev: np.ndarray | None = None
-        self.parameters_enabled = True
-        self.output_valid = np.ones(m, dtype=bool)
         self._nis = deque(maxlen=tuning.nis_window)
         self._nis_limit = chi2.ppf(1.0 - tuning.nis_alpha, tuning.nis_window * m) / tuning.nis_window
         self.nis = float("nan")
@@ -183,14 +204,67 @@ class ParameterEKF:
         self._w_stale = True
         self.initialized = False
         self.p_nodata = self._nodata_variance(dt_nominal)
-        if self.compiled:  # the kernel's arrays, fixed layout (float64, int64) for numba's cache
-            self._k_nominal = np.ascontiguousarray(model.nominal, dtype=float)
-            self._k_est = np.ascontiguousarray(model.est, dtype=np.int64)
-            self._k_low = np.ascontiguousarray(model.low, dtype=float)
-            self._k_high = np.ascontiguousarray(model.high, dtype=float)
-            self._k_fdd = np.zeros((self.nd, self.nd))
-            self._k_w = np.zeros((self.nd, self.nd))
-            self._k_wstate = np.zeros(3)  # kernels.W_DT, W_STALE, W_VALID
+        if self.compiled:  # the kernel's arrays: 1-D float64 state (filterpy starts with an (n, 1) x)
+            self.ekf.x = np.zeros(n)
+            self.ekf.P = np.eye(n)
+
+    # -- state shared with the kernel (kernels.filter_arrays) ------------------------------------
+    @property
+    def t_ns(self) -> int | None:
+        """Stamp of the last sample taken (None: none since the last reset)."""
+        return int(self._ki[kernels.I_T_NS]) if self._ki[kernels.I_HAS_T] else None
+
+    @t_ns.setter
+    def t_ns(self, v: int | None) -> None:
+        self._ki[kernels.I_HAS_T] = v is not None
+        self._ki[kernels.I_T_NS] = 0 if v is None else v
+
+    @property
+    def initialized(self) -> bool:
+        return bool(self._ki[kernels.I_INIT])
+
+    @initialized.setter
+    def initialized(self, v: bool) -> None:
+        self._ki[kernels.I_INIT] = bool(v)
+
+    @property
+    def parameters_enabled(self) -> bool:
+        """Parameter updates on (the fusion stage pauses them without excitation)."""
+        return bool(self._ki[kernels.I_PARAMS])
+
+    @parameters_enabled.setter
+    def parameters_enabled(self, v: bool) -> None:
+        self._ki[kernels.I_PARAMS] = bool(v)
+
+    @property
+    def output_valid(self) -> np.ndarray:
+        """Per output, whether it enters the update (a copy: assign to change it)."""
+        return self._ki[self._valid_slice] != 0
+
+    @output_valid.setter
+    def output_valid(self, v: np.ndarray) -> None:
+        self._ki[self._valid_slice] = np.asarray(v, dtype=bool)
+
+    @property
+    def nis(self) -> float:
+        """NIS of the last measurement update (NaN before the first)."""
+        return float(self._kf[kernels.F_NIS])
+
+    @nis.setter
+    def nis(self, v: float) -> None:
+        self._kf[kernels.F_NIS] = v
+
+    @property
+    def health(self) -> Health:
+        """Counters and reset reasons (compiled: the kernel's counters copied in when read)."""
+        h = self._health
+        if self.compiled:
+            ki = self._ki
+            h.accepted, h.rejected_nonfinite = int(ki[kernels.I_ACCEPTED]), int(ki[kernels.I_REJECTED])
+            h.dropped_stamps, h.gaps = int(ki[kernels.I_DROPPED]), int(ki[kernels.I_GAPS])
+            if ki[kernels.I_LEN] == ki[kernels.I_WINDOW]:
+                h.nis_window_mean = float(self._kf[kernels.F_NIS_MEAN])
+        return h
 
     # -- configuration --------------------------------------------------------------------------
     def _nodata_variance(self, dt: float) -> np.ndarray:
@@ -212,8 +286,10 @@ class ParameterEKF:
         self._pending = 0.0
         self._over_since = None
         self._w_inv = None
-        if self.compiled:
-            self._k_wstate[kernels.W_VALID] = 0.0
+        if self.compiled:  # the same in the kernel's state
+            ki, kf = self._ki, self._kf
+            ki[kernels.I_COUNT] = ki[kernels.I_HEAD] = ki[kernels.I_LEN] = ki[kernels.I_HAS_OVER] = 0
+            kf[kernels.F_PENDING] = kf[kernels.F_NIS_SUM] = kf[kernels.W_VALID] = 0.0
         if x is not None:
             self._start(x)
 
@@ -243,6 +319,9 @@ class ParameterEKF:
     def step(self, stamp_ns: int, z: np.ndarray, u: np.ndarray) -> bool:
         """Process one sample: ``z`` measured outputs at the stamp, ``u`` the inputs held from the
         stamp on (used for the next prediction). Returns True when the sample was used."""
+        if self.compiled:
+            code = kernels.step(self._kf, self._ki, self.ekf.x, self.ekf.P, stamp_ns, z, u)
+            return code == kernels.OK or self._finish(code, stamp_ns, z, u)
         h = self.health
         if not kernels.all_finite(z, u):
             h.rejected_nonfinite += 1
@@ -258,7 +337,7 @@ class ParameterEKF:
         dt = (stamp_ns - self.t_ns) * 1e-9
         if dt > self.tuning.max_gap:
             h.gaps += 1
-            self.reset(f"gap of {dt * 1e3:.1f} ms in the measurements (limit {self.tuning.max_gap * 1e3:.0f} ms)")
+            self.reset(self._gap_reason(dt))
             self._start(self.model.initial_state(z, u))
             self.t_ns, self.u_prev = stamp_ns, u.copy()
             return True
@@ -266,9 +345,7 @@ class ParameterEKF:
             h.gaps += 1
         steps = max(1, math.ceil(dt / self.tuning.max_step - 1e-9))
         self._count += 1
-        if self.compiled:
-            self._step_compiled(z, dt, steps)
-        elif self._count % self.tuning.update_every and self._w_inv is not None:
+        if self._count % self.tuning.update_every and self._w_inv is not None:
             # between update cycles: the state follows the inputs, P waits for the cycle
             for _ in range(steps):
                 self._predict_state(dt / steps, self.u_prev)
@@ -289,23 +366,40 @@ class ParameterEKF:
         h.accepted += 1
         return True
 
-    def _step_compiled(self, z: np.ndarray, dt: float, steps: int) -> None:
-        """The branch structure of :meth:`step` with the numerics in one kernel call."""
-        if self._count % self.tuning.update_every and self._k_wstate[kernels.W_VALID] != 0.0:
-            mode, total = kernels.STATE, dt
-            self._pending += dt
+    def _finish(self, code: int, stamp_ns: int, z: np.ndarray, u: np.ndarray) -> bool:
+        """What :func:`kernels.step` leaves to Python, as :meth:`step`'s numpy branches do it."""
+        if code == kernels.NONFINITE or code == kernels.DROPPED:
+            return False  # (counted by the kernel)
+        ki = self._ki
+        if code == kernels.START:
+            self._start(self.model.initial_state(z, u))
+            self._kernel_took(stamp_ns, u)
+            ki[kernels.I_ACCEPTED] += 1
+        elif code == kernels.GAP:
+            ki[kernels.I_GAPS] += 1
+            self.reset(self._gap_reason((stamp_ns - self.t_ns) * 1e-9))
+            self._start(self.model.initial_state(z, u))
+            self._kernel_took(stamp_ns, u)
+        elif code == kernels.DIVERGED:  # the sample was taken, then the test failed
+            self.reset(self._diverged_reason(self.tuning.nis_window, float(self._kf[kernels.F_NIS_MEAN])))
+            self.t_ns = stamp_ns
+        elif code == kernels.UNHEALTHY:
+            self.reset(UNHEALTHY)
+            self.t_ns = stamp_ns
         else:
-            total = self._pending + dt
-            self._pending = 0.0
-            mode = kernels.CYCLE_END if total > dt else kernels.FULL
-        nis = kernels.sample(self.model.kernel_kind, mode, self.ekf.x, self.ekf.P, self.scale, self._k_nominal,
-                             self._k_est, self.nd, self._k_low, self._k_high, self.u_prev, z, self.output_valid,
-                             self._R, dt, steps, total, self.state_substeps, self._k_fdd, self._k_w, self._k_wstate,
-                             self._qd, self._qp, self.tuning.t_para, bool(self.parameters_enabled))
-        if mode != kernels.STATE:
-            if nis == nis:  # not NaN: an update took place (some output valid)
-                self._record_nis(nis)
-            self._check()
+            raise RuntimeError(f"kernels.step returned {code}")
+        return True
+
+    def _kernel_took(self, stamp_ns: int, u: np.ndarray) -> None:
+        self.t_ns = stamp_ns
+        self._kf[self._u_slice] = u
+
+    def _gap_reason(self, dt: float) -> str:
+        return f"gap of {dt * 1e3:.1f} ms in the measurements (limit {self.tuning.max_gap * 1e3:.0f} ms)"
+
+    def _diverged_reason(self, n: int, mean: float) -> str:
+        return (f"NIS over the last {n} updates is {mean:.1f} per update, above the chi-square limit "
+                f"{self._nis_limit:.1f} (m = {self.m}) for {self.tuning.nis_persist:g} s: the filter diverged")
 
     def _predict_state(self, dt: float, u: np.ndarray) -> None:
         """ROS2 step of the dynamic states only, with the W matrix of the last full prediction
@@ -427,11 +521,9 @@ class ParameterEKF:
                 if self._over_since is None:
                     self._over_since = self.t_ns
                 elif (self.t_ns - self._over_since) * 1e-9 >= self.tuning.nis_persist:
-                    self.reset(f"NIS over the last {len(self._nis)} updates is {mean:.1f} per update, above the "
-                               f"chi-square limit {self._nis_limit:.1f} (m = {self.m}) for "
-                               f"{self.tuning.nis_persist:g} s: the filter diverged")
+                    self.reset(self._diverged_reason(len(self._nis), mean))
                     return
             else:
                 self._over_since = None
         if not kernels.covariance_healthy(self.ekf.P, self.ekf.x):
-            self.reset("covariance lost positive definiteness or the state became non-finite")
+            self.reset(UNHEALTHY)

@@ -4,6 +4,11 @@
 filter and to one cylinder filter per hydraulic system, applies the gating of the fusion stage
 (sensor validity, parameter-update enable) and produces named estimate frames. The offline
 analysis of issue 6 drives the same class.
+
+With ``implementation="compiled"`` one frame is one kernel call for all filters
+(:func:`actuator_ekf.kernels.bank_process`: channel lookup, excitation, every filter's
+:func:`~actuator_ekf.kernels.step`); Python only for a filter's (re)start or reset. With
+``"numpy"`` the loop below runs, the reference.
 """
 
 from __future__ import annotations
@@ -12,14 +17,16 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from actuator_sim.channels import EKF_FILTERS
 from actuator_sim.parameters import COILS
 
+from . import kernels
 from .estimator import Excitation, ParameterEKF, Tuning
 from .frames import FrameMap
 from .models import CylinderFilterModel, DdvFilterModel
 from .tuning import cylinder_tuning, ddv_tuning
 
-FILTERS = ("ddv", "cyl1", "cyl2")
+FILTERS = EKF_FILTERS  # the topic contract's filter names (actuator_sim.channels)
 
 
 class FilterBank:
@@ -39,10 +46,34 @@ class FilterBank:
             else:
                 self.filters[name] = ParameterEKF(CylinderFilterModel(), tunings.get(name, cylinder_tuning()), dt,
                                                   implementation=implementation)
-        self.excitation = {name: Excitation(1.0) for name in self.filters}
+        self.compiled = implementation == "compiled"
+        # the compiled process's state (kernels.B_*): the filters' slots, the bank's stamp, the
+        # frame's channel indices, the excitations
+        self._bi = np.zeros(kernels.B_INTS, dtype=np.int64)
+        self._bf = np.zeros(kernels.B_FLOATS)
+        self.excitation = {}
+        dummy = (np.zeros(1), np.zeros((1, 1)), np.zeros(1), np.zeros(1, dtype=np.int64))
+        self._slots: list[tuple[int, str, ParameterEKF | None]] = []
+        for slot, name in enumerate(FILTERS):
+            if name in self.filters:
+                self._bi[kernels.B_ACTIVE + slot] = 1
+                self.excitation[name] = Excitation(1.0, self._bf[kernels.B_EXCITATION + 4 * slot:][:4])
+            self._slots.append((slot, name, self.filters.get(name)))
+        self.excitation = {name: self.excitation[name] for name in self.filters}  # the filters' order
+        self._dummy = dummy
         self.frame: FrameMap | None = None
         self.sensor_valid = np.ones(2 * COILS, dtype=bool)  # i1..i4, yS1..yS4
-        self.stamp_ns: int | None = None
+        self.stamp_ns = None
+
+    @property
+    def stamp_ns(self) -> int | None:
+        """Stamp of the last frame some filter took (None: none yet)."""
+        return int(self._bi[kernels.B_STAMP]) if self._bi[kernels.B_HAS_STAMP] else None
+
+    @stamp_ns.setter
+    def stamp_ns(self, v: int | None) -> None:
+        self._bi[kernels.B_HAS_STAMP] = v is not None
+        self._bi[kernels.B_STAMP] = 0 if v is None else v
 
     def set_gating(self, names: Sequence[str], values: Sequence[float]) -> None:
         """Apply a /fdi/ekf_gating frame: ``sensor_valid.<channel>`` and ``parameter_update.<filter>``."""
@@ -64,6 +95,36 @@ class FilterBank:
         contract's channels (the caller counts and reports it)."""
         if self.frame is None or tuple(names) != self.frame.names:
             self.frame = FrameMap(names)
+            self._bi[kernels.B_INDEX:] = self.frame.kernel_index
+            self._bf[kernels.B_LVDT_SCALE] = self.frame.scale
+        if not self.compiled:
+            return self._process_numpy(stamp_ns, values)
+        if values.__class__ is not np.ndarray or values.dtype != np.float64 or not values.flags.c_contiguous:
+            values = np.ascontiguousarray(values, dtype=np.float64)
+        if values.shape != (len(self.frame.names),):
+            raise ValueError(f"measurement frame: {values.size} values for {len(self.frame.names)} channels")
+        args = []
+        for _, _, f in self._slots:
+            args.extend(self._dummy if f is None else (f.ekf.x, f.ekf.P, f._kf, f._ki))
+        r = kernels.bank_process(self._bf, self._bi, self.sensor_valid, stamp_ns, values, *args)
+        if r == 1:
+            return True
+        if r == 0:
+            return False
+        if r == kernels.FALLBACK:
+            return self._process_numpy(stamp_ns, values)
+        fm = self.frame  # r == 2: some filter (re)starts or resets, in Python
+        for slot, name, f in self._slots:
+            code = int(self._bi[kernels.B_CODE + slot])
+            if f is None or code in (kernels.OK, kernels.NONFINITE, kernels.DROPPED):
+                continue
+            z, u = (fm.ddv(values) if name == "ddv" else
+                    fm.cylinder(values, int(name[-1]), fm.spool_position(values, self.sensor_valid[COILS:])))
+            f._finish(code, stamp_ns, z, u)
+        return True
+
+    def _process_numpy(self, stamp_ns: int, values: np.ndarray) -> bool:
+        """:meth:`process` in Python: the reference of kernels.bank_process (and its fallback)."""
         fm = self.frame
         dt = 1e-3 if self.stamp_ns is None else max((stamp_ns - self.stamp_ns) * 1e-9, 0.0)
         used = False

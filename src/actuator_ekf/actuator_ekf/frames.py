@@ -30,6 +30,9 @@ class FrameMap:
         self.sup = [[idx[f"pS{j}"], idx[f"pR{j}"]] for j in (1, 2)]
         self.x, self.v = idx["x_ram"], idx["v_ram"]
         self.scale = DDV.default()[DDV.idx("sensor_scale_1")]
+        # the same indices in the layout of actuator_ekf.kernels (X_U .. X_V) for FilterBank.process
+        self.kernel_index = np.array(self.u + self.i + self.ys + self.sup[0] + self.sup[1] + self.p[0] + self.p[1]
+                                     + [self.x, self.v], dtype=np.int64)
 
     def ddv(self, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(z, u) of the DDV filter: z = [i1..i4, yS1..yS4], u = [U1..U4, mean(pS - pR)]."""
