@@ -63,13 +63,19 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
   live_equals_offline "$name"
 }
 
+no_late_commands() {  # no_late_commands CASE: the nodes logged no coupling command applied late
+  local late
+  late=$(grep -hE 'arrived after that sample|not ready at its installation' "$IT_TMP/$1.ekf.log" "$IT_TMP/$1.parity.log")
+  [ -z "$late" ] || { log "$1: late coupling commands: $late"; return 1; }
+}
+
 live_equals_offline() {  # live_equals_offline CASE: the recorded run analysed offline decides the same
   local name=$1 args=()
   [ -n "$PARAMS_FILE" ] && args=(--params-file "$PARAMS_FILE")
   # a coupling command (gating, parity model, re-design) applied after its sample would make the
   # live run differ from the offline one: the nodes log each one
-  check "$name: every coupling command applied at its sample (none late)" \
-    bash -c "! grep -E 'arrived after that sample|not ready at its installation' '$IT_TMP/ekf.log' '$IT_TMP/parity.log'"
+  cp "$IT_TMP/ekf.log" "$IT_TMP/$name.ekf.log"; cp "$IT_TMP/parity.log" "$IT_TMP/$name.parity.log"
+  check "$name: every coupling command applied at its sample (none late)" no_late_commands "$name"
   check "$name: fdi_analyze of the recorded run exits 0" "$RUN" fdi_fusion fdi_analyze "$IT_TMP/$name.bag" \
     --out "$IT_TMP/$name.analysis" --quiet --no-plots "${args[@]}"
   python3 - "$IT_TMP/$name.json" "$IT_TMP/$name.analysis/summary.json" > "$IT_TMP/$name.cmp.json" <<'PY'

@@ -36,9 +36,10 @@ import numpy as np
 from actuator_sim.faults import FAULT_KINDS
 from actuator_sim.scenario import from_mapping
 
-from .fusion import SCHEMES, FusionOptions
+from .fusion import SCHEMES
 from .offline import run_scenario
 from .scoring import faults_from_scenario, score
+from .settings import graph_settings
 
 PLANT_KINDS = ("coil_short", "coil_break", "coil_resistance", "valve_friction", "damping", "inner_leakage",
                "edge_wear")  # the paper's Table 3: plant (component) faults; the rest are instrument faults
@@ -149,28 +150,31 @@ def expand(suite: Mapping) -> list[RunSpec]:
     return specs
 
 
-def run_one(spec: RunSpec) -> RunOutcome:
+def run_one(spec: RunSpec, params_file: str | None = None) -> RunOutcome:
+    """One run with the nodes' settings (package configs, ``params_file``) and the spec's scheme."""
     t0 = time.perf_counter()
     faults = faults_from_scenario(spec.scenario)
     onset = min((f.onset for f in faults), default=0.0)
-    run = run_scenario(spec.scenario, FusionOptions(scheme=spec.scheme), symptoms_after=onset)
+    graph = graph_settings(params_file, {"fusion_node": {"scheme": spec.scheme}})
+    run = run_scenario(spec.scenario, graph=graph, symptoms_after=onset)
     results, false = score(faults, run.decisions, run.truth, run.timeline)
     return RunOutcome(spec, float(spec.scenario["duration"]), [r.as_dict() for r in results], false,
                       dict(run.first_symptom), time.perf_counter() - t0)
 
 
 def run_suite(specs: list[RunSpec], jobs: int | None = None,
-              progress: Callable[[int, int, RunOutcome], None] | None = None) -> list[RunOutcome]:
+              progress: Callable[[int, int, RunOutcome], None] | None = None,
+              params_file: str | None = None) -> list[RunOutcome]:
     jobs = jobs or os.cpu_count() or 1
     out: list[RunOutcome] = []
     if jobs == 1:
         for s in specs:
-            out.append(run_one(s))
+            out.append(run_one(s, params_file))
             if progress:
                 progress(len(out), len(specs), out[-1])
         return out
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = [pool.submit(run_one, s) for s in specs]
+        futures = [pool.submit(run_one, s, params_file) for s in specs]
         for fut in as_completed(futures):
             out.append(fut.result())
             if progress:

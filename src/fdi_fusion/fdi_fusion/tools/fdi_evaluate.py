@@ -1,10 +1,11 @@
 """fdi_evaluate: run an evaluation suite (scenario matrix) offline on every core and print the
 DAMADICS-style indices per fault kind.
 
-    fdi_evaluate <suite.yaml> [--jobs N] [--out DIR] [--tables]
+    fdi_evaluate <suite.yaml> [--jobs N] [--out DIR] [--tables] [--params-file FILE]
 
 Each run simulates its scenario and passes it through the same cores as the four-node graph
-(fdi_fusion.pipeline); decisions are scored against the scenario's faults (fdi_fusion.scoring).
+(fdi_fusion.pipeline), with the nodes' settings (their package configs and FILE, a ROS 2 parameter
+file); decisions are scored against the scenario's faults (fdi_fusion.scoring).
 Prints and writes (DIR, default bags/evaluation_<suite name>): results.json (every run), and
 indices.md: per fault kind the detection rate, isolation accuracy (component), class accuracy,
 isolation delay (median, worst), magnitude error (median), abrupt/incipient class accuracy; false
@@ -29,6 +30,7 @@ from pathlib import Path
 
 import yaml
 
+from ..settings import graph_settings
 from ..suite import SuiteError, check_thresholds, expand, indices, run_suite
 
 
@@ -80,7 +82,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jobs", type=int, default=None, help="worker processes (default: every core)")
     ap.add_argument("--out", default=None)
     ap.add_argument("--tables", action="store_true", help="also regenerate the paper's Tables 1 and 2")
+    ap.add_argument("--params-file", default=None, metavar="FILE",
+                    help="ROS 2 parameter file for ekf_node, parity_node and fusion_node (as given to the nodes)")
     a = ap.parse_args(argv)
+    try:
+        graph_settings(a.params_file)  # refused here, with the reason, not in every worker
+    except ValueError as e:
+        print(f"fdi_evaluate: error: {e}", file=sys.stderr)
+        return 2
     try:
         suite = yaml.safe_load(Path(a.suite).read_text())
         specs = expand(suite)
@@ -101,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
         false = f"; false: {', '.join(e['component'] for e in o.false_decisions)}" if o.false_decisions else ""
         print(f"  [{done:3d}/{total}] {o.spec.label}: {verdicts or 'healthy'}{false} ({o.wall_s:.0f} s)", flush=True)
 
-    outcomes = run_suite(specs, jobs, progress)
+    outcomes = run_suite(specs, jobs, progress, a.params_file)
     wall = time.perf_counter() - t0
     ix = indices(outcomes)
     tables = ""
