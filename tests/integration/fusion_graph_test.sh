@@ -11,6 +11,9 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 json() { python3 -c "import json,sys; d=json.load(open('$1')); sys.exit(0 if ($2) else 1)"; }
 ONSET=3.0
 LIVE_OFFLINE_TOLERANCE=0.0002  # s: the decisions print their times to 0.1 ms
+# sim_node starts once the coupling loop is wired (each topic has a publisher and a subscriber):
+# otherwise a late DDS match made the first gating frame reach ekf_node 170 ms after its sample
+WIRED="wait_for_topics:=['/parity/residuals', '/ekf/ddv/estimates', '/fdi/ekf_gating', '/fdi/parity_model']"
 PARAMS_FILE=""  # a ROS 2 parameter file for the three diagnosis nodes and fdi_analyze (one case)
 
 scenario() {  # scenario FILE DURATION [fault mapping]
@@ -44,7 +47,7 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
     -p topics:="['/actuator/measurements', '/actuator/ground_truth']"
   check "$name: recorder up" wait_log rec "recording" 60
   start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/$name.yaml" -p publish_clock:=true \
-    -p wait_for_subscribers:=3
+    -p wait_for_subscribers:=3 -p "$WIRED"
   # until the component is decided with the right class (a parity-named class may be refined by
   # later evidence), then 3 s more: a class that flips away again fails the class check
   python3 "$IT_DIR/decision_watch.py" --component "$comp" --classes "$cls" --timeout $((40 + ${duration%.*})) \
@@ -127,7 +130,7 @@ PARAMS_FILE=""
 scenario "$IT_TMP/healthy.yaml" 40.0
 check "healthy: graph up" graph_up
 start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/healthy.yaml" -p publish_clock:=true \
-  -p wait_for_subscribers:=2
+  -p wait_for_subscribers:=2 -p "$WIRED"
 check "healthy: fusion reports no fault" probe_diag "fusion_node: decisions" "no fault" 30
 stop ekf KILL
 check "EKF killed: fusion reports its inputs stale" probe_diag "fusion_node: decisions" "inputs stale: ekf" 15

@@ -98,4 +98,5 @@ TOPIC_TYPES = {
 # a recorder loses nothing to the few seconds DDS may take to complete a match). Volatile
 # subscribers are compatible and get no history.
 TRANSIENT_LOCAL_TOPICS = frozenset({TOPIC_PARITY_MODEL, TOPIC_EKF_GATING, TOPIC_DECISIONS, TOPIC_RESIDUALS,
+                                    *(ekf_topic(f) for f in EKF_FILTERS),
                                     TOPIC_MEASUREMENTS, TOPIC_GROUND_TRUTH})

@@ -17,6 +17,7 @@
     qos_depth: 5000  # History of the measurement publisher (transient local) [1, 100000]
     publish_batch: 2  # Samples produced per wake-up (stamps stay exact; adds (batch-1)/rate latency) [1, 1000]
     wait_for_subscribers: 0  # Start only when this many subscribers match the measurements [0, 1000]
+    wait_for_topics: [""]  # Start only when each of these topics has a publisher and a subscriber
     fault_ramp: 0.0  # Ramp time (s) of faults set at run time [0, 3600]
     fault.sensor_bias.lane1: 0.0  # spool position sensor bias: S_bj += magnitude [V] [-10, 10]
     fault.sensor_bias.lane2: 0.0  # spool position sensor bias: S_bj += magnitude [V] [-10, 10]

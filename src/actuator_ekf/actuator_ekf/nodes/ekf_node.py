@@ -28,6 +28,8 @@ from ..gating_input import GatingInput
 from ..schedule import EstimateSchedule
 from ..settings import CONFIG, NODE_NAME, PARAMS
 
+ESTIMATE_HISTORY = 250  # estimate frames kept for late subscribers (5 s at 50 Hz)
+
 
 class EkfNode(Node):
     def __init__(self) -> None:
@@ -45,7 +47,9 @@ class EkfNode(Node):
         self.decoder = FrameDecoder()
         self.create_timer(v["batch_period"], self._take_batch)
         self.create_subscription(JointState, TOPIC_EKF_GATING, self._on_gating, ros_main.latched_qos())
-        self.pubs = {name: self.create_publisher(JointState, ekf_topic(name), 10)
+        # transient local (5 s at 50 Hz, as the residuals): a fusion node whose match completes
+        # after the first frames still gets them, in order, as the offline pipeline does
+        self.pubs = {name: self.create_publisher(JointState, ekf_topic(name), ros_main.latched_qos(ESTIMATE_HISTORY))
                      for name in self.bank.filters}
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)

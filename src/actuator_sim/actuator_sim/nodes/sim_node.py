@@ -61,6 +61,9 @@ PARAMS = [
           1, 1000, read_only=True),
     Param("wait_for_subscribers", 0, "Start only when this many subscribers match the measurements",
           0, 1000, read_only=True),
+    Param("wait_for_topics", [""], "Start only when each of these topics has a publisher and a subscriber "
+          "(e.g. the diagnosis graph's coupling topics: its first coupling frames then reach their nodes in "
+          "time instead of after a late DDS match)", read_only=True),
     Param("fault_ramp", 0.0, "Ramp time (s) of faults set at run time; 0 = abrupt", 0.0, 3600.0),
 ]
 
@@ -93,6 +96,7 @@ class SimNode(Node):
         self.exit_at_end = v["exit_at_end"]
         self.fault_ramp = v["fault_ramp"]
         self.wait_for = v["wait_for_subscribers"]
+        self.wait_for_topics = [t for t in v["wait_for_topics"] if t]
         self.batch = v["publish_batch"]
         for name, fp in FAULT_PARAMS.items():  # faults given at start-up
             if v[name] != fp.default:
@@ -149,6 +153,10 @@ class SimNode(Node):
         return make_segment(spec)
 
     # -- callbacks -----------------------------------------------------------------------------
+    def _wired(self) -> bool:
+        """Every topic of ``wait_for_topics`` has a publisher and a subscriber in the graph."""
+        return all(self.count_publishers(t) and self.count_subscribers(t) for t in self.wait_for_topics)
+
     def _on_demand(self, msg: Float64) -> None:
         if msg.data != msg.data or abs(msg.data) > 0.022:
             self.get_logger().warning(f"ignoring demand {msg.data!r}: must be finite and within +-0.022 m")
@@ -199,7 +207,7 @@ class SimNode(Node):
 
     def _produce(self) -> float:
         """Publish every sample that is due; return the time (s) until the next one."""
-        if self.published == 0 and self.pub_meas.get_subscription_count() < self.wait_for:
+        if self.published == 0 and (self.pub_meas.get_subscription_count() < self.wait_for or not self._wired()):
             self._t0_wall = time.monotonic()
             self._t0_ros = self.get_clock().now().nanoseconds
             return 0.01

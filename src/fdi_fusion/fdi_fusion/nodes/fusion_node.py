@@ -74,7 +74,8 @@ class FusionNode(Node):
         self.coupling = settings.coupling(self.core, v)  # wall clock for reorder_wait
         self.changes = DecisionChanges()
         for f in FILTERS:
-            self.create_subscription(JointState, ekf_topic(f), lambda m, f=f: self._on_ekf(f, m), 100)
+            self.create_subscription(JointState, ekf_topic(f), lambda m, f=f: self._on_ekf(f, m),
+                                     ros_main.latched_qos(250))  # ekf_node's 5 s of history
         # residual frames (1 kHz) are taken in batches from a timer: one wake-up per batch, as CDR
         # bytes (a message object of ~100 channels would cost some 90 us to build per frame)
         self.intake, self.sub_res = ros_main.batched_intake(self, JointState, TOPIC_RESIDUALS,
@@ -239,7 +240,8 @@ class FusionNode(Node):
 def main(argv: list[str] | None = None) -> int:
     return ros_main.run(NODE_NAME, FusionNode, argv=argv,
                         on_stop=lambda n: n.get_logger().info(
-                            f"stopped after {n.frames} residual frames, {len(n.core.decisions)} decision(s)"
+                            f"stopped after {n.frames} residual frames, {len(n.core.decisions)} decision(s); "
+                            f"{n.coupling.late_ekf_frames} EKF frame(s) late, {n.coupling.timeouts} reorder timeout(s)"
                             + (f"; parity-path latency median {lat[0]:.2f} ms, p99 {lat[1]:.2f} ms over {lat[2]} "
                                f"frames" if (lat := n.latency()) else "")))
 
