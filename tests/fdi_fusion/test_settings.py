@@ -23,7 +23,7 @@ def test_a_parameter_file_reaches_every_core_of_the_pipeline():
     assert pipe.gen.options.forgetting["primary"] == 0.985 and pipe.gen.options.forgetting["secondary"] == 0.96
     assert np.allclose(pipe.gen.mean_limit, 1.2 * default.gen.mean_limit)
     assert pipe.core.options.isolation_delay == 0.08
-    assert pipe.coupling.delay_ns == 1_500_000_000 and pipe.coupling.join_ns == 70_000_000
+    assert pipe.coupling.delay_ns == 300_000_000 and pipe.coupling.join_ns == 70_000_000
 
 
 def test_command_line_style_overrides_win_over_the_file():

@@ -46,12 +46,16 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
   start rec "$RUN" actuator_sim bag_recorder --ros-args -p output:="$IT_TMP/$name.bag" \
     -p topics:="['/actuator/measurements', '/actuator/ground_truth']"
   check "$name: recorder up" wait_log rec "recording" 60
-  start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/$name.yaml" -p publish_clock:=true \
-    -p wait_for_subscribers:=3 -p "$WIRED"
   # until the component is decided with the right class (a parity-named class may be refined by
-  # later evidence), then 3 s more: a class that flips away again fails the class check
-  python3 "$IT_DIR/decision_watch.py" --component "$comp" --classes "$cls" --timeout $((40 + ${duration%.*})) \
-    --settle 3 > "$IT_TMP/$name.json"
+  # later evidence), then 3 s more: a class that flips away again fails the class check. Started
+  # before the simulator (which waits for its subscription): a process starting beside the
+  # running graph had made the first coupling frames 80-170 ms late
+  python3 "$IT_DIR/decision_watch.py" --component "$comp" --classes "$cls" --timeout $((50 + ${duration%.*})) \
+    --settle 3 > "$IT_TMP/$name.json" &
+  local watch=$!
+  start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/$name.yaml" -p publish_clock:=true \
+    -p wait_for_subscribers:=3 -p "${WIRED%]}, '/fdi/decisions']"
+  wait "$watch"
   log "$name: $(cat "$IT_TMP/$name.json")"
   check "$name: $comp decided" json "$IT_TMP/$name.json" "'$comp' in d['decided']"
   check "$name: class $cls" json "$IT_TMP/$name.json" "d['decided'].get('$comp', {}).get('class') in '$cls'.split()"

@@ -18,5 +18,5 @@ parity_node:
 fusion_node:
   ros__parameters:
     isolation_delay: 0.08
-    coupling_delay: 1.5
+    coupling_delay: 0.3
     ekf_join: 0.07

@@ -16,6 +16,7 @@ is, and counted late.
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -58,6 +59,7 @@ class _Job:
 
     def __init__(self, p: np.ndarray, options: DesignOptions, install_ns: int, background: bool) -> None:
         self.install_ns = install_ns
+        self.seconds = 0.0  # CPU-side duration of the design (wall clock)
         self.result: Design | None = None
         self.error: str | None = None
         self._thread: threading.Thread | None = None
@@ -68,10 +70,12 @@ class _Job:
             self._run(p, options)
 
     def _run(self, p: np.ndarray, options: DesignOptions) -> None:
+        t0 = time.perf_counter()
         try:
             self.result = design(p, options)
         except ValueError as e:
             self.error = str(e)
+        self.seconds = time.perf_counter() - t0
 
     @property
     def ready(self) -> bool:
@@ -92,6 +96,8 @@ class ModelInput:
         self.late_designs = 0  # designs not ready at their installation sample
         self.failed_designs = 0
         self.last_error = ""
+        self.last_design_seconds = 0.0  # how long the last installed design took to compute
+        self.last_model: np.ndarray | None = None  # DDV parameters of the last model applied
         self._pending: np.ndarray | None = None  # the newest far model waiting for the rate limit
         self._job: _Job | None = None
         self._last_start_ns: int | None = None
@@ -106,6 +112,7 @@ class ModelInput:
         """Apply what is due at the sample ``stamp_ns`` (call before feeding that sample)."""
         for p in self.queue.due(stamp_ns):
             self.models += 1
+            self.last_model = p
             if self.gen.set_resistances(p[COIL_RESISTANCES]):  # far: the linearization changes too
                 self._pending = p
         job = self._job
@@ -120,6 +127,7 @@ class ModelInput:
             self._job = None
             if job.result is not None:
                 self.gen.request_redesign(job.result)  # installed by the generator at this sample
+                self.last_design_seconds = job.seconds
             else:
                 self.failed_designs += 1
                 self.last_error = job.error or "design failed"

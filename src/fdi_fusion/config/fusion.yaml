@@ -8,14 +8,13 @@
     # the coupling outputs (gating, DDV restart, parity model) take effect this long after the
     # sample they were computed at, in ekf_node and parity_node as in the offline pipeline. It must
     # exceed the graph's lag: ekf_join + the residual path (p99 6-9 ms) + one ekf_node batch
-    # (10 ms), and the start-up transients of a 2-core machine: with 0.2 s, 1-3 of 13 runs of
-    # fusion_graph_test had their first gating frame or parity model reach the node 80-170 ms
-    # after its sample (processes starting beside the graph). A late frame is applied at the next
-    # sample and counted (late_gating, late_models in /diagnostics). 1 s costs nothing measurable:
-    # the CI suite's decisions are the same with 0.2 and 1.0 s (fdi_evaluate --params-file), the
-    # restarted filter's symptoms are ignored for ekf_settle (3 s) after the restart anyway, and
-    # coil heating moves R by at most 0.3 % per second.
-    coupling_delay: 1.0
+    # (10 ms) + a margin (measured idle: frames arrive 145 ms before their sample). A late frame is
+    # applied at the next sample and counted (late_gating, late_models in /diagnostics): with
+    # processes starting beside the graph on 2 cores the first frames came up to 170 ms late. A
+    # longer delay also delays the excitation gating of the parameter updates: with 0.5 or 1.0 s
+    # an edge wear 0.5 s into a 4 s run was no longer decided within the run (the CI suite's
+    # longer runs decide the same at 0.2 and 1.0 s).
+    coupling_delay: 0.2
     # an EKF frame joins the residual stream this long after its stamp: ekf_node takes samples in
     # 10 ms batches, so its frames reach the fusion 10-20 ms after the residual frames of the same
     # sample; with 50 ms no residual frame waits for them unless the EKF lags more than that

@@ -35,7 +35,7 @@ from actuator_sim.stamped_commands import Command
 from .fusion import Decision, FusionCore
 
 _FILTER_ORDER = {name: k for k, name in enumerate(EKF_FILTERS)}  # the order the pipeline feeds a sample's frames in
-DEFAULT_DELAY = 1.0  # s of sample time from a coupling output's sample to the sample it takes effect at
+DEFAULT_DELAY = 0.2  # s of sample time from a coupling output's sample to the sample it takes effect at
 DEFAULT_EKF_JOIN = 0.05  # s of sample time an EKF frame waits for the residual stream (see the module doc)
 
 

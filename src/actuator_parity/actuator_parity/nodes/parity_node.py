@@ -29,7 +29,7 @@ from actuator_sim.frame_codec import FrameDecoder
 from actuator_sim.ros_params import config_defaults, declare
 
 from .. import kernels, settings
-from ..generator import frame_names, frame_values
+from ..generator import COIL_RESISTANCES, frame_names, frame_values
 from ..model_input import ModelInput
 from ..settings import CONFIG, NODE_NAME, PARAMS
 
@@ -67,6 +67,7 @@ class ParityNode(Node):
         self.refused_models = 0
         self.last_refusal = ""
         self._redesigns_logged = 0
+        self._first_model_logged = False
         self.get_logger().info(f"families {', '.join(self.gen.families)}; {len(self.gen.names)} residuals; "
                                f"design {self.design_seconds * 1e3:.0f} ms; thresholds from {setup.thresholds_path} "
                                f"(P_fa {setup.thresholds_meta.get('false_alarm_probability', '?')} per sample)")
@@ -86,10 +87,16 @@ class ParityNode(Node):
 
     def _take_batch(self) -> None:
         ros_main.drain(self.sub_meas, self._on_measurement, limit=5000)
+        m = self.model_input
+        if m.models and not self._first_model_logged:
+            self._first_model_logged = True
+            rs = ", ".join(f"{r:.3f}" for r in m.last_model[COIL_RESISTANCES])
+            self.get_logger().info(f"first parity model: coil voltages corrected for the coil resistances {rs} ohm"
+                                   + ("; re-design started" if m.redesigns_started else ""))
         if self.gen.counters.redesigns != self._redesigns_logged:
             self._redesigns_logged = self.gen.counters.redesigns
-            self.get_logger().info(f"re-designed (installed at the sample {self.model_input.options.redesign_delay} s "
-                                   "after its start)")
+            self.get_logger().info(f"re-designed in {m.last_design_seconds * 1e3:.0f} ms (installed "
+                                   f"{m.options.redesign_delay} s of sample time after its start, as offline)")
 
     def _on_measurement(self, cdr: bytes) -> None:
         try:
@@ -123,8 +130,6 @@ class ParityNode(Node):
             self.get_logger().warning(
                 f"parity model stamped {stamp * 1e-9:.3f} s arrived after that sample "
                 f"({self.model_input.queue.last_late_ns * 1e-6:.1f} ms late): applied at the next sample")
-        if self.model_input.models == 0 and len(self.model_input.queue) == 1:
-            self.get_logger().info(f"first parity model, takes effect at {stamp * 1e-9:.3f} s")
 
     def _on_reset(self, _request, response):
         self.gen.reset()
