@@ -101,7 +101,7 @@ class LiveGraph:
         end = frames[-1][0] + 2_000 * MS
         for node, period in (("ekf", 10 * MS), ("parity", 3 * MS), ("fusion", 3 * MS)):
             # busy: fusion_node's first batch 0.1 s late (a start-up hold the 0.2 s delay covers;
-            # the 0.37 s once measured with processes starting beside the graph is not: fusion.yaml)
+            # the longest start-up lags fusion_graph_test logged are not: fusion.yaml)
             first = 100 * MS if self.busy and node == "fusion" else period
             self.at(first, "batch", node, period, end)
         while self.events:
@@ -207,18 +207,23 @@ def test_a_command_stamped_later_than_the_lag_would_be_counted_late():
     assert live.gating.late >= 1
 
 
+def recording_coupling(log: list, t_of, **kwargs) -> Coupling:
+    """A coupling core over a fusion core that only logs the calls it gets (times via ``t_of``)."""
+    core = FusionCore(FusionOptions())
+    core.update_parity = lambda t, n, v: log.append(("p", t_of(t)))
+    core.update_ekf = lambda f, t, n, v: log.append(("e", f, t_of(t)))
+    core.gating_update = lambda t: None
+    core.parity_model = lambda t: None
+    return Coupling(core, delay=0.2, ekf_join=0.05, **kwargs)
+
+
 def test_frames_in_any_arrival_order_reach_the_core_in_stamp_order():
     """Residual frames and EKF frames interleaved at random (the EKF up to ekf_join late): the
     core gets the same call sequence as from frames in stamp order."""
     calls: dict[str, list] = {"sorted": [], "shuffled": []}
 
     def make(key):
-        core = FusionCore(FusionOptions())
-        core.update_parity = lambda t, n, v: calls[key].append(("p", t))
-        core.update_ekf = lambda f, t, n, v: calls[key].append(("e", f, t))
-        core.gating_update = lambda t: None
-        core.parity_model = lambda t: None
-        return Coupling(core, delay=0.2, ekf_join=0.05, clock=lambda: 0.0)
+        return recording_coupling(calls[key], lambda t: t, clock=lambda: 0.0)
 
     residuals = [(k * MS, "r") for k in range(400)]
     ekf = [(k * MS, f) for k in range(19, 400, 20) for f in ("ddv", "cyl1", "cyl2")]
@@ -247,13 +252,8 @@ def test_frames_in_any_arrival_order_reach_the_core_in_stamp_order():
 
 def test_residual_frames_wait_for_a_due_ekf_frame_then_give_up_after_reorder_wait():
     now = [0.0]
-    core = FusionCore(FusionOptions())
     seen = []
-    core.update_parity = lambda t, n, v: seen.append(("p", round(t * 1e3)))
-    core.update_ekf = lambda f, t, n, v: seen.append(("e", round(t * 1e3)))
-    core.gating_update = lambda t: None
-    core.parity_model = lambda t: None
-    c = Coupling(core, delay=0.2, ekf_join=0.05, reorder_wait=0.5, clock=lambda: now[0])
+    c = recording_coupling(seen, lambda t: round(t * 1e3), reorder_wait=0.5, clock=lambda: now[0])
     c.ekf_frame("ddv", 19 * MS, [], [])
     c.ekf_frame("ddv", 39 * MS, [], [])  # the EKF's period (20 ms) is known: the next is due at 59 ms
     for k in range(0, 120):
@@ -266,7 +266,7 @@ def test_residual_frames_wait_for_a_due_ekf_frame_then_give_up_after_reorder_wai
     c.waiting()
     assert c.waiting_frames == 0 and c.timeouts == 1 and seen[-1] == ("p", 119)
     c.ekf_frame("ddv", 59 * MS, [], [])  # it does come, late: fed at once and counted
-    assert c.late_ekf_frames == 1 and seen[-1] == ("e", 59)
+    assert c.late_ekf_frames == 1 and seen[-1] == ("e", "ddv", 59)
 
 
 def test_stamped_queue_releases_in_stamp_order_and_counts_late_items():

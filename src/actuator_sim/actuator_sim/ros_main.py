@@ -139,6 +139,19 @@ def publish_diagnostics(node, publisher, statuses) -> None:
     publisher.publish(arr)
 
 
+def stamp_ns(msg) -> int:
+    """The header stamp of a stamped message, in integer ns (no float rounding)."""
+    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+
+def frame_message(stamp: int, names, values):
+    """A named-channel frame (``sensor_msgs/JointState``) stamped ``stamp`` ns."""
+    from sensor_msgs.msg import JointState
+    msg = JointState(name=list(names), position=[float(v) for v in values])
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(stamp), 1_000_000_000)
+    return msg
+
+
 def latched_qos(depth: int = 1):
     """Reliable, transient local, keep last ``depth``: the QoS of the coupling and decision topics
     (a subscriber that joins late gets the current state)."""

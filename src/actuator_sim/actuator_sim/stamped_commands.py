@@ -57,6 +57,11 @@ class StampedQueue(Generic[T]):
         self._items.sort(key=lambda e: (e[0], e[1]))
         return late
 
+    def late_message(self, what: str, apply_ns: int) -> str:
+        """The log line of a late item (the integration tests look for its wording)."""
+        return (f"{what} stamped {apply_ns * 1e-9:.3f} s arrived after that sample "
+                f"({self.last_late_ns * 1e-6:.1f} ms late): applied at the next sample")
+
     def due(self, stamp_ns: int) -> list[T]:
         """The items to apply before the sample stamped ``stamp_ns`` (call once per sample)."""
         if self.last_stamp_ns is None or stamp_ns > self.last_stamp_ns:

@@ -8,12 +8,13 @@
     # the coupling outputs (gating, DDV restart, parity model) take effect this long after the
     # sample they were computed at, in ekf_node and parity_node as in the offline pipeline. It must
     # exceed the graph's lag: ekf_join + the residual path (p99 6-9 ms) + one ekf_node batch
-    # (10 ms) + a margin (measured idle: frames arrive 145 ms before their sample). A late frame is
-    # applied at the next sample and counted (late_gating, late_models in /diagnostics): with
-    # processes starting beside the graph on 2 cores the first frames came up to 170 ms late. A
+    # (10 ms), some 65 ms in all, + a margin. A late frame is applied at the next sample, logged
+    # and counted (late_gating, late_models in /diagnostics): in fusion_graph_test's runs (its
+    # log names each) a first frame came 42-387 ms late in 0-6 of a run's 13 cases (start-up). A
     # longer delay also delays the excitation gating of the parameter updates: with 0.5 or 1.0 s
-    # an edge wear 0.5 s into a 4 s run was no longer decided within the run (the CI suite's
-    # longer runs decide the same at 0.2 and 1.0 s).
+    # an edge wear 0.5 s into a 4 s run was no longer decided within the run
+    # (tests/fdi_fusion/test_event_driven.py; the CI suite's longer runs decide the same at 0.2
+    # and 1.0 s: fdi_evaluate src/fdi_fusion/suites/ci.yaml --params-file FILE).
     coupling_delay: 0.2
     # an EKF frame joins the residual stream this long after its stamp: ekf_node takes samples in
     # 10 ms batches, so its frames reach the fusion 10-20 ms after the residual frames of the same

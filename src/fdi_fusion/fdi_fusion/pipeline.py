@@ -18,6 +18,7 @@ evaluation (``fdi_evaluate``), built from the nodes' own parameters
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -26,7 +27,7 @@ from actuator_ekf import settings as ekf_settings
 from actuator_ekf.gating_input import GatingInput
 from actuator_ekf.schedule import EstimateSchedule
 from actuator_parity import settings as parity_settings
-from actuator_parity.design import Design
+from actuator_parity.design import Design, design
 from actuator_parity.generator import Sample, frame_names, frame_values
 from actuator_parity.model_input import ModelInput
 
@@ -38,27 +39,22 @@ from .settings import GraphSettings, graph_settings
 EstimateHook = Callable[[float, str, dict[str, float]], None]  # (sample time s, filter, estimate frame)
 ResidualHook = Callable[[float, Sample], None]
 
-_DEFAULT_SETTINGS: GraphSettings | None = None
-_DEFAULT_DESIGN: tuple[tuple, Design] | None = None
-
-
+@functools.lru_cache(maxsize=1)
 def default_settings() -> GraphSettings:
     """The graph's settings from the package configs alone (resolved once per process)."""
-    global _DEFAULT_SETTINGS
-    if _DEFAULT_SETTINGS is None:
-        _DEFAULT_SETTINGS = graph_settings()
-    return _DEFAULT_SETTINGS
+    return graph_settings()
 
 
-def _initial_design(v: dict) -> Design | None:
+@functools.lru_cache(maxsize=4)
+def _design(sample_rate: float, primary_order: int, set_order: int) -> Design:
+    return design(options=parity_settings.design_options(
+        {"sample_rate": sample_rate, "design.primary_order": primary_order, "design.set_order": set_order}))
+
+
+def _initial_design(v: dict) -> Design:
     """The first design for parity settings ``v``, made once per process and options (the
     generator copies what it changes): an evaluation suite builds hundreds of pipelines."""
-    global _DEFAULT_DESIGN
-    from actuator_parity.design import design
-    key = tuple(sorted((k, str(v[k])) for k in ("sample_rate", "design.primary_order", "design.set_order")))
-    if _DEFAULT_DESIGN is None or _DEFAULT_DESIGN[0] != key:
-        _DEFAULT_DESIGN = (key, design(options=parity_settings.design_options(v)))
-    return _DEFAULT_DESIGN[1]
+    return _design(v["sample_rate"], v["design.primary_order"], v["design.set_order"])
 
 
 class Pipeline:

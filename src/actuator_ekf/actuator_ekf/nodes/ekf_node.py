@@ -83,16 +83,14 @@ class EkfNode(Node):
 
     def _on_gating(self, msg: JointState) -> None:
         """Applied at the sample it is stamped with (``actuator_ekf.gating_input``; stamp 0: at once)."""
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        stamp = ros_main.stamp_ns(msg)
         try:
             late = self.gating.receive(stamp, list(msg.name), list(msg.position))
         except ValueError as e:
             self.get_logger().warning(f"gating frame refused: {e}")
             return
         if late:
-            self.get_logger().warning(
-                f"gating stamped {stamp * 1e-9:.3f} s arrived after that sample "
-                f"({self.gating.queue.last_late_ns * 1e-6:.1f} ms late): applied at the next sample")
+            self.get_logger().warning(self.gating.queue.late_message("gating", stamp))
 
     def _on_reset_one(self, name: str, response):
         self.bank.filters[name].reset(f"reset requested through ~/reset_{name}")
@@ -107,16 +105,12 @@ class EkfNode(Node):
         return response
 
     def _publish(self) -> None:
-        if self.bank.stamp_ns is None:
+        stamp = self.bank.stamp_ns
+        if stamp is None:
             return
-        sec, nsec = divmod(self.bank.stamp_ns, 1_000_000_000)
         for name, pub in self.pubs.items():
-            if not self.bank.filters[name].initialized:
-                continue
-            names, values = self.bank.estimates(name)
-            msg = JointState(name=names, position=values)
-            msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nsec
-            pub.publish(msg)
+            if self.bank.filters[name].initialized:
+                pub.publish(ros_main.frame_message(stamp, *self.bank.estimates(name)))
 
     def _diagnostics(self) -> None:
         statuses = []

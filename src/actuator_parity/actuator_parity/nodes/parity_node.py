@@ -118,7 +118,7 @@ class ParityNode(Node):
 
     # -- the parity model from /fdi/parity_model (applied at its stamp: model_input) ------------
     def _on_model(self, msg: JointState) -> None:
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        stamp = ros_main.stamp_ns(msg)
         try:
             late = self.model_input.receive(stamp, list(msg.name), list(msg.position))
         except ValueError as e:
@@ -127,9 +127,7 @@ class ParityNode(Node):
             self.get_logger().warning(f"parity model refused: {self.last_refusal}")
             return
         if late:
-            self.get_logger().warning(
-                f"parity model stamped {stamp * 1e-9:.3f} s arrived after that sample "
-                f"({self.model_input.queue.last_late_ns * 1e-6:.1f} ms late): applied at the next sample")
+            self.get_logger().warning(self.model_input.queue.late_message("parity model", stamp))
 
     def _on_reset(self, _request, response):
         self.gen.reset()

@@ -74,7 +74,7 @@ class SimMonitor(Node):
         self.started = False
 
     def _t(self, msg: JointState) -> float:
-        ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        ns = ros_main.stamp_ns(msg)
         if self.t0 is None:
             self.t0 = ns
         return (ns - self.t0) / 1e9

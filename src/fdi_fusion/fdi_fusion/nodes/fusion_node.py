@@ -104,8 +104,7 @@ class FusionNode(Node):
     # -- inputs ----------------------------------------------------------------------------
     def _on_ekf(self, name: str, msg: JointState) -> None:
         self.last_rx[f"ekf.{name}"] = time.monotonic()
-        stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        self._send(self.coupling.ekf_frame(name, stamp_ns, list(msg.name), list(msg.position)))
+        self._send(self.coupling.ekf_frame(name, ros_main.stamp_ns(msg), list(msg.name), list(msg.position)))
 
     def _on_set(self, params):
         from rcl_interfaces.msg import SetParametersResult
@@ -191,9 +190,7 @@ class FusionNode(Node):
             for command, pub in ((o.gating, self.pub_gating), (o.model, self.pub_model)):
                 if command is None:
                     continue
-                msg = JointState(name=list(command.names), position=list(command.values))
-                msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(command.apply_ns, 1_000_000_000)
-                pub.publish(msg)
+                pub.publish(ros_main.frame_message(command.apply_ns, command.names, command.values))
             if o.gating is not None and RESTART_DDV_CHANNEL in o.gating.names:
                 self.restarts += 1
                 self.get_logger().info(f"sensor gated out of the EKF: the DDV filter restarts at "
