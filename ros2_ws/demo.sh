@@ -40,10 +40,10 @@ pids+=($!)
 mon=$!
 pids+=($mon)
 # the simulator starts once the recorder, the EKF, the parity node and the monitor are subscribed
-# and the coupling loop is wired (its first frames then reach the nodes at their samples), and
-# exits at the end
+# and the coupling loop is wired (fusion_node announces /fdi/decisions only then: its first
+# frames then reach the nodes at their samples), and exits at the end
 "$WS/run" actuator_sim sim_node --ros-args -p scenario:="$SCENARIO" -p wait_for_subscribers:=4 \
-  -p "wait_for_topics:=['/parity/residuals', '/ekf/ddv/estimates', '/fdi/ekf_gating', '/fdi/parity_model']"
+  -p "wait_for_topics:=['/parity/residuals', '/ekf/ddv/estimates', '/fdi/ekf_gating', '/fdi/parity_model', '/fdi/decisions']"
 wait "$mon" || true
 for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done
 for p in "${pids[@]}"; do wait "$p" || true; done

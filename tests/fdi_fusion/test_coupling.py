@@ -21,7 +21,7 @@ from actuator_ekf import settings as ekf_settings
 from actuator_ekf.gating_input import GatingInput
 from actuator_ekf.schedule import EstimateSchedule
 from actuator_parity import settings as parity_settings
-from actuator_parity.generator import frame_names, frame_values
+from actuator_parity.frames import ParityFrames
 from actuator_parity.model_input import ModelInput
 from actuator_sim.channels import MEASUREMENT_CHANNELS, RESTART_DDV_CHANNEL
 from actuator_sim.scenario import from_mapping
@@ -75,7 +75,7 @@ class LiveGraph:
         self.seq = 0
         self.inbox = {"ekf": [], "parity": [], "fusion": []}  # measurement or message arrivals
         self.commands: list = []
-        self.pnames = frame_names(self.gen)
+        self.frames = ParityFrames(self.gen)  # parity_node's residual frame, as published
         self.last_arrival: dict[str, int] = {}
 
     def at(self, t: int, what, *args) -> None:
@@ -141,14 +141,14 @@ class LiveGraph:
         self.model_input.before_sample(stamp)
         s = self.gen.process(stamp, MEASUREMENT_CHANNELS, payload)
         if s is not None:
-            self.send("residuals", "fusion", ("res", stamp, frame_values(s).copy()))
+            self.send("residuals", "fusion", ("res", stamp, self.frames.residual_values(s)))
 
     def _fusion(self, message) -> None:
         kind, stamp, payload = message
         if kind == "ekf":
             self._send(self.coupling.ekf_frame(payload[0], stamp, payload[1], payload[2]))
         else:
-            self._send(self.coupling.residual_frame(stamp, self.pnames, payload))
+            self._send(self.coupling.residual_frame(stamp, self.frames.residual_names, payload))
         self._send(self.coupling.waiting())
 
     def _send(self, outputs) -> None:

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Launch-free integration test of actuator_parity: sim_node and parity_node as processes. A
-# healthy minute raises no alarm; a spool position sensor fault (lane 1, +50 um) raises the
+# healthy minute raises no alarm; the residual frame comes every sample, the statistics frame
+# every 20th; a spool position sensor fault (lane 1, +50 um) raises the
 # alarms of the residuals that see y_x (U independent and y_i independent) within 50 ms and not
 # the y_x independent one; a model from /fdi/parity_model is re-designed, a bad one refused;
 # SIGINT exits cleanly and every published sample was processed.
@@ -24,6 +25,14 @@ start watch python3 "$IT_DIR/parity_watch.py" --onset "$ONSET" --until 62.5 --ti
 start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/scenario.yaml" -p publish_clock:=true \
   -p wait_for_subscribers:=1
 check "residuals are published" probe wait /parity/residuals --timeout 30
+# the two frames (actuator_parity.frames): per sample the alarm flags, levels and lane fits only;
+# every 20th sample (statistics_every) the whole sample with the raw residuals and statistics
+probe rate /parity/residuals --seconds 1 > "$IT_TMP/res_rate.json"
+probe rate /parity/statistics --seconds 1 > "$IT_TMP/stat_rate.json"
+check "residual frame: every sample, alarm flags without the statistics" json "$IT_TMP/res_rate.json" \
+  "d['stamp_steps_ns'][0] == 1000000 and 'nonlinear.u_independent.alarm_mean' in d['names'] and not any(n.endswith(('.mean', '.var')) for n in d['names'])"
+check "statistics frame: every 20th sample, raw residual, mean and variance" json "$IT_TMP/stat_rate.json" \
+  "d['stamp_steps_ns'][0] == 20000000 and {'nonlinear.u_independent', 'nonlinear.u_independent.mean', 'nonlinear.u_independent.var'} <= set(d['names'])"
 
 # re-design from /fdi/parity_model while the residuals run; then a model outside the ranges
 publish_model() {  # publish_model NAME VALUE: one latched frame on /fdi/parity_model

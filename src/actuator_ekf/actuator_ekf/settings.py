@@ -44,8 +44,8 @@ PARAMS = [
     Param("sample_rate", 1000.0, "Nominal measurement rate (Hz)", 10.0, 20000.0, read_only=True),
     Param("publish_rate", 50.0, "Rate of the estimate topics (Hz of sample time)",
           0.1, 1000.0, read_only=True),
-    Param("batch_period", 0.01, "Measurements are taken from the queue in batches every this many seconds "
-          "(one wake-up per batch instead of per sample)", 0.0005, 1.0, read_only=True),
+    Param("batch_period", 0.01, "The data flow takes its queued measurements at most every this many seconds "
+          "(0 = at each arrival; one wake-up per batch instead of per sample)", 0.0, 1.0, read_only=True),
     *_tuning_params("ddv", ddv_tuning(), PAPER_UPDATE_EVERY["ddv"]),
     *_tuning_params("cylinder", cylinder_tuning(), PAPER_UPDATE_EVERY["cylinder"]),
 ]

@@ -5,7 +5,9 @@
     filters: ["ddv", "cyl1", "cyl2"]  # Filters to run (ddv, cyl1, cyl2)
     sample_rate: 1000.0  # Nominal measurement rate (Hz)
     publish_rate: 50.0  # Rate of the estimate topics (Hz)
-    batch_period: 0.01  # Measurements are taken from the queue in batches every this many seconds
+    # 10 ms: the estimates are due every 20 ms and the fusion stage waits for one only 50 ms after
+    # its stamp (ekf_join), so a shorter period would buy nothing but wake-ups
+    batch_period: 0.01  # The data flow takes its queued measurements at most every this many seconds
     ddv.process_sd: [0.0002, 0.0002, 0.0002, 0.0002, 0.0002, 0.05, 1.0e-06]  # Process noise sd per dynamic state (per sqrt(s))
     ddv.parameter_sd: [0.05, 0.05, 0.05, 0.05, 0.2, 2.0, 0.002, 0.002, 0.002, 0.002, 5.0, 5.0, 5.0, 5.0]  # Random-walk sd per parameter (per sqrt(s)), eq. 7
     ddv.measurement_sd: [0.001, 0.001, 0.001, 0.001, 0.005, 0.005, 0.005, 0.005]  # Measurement noise sd per output

@@ -26,10 +26,12 @@ PARAMS = [
     Param("families", list(FAMILIES), "Residual families to run (primary, secondary, nonlinear, set_of_models)",
           read_only=True),
     Param("sample_rate", 1000.0, "Nominal measurement rate (Hz)", 10.0, 20000.0, read_only=True),
-    Param("batch_period", 0.003, "Measurements are taken from the queue every this many seconds (each executor "
-          "wake-up costs CPU, each period adds up to its length to the latency)",
-          0.0002, 0.1, read_only=True),
+    Param("batch_period", 0.001, "The data flow takes its queued measurements at most every this many seconds "
+          "(0 = at each arrival; each wake-up costs CPU, each period adds up to its length to the latency)",
+          0.0, 0.1, read_only=True),
     Param("publish_every", 1, "Publish the residual frame of every N-th sample", 1, 1000),
+    Param("statistics_every", 20, "Publish the statistics frame (raw residuals, means, variances) of every N-th "
+          "sample (0 = never)", 0, 100000),
     Param("thresholds_file", "", "YAML file of alarm limits ('' = the package's config/parity_thresholds.yaml)",
           read_only=True),
     Param("threshold_scale", 1.0, "Factor on every alarm limit", 0.1, 100.0),

@@ -4,11 +4,16 @@
   ros__parameters:
     families: ["primary", "secondary", "nonlinear", "set_of_models"]  # Residual families to run
     sample_rate: 1000.0  # Nominal measurement rate (Hz)
-    # every wake-up of rclpy's executor costs about 0.5 ms of CPU here: 3 ms keeps the node near
-    # 0.25 core with 1-2 ms of added latency (graph_benchmark --batch-period parity=...: 2 ms 0.32
-    # core, 3 ms 0.24, 4 ms 0.20)
-    batch_period: 0.003  # Measurements are taken from the queue every this many seconds
+    # the data flow's thread wakes at most every batch_period (some 30 us of CPU per wake-up against
+    # 0.45 ms for an executor timer: actuator_sim.intake_thread). With fusion at the same value
+    # (graph_benchmark, 2026-12-16): 3 ms parity 0.13 core, parity-path p99 6.6 ms; 1 ms 0.17 core,
+    # p99 3.0 ms; 0.5 ms 0.21 core, p99 3.1 ms
+    batch_period: 0.001  # The data flow takes its queued measurements at most every this many seconds
     publish_every: 1  # Publish the residual frame of every N-th sample
+    # /parity/statistics (raw residuals, means, variances; changeable at run time): 20 = 50 Hz,
+    # the rate of the EKF estimates. The means and variances of forgetting 0.99 move on a 0.1 s
+    # time scale, which 50 Hz shows; the alarms they raise are in every residual frame. 0 = never
+    statistics_every: 20
     thresholds_file: ""  # '' = config/parity_thresholds.yaml of this package
     threshold_scale: 1.0  # Factor on every alarm limit (changeable at run time)
     primary.forgetting: 0.99  # Forgetting factors of the recursive mean and variance

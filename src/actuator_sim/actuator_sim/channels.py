@@ -48,7 +48,8 @@ TOPIC_MEASUREMENTS = "/actuator/measurements"
 TOPIC_GROUND_TRUTH = "/actuator/ground_truth"
 TOPIC_DEMAND = "/actuator/demand"
 TOPIC_DIAGNOSTICS = "/diagnostics"
-TOPIC_RESIDUALS = "/parity/residuals"
+TOPIC_RESIDUALS = "/parity/residuals"  # every sample: alarm flags, fault levels, lane fits
+TOPIC_PARITY_STATISTICS = "/parity/statistics"  # every statistics_every-th sample: the whole sample
 TOPIC_DECISIONS = "/fdi/decisions"
 # the coupling (paper section 5): fusion -> ekf_node and fusion -> parity_node; each frame's stamp
 # is the sample time it takes effect at (actuator_sim.stamped_commands)
@@ -88,6 +89,7 @@ TOPIC_TYPES = {
     ekf_topic("cyl1"): "sensor_msgs/msg/JointState",
     ekf_topic("cyl2"): "sensor_msgs/msg/JointState",
     TOPIC_RESIDUALS: "sensor_msgs/msg/JointState",
+    TOPIC_PARITY_STATISTICS: "sensor_msgs/msg/JointState",
     TOPIC_PARITY_MODEL: "sensor_msgs/msg/JointState",
     TOPIC_EKF_GATING: "sensor_msgs/msg/JointState",
     TOPIC_DECISIONS: "diagnostic_msgs/msg/DiagnosticArray",
@@ -98,5 +100,6 @@ TOPIC_TYPES = {
 # a recorder loses nothing to the few seconds DDS may take to complete a match). Volatile
 # subscribers are compatible and get no history.
 TRANSIENT_LOCAL_TOPICS = frozenset({TOPIC_PARITY_MODEL, TOPIC_EKF_GATING, TOPIC_DECISIONS, TOPIC_RESIDUALS,
+                                    TOPIC_PARITY_STATISTICS,
                                     *(ekf_topic(f) for f in EKF_FILTERS),
                                     TOPIC_MEASUREMENTS, TOPIC_GROUND_TRUTH})

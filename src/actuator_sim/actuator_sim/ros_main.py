@@ -36,10 +36,10 @@ def make_executor():
 def drain(subscription, handler: Callable[[object], None], limit: int = 200) -> int:
     """Take every message already queued in ``subscription`` and pass each to ``handler``.
 
-    Called from that subscription's own callback, it turns one executor wake-up per message into
-    one per batch: at 1 kHz the executor's wait-set handling would otherwise cost more than the
-    work. At most ``limit`` per call, so that timers and services still run while a subscriber
-    catches up on a backlog. Returns the number of messages taken.
+    One wake-up per batch instead of per message (:class:`actuator_sim.intake_thread.IntakeThread`,
+    the probe of the integration tests): at 1 kHz the wake-ups would otherwise cost more than the
+    work. At most ``limit`` per call, so that the other subscriptions, timers and services still
+    run while a subscriber catches up on a backlog. Returns the number of messages taken.
     """
     n = 0
     while n < limit:
@@ -158,27 +158,3 @@ def latched_qos(depth: int = 1):
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-
-def measurement_intake(node, depth: int = 5000):
-    """(helper node, subscription) on ``/actuator/measurements`` for batch processing with :func:`drain`,
-    taking the raw CDR bytes (decode them with :class:`actuator_sim.frame_codec.FrameDecoder`: a
-    few us per frame instead of the 70-90 us of building a message object).
-
-    The subscription lives on a helper node that no executor spins, so the owner's timer takes
-    the queued samples in batches (the process wakes per batch, not per sample). Transient local
-    like the publisher: a node that joins late, or while DDS completes the match, starts from the
-    publisher's recent history instead of losing those samples. Destroy the helper node with
-    the owner."""
-    from sensor_msgs.msg import JointState
-
-    from .channels import TOPIC_MEASUREMENTS
-    return batched_intake(node, JointState, TOPIC_MEASUREMENTS, latched_qos(depth), raw=True)
-
-
-def batched_intake(node, msg_type, topic: str, qos, suffix: str = "intake", raw: bool = False):
-    """(helper node, subscription) on ``topic`` that no executor spins: the owner takes the queued
-    messages in batches with :func:`drain` from a timer (``raw``: as CDR bytes). Destroy the
-    helper node with the owner."""
-    intake = rclpy.create_node(f"{node.get_name()}_{suffix}", context=node.context)
-    return intake, intake.create_subscription(msg_type, topic, lambda _m: None, qos, raw=raw)

@@ -23,7 +23,17 @@
     # a residual frame waits at most this long (wall) for an EKF frame that is due (ekf_node stopped)
     reorder_wait: 0.5
     parity_every: 1  # Use every N-th residual frame
-    # as parity_node's: about 0.5 ms of CPU per executor wake-up against up to one period of latency
-    # (graph_benchmark --batch-period fusion=...: 2 ms 0.39 core, 3 ms 0.30, 5 ms 0.24)
-    batch_period: 0.003  # Residual frames are taken from the queue every this many seconds
+    # as parity_node's: the data flow's thread wakes at most every batch_period (some 30 us of CPU
+    # per wake-up, actuator_sim.intake_thread) against up to one period of latency. Measured with
+    # parity at the same value (graph_benchmark --batch-period parity=S --batch-period fusion=S,
+    # 2026-12-16): 3 ms fusion 0.10 core, parity-path p99 6.6 ms; 1 ms 0.15 core, p99 3.0 ms;
+    # 0.5 ms 0.19 core, p99 3.1 ms. 1 ms: the latency target (p99 <= 5 ms) with margin
+    batch_period: 0.001  # The data flow takes its queued frames at most every this many seconds
+    # fusion_node announces /fdi/decisions only once its inputs (estimates, residuals) and outputs
+    # (gating, parity model) have matched their nodes: a simulator that waits for the decisions
+    # topic (sim_node wait_for_topics) then starts on a wired loop. DDS completes the matches of
+    # processes started together up to some 0.5 s after the topics appear (fusion_graph_test, before
+    # this: the first coupling frames 42-387 ms late in 0-6 of 13 cases). Alone (no ekf_node,
+    # say) the decisions still come, this long after start
+    wired_timeout: 10.0
     log_symptoms: false  # Log the set of active symptoms whenever it changes

@@ -8,7 +8,8 @@ evaluation (``fdi_evaluate``), built from the nodes' own parameters
 - the gating and the parity model due at the sample are applied first
   (:class:`actuator_ekf.gating_input.GatingInput`, :class:`actuator_parity.model_input.ModelInput`,
   as ekf_node and parity_node do before they process the sample);
-- the parity generator on the sample, its residual frame to the coupling core
+- the parity generator on the sample, its residual frame (the thin frame of /parity/residuals,
+  :class:`actuator_parity.frames.ParityFrames`) to the coupling core
   (:class:`fdi_fusion.coupling.Coupling`, as fusion_node);
 - the EKF filter bank on the sample, and its estimate frames on ekf_node's schedule
   (:class:`actuator_ekf.schedule.EstimateSchedule`) to the coupling core;
@@ -28,7 +29,8 @@ from actuator_ekf.gating_input import GatingInput
 from actuator_ekf.schedule import EstimateSchedule
 from actuator_parity import settings as parity_settings
 from actuator_parity.design import Design, design
-from actuator_parity.generator import Sample, frame_names, frame_values
+from actuator_parity.frames import ParityFrames
+from actuator_parity.generator import Sample
 from actuator_parity.model_input import ModelInput
 
 from . import settings
@@ -75,7 +77,7 @@ class Pipeline:
         self.samples = 0
         self.rejected = 0  # frames the EKF refused (missing channels)
         self._t0: int | None = None
-        self._pnames: list[str] | None = None
+        self._frames: ParityFrames | None = None
 
     @property
     def redesigns(self) -> int:
@@ -98,9 +100,10 @@ class Pipeline:
         if s is not None:
             if self.on_residuals is not None:
                 self.on_residuals(t, s)
-            if self._pnames is None:
-                self._pnames = frame_names(self.gen)
-            self._apply(self.coupling.residual_frame(stamp_ns, self._pnames, frame_values(s)))
+            if self._frames is None:
+                self._frames = ParityFrames(self.gen)
+            f = self._frames
+            self._apply(self.coupling.residual_frame(stamp_ns, f.residual_names, f.residual_values(s)))
         self.gating.before_sample(stamp_ns)
         try:
             used = self.bank.process(stamp_ns, names, values)

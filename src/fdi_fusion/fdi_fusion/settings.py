@@ -41,9 +41,12 @@ PARAMS = [
     Param("reorder_wait", 0.5, "Wall seconds a residual frame waits at most for an EKF frame before it is used "
           "anyway (ekf_node stopped or is far behind)", 0.01, 10.0, read_only=True),
     Param("parity_every", 1, "Use every N-th residual frame", 1, 100, read_only=True),
-    Param("batch_period", 0.003, "Residual frames are taken from the queue every this many seconds: each "
-          "wake-up of the executor costs a few hundred us of CPU, each period adds up to its length to the "
-          "decision latency", 0.0005, 0.1, read_only=True),
+    Param("batch_period", 0.001, "The data flow takes its queued frames at most every this many seconds "
+          "(0 = at each arrival): each wake-up costs some 30 us of CPU, each period adds up to its length to "
+          "the decision latency", 0.0, 0.1, read_only=True),
+    Param("wired_timeout", 10.0, "/fdi/decisions is published once every input and output of the coupling loop "
+          "has matched, or this many seconds after start (the unmatched ones named in a warning)",
+          0.0, 600.0, read_only=True),
     Param("log_symptoms", False, "Log the set of active symptoms whenever it changes (diagnosis of the diagnosis)"),
 ]
 

@@ -19,8 +19,9 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from actuator_sim import ros_main
-from actuator_sim.channels import TOPIC_DIAGNOSTICS, TOPIC_EKF_GATING, ekf_topic
+from actuator_sim.channels import TOPIC_DIAGNOSTICS, TOPIC_EKF_GATING, TOPIC_MEASUREMENTS, ekf_topic
 from actuator_sim.frame_codec import FrameDecoder
+from actuator_sim.intake_thread import IntakeThread
 from actuator_sim.ros_params import config_defaults, declare
 
 from .. import kernels, settings
@@ -42,11 +43,14 @@ class EkfNode(Node):
         self.gating = GatingInput(self.bank)
         self.bad_frames = 0
         self.last_bad = ""
-        # batches every batch_period: the process wakes 100 times a second, not 1000
-        self.intake, self.sub_meas = ros_main.measurement_intake(self)
         self.decoder = FrameDecoder()
-        self.create_timer(v["batch_period"], self._take_batch)
-        self.create_subscription(JointState, TOPIC_EKF_GATING, self._on_gating, ros_main.latched_qos())
+        # the data flow (measurements and gating in, estimates out) on its own thread, in batches
+        # at most every batch_period (actuator_sim.intake_thread: why not the executor)
+        self.flow = IntakeThread(self, v["batch_period"])
+        # measurements transient local like the publisher: a node that joins late, or while DDS
+        # completes the match, starts from the publisher's recent history
+        self.flow.subscribe(JointState, TOPIC_MEASUREMENTS, ros_main.latched_qos(5000), self._on_measurement, raw=True)
+        self.flow.subscribe(JointState, TOPIC_EKF_GATING, ros_main.latched_qos(), self._on_gating)
         # transient local (5 s at 50 Hz, as the residuals): a fusion node whose match completes
         # after the first frames still gets them, in order, as the offline pipeline does
         self.pubs = {name: self.create_publisher(JointState, ekf_topic(name), ros_main.latched_qos(ESTIMATE_HISTORY))
@@ -59,12 +63,10 @@ class EkfNode(Node):
         self.create_timer(1.0, self._diagnostics)
         self.processed = 0
         self.get_logger().info(f"running filters {', '.join(self.bank.filters)}")
-
-    def _take_batch(self) -> None:
-        ros_main.drain(self.sub_meas, self._on_measurement, limit=5000)
+        self.flow.start()
 
     def destroy_node(self) -> None:
-        self.intake.destroy_node()
+        self.flow.stop()
         super().destroy_node()
 
     def _on_measurement(self, cdr: bytes) -> None:
@@ -93,13 +95,15 @@ class EkfNode(Node):
             self.get_logger().warning(self.gating.queue.late_message("gating", stamp))
 
     def _on_reset_one(self, name: str, response):
-        self.bank.filters[name].reset(f"reset requested through ~/reset_{name}")
+        with self.flow.lock:
+            self.bank.filters[name].reset(f"reset requested through ~/reset_{name}")
         response.success = True
         response.message = f"filter {name} restarts at the next sample"
         return response
 
     def _on_reset(self, _request, response):
-        self.bank.reset("reset requested through ~/reset")
+        with self.flow.lock:
+            self.bank.reset("reset requested through ~/reset")
         response.success = True
         response.message = f"filters {', '.join(self.bank.filters)} restart at the next sample"
         return response
@@ -113,6 +117,11 @@ class EkfNode(Node):
                 pub.publish(ros_main.frame_message(stamp, *self.bank.estimates(name)))
 
     def _diagnostics(self) -> None:
+        with self.flow.lock:  # the filters' health, consistent with one batch
+            statuses = self._statuses()
+        ros_main.publish_diagnostics(self, self.pub_diag, statuses)
+
+    def _statuses(self) -> list:
         statuses = []
         for name, f in self.bank.filters.items():
             h = f.health
@@ -129,11 +138,12 @@ class EkfNode(Node):
                 "nis_window_mean": f"{h.nis_window_mean:.3f}", "bad_frames": self.bad_frames,
                 "parameter_updates": f.parameters_enabled, "gating_frames": self.gating.applied,
                 "late_gating": self.gating.late, "coupling_restarts": self.gating.restarts}))
-        ros_main.publish_diagnostics(self, self.pub_diag, statuses)
+        return statuses
 
 
 def main(argv: list[str] | None = None) -> int:
-    return ros_main.run(NODE_NAME, EkfNode, argv=argv,
+    return ros_main.run(NODE_NAME, EkfNode, argv=argv, done=lambda n: n.flow.error is not None,
+                        failed=lambda n: n.flow.error is not None,
                         on_stop=lambda n: n.get_logger().info(f"stopped after {n.processed} samples"))
 
 

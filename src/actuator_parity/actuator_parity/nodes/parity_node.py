@@ -4,9 +4,11 @@ Subscribes ``/actuator/measurements`` and ``/fdi/parity_model`` (DDV parameter v
 fusion stage, applied at the sample the frame is stamped with, ``actuator_parity.model_input``:
 the coil voltages are corrected for the new coil resistances from that sample, and a re-design
 follows when they moved more than the generator's ``redesign_threshold``); publishes
-``/parity/residuals`` (one named-channel frame per sample: raw residual, filtered mean and
-variance, alarm flags per residual of every family, the secondary fault levels, the LVDT lane
-fits) and its health on ``/diagnostics``; ``~/reset`` restarts the statistics. A re-design runs
+``/parity/residuals`` (one named-channel frame per sample with what the decision stage reads:
+alarm flags per residual of every family, the secondary fault levels, the LVDT lane offsets and
+fits), ``/parity/statistics`` (every ``statistics_every``-th sample the whole sample: raw
+residuals, filtered means and variances as well; ``actuator_parity.frames``) and its health on
+``/diagnostics``; ``~/reset`` restarts the statistics. A re-design runs
 in a worker thread and is installed ``redesign_delay`` s of sample time after its start (as
 offline), rate-limited, with the raw window kept: the residual stream has no gap. Parameters:
 ``actuator_parity.settings``. It never subscribes to ``/actuator/ground_truth``.
@@ -24,12 +26,20 @@ from std_srvs.srv import Trigger
 
 from actuator_sim import ros_main
 from actuator_sim.bag_io import FrameSerializer
-from actuator_sim.channels import TOPIC_DIAGNOSTICS, TOPIC_PARITY_MODEL, TOPIC_RESIDUALS
+from actuator_sim.channels import (
+    TOPIC_DIAGNOSTICS,
+    TOPIC_MEASUREMENTS,
+    TOPIC_PARITY_MODEL,
+    TOPIC_PARITY_STATISTICS,
+    TOPIC_RESIDUALS,
+)
 from actuator_sim.frame_codec import FrameDecoder
+from actuator_sim.intake_thread import IntakeThread
 from actuator_sim.ros_params import config_defaults, declare
 
 from .. import kernels, settings
-from ..generator import COIL_RESISTANCES, frame_names, frame_values
+from ..frames import ParityFrames
+from ..generator import COIL_RESISTANCES
 from ..model_input import ModelInput
 from ..settings import CONFIG, NODE_NAME, PARAMS
 
@@ -47,20 +57,27 @@ class ParityNode(Node):
         self.gen, self.thresholds = setup.gen, setup.thresholds
         self.model_input = ModelInput(self.gen, setup.design_options, setup.model_options,
                                       log=self.get_logger().warning)
-        self.frame_names = frame_names(self.gen)
-        self.serializer = FrameSerializer(self.frame_names)
-        self.intake, self.sub_meas = ros_main.measurement_intake(self)
+        self.frames = ParityFrames(self.gen)
+        self.serialize_residuals = FrameSerializer(self.frames.residual_names)
+        self.serialize_statistics = FrameSerializer(self.frames.statistics_names)
         self.decoder = FrameDecoder()
-        self.create_timer(v["batch_period"], self._take_batch)
-        self.create_subscription(JointState, TOPIC_PARITY_MODEL, self._on_model, ros_main.latched_qos())
+        # the data flow (measurements in, parity models in, residual frames out) on its own thread,
+        # in batches at most every batch_period (actuator_sim.intake_thread: why not the executor)
+        self.flow = IntakeThread(self, v["batch_period"], on_batch=self._after_batch)
+        # measurements transient local like the publisher: a node that joins late, or while DDS
+        # completes the match, starts from the publisher's recent history
+        self.flow.subscribe(JointState, TOPIC_MEASUREMENTS, ros_main.latched_qos(5000), self._on_measurement, raw=True)
+        self.flow.subscribe(JointState, TOPIC_PARITY_MODEL, ros_main.latched_qos(), self._on_model)
         # transient local like the measurements: a fusion node whose match completes late (Fast DDS
         # took 0.8 s in a demo run) still gets every frame from the first on (5 s of history)
         self.pub = self.create_publisher(JointState, TOPIC_RESIDUALS, ros_main.latched_qos(5000))
+        self.pub_statistics = self.create_publisher(JointState, TOPIC_PARITY_STATISTICS, ros_main.latched_qos(250))
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_timer(1.0, self._diagnostics)
         self.add_on_set_parameters_callback(self._on_set)
         self.publish_every = v["publish_every"]
+        self.statistics_every = v["statistics_every"]
         self.processed = 0
         self.bad_frames = 0
         self.last_bad = ""
@@ -71,22 +88,25 @@ class ParityNode(Node):
         self.get_logger().info(f"families {', '.join(self.gen.families)}; {len(self.gen.names)} residuals; "
                                f"design {self.design_seconds * 1e3:.0f} ms; thresholds from {setup.thresholds_path} "
                                f"(P_fa {setup.thresholds_meta.get('false_alarm_probability', '?')} per sample)")
+        self.flow.start()
 
     def _on_set(self, params):
         from rcl_interfaces.msg import SetParametersResult
         for p in params:
             if p.name == "threshold_scale":
-                self.gen.set_thresholds(settings.scaled(self.thresholds, self.gen.names, float(p.value)))
+                with self.flow.lock:
+                    self.gen.set_thresholds(settings.scaled(self.thresholds, self.gen.names, float(p.value)))
             elif p.name == "publish_every":
                 self.publish_every = int(p.value)
+            elif p.name == "statistics_every":
+                self.statistics_every = int(p.value)
         return SetParametersResult(successful=True)
 
     def destroy_node(self) -> None:
-        self.intake.destroy_node()
+        self.flow.stop()
         super().destroy_node()
 
-    def _take_batch(self) -> None:
-        ros_main.drain(self.sub_meas, self._on_measurement, limit=5000)
+    def _after_batch(self) -> None:
         m = self.model_input
         if m.models and not self._first_model_logged:
             self._first_model_logged = True
@@ -112,9 +132,11 @@ class ParityNode(Node):
         if s is None:
             return
         self.processed += 1
+        if self.statistics_every and self.processed % self.statistics_every == 0:
+            self.pub_statistics.publish(self.serialize_statistics(stamp, self.frames.statistics_values(s)))
         if self.processed % self.publish_every:
             return
-        self.pub.publish(self.serializer(stamp, frame_values(s)))  # JointState as CDR bytes
+        self.pub.publish(self.serialize_residuals(stamp, self.frames.residual_values(s)))  # JointState as CDR bytes
 
     # -- the parity model from /fdi/parity_model (applied at its stamp: model_input) ------------
     def _on_model(self, msg: JointState) -> None:
@@ -130,7 +152,8 @@ class ParityNode(Node):
             self.get_logger().warning(self.model_input.queue.late_message("parity model", stamp))
 
     def _on_reset(self, _request, response):
-        self.gen.reset()
+        with self.flow.lock:
+            self.gen.reset()
         response.success = True
         response.message = "residual statistics restart at the next sample"
         return response
@@ -156,7 +179,8 @@ class ParityNode(Node):
 
 
 def main(argv: list[str] | None = None) -> int:
-    return ros_main.run(NODE_NAME, ParityNode, argv=argv,
+    return ros_main.run(NODE_NAME, ParityNode, argv=argv, done=lambda n: n.flow.error is not None,
+                        failed=lambda n: n.flow.error is not None,
                         on_stop=lambda n: n.get_logger().info(f"stopped after {n.processed} residual samples"))
 
 

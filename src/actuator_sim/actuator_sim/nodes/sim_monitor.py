@@ -22,8 +22,8 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 from .. import ros_main
+from ..channels import EKF_FILTERS, TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS, TOPIC_RESIDUALS, ekf_topic
 from ..channels import MEASUREMENT_INDEX as M
-from ..channels import TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
 from ..ros_params import Param, config_defaults, declare
 
 NODE_NAME = "sim_monitor"
@@ -58,11 +58,11 @@ class SimMonitor(Node):
         self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, qos)
         self.create_subscription(JointState, TOPIC_GROUND_TRUTH, self._on_truth, 100)
         self.estimates: dict[str, dict[str, float]] = {}
-        for f in ("ddv", "cyl1", "cyl2"):
-            self.create_subscription(JointState, f"/ekf/{f}/estimates",
+        for f in EKF_FILTERS:
+            self.create_subscription(JointState, ekf_topic(f),
                                      lambda m, f=f: self.estimates.__setitem__(f, dict(zip(m.name, m.position))), 10)
         if v["show_parity"]:
-            self.create_subscription(JointState, "/parity/residuals", self._on_residuals, qos)
+            self.create_subscription(JointState, TOPIC_RESIDUALS, self._on_residuals, qos)
         self.alarming: tuple[str, ...] = ()
         self.last_alarm: dict[str, float] = {}
         self.hold = v["alarm_hold"]

@@ -9,7 +9,10 @@ and for the adaptive scheme the coupling topics ``/fdi/parity_model`` and ``/fdi
 sample it was computed at plus ``coupling_delay``; a gating change that takes a sensor out
 carries ``restart.ddv``: the EKF restarts on the valid sensors). The frames of both methods go
 through :class:`fdi_fusion.coupling.Coupling`, as offline. ``~/reset`` clears the latched
-decisions. Inputs that stop are reported as stale (level STALE), not as healthy. It never
+decisions. ``/fdi/decisions`` is created once the coupling loop is wired (every input with a
+publisher, every output with a subscriber; at the latest ``wired_timeout`` s after start): a
+simulator waiting for it starts on a loop whose first frames arrive in time. Inputs that stop
+are reported as stale (level STALE), not as healthy. It never
 subscribes to ``/actuator/ground_truth``. Parameters: ``fdi_fusion.settings``.
 """
 
@@ -38,6 +41,7 @@ from actuator_sim.channels import (
     ekf_topic,
 )
 from actuator_sim.frame_codec import FrameDecoder
+from actuator_sim.intake_thread import IntakeThread
 from actuator_sim.ros_params import config_defaults, declare
 
 from .. import settings
@@ -73,26 +77,31 @@ class FusionNode(Node):
         self.core = FusionCore(settings.fusion_options(v))
         self.coupling = settings.coupling(self.core, v)  # wall clock for reorder_wait
         self.changes = DecisionChanges()
-        for f in FILTERS:
-            self.create_subscription(JointState, ekf_topic(f), lambda m, f=f: self._on_ekf(f, m),
-                                     ros_main.latched_qos(250))  # ekf_node's 5 s of history
-        # residual frames (1 kHz) are taken in batches from a timer: one wake-up per batch, as CDR
-        # bytes (a message object of ~100 channels would cost some 90 us to build per frame)
-        self.intake, self.sub_res = ros_main.batched_intake(self, JointState, TOPIC_RESIDUALS,
-                                                            ros_main.latched_qos(5000), raw=True)
+        # the data flow (estimates and residual frames in, coupling frames and decisions out) on
+        # its own thread, in batches at most every batch_period (actuator_sim.intake_thread: why
+        # not the executor); frames as CDR bytes (a message object of 55 channels costs tens of
+        # us to build). The EKF topics are taken first in each batch: a residual frame then
+        # finds the estimate frame it may wait for already fed.
+        self.flow = IntakeThread(self, v["batch_period"], on_batch=self._after_batch)
+        self.ekf_decoders = {f: FrameDecoder() for f in FILTERS}
+        self.inputs = {ekf_topic(f): self.flow.subscribe(
+            JointState, ekf_topic(f), ros_main.latched_qos(250),  # ekf_node's 5 s of history
+            lambda cdr, f=f: self._on_ekf(f, cdr), raw=True) for f in FILTERS}
+        self.inputs[TOPIC_RESIDUALS] = self.flow.subscribe(JointState, TOPIC_RESIDUALS, ros_main.latched_qos(5000),
+                                                           self._on_parity, raw=True)
         self.decoder = FrameDecoder()
         self.bad_frames = 0
         self.log_symptoms = bool(v["log_symptoms"])  # read per frame: kept here, updated on set
         self.add_on_set_parameters_callback(self._on_set)
-        self.create_timer(v["batch_period"], self._take_batch)
         latched = ros_main.latched_qos()
-        self.pub_decisions = self.create_publisher(DiagnosticArray, TOPIC_DECISIONS, latched)
         self.pub_model = self.create_publisher(JointState, TOPIC_PARITY_MODEL, latched)
         self.pub_gating = self.create_publisher(JointState, TOPIC_EKF_GATING, latched)
+        # /fdi/decisions appears once the coupling loop is wired (_announce): fusion.yaml, wired_timeout
+        self.pub_decisions = None
+        self.wired_by = time.monotonic() + v["wired_timeout"]
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_timer(1.0, self._periodic)
-        self.create_timer(0.05, self._reorder_timeout)
         self._latency_ms: deque[float] = deque(maxlen=20000)  # parity path, last 20 s at 1 kHz
         self._symptoms: tuple = ()
         self.frames = 0
@@ -100,11 +109,18 @@ class FusionNode(Node):
         self.last_rx: dict[str, float] = {}
         self.get_logger().info(f"coupling scheme {v['scheme']}; monitoring {len(COMPONENTS)} components; "
                                f"coupling outputs take effect {v['coupling_delay']} s after their sample")
+        self.flow.start()
 
     # -- inputs ----------------------------------------------------------------------------
-    def _on_ekf(self, name: str, msg: JointState) -> None:
+    def _on_ekf(self, name: str, cdr: bytes) -> None:
+        try:
+            stamp_ns, names, values = self.ekf_decoders[name].decode(cdr)
+        except ValueError as e:
+            self.bad_frames += 1
+            self.get_logger().warning(f"ignoring {name} estimate frame ({self.bad_frames} bad frames so far): {e}")
+            return
         self.last_rx[f"ekf.{name}"] = time.monotonic()
-        self._send(self.coupling.ekf_frame(name, ros_main.stamp_ns(msg), list(msg.name), list(msg.position)))
+        self._send(self.coupling.ekf_frame(name, stamp_ns, list(names), values.tolist()))
 
     def _on_set(self, params):
         from rcl_interfaces.msg import SetParametersResult
@@ -113,9 +129,30 @@ class FusionNode(Node):
                 self.log_symptoms = bool(p.value)
         return SetParametersResult(successful=True)
 
-    def _take_batch(self) -> None:
-        ros_main.drain(self.sub_res, self._on_parity, limit=5000)
-        self._maybe_publish()
+    def _after_batch(self) -> None:
+        if self.pub_decisions is None:
+            self._announce()
+        self._reorder_timeout()
+
+    def unmatched(self) -> list[str]:
+        """The coupling loop's topics whose other end has not matched yet (estimates and residuals
+        without a publisher, gating and parity model without a subscriber)."""
+        missing = [t for t, sub in self.inputs.items() if sub.get_publisher_count() == 0]
+        return missing + [t for t, pub in ((TOPIC_EKF_GATING, self.pub_gating), (TOPIC_PARITY_MODEL, self.pub_model))
+                          if pub.get_subscription_count() == 0]
+
+    def _announce(self) -> None:
+        """Create /fdi/decisions once the coupling loop is wired, or at ``wired_timeout``."""
+        missing = self.unmatched()
+        if missing and time.monotonic() < self.wired_by:
+            return
+        if missing:
+            self.get_logger().warning(f"publishing decisions although not matched yet: {', '.join(missing)}")
+        else:
+            self.get_logger().info("coupling loop wired (estimates, residuals, gating, parity model): "
+                                   f"publishing {TOPIC_DECISIONS}")
+        self.pub_decisions = self.create_publisher(DiagnosticArray, TOPIC_DECISIONS, ros_main.latched_qos())
+        self._publish_decisions()
 
     def _on_parity(self, cdr: bytes) -> None:
         self.last_rx["parity"] = time.monotonic()
@@ -135,7 +172,8 @@ class FusionNode(Node):
             self._log_symptoms()
 
     def _reorder_timeout(self) -> None:
-        """20 Hz: residual frames that waited ``reorder_wait`` s for an EKF frame go on without it."""
+        """After each batch (at least every 0.1 s): residual frames that waited ``reorder_wait`` s
+        for an EKF frame go on without it; new decisions go out."""
         timeouts = self.coupling.timeouts
         self._send(self.coupling.waiting())
         if self.coupling.timeouts != timeouts:
@@ -180,6 +218,8 @@ class FusionNode(Node):
             self._publish_decisions()
 
     def _publish_decisions(self) -> None:
+        if self.pub_decisions is None:
+            return
         stale = self.stale() if self.last_rx else []
         ros_main.publish_diagnostics(self, self.pub_decisions,
                                      [decision_status(c, d, stale) for c, d in self.core.status().items()])
@@ -197,18 +237,21 @@ class FusionNode(Node):
                                        f"{o.gating.apply_ns * 1e-9:.3f} s")
 
     def _periodic(self) -> None:
-        self._publish_decisions()
-        stale = self.stale()
-        n = len(self.core.decisions)
+        with self.flow.lock:  # the decisions as of one batch
+            self._publish_decisions()
+            decisions = dict(self.core.decisions)
+            stale = self.stale()
+            values = self._health(stale)
+        n = len(decisions)
         if stale:
             level, message = DiagnosticStatus.STALE, f"inputs stale: {', '.join(stale)}"
         elif n:
             level, message = DiagnosticStatus.ERROR, f"{n} fault decision(s): " + ", ".join(
-                f"{c} {d.fault_class}" for c, d in sorted(self.core.decisions.items()))
+                f"{c} {d.fault_class}" for c, d in sorted(decisions.items()))
         else:
             level, message = DiagnosticStatus.OK, "no fault"
         ros_main.publish_diagnostics(self, self.pub_diag, [ros_main.diagnostic_status(
-            f"{NODE_NAME}: decisions", "fdi_fusion", level, message, self._health(stale))])
+            f"{NODE_NAME}: decisions", "fdi_fusion", level, message, values)])
 
     def _health(self, stale: list[str]) -> dict:
         c = self.coupling
@@ -223,19 +266,21 @@ class FusionNode(Node):
         return values
 
     def destroy_node(self) -> None:
-        self.intake.destroy_node()
+        self.flow.stop()
         super().destroy_node()
 
     def _on_reset(self, _request, response):
-        self.core.reset()
-        self._maybe_publish()
+        with self.flow.lock:
+            self.core.reset()
+            self._maybe_publish()
         response.success = True
         response.message = "decisions cleared"
         return response
 
 
 def main(argv: list[str] | None = None) -> int:
-    return ros_main.run(NODE_NAME, FusionNode, argv=argv,
+    return ros_main.run(NODE_NAME, FusionNode, argv=argv, done=lambda n: n.flow.error is not None,
+                        failed=lambda n: n.flow.error is not None,
                         on_stop=lambda n: n.get_logger().info(
                             f"stopped after {n.frames} residual frames, {len(n.core.decisions)} decision(s); "
                             f"{n.coupling.late_ekf_frames} EKF frame(s) late, {n.coupling.timeouts} reorder timeout(s)"
