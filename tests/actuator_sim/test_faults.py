@@ -131,6 +131,12 @@ def test_runtime_fault_starts_now_and_clears_with_the_neutral_value():
     sim.step()
     assert sim.active == {"fault.sensor_bias.3": 1.0}
     assert sim.runtime_faults[("sensor_bias", 3)].onset == pytest.approx(0.1)
+    assert sim.params.ddv[DDV.idx("sensor_bias_3")] == 1.0
     sim.set_runtime_fault("sensor_bias", 3, 0.0)
     sim.step()
     assert sim.active == {}
+    # back at the base parameters, and they stay there (the healthy shortcut of _update_parameters)
+    for _ in range(3):
+        assert sim.params.ddv[DDV.idx("sensor_bias_3")] == 0.0
+        np.testing.assert_array_equal(sim.params.ddv, sim.base.ddv)
+        sim.step()

@@ -10,6 +10,7 @@ error, 2 bad configuration.
 
 from __future__ import annotations
 
+import gc
 import os
 import signal
 import sys
@@ -67,12 +68,14 @@ def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[B
     # thread), and a signal arriving then must still end in a clean stop
     signal.signal(signal.SIGINT, handler)
     signal.signal(signal.SIGTERM, handler)
+    _settle_memory()  # what the imports made
     try:
         node = factory()
     except config_errors as e:
         print(f"{name}: error: {e}", file=sys.stderr, flush=True)
         rclpy.try_shutdown()
         return 2
+    _settle_memory()  # what the node's construction made (its threads may run: some 15-40 ms, once)
     executor = make_executor()
     executor.add_node(node)
     try:
@@ -103,6 +106,22 @@ def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[B
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
     return rc
+
+
+def _settle_memory() -> None:
+    """Collect, then exempt every object that exists now from Python's cyclic garbage collector.
+
+    Symptom: in fusion_graph_test, 0-6 of the 13 cases of a run had a coupling frame of their first
+    second applied 42-387 ms after its sample, all nodes lagging at once. Cause: the collector's full
+    (generation 2) passes walk every tracked object — 100 000-170 000 after importing rclpy,
+    numpy, scipy and numba — and took 40-180 ms each, stopping the process, in each node (sim_node
+    included) in the first seconds of a run, when the objects made at start-up were promoted.
+    After ``gc.freeze()`` a full pass walks only what was made since (measured: no pass over 10 ms
+    during a run after it). Safe: frozen objects are never collected, and what the imports and a
+    node's construction made lives as long as the process anyway.
+    """
+    gc.collect()
+    gc.freeze()
 
 
 def _teardown_watchdog(name: str, rc: int, seconds: float) -> None:

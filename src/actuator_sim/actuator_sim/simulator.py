@@ -9,6 +9,8 @@ the tests all drive this class.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import faults as faults_mod
@@ -31,6 +33,9 @@ class SimulationError(RuntimeError):
 
 
 IMPLEMENTATIONS = ("compiled", "numpy")
+
+
+_NOTHING_APPLIED = ((), (), 0)  # the key of _update_parameters without faults or drifts
 
 
 class Simulator:
@@ -96,6 +101,8 @@ class Simulator:
         return self.faults + list(self.runtime_faults.values())
 
     def _update_parameters(self, t: float) -> None:
+        if self._key == _NOTHING_APPLIED and not self.faults and not self.runtime_faults and not self.drifts:
+            return  # healthy, no drift, and so already at the base parameters (saves 7 us a sample)
         fl = self.all_faults()
         key = (tuple(f.value(t) for f in fl), tuple(d.temperature_rise(t) for d in self.drifts), len(fl))
         if key != self._key:
@@ -111,7 +118,7 @@ class Simulator:
             self.profile.external = demand
         x_cmd = self.profile.value(t)  # the profile and the sensor noise draw from separate generators
         x = self._sample_compiled(x_cmd) if self.implementation == "compiled" else self._sample_numpy(x_cmd)
-        if not np.all(np.isfinite(x)):
+        if not math.isfinite(x.sum()):  # NaN or +-inf in any state (one reduction, not two ufunc calls)
             raise SimulationError(f"plant state became non-finite at t = {t + self.dt:.6f} s "
                                   f"(active faults: {self.active or 'none'})")
         self.x = x

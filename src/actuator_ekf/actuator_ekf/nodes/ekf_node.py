@@ -49,7 +49,9 @@ class EkfNode(Node):
         self.flow = IntakeThread(self, v["batch_period"])
         # measurements transient local like the publisher: a node that joins late, or while DDS
         # completes the match, starts from the publisher's recent history
-        self.flow.subscribe(JointState, TOPIC_MEASUREMENTS, ros_main.latched_qos(5000), self._on_measurement, raw=True)
+        # 10 samples per round: catching up on a backlog, a coupling frame is taken within 10 samples
+        self.flow.subscribe(JointState, TOPIC_MEASUREMENTS, ros_main.latched_qos(5000), self._on_measurement,
+                            raw=True, per_round=10)
         self.flow.subscribe(JointState, TOPIC_EKF_GATING, ros_main.latched_qos(), self._on_gating)
         # transient local (5 s at 50 Hz, as the residuals): a fusion node whose match completes
         # after the first frames still gets them, in order, as the offline pipeline does
@@ -60,7 +62,7 @@ class EkfNode(Node):
         for name in self.bank.filters:  # ~/reset_ddv, ~/reset_cyl1, ...: one filter only
             self.create_service(Trigger, f"~/reset_{name}", lambda req, resp, name=name: self._on_reset_one(name, resp))
         self.schedule = EstimateSchedule(v["publish_rate"], v["sample_rate"])  # in sample time, as offline
-        self.create_timer(1.0, self._diagnostics)
+        self.create_timer(1.0, lambda: self.flow.post(self._diagnostics))  # the filters' health between batches
         self.processed = 0
         self.get_logger().info(f"running filters {', '.join(self.bank.filters)}")
         self.flow.start()
@@ -95,15 +97,21 @@ class EkfNode(Node):
             self.get_logger().warning(self.gating.queue.late_message("gating", stamp))
 
     def _on_reset_one(self, name: str, response):
-        with self.flow.lock:
-            self.bank.filters[name].reset(f"reset requested through ~/reset_{name}")
+        try:
+            self.flow.call(lambda: self.bank.filters[name].reset(f"reset requested through ~/reset_{name}"))
+        except TimeoutError as e:
+            response.success, response.message = False, str(e)
+            return response
         response.success = True
         response.message = f"filter {name} restarts at the next sample"
         return response
 
     def _on_reset(self, _request, response):
-        with self.flow.lock:
-            self.bank.reset("reset requested through ~/reset")
+        try:
+            self.flow.call(lambda: self.bank.reset("reset requested through ~/reset"))
+        except TimeoutError as e:
+            response.success, response.message = False, str(e)
+            return response
         response.success = True
         response.message = f"filters {', '.join(self.bank.filters)} restart at the next sample"
         return response
@@ -117,9 +125,7 @@ class EkfNode(Node):
                 pub.publish(ros_main.frame_message(stamp, *self.bank.estimates(name)))
 
     def _diagnostics(self) -> None:
-        with self.flow.lock:  # the filters' health, consistent with one batch
-            statuses = self._statuses()
-        ros_main.publish_diagnostics(self, self.pub_diag, statuses)
+        ros_main.publish_diagnostics(self, self.pub_diag, self._statuses())
 
     def _statuses(self) -> list:
         statuses = []

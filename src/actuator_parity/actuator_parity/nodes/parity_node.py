@@ -66,7 +66,9 @@ class ParityNode(Node):
         self.flow = IntakeThread(self, v["batch_period"], on_batch=self._after_batch)
         # measurements transient local like the publisher: a node that joins late, or while DDS
         # completes the match, starts from the publisher's recent history
-        self.flow.subscribe(JointState, TOPIC_MEASUREMENTS, ros_main.latched_qos(5000), self._on_measurement, raw=True)
+        # 10 samples per round: catching up on a backlog, a coupling frame is taken within 10 samples
+        self.flow.subscribe(JointState, TOPIC_MEASUREMENTS, ros_main.latched_qos(5000), self._on_measurement,
+                            raw=True, per_round=10)
         self.flow.subscribe(JointState, TOPIC_PARITY_MODEL, ros_main.latched_qos(), self._on_model)
         # transient local like the measurements: a fusion node whose match completes late (Fast DDS
         # took 0.8 s in a demo run) still gets every frame from the first on (5 s of history)
@@ -74,7 +76,7 @@ class ParityNode(Node):
         self.pub_statistics = self.create_publisher(JointState, TOPIC_PARITY_STATISTICS, ros_main.latched_qos(250))
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
-        self.create_timer(1.0, self._diagnostics)
+        self.create_timer(1.0, lambda: self.flow.post(self._diagnostics))  # counters between batches
         self.add_on_set_parameters_callback(self._on_set)
         self.publish_every = v["publish_every"]
         self.statistics_every = v["statistics_every"]
@@ -94,8 +96,8 @@ class ParityNode(Node):
         from rcl_interfaces.msg import SetParametersResult
         for p in params:
             if p.name == "threshold_scale":
-                with self.flow.lock:
-                    self.gen.set_thresholds(settings.scaled(self.thresholds, self.gen.names, float(p.value)))
+                limits = settings.scaled(self.thresholds, self.gen.names, float(p.value))
+                self.flow.post(lambda limits=limits: self.gen.set_thresholds(limits))
             elif p.name == "publish_every":
                 self.publish_every = int(p.value)
             elif p.name == "statistics_every":
@@ -152,8 +154,11 @@ class ParityNode(Node):
             self.get_logger().warning(self.model_input.queue.late_message("parity model", stamp))
 
     def _on_reset(self, _request, response):
-        with self.flow.lock:
-            self.gen.reset()
+        try:
+            self.flow.call(self.gen.reset)
+        except TimeoutError as e:
+            response.success, response.message = False, str(e)
+            return response
         response.success = True
         response.message = "residual statistics restart at the next sample"
         return response

@@ -101,7 +101,7 @@ class FusionNode(Node):
         self.wired_by = time.monotonic() + v["wired_timeout"]
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
-        self.create_timer(1.0, self._periodic)
+        self.create_timer(1.0, lambda: self.flow.post(self._periodic))  # the decisions as of a batch
         self._latency_ms: deque[float] = deque(maxlen=20000)  # parity path, last 20 s at 1 kHz
         self._symptoms: tuple = ()
         self.frames = 0
@@ -237,11 +237,10 @@ class FusionNode(Node):
                                        f"{o.gating.apply_ns * 1e-9:.3f} s")
 
     def _periodic(self) -> None:
-        with self.flow.lock:  # the decisions as of one batch
-            self._publish_decisions()
-            decisions = dict(self.core.decisions)
-            stale = self.stale()
-            values = self._health(stale)
+        self._publish_decisions()
+        decisions = self.core.decisions
+        stale = self.stale()
+        values = self._health(stale)
         n = len(decisions)
         if stale:
             level, message = DiagnosticStatus.STALE, f"inputs stale: {', '.join(stale)}"
@@ -270,9 +269,15 @@ class FusionNode(Node):
         super().destroy_node()
 
     def _on_reset(self, _request, response):
-        with self.flow.lock:
+        def reset() -> None:
             self.core.reset()
             self._maybe_publish()
+
+        try:
+            self.flow.call(reset)
+        except TimeoutError as e:
+            response.success, response.message = False, str(e)
+            return response
         response.success = True
         response.message = "decisions cleared"
         return response
