@@ -82,6 +82,7 @@ live_equals_offline() {  # live_equals_offline CASE: the recorded run analysed o
   # a coupling command (gating, parity model, re-design) applied after its sample would make the
   # live run differ from the offline one: the nodes log each one
   cp "$IT_TMP/ekf.log" "$IT_TMP/$name.ekf.log"; cp "$IT_TMP/parity.log" "$IT_TMP/$name.parity.log"
+  cp "$IT_TMP/fusion.log" "$IT_TMP/$name.fusion.log"
   # a known gap: in 1-3 of 13 cases per run the first gating frame reaches ekf_node 11-73 ms
   # after its sample (or a parity model of the first second 48-100 ms): docs/fusion.md, "One
   # coupling core" (the 42-387 ms of the garbage collector are gone); the decisions stayed equal

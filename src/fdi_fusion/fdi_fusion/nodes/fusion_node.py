@@ -106,6 +106,7 @@ class FusionNode(Node):
         self._symptoms: tuple = ()
         self.frames = 0
         self.restarts = 0
+        self._stale_logged: list[str] = []
         self.last_rx: dict[str, float] = {}
         self.get_logger().info(f"coupling scheme {v['scheme']}; monitoring {len(COMPONENTS)} components; "
                                f"coupling outputs take effect {v['coupling_delay']} s after their sample")
@@ -240,6 +241,11 @@ class FusionNode(Node):
         self._publish_decisions()
         decisions = self.core.decisions
         stale = self.stale()
+        if self.last_rx and stale != self._stale_logged:  # a source that stops (or comes back), once
+            self._stale_logged = stale
+            ages = ", ".join(f"{s} {time.monotonic() - self.last_rx[s]:.1f} s ago" for s in stale if s in self.last_rx)
+            self.get_logger().warning(f"inputs stale: {', '.join(stale)} (last frames: {ages or 'none yet'}; "
+                                      f"{self.flow.batches} batches)" if stale else "inputs fresh again")
         values = self._health(stale)
         n = len(decisions)
         if stale:
@@ -257,7 +263,8 @@ class FusionNode(Node):
         values = {"decisions": len(self.core.decisions), "scheme": self.core.options.scheme,
                   "stale": ", ".join(stale), "residual_frames": self.frames, "bad_frames": self.bad_frames,
                   "late_ekf_frames": c.late_ekf_frames, "reorder_timeouts": c.timeouts,
-                  "waiting_frames": c.waiting_frames, "ekf_restarts": self.restarts}
+                  "waiting_frames": c.waiting_frames, "ekf_restarts": self.restarts,
+                  "flow_batches": self.flow.batches, "decisions_published": self.pub_decisions is not None}
         lat = self.latency()
         if lat is not None:
             values.update({"parity_latency_ms_median": f"{lat[0]:.3f}", "parity_latency_ms_p99": f"{lat[1]:.3f}",
