@@ -83,9 +83,9 @@ live_equals_offline() {  # live_equals_offline CASE: the recorded run analysed o
   # live run differ from the offline one: the nodes log each one
   cp "$IT_TMP/ekf.log" "$IT_TMP/$name.ekf.log"; cp "$IT_TMP/parity.log" "$IT_TMP/$name.parity.log"
   cp "$IT_TMP/fusion.log" "$IT_TMP/$name.fusion.log"
-  # a known gap: in 1-3 of 13 cases per run the first gating frame reaches ekf_node 11-73 ms
-  # after its sample (or a parity model of the first second 48-100 ms): docs/fusion.md, "One
-  # coupling core" (the 42-387 ms of the garbage collector are gone); the decisions stayed equal
+  # a known gap: in 1-3 of 13 cases per run a coupling frame of the first second (mostly the
+  # first gating frame) reaches its node 9-288 ms after its sample: docs/fusion.md, "One
+  # coupling core" (the garbage collector's stalls are gone); the decisions stayed equal
   known_gap "$name: every coupling command applied at its sample (none late)" \
     "start-up lag of the first coupling frames (issue 11)" no_late_commands "$name"
   check "$name: fdi_analyze of the recorded run exits 0" "$RUN" fdi_fusion fdi_analyze "$IT_TMP/$name.bag" \

@@ -10,7 +10,7 @@
     # exceed the graph's lag: ekf_join + the residual path (p99 3 ms) + one ekf_node batch
     # (10 ms), some 65 ms in all, + a margin. A late frame is applied at the next sample, logged
     # and counted (late_gating, late_models in /diagnostics): in fusion_graph_test's runs (its
-    # log names each) a first frame came 11-100 ms late in 1-3 of a run's 13 cases (start-up). A
+    # log names each) a first frame came 9-288 ms late in 1-3 of a run's 13 cases (start-up). A
     # longer delay also delays the excitation gating of the parameter updates: with 0.5 or 1.0 s
     # an edge wear 0.5 s into a 4 s run was no longer decided within the run
     # (tests/fdi_fusion/test_event_driven.py; the CI suite's longer runs decide the same at 0.2
