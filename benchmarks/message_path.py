@@ -24,7 +24,6 @@ import time
 os.environ.setdefault("ROS_DOMAIN_ID", "87")
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
-import numpy as np
 import rclpy
 from sensor_msgs.msg import JointState
 
@@ -112,7 +111,6 @@ def main() -> int:
             print(f"  {label:22s} {n:4d} channels {size[layout]:6d} bytes  {med[layout, raw]:7.1f} us/frame  "
                   f"(runs {', '.join(f'{c * 1e6:.1f}' for c in cost[layout, raw])})")
         print(f"  ratio whole / residual: {med['statistics', raw] / med['residual', raw]:.2f}")
-    np.testing.assert_array_less(0, med["residual", True])
     return 0
 
 

@@ -111,7 +111,8 @@ class IntakeThread:
         self._wake.trigger()
         if self._thread is not None and self._thread is not threading.current_thread():
             self._thread.join(timeout)
-        self._run_calls()  # whatever was handed over last runs here (the thread has ended)
+        if not self.running:  # the thread has ended: whatever was handed over last runs here
+            self._run_calls()
         self._helper.destroy_node()
         self._wake.destroy()
 
