@@ -24,22 +24,28 @@ source "$ROOT/ros2_ws/env.sh"
 status=0
 passed=0
 failed=0
+failures=$(mktemp)  # one line per failed check, printed again at the end (CI shows the tail)
 
 echo "== ruff"
-if ruff check --quiet src tests benchmarks; then echo "ruff: clean"; else status=1; echo "ruff: findings above"; fi
+if ruff check --quiet src tests benchmarks; then echo "ruff: clean"
+else status=1; echo "ruff: findings above"; echo "ruff: findings (see above)" >> "$failures"; fi
 
 echo "== unit tests (pytest)"
 xml=$(mktemp)
 python -m pytest tests -q -p no:cacheprovider -n 2 --junitxml="$xml"
 rc=$?
-if [ "$rc" -eq 5 ]; then echo "pytest collected no tests: that is a failure"; status=1; fi
+if [ "$rc" -eq 5 ]; then echo "pytest collected no tests: that is a failure"; status=1
+  echo "pytest: collected no tests" >> "$failures"; fi
 [ "$rc" -ne 0 ] && status=1
-read -r up uf < <(python3 - "$xml" <<'PY'
+read -r up uf < <(python3 - "$xml" 2>>"$failures" <<'PY'
 import sys, xml.etree.ElementTree as ET
 s = ET.parse(sys.argv[1]).getroot()
 s = s if s.tag == "testsuite" else s.find("testsuite")
 t, f, e, sk = (int(s.get(k, 0)) for k in ("tests", "failures", "errors", "skipped"))
 print(t - f - e - sk, f + e)
+for case in s.iter("testcase"):
+    if case.find("failure") is not None or case.find("error") is not None:
+        print(f"pytest: {case.get('classname')}::{case.get('name')}", file=sys.stderr)
 PY
 ) || { up=0; uf=1; }
 rm -f "$xml"
@@ -53,6 +59,8 @@ for t in "$ROOT"/tests/integration/*_test.sh; do
   line=$(grep -E '^[^ ]+: [0-9]+ passed, [0-9]+ failed$' "$out" | tail -n 1)
   p=$(echo "$line" | grep -Eo '[0-9]+ passed' | grep -Eo '[0-9]+'); f=$(echo "$line" | grep -Eo '[0-9]+ failed' | grep -Eo '[0-9]+')
   if [ -z "$line" ]; then f=1; p=0; echo "$(basename "$t"): no result line"; fi
+  grep -E '\] FAIL ' "$out" | sed "s/^/$(basename "$t"): /" >> "$failures"
+  [ "$rc" -ne 0 ] && ! grep -qE '\] FAIL ' "$out" && echo "$(basename "$t"): exit code $rc" >> "$failures"
   [ "$rc" -ne 0 ] && { status=1; [ "${f:-0}" -eq 0 ] && f=1; }
   passed=$((passed + ${p:-0})); failed=$((failed + ${f:-0}))
   rm -f "$out"
@@ -63,8 +71,11 @@ if "$ROOT/ros2_ws/run" fdi_fusion fdi_evaluate "$ROOT/src/fdi_fusion/suites/ci.y
   passed=$((passed + 1))
 else
   status=1; failed=$((failed + 1)); echo "evaluation suite: thresholds missed or suite failed"
+  echo "evaluation suite: thresholds missed or suite failed" >> "$failures"
 fi
 
 echo "== done"
+if [ -s "$failures" ]; then echo "failed:"; sed 's/^/  /' "$failures"; fi
+rm -f "$failures"
 echo "all: $passed passed, $failed failed"
 exit $status

@@ -155,7 +155,7 @@ CASES = {
     "sensor_hard": (fault("sensor_hard", 4, 0.0), "spool_sensor4"),
     "coil_resistance": (fault("coil_resistance", 4, 0.5), "coil4"),
     "damping": (fault("damping", 0, 3.0, duration=7.5, onset=0.5), "valve"),
-    "edge_wear": (fault("edge_wear", 2, 2.0e-5, duration=4.0, onset=0.5), "cylinder2"),
+    "edge_wear": (fault("edge_wear", 2, 2.0e-5, duration=7.0, onset=0.5), "cylinder2"),
 }
 
 
@@ -178,7 +178,7 @@ def test_two_faults_with_gating_and_the_ekf_blackout_are_equal():
     """Valve edge wear of system 2 and an LVDT bias (gated out of the EKF: a 3 s blackout of the
     DDV filter's symptoms, which ends inside the run); a coil short on lane 3 meanwhile is held
     back by the single-fault rule of the DDV (the EKF is pulled by the fault already decided)."""
-    sc = {"duration": 5.0, "seed": 9, "profile": PILOT,
+    sc = {"duration": 7.0, "seed": 9, "profile": PILOT,
           "faults": [{"kind": "edge_wear", "lane": 2, "magnitude": 2.0e-5, "onset": 0.5},
                      {"kind": "sensor_bias", "lane": 1, "magnitude": 0.5, "onset": 1.0},
                      {"kind": "coil_short", "lane": 3, "magnitude": 0.5, "onset": 2.5}]}

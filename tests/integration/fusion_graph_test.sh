@@ -135,17 +135,25 @@ PARAMS_FILE=""
 # unsupported and the wear is decided as inner_leakage of the right system (docs/fusion.md);
 # fdi_evaluate's suites measure it
 
-# healthy run; the EKF node is killed and restarted in the middle
+# healthy run; the EKF node is killed and restarted in the middle (the killed one's log kept)
 scenario "$IT_TMP/healthy.yaml" 40.0
 check "healthy: graph up" graph_up
 start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/healthy.yaml" -p publish_clock:=true \
   -p wait_for_subscribers:=2 -p "$WIRED"
 check "healthy: fusion reports no fault" probe_diag "fusion_node: decisions" "no fault" 30
+# killed in the middle of the run, once its filters have taken 5 s of samples (past their
+# warm-up: the restarted ekf_node replays the measurements' 5 s of history from its initial state,
+# and the fusion must warm it up again); killed as early as 0.3 s a CI run had seen the gap
+# counted as warm-up and a false valve_friction decided from the new filter's transient
+check "healthy: the EKF has taken 5 s of samples" probe until /ekf/ddv/estimates --expr "accepted >= 5000" \
+  --window 1 --timeout 60
 stop ekf KILL
+cp "$IT_TMP/ekf.log" "$IT_TMP/healthy.killed-ekf.log"
 check "EKF killed: fusion reports its inputs stale" probe_diag "fusion_node: decisions" "inputs stale: ekf" 15
 start ekf "$RUN" actuator_ekf ekf_node
 check "EKF restarted: inputs fresh again" probe_diag "fusion_node: decisions" "no fault" 40
-python3 "$IT_DIR/decision_watch.py" --seconds 2 > "$IT_TMP/healthy.json"
+# 6 s: past the restarted filters' warm-up (DDV 1 s, cylinders 3 s of excitation) and a confirmation
+python3 "$IT_DIR/decision_watch.py" --seconds 6 > "$IT_TMP/healthy.json"
 log "healthy: $(cat "$IT_TMP/healthy.json")"
 check "healthy run (with the EKF restart): no decision" json "$IT_TMP/healthy.json" "d['decided'] == {}"
 graph_down healthy

@@ -247,18 +247,21 @@ class Evidence:
             s.value = value  # the value while the test holds (a gated or reset EKF does not erase it)
 
     # -- EKF estimate frames ---------------------------------------------------------------
-    def update_ekf(self, filter_name: str, t: float, names: Sequence[str], values: Sequence[float]) -> None:
-        """One estimate frame of a filter: its parameter tests and the two NIS tests."""
+    def update_ekf(self, filter_name: str, t: float, names: Sequence[str], values: Sequence[float],
+                   tested: bool = True) -> None:
+        """One estimate frame of a filter: its parameter tests and the two NIS tests. ``tested``
+        False (a filter still warming up): the frame is kept, its tests count as not holding, so
+        that nothing its transient confirmed outlasts the warm-up."""
         if filter_name not in self.tests:
             raise ValueError(f"unknown filter {filter_name!r}; known: {', '.join(self.tests)}")
         if self.reference:
-            self._update_ekf_reference(filter_name, t, names, values)
+            self._update_ekf_reference(filter_name, t, names, values, tested)
             return
         d = dict(zip(names, np.asarray(values, dtype=float).tolist()))  # the same floats as float(v)
         if filter_name.startswith("cyl"):
             self._overlap_mean_fast(d)
         self.estimates[filter_name] = d
-        updates = d.get("parameter_updates", 1.0) >= 0.5
+        updates = tested and d.get("parameter_updates", 1.0) >= 0.5
         get, update, nan = d.get, self._update, math.nan
         for s, test, key, sd_key, support_key in self._ekf_plan[filter_name]:
             v = get(key, nan)
@@ -268,14 +271,14 @@ class Evidence:
                 update(s, raw, t, v)
         nis_sym, fast_sym = self._nis_symptoms[filter_name]
         nis = get("nis_window_mean", nan)
-        update(nis_sym, bool(math.isfinite(nis) and nis > self.nis_limit[filter_name]), t, nis)
+        update(nis_sym, tested and bool(math.isfinite(nis) and nis > self.nis_limit[filter_name]), t, nis)
         recent = self._nis_recent[filter_name]
         last = get("nis", nan)
         if math.isfinite(last):
             recent.append(last)
         # the median of an odd number of values is the middle one (np.median returns it exactly)
         fast = sorted(recent)[len(recent) // 2] if len(recent) == recent.maxlen else nan
-        update(fast_sym, bool(fast > self.nis_fast_limit[filter_name]), t, fast)
+        update(fast_sym, tested and bool(fast > self.nis_fast_limit[filter_name]), t, fast)
 
     def _overlap_mean(self, d: dict[str, float]) -> None:
         """The mean overlap of the edges the data supports (the pilot profile excites the four
@@ -307,25 +310,27 @@ class Evidence:
         else:
             d["overlap_mean"], d["overlap_mean.sd"], d["overlap_mean.support"] = float(np.mean(ov)), np.inf, 0.0
 
-    def _update_ekf_reference(self, filter_name: str, t: float, names: Sequence[str], values: Sequence[float]) -> None:
+    def _update_ekf_reference(self, filter_name: str, t: float, names: Sequence[str], values: Sequence[float],
+                              tested: bool = True) -> None:
         d = dict(zip(names, (float(v) for v in values)))
         if filter_name.startswith("cyl"):
             self._overlap_mean(d)
         self.estimates[filter_name] = d
-        updates = d.get("parameter_updates", 1.0) >= 0.5
+        updates = tested and d.get("parameter_updates", 1.0) >= 0.5
         for name, test in self.tests[filter_name]:
             v = d.get(test.parameter, np.nan)
             raw = updates and test.evaluate(v, d.get(f"{test.parameter}.sd", np.nan),
                                             d.get(f"{test.parameter}.support", 1.0))
             self._set(name, raw, t, v)
         nis = d.get("nis_window_mean", np.nan)
-        self._set(f"E.{filter_name}.nis", bool(np.isfinite(nis) and nis > self.nis_limit[filter_name]), t, nis)
+        self._set(f"E.{filter_name}.nis", tested and bool(np.isfinite(nis) and nis > self.nis_limit[filter_name]),
+                  t, nis)
         recent = self._nis_recent[filter_name]
         last = d.get("nis", np.nan)
         if np.isfinite(last):
             recent.append(last)
         fast = float(np.median(recent)) if len(recent) == recent.maxlen else np.nan
-        self._set(f"E.{filter_name}.nis_fast", bool(fast > self.nis_fast_limit[filter_name]), t, fast)
+        self._set(f"E.{filter_name}.nis_fast", tested and bool(fast > self.nis_fast_limit[filter_name]), t, fast)
 
     # -- parity residual frames ------------------------------------------------------------
     def update_parity(self, t: float, names: Sequence[str], values: Sequence[float]) -> None:
@@ -448,6 +453,18 @@ class Evidence:
                 update(stk, True, t, vals[ki])
             elif c.state or c.first_seen is not None or stk.active:
                 update(stk, False, t, math.nan)
+
+    def restart_filter(self, filter_name: str) -> None:
+        """A filter starts again (a restarted ekf_node, a gap): its symptoms forget what they
+        had pending or confirmed, its NIS median starts empty."""
+        if filter_name not in self.tests:
+            raise ValueError(f"unknown filter {filter_name!r}; known: {', '.join(self.tests)}")
+        self.version += 1
+        self._nis_recent[filter_name].clear()
+        self.estimates.pop(filter_name, None)
+        for s in (*(self.symptoms[name] for name, _ in self.tests[filter_name]), *self._nis_symptoms[filter_name]):
+            s.confirm.reset()
+            s.active, s.since, s.value = False, None, float("nan")
 
     def reset(self) -> None:
         self.version += 1

@@ -164,9 +164,19 @@ class FusionCore:
 
     # -- inputs ------------------------------------------------------------------------------
     def update_ekf(self, filter_name: str, t: float, names: Sequence[str], values: Sequence[float]) -> None:
-        self.evidence.update_ekf(filter_name, t, names, values)
-        self.last_input[f"ekf.{filter_name}"] = t
         last = self._ekf_last.get(filter_name)
+        if last is not None and self._restarted(filter_name, t, last, names, values):
+            # a new filter (ekf_node restarted: it replays the measurements' 5 s of history from
+            # its initial state) or one back after a gap: its warm-up starts again and what its
+            # predecessor's symptoms had pending is dropped; the gap is no excitation time
+            self.evidence.restart_filter(filter_name)
+            self._ekf_excited[filter_name] = 0.0
+            self._filters_changed = True
+            last = None
+        # a warming filter's tests do not hold (its transient leaves no symptom behind)
+        tested = last is not None and not self._warming(filter_name)
+        self.evidence.update_ekf(filter_name, t, names, values, tested=tested)
+        self.last_input[f"ekf.{filter_name}"] = t
         warming = last is not None and self._warming(filter_name)
         self._ekf_last[filter_name] = t
         d = self.evidence.estimates.get(filter_name, {})
@@ -183,6 +193,22 @@ class FusionCore:
         self.evidence.update_parity(t, names, values)
         self.last_input["parity"] = t
         self._step(t)
+
+    def _restarted(self, filter_name: str, t: float, last: float, names: Sequence[str],
+                   values: Sequence[float]) -> bool:
+        """The frame is not the next one of the filter that sent the previous frame: its stamp is
+        not after that frame's, more than ``stale_after`` s after it, or its count of accepted
+        samples (``accepted``, which only grows within one ekf_node) went down."""
+        if not 0.0 < t - last <= self.options.stale_after:
+            return True
+        previous = self.evidence.estimates.get(filter_name, {}).get("accepted")
+        if previous is None:
+            return False
+        try:
+            accepted = float(values[list(names).index("accepted")])
+        except ValueError:
+            return False
+        return accepted < previous
 
     def _warming(self, filter_name: str) -> bool:
         """The filter has not yet been excited long enough: its estimates are no evidence."""
