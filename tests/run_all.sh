@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The project's test command (README): set-up, lint, unit tests, launch-free integration tests,
-# the CI-sized evaluation suite with its thresholds.
+# The project's test command (README): set-up, lint, unit tests (beside the launch-free
+# integration tests), the CI-sized evaluation suite with its thresholds.
 # Works on a fresh clone: ros2_ws/setup.sh installs everything it needs.
 #
 #   bash tests/run_all.sh            the test command (README; CI runs it)
@@ -30,10 +30,35 @@ echo "== ruff"
 if ruff check --quiet src tests benchmarks; then echo "ruff: clean"
 else status=1; echo "ruff: findings above"; echo "ruff: findings (see above)" >> "$failures"; fi
 
+# The unit tests (one process) run beside the integration tests: together they fit the test
+# command's 10 minutes, and the live tests, which assert in sample time, run on a busy machine
+# every time (as a node graph on board shares its computer). Their output follows the
+# integration tests'.
+echo "== unit tests (pytest, one process) started beside the integration tests"
+xml=$(mktemp); unit_log=$(mktemp)
+python -m pytest tests -q -p no:cacheprovider -p no:xdist --junitxml="$xml" > "$unit_log" 2>&1 &
+unit_pid=$!
+trap 'kill ${burner:-} "$unit_pid" 2>/dev/null' EXIT
+
+echo "== integration tests (launch-free, real processes)"
+for t in "$ROOT"/tests/integration/*_test.sh; do
+  out=$(mktemp)
+  bash "$t" 2>&1 | tee "$out"
+  rc=${PIPESTATUS[0]}
+  line=$(grep -E '^[^ ]+: [0-9]+ passed, [0-9]+ failed$' "$out" | tail -n 1)
+  p=$(echo "$line" | grep -Eo '[0-9]+ passed' | grep -Eo '[0-9]+'); f=$(echo "$line" | grep -Eo '[0-9]+ failed' | grep -Eo '[0-9]+')
+  if [ -z "$line" ]; then f=1; p=0; echo "$(basename "$t"): no result line"; fi
+  grep -E '\] FAIL ' "$out" | sed "s/^/$(basename "$t"): /" >> "$failures"
+  [ "$rc" -ne 0 ] && ! grep -qE '\] FAIL ' "$out" && echo "$(basename "$t"): exit code $rc" >> "$failures"
+  [ "$rc" -ne 0 ] && { status=1; [ "${f:-0}" -eq 0 ] && f=1; }
+  passed=$((passed + ${p:-0})); failed=$((failed + ${f:-0}))
+  rm -f "$out"
+done
+
 echo "== unit tests (pytest)"
-xml=$(mktemp)
-python -m pytest tests -q -p no:cacheprovider -n 2 --junitxml="$xml"
+wait "$unit_pid"
 rc=$?
+cat "$unit_log"; rm -f "$unit_log"
 if [ "$rc" -eq 5 ]; then echo "pytest collected no tests: that is a failure"; status=1
   echo "pytest: collected no tests" >> "$failures"; fi
 [ "$rc" -ne 0 ] && status=1
@@ -50,21 +75,6 @@ PY
 ) || { up=0; uf=1; }
 rm -f "$xml"
 passed=$((passed + up)); failed=$((failed + uf))
-
-echo "== integration tests (launch-free, real processes)"
-for t in "$ROOT"/tests/integration/*_test.sh; do
-  out=$(mktemp)
-  bash "$t" 2>&1 | tee "$out"
-  rc=${PIPESTATUS[0]}
-  line=$(grep -E '^[^ ]+: [0-9]+ passed, [0-9]+ failed$' "$out" | tail -n 1)
-  p=$(echo "$line" | grep -Eo '[0-9]+ passed' | grep -Eo '[0-9]+'); f=$(echo "$line" | grep -Eo '[0-9]+ failed' | grep -Eo '[0-9]+')
-  if [ -z "$line" ]; then f=1; p=0; echo "$(basename "$t"): no result line"; fi
-  grep -E '\] FAIL ' "$out" | sed "s/^/$(basename "$t"): /" >> "$failures"
-  [ "$rc" -ne 0 ] && ! grep -qE '\] FAIL ' "$out" && echo "$(basename "$t"): exit code $rc" >> "$failures"
-  [ "$rc" -ne 0 ] && { status=1; [ "${f:-0}" -eq 0 ] && f=1; }
-  passed=$((passed + ${p:-0})); failed=$((failed + ${f:-0}))
-  rm -f "$out"
-done
 
 echo "== evaluation suite (CI-sized, offline on every core)"
 if "$ROOT/ros2_ws/run" fdi_fusion fdi_evaluate "$ROOT/src/fdi_fusion/suites/ci.yaml" --out "$(mktemp -d)"; then
