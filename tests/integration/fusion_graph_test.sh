@@ -31,8 +31,9 @@ graph_up() {
   wait_log ekf "running filters" 60 && wait_log parity "families" 60 && wait_log fusion "coupling scheme" 60
 }
 
-graph_down() {  # graph_down CASE: SIGINT to every node, exit codes checked
+graph_down() {  # graph_down CASE: SIGINT to every node at once, exit codes checked
   local n
+  for n in sim fusion parity ekf; do kill -INT "${IT_PIDS[$n]}" 2>/dev/null; done
   for n in sim fusion parity ekf; do
     stop "$n" INT
     check "$1: $n exits 0 on SIGINT" test "$IT_RC" -eq 0
@@ -67,7 +68,8 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
   graph_down "$name"
   stop rec INT
   check "$name: recorder exits 0 on SIGINT" test "$IT_RC" -eq 0
-  live_equals_offline "$name"
+  keep_logs "$name"
+  ANALYSE+=("$name:$PARAMS_FILE")
 }
 
 no_late_commands() {  # no_late_commands CASE: the nodes logged no coupling command applied late
@@ -76,9 +78,8 @@ no_late_commands() {  # no_late_commands CASE: the nodes logged no coupling comm
   [ -z "$late" ] || { log "$1: late coupling commands: $late"; return 1; }
 }
 
-live_equals_offline() {  # live_equals_offline CASE: the recorded run analysed offline decides the same
-  local name=$1 args=()
-  [ -n "$PARAMS_FILE" ] && args=(--params-file "$PARAMS_FILE")
+keep_logs() {  # keep_logs CASE: the nodes' logs of the case, and whether a coupling command came late
+  local name=$1
   # a coupling command (gating, parity model, re-design) applied after its sample would make the
   # live run differ from the offline one: the nodes log each one
   cp "$IT_TMP/ekf.log" "$IT_TMP/$name.ekf.log"; cp "$IT_TMP/parity.log" "$IT_TMP/$name.parity.log"
@@ -88,8 +89,34 @@ live_equals_offline() {  # live_equals_offline CASE: the recorded run analysed o
   # coupling core" (the garbage collector's stalls are gone); the decisions stayed equal
   known_gap "$name: every coupling command applied at its sample (none late)" \
     "start-up lag of the first coupling frames (issue 11)" no_late_commands "$name"
-  check "$name: fdi_analyze of the recorded run exits 0" "$RUN" fdi_fusion fdi_analyze "$IT_TMP/$name.bag" \
-    --out "$IT_TMP/$name.analysis" --quiet --no-plots "${args[@]}"
+}
+
+analyse() {  # analyse CASE [PARAMS_FILE]: fdi_analyze of the case's recording (exit code in CASE.rc)
+  local args=()
+  [ -n "${2:-}" ] && args=(--params-file "$2")
+  "$RUN" fdi_fusion fdi_analyze "$IT_TMP/$1.bag" --out "$IT_TMP/$1.analysis" --quiet --no-plots "${args[@]}" \
+    > "$IT_TMP/$1.analyze.log" 2>&1
+  echo $? > "$IT_TMP/$1.rc"
+}
+
+# the recorded runs are analysed after the live ones, two at a time (the live runs have the
+# machine to themselves; the 13 analyses take some 25 s instead of 45 s one by one)
+ANALYSE=()
+analyse_all() {
+  local entry running=0
+  for entry in "${ANALYSE[@]}"; do
+    analyse "${entry%%:*}" "${entry#*:}" &
+    running=$((running + 1))
+    if [ "$running" -ge 2 ]; then wait -n; running=$((running - 1)); fi
+  done
+  wait
+  for entry in "${ANALYSE[@]}"; do live_equals_offline "${entry%%:*}"; done
+}
+
+live_equals_offline() {  # live_equals_offline CASE: the recorded run analysed offline decides the same
+  local name=$1
+  [ "$(cat "$IT_TMP/$name.rc")" = 0 ] || cat "$IT_TMP/$name.analyze.log" >&2
+  check "$name: fdi_analyze of the recorded run exits 0" test "$(cat "$IT_TMP/$name.rc")" = 0
   python3 - "$IT_TMP/$name.json" "$IT_TMP/$name.analysis/summary.json" > "$IT_TMP/$name.cmp.json" <<'PY'
 import json, sys
 live = json.load(open(sys.argv[1]))["decided"]
@@ -157,6 +184,7 @@ python3 "$IT_DIR/decision_watch.py" --seconds 6 > "$IT_TMP/healthy.json"
 log "healthy: $(cat "$IT_TMP/healthy.json")"
 check "healthy run (with the EKF restart): no decision" json "$IT_TMP/healthy.json" "d['decided'] == {}"
 graph_down healthy
+analyse_all
 left=$(pgrep -f "$IT_TMP" || true)
 check "no leftover processes" test -z "$left"
 summary

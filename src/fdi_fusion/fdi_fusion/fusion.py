@@ -144,6 +144,7 @@ class FusionCore:
         self._candidates: dict[str, tuple[Row, float]] = {}  # component -> (row, since)
         self._gating: tuple[float, ...] = ()
         self._ekf_blackout_until = -math.inf
+        self._model_r: list[float] | None = None  # the coil resistances of the last parity model sent
         self._ekf_excited: dict[str, float] = {}  # filter -> s of excitation seen since its first frame
         self._ekf_last: dict[str, float] = {}
         self._gated_lanes: set[int] = set()
@@ -460,18 +461,28 @@ class FusionCore:
         if self.options.scheme != "adaptive" or t - self._last_model_t < self.options.model_update_interval:
             return None
         d = self.evidence.estimates.get("ddv")
-        if not d or self.decisions or self.evidence.symptoms["E.ddv.nis"].active:
+        if not d or self.evidence.symptoms["E.ddv.nis"].active or t < self._ekf_blackout_until:
+            return None
+        # a decided coil or current sensor keeps its lane's resistance where the last model left it
+        # (the EKF's R of that lane follows the fault, or is unobservable with the sensor gated);
+        # the other lanes go on following the EKF: with the model frozen by any decision, the
+        # coils that kept heating were decided as coil_voltage faults minutes later (issue 12)
+        held = {lane_of(c) for c in self.decisions if c.startswith(("coil", "current_sensor"))}
+        if len(held) == COILS:
             return None
         o = self.options.evidence
         r0 = _R0
         names, values = [], []
         for j in range(1, COILS + 1):
+            names.append(f"ddv.coil_resistance_{j}")
+            if j in held:
+                values.append(float(r0[j - 1]) if self._model_r is None else self._model_r[j - 1])
+                continue
             r = d.get(f"coil_resistance_{j}", math.nan)
             if not math.isfinite(r) or d.get(f"coil_resistance_{j}.support", 0.0) < self.options.min_excitation:
                 return None
             if not o.coil_low * r0[j - 1] <= r <= o.coil_high * r0[j - 1]:
                 return None  # outside the healthy band: a fault for the decisions, not a model update
-            names.append(f"ddv.coil_resistance_{j}")
             values.append(r)
         self._last_model_t = t
         self._model_r = values

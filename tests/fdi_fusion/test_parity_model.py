@@ -1,0 +1,83 @@
+"""The adaptive coupling's parity model (paper section 5) while decisions stand: the coils that
+are not decided keep following the EKF's resistances (a frozen model had turned the heating of
+healthy coils into coil_voltage decisions minutes after an unrelated decision, issue 12)."""
+
+from __future__ import annotations
+
+import functools
+
+from fdi_fusion.fusion import Decision, FusionCore
+from fdi_fusion.offline import run_scenario
+
+PERIOD = 0.02  # s: ekf_node's estimate frames at 50 Hz
+
+
+@functools.lru_cache(maxsize=1)
+def _healthy_ddv_frame() -> dict[str, float]:
+    frames = []
+    run_scenario({"duration": 2.0, "seed": 9, "profile": {"type": "pilot", "amplitude": 0.01}},
+                 on_estimates=lambda t, name, d: frames.append(d) if name == "ddv" else None)
+    return dict(frames[-1])
+
+
+def _core_after(seconds: float, resistances: list[float]) -> tuple[FusionCore, float]:
+    """A core fed DDV frames of a converged, excited filter with these coil resistances."""
+    core = FusionCore()
+    d = _healthy_ddv_frame()
+    for j, r in enumerate(resistances, start=1):
+        d[f"coil_resistance_{j}"], d[f"coil_resistance_{j}.support"] = r, 1.0
+    t = 0.0
+    for k in range(round(seconds / PERIOD)):
+        d["accepted"] = float(20 * (k + 1))
+        t = k * PERIOD
+        core.update_ekf("ddv", t, list(d), list(d.values()))
+    return core, t
+
+
+def _decide(core: FusionCore, component: str, fault_class: str) -> None:
+    core.decisions[component] = Decision(component, fault_class, 1.0, "", 0.8, 1.0, 1.0, "ekf", "ekf only", ())
+
+
+def _resistances(model: tuple[list[str], list[float]] | None) -> list[float]:
+    assert model is not None
+    names, values = model
+    assert names == [f"ddv.coil_resistance_{j}" for j in range(1, 5)]
+    return values
+
+
+def test_the_model_follows_the_ekf_resistances():
+    core, t = _core_after(2.0, [10.4, 10.3, 10.0, 10.0])
+    assert _resistances(core.parity_model(t)) == [10.4, 10.3, 10.0, 10.0]
+
+
+def test_a_cylinder_decision_does_not_freeze_the_coils():
+    core, t = _core_after(2.0, [10.4, 10.3, 10.0, 10.0])
+    _decide(core, "cylinder1", "inner_leakage")
+    assert _resistances(core.parity_model(t)) == [10.4, 10.3, 10.0, 10.0]
+
+
+def test_a_decided_coil_keeps_its_last_resistance_and_the_others_follow():
+    core, t = _core_after(2.0, [10.2, 10.0, 10.0, 10.0])
+    assert _resistances(core.parity_model(t)) == [10.2, 10.0, 10.0, 10.0]
+    d = _healthy_ddv_frame()
+    _decide(core, "coil1", "coil_resistance")
+    _decide(core, "current_sensor3", "current_sensor_fault")
+    # coils 1 and 3 move in the estimates (the fault, the gated sensor); 2 and 4 heat up
+    for j, r in enumerate([14.0, 10.5, 9.0, 10.6], start=1):
+        d[f"coil_resistance_{j}"], d[f"coil_resistance_{j}.support"] = r, 1.0
+    d["accepted"] = 1e6
+    t += PERIOD
+    core.update_ekf("ddv", t, list(d), list(d.values()))
+    assert _resistances(core.parity_model(t + 1.0)) == [10.2, 10.5, 10.0, 10.6]
+
+
+def test_no_model_when_every_lane_is_decided_or_a_free_lane_leaves_the_band():
+    core, t = _core_after(2.0, [10.0, 10.0, 10.0, 10.0])
+    for j in range(1, 5):
+        _decide(core, f"coil{j}", "coil_resistance")
+    assert core.parity_model(t) is None
+    core, t = _core_after(2.0, [10.0, 10.0, 10.0, 10.0])
+    d = _healthy_ddv_frame()
+    d["coil_resistance_4"], d["accepted"] = 16.0, 1e6  # lane 4 out of its healthy band, not yet decided
+    core.update_ekf("ddv", t + PERIOD, list(d), list(d.values()))
+    assert "coil4" not in core.decisions and core.parity_model(t + 1.0) is None
