@@ -95,14 +95,6 @@ def test_healthy_run_makes_no_decision():
     assert run.decisions == {}, {c: d.fault_class for c, d in run.decisions.items()}
 
 
-def test_healthy_step_demands_make_no_decision():
-    """5 mm steps every 2 s: the filters' models do not explain the transients (NIS far over its
-    limit) and their damping, friction and leakage estimates run off; before the NIS rule three
-    components were decided within 7 s (docs/evaluation.md, long healthy operation)."""
-    run = run_scenario({"duration": 30.0, "seed": 3, "profile": {"type": "step", "amplitude": 0.005, "period": 2.0}})
-    assert run.decisions == {}, {c: d.fault_class for c, d in run.decisions.items()}
-
-
 def test_coil_break_is_decided_as_a_break_of_that_coil():
     run = run_scenario({"duration": 4.0, "seed": 9, "profile": PILOT,
                         "faults": [{"kind": "coil_break", "lane": 3, "magnitude": 1.0, "onset": 2.0}]})

@@ -104,12 +104,6 @@ _SCALE0 = float(_DDV0[DDV.idx("sensor_scale_1")])
 _R_LANES = tuple((j, f"coil_resistance_{j}", float(_R0[j - 1])) for j in range(1, COILS + 1))
 _CONSISTENT = tuple((f"E.R{j}.low", f"E.R{j}.high", f"E.R{j}.consistent") for j in range(1, COILS + 1))
 _SHIFT = tuple(f"E.R{j}.shift" for j in range(1, COILS + 1))
-# the NIS tests (used whatever the NIS says), the coil resistance tests ("E.R<j>."), the parity
-# residual of each lane ("P.lane<j>") and the coil, by the lane digit
-_NIS_SYMPTOMS = frozenset(f"E.{f}.{k}" for f in EKF_FILTERS for k in ("nis", "nis_fast"))
-_R_TESTS = tuple(f"E.R{j}." for j in range(1, COILS + 1))
-_LANE_RESIDUAL = {str(j): f"P.lane{j}" for j in range(1, COILS + 1)}
-_COIL = {str(j): f"coil{j}" for j in range(1, COILS + 1)}
 
 
 def _nominal(fault_class: str, component: str) -> float:
@@ -300,19 +294,6 @@ class FusionCore:
         warming = {f for f in self._ekf_last if self._ekf_excited.get(f, 0.0) < self.options.ekf_warmup.get(f, 0.0)}
         if warming:  # a filter that has not yet been excited long enough: its estimates are no evidence
             active = {s for s in active if not s.startswith("E.") or _filter_of(s) not in warming}
-        # a filter whose innovations its model does not explain (windowed or fast NIS test) estimates its
-        # parameters from a mismatch: they are no evidence (5 mm steps: NIS 50-190000 against a
-        # limit of 9; damping, friction and leakage 0-131 N s/m, 0.4-14 N and 25-140x nominal,
-        # each with a tiny sd; R of all four coils past the break band), except a coil's R where
-        # the parity space sees that lane too or has decided that coil (an open coil: the filter
-        # is still catching up with it while its R climbs)
-        symptoms = self.evidence.symptoms
-        unexplained = {f for f in self._ekf_last
-                       if symptoms[f"E.{f}.nis"].active or symptoms[f"E.{f}.nis_fast"].active}
-        if unexplained:
-            active = {s for s in active if not s.startswith("E.") or _filter_of(s) not in unexplained
-                      or s in _NIS_SYMPTOMS
-                      or (s.startswith(_R_TESTS) and (_LANE_RESIDUAL[s[3]] in active or _COIL[s[3]] in self.decisions))}
         if t < self._ekf_blackout_until:  # the restarted DDV filter converges again
             active = {s for s in active if not s.startswith("E.") or s.startswith("E.cyl")}
         if self._gated_lanes:  # the EKF knows nothing of a sensor it no longer uses
@@ -451,7 +432,6 @@ class FusionCore:
                     d.magnitude = old.magnitude
             self.decisions[comp] = d
             self._changed = True  # the next step sees it (single-fault rule, latching, refinements)
-            self._filters_changed = True  # and filters with it (a decided coil's R: _filtered)
 
     def _refine_class(self, row: Row) -> str:
         """A parity-only coil resistance decision with a negative level is a short."""

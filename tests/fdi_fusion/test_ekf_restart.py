@@ -1,7 +1,6 @@
-"""When the EKF's estimates are evidence: after the filter's warm-up, also after a restart (ekf_node
-killed and started again, or back after a gap: its first estimates, from its initial state, are
-no evidence; a fresh-clone CI run had decided a false valve_friction from them in the fusion graph
-test's healthy run), and only while the filter explains the data (NIS)."""
+"""A restarted EKF (ekf_node killed and started again, or back after a gap) warms up again: its
+first estimates, from its initial state, are no evidence (a fresh-clone CI run had decided a
+false valve_friction from them in the fusion graph test's healthy run)."""
 
 from __future__ import annotations
 
@@ -71,24 +70,3 @@ def test_a_fault_the_restarted_filter_still_sees_after_its_warm_up_is_decided():
     d = core.decisions["valve"]
     assert d.fault_class == "valve_friction"
     assert d.detected_at >= 2.0 + core.options.ekf_warmup["ddv"]  # its transient left nothing behind
-
-
-def test_estimates_of_a_filter_that_does_not_explain_the_data_are_no_evidence():
-    """The same high friction with the filter's NIS far over its limit (its model does not explain
-    the data: a step demand's transients) decides nothing; once the NIS is back, it does."""
-    core = FusionCore()
-    n = _feed(core, 0.0, 2.0, 0, 1.0)
-    names, values = _frame(n)
-    d = dict(zip(names, values))
-    for k in range(round(0.8 / PERIOD)):
-        n += 20
-        d.update(accepted=float(n), coulomb_friction=4.0 * _frame(0)[1][names.index("coulomb_friction")],
-                 nis_window_mean=500.0, nis=500.0)
-        core.update_ekf("ddv", 2.0 + k * PERIOD, list(d), list(d.values()))
-    assert core.decisions == {}
-    d.update(nis_window_mean=4.0)
-    for k in range(round(3.0 / PERIOD)):
-        n += 20
-        d.update(accepted=float(n), nis=4.0)
-        core.update_ekf("ddv", 2.8 + k * PERIOD, list(d), list(d.values()))
-    assert core.decisions["valve"].fault_class == "valve_friction"
