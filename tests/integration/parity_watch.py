@@ -20,6 +20,8 @@ import rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
+from actuator_sim.ros_main import drain
+
 
 def main() -> int:
     ap = argparse.ArgumentParser()
@@ -56,7 +58,11 @@ def main() -> int:
             elif res not in state["first_alarm"]:
                 state["first_alarm"][res] = round((t - a.onset) * 1e3, 1)  # ms
 
-    node.create_subscription(JointState, "/parity/residuals", on_msg,
+    def on_batch(msg: JointState) -> None:  # one wake-up per batch: a wake-up per frame fell behind
+        on_msg(msg)  # 1 kHz on a busy machine (a CI run saw 58 413 of 62 996 frames, the rest dropped)
+        drain(sub, on_msg)
+
+    sub = node.create_subscription(JointState, "/parity/residuals", on_batch,
                                    QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE))
     deadline = time.monotonic() + a.timeout
     while time.monotonic() < deadline and state["last_stamp"] < a.until:
