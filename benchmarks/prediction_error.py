@@ -6,8 +6,8 @@ actuator_sim.ddv: the same physics) are integrated over one sample with fine RK4
 with the simulator's next true state, in units of the filters' measurement standard deviations:
 
 - cylinder 1 (pressures, 0.2 bar): inputs (spool position, ram velocity and position) held over
-  the sample at their values at its start, as the EKF holds them, and linear between the two
-  samples (both ends are measured);
+  the sample at their values at its start, held at the mean of the two samples' values (what the
+  cylinder filters do: Tuning.midpoint_inputs), and linear between the two samples;
 - DDV (currents 1 mA, LVDTs 5 mV): coil voltages held (as the electronics hold them).
 
 What is left is what a filter must absorb into its parameters or its process noise: a large
@@ -69,7 +69,7 @@ def main() -> int:
         p = sim.params
         c1, ps, pr = p.cylinders[0], p.supply_pressure[0], p.return_pressure[0]
         dp = 0.5 * (p.supply_pressure[0] - p.return_pressure[0] + p.supply_pressure[1] - p.return_pressure[1])
-        held, linear, out = [], [], []
+        held, midpoint, linear, out = [], [], [], []
         for k in range(sc.samples):
             x0 = sim.x.copy()
             m = sim.step()
@@ -80,12 +80,15 @@ def main() -> int:
             u1 = np.array([x1[plant.I_SPOOL], x1[plant.I_RAM_V], x1[plant.I_RAM_X], ps, pr])
             pc = plant.CYL_SLICES[0]
             held.append((rk4(cylinder.derivatives, c1, x0[pc], u0, u0) - x1[pc]) / PRESSURE_SD)
+            um = 0.5 * (u0 + u1)
+            midpoint.append((rk4(cylinder.derivatives, c1, x0[pc], um, um) - x1[pc]) / PRESSURE_SD)
             linear.append((rk4(cylinder.derivatives, c1, x0[pc], u0, u1) - x1[pc]) / PRESSURE_SD)
             u = np.array([*m[iu:iu + 4], dp])
             xd = rk4(ddv.derivatives, p.ddv, x0[:ddv.N_STATES], u, u)
             out.append((ddv.outputs(xd, p.ddv) - ddv.outputs(x1[:ddv.N_STATES], p.ddv)) / DDV_SD)
         print(f"{name}:")
         print(f"  cylinder 1 pressures, inputs held   {stats(np.array(held))}")
+        print(f"  cylinder 1 pressures, inputs mean   {stats(np.array(midpoint))}")
         print(f"  cylinder 1 pressures, inputs linear {stats(np.array(linear))}")
         print(f"  DDV currents and LVDTs, U held      {stats(np.array(out))}")
     return 0

@@ -101,6 +101,10 @@ class Tuning:
     state_substeps: int = 1  # ROS2 steps per sample for the state prediction
     update_every: int = 1  # covariance propagation and measurement update every N samples (the
     #                        paper's DSP cycle: 5 ms DDV, 2 ms cylinder); the state follows every sample
+    # predict across a sample with the mean of the inputs at its two ends instead of the first one
+    # held: for inputs that are samples of continuous signals (the cylinders' spool position and
+    # ram motion), not for inputs held by the electronics (the DDV's coil voltages)
+    midpoint_inputs: bool = False
 
 
 class Excitation:
@@ -181,7 +185,8 @@ class ParameterEKF:
             (tuning.parameter_sd / np.asarray(model.scale[model.n_dyn:], dtype=float)) ** 2,
             np.diag(tuning.measurement_sd ** 2), nu, tuning.state_substeps, tuning.update_every, tuning.nis_window,
             dt_nominal, tuning.max_gap, tuning.max_step, tuning.t_para,
-            chi2.ppf(1.0 - tuning.nis_alpha, tuning.nis_window * m) / tuning.nis_window, tuning.nis_persist)
+            chi2.ppf(1.0 - tuning.nis_alpha, tuning.nis_window * m) / tuning.nis_window, tuning.nis_persist,
+            tuning.midpoint_inputs)
         self._u_slice = slice(int(self._ki[kernels.O_UPREV]), int(self._ki[kernels.O_UPREV]) + nu)
         self._valid_slice = slice(int(self._ki[kernels.O_VALID]), int(self._ki[kernels.O_VALID]) + m)
         self.u_prev: np.ndarray | None = None
@@ -345,21 +350,22 @@ class ParameterEKF:
             h.gaps += 1
         steps = max(1, math.ceil(dt / self.tuning.max_step - 1e-9))
         self._count += 1
+        up = 0.5 * (self.u_prev + u) if self.tuning.midpoint_inputs else self.u_prev
         if self._count % self.tuning.update_every and self._w_inv is not None:
             # between update cycles: the state follows the inputs, P waits for the cycle
             for _ in range(steps):
-                self._predict_state(dt / steps, self.u_prev)
+                self._predict_state(dt / steps, up)
             self._pending += dt
         else:
             total = self._pending + dt
             self._pending = 0.0
             if total > dt:  # end of a decimated cycle: one covariance step over the whole cycle
                 for _ in range(steps):
-                    self._predict_state(dt / steps, self.u_prev)
-                self.predict(total, self.u_prev, state=False)
+                    self._predict_state(dt / steps, up)
+                self.predict(total, up, state=False)
             else:
                 for _ in range(steps):
-                    self.predict(dt / steps, self.u_prev)
+                    self.predict(dt / steps, up)
             self.update(z)
             self._check()
         self.t_ns, self.u_prev = stamp_ns, u.copy()

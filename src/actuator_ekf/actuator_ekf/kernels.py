@@ -67,10 +67,10 @@ F_HEADER = 13
 # ---- layout of a filter's ``ki`` (int64) -----------------------------------------------------
 (I_KIND, I_ND, I_N, I_M, I_NU, I_NNOM, I_SUBSTEPS, I_EVERY, I_WINDOW,
  I_T_NS, I_HAS_T, I_COUNT, I_INIT, I_OVER_SINCE, I_HAS_OVER, I_HEAD, I_LEN, I_PARAMS,
- I_ACCEPTED, I_REJECTED, I_DROPPED, I_GAPS,
+ I_ACCEPTED, I_REJECTED, I_DROPPED, I_GAPS, I_MIDPOINT,
  O_SCALE, O_NOMINAL, O_LOW, O_HIGH, O_QD, O_QP, O_R, O_RING, O_UPREV, O_FDD, O_W, O_WS, O_EST, O_VALID,
- O_ROWS) = range(37)
-I_HEADER = 37
+ O_ROWS) = range(38)
+I_HEADER = 38
 
 
 def _workspace_size(n: int, nd: int, m: int, nnom: int) -> int:
@@ -85,9 +85,10 @@ def _workspace_size(n: int, nd: int, m: int, nnom: int) -> int:
 def filter_arrays(kind: int, scale: np.ndarray, nominal: np.ndarray, est: np.ndarray, low: np.ndarray,
                   high: np.ndarray, qd: np.ndarray, qp: np.ndarray, R: np.ndarray, nu: int, substeps: int,
                   update_every: int, nis_window: int, dt_nominal: float, max_gap: float, max_step: float,
-                  t_para: float, nis_limit: float, nis_persist: float) -> tuple[np.ndarray, np.ndarray]:
+                  t_para: float, nis_limit: float, nis_persist: float,
+                  midpoint_inputs: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """The kernel state ``(kf, ki)`` of one filter: not initialized, no stamp, outputs valid,
-    parameter updates on."""
+    parameter updates on. ``midpoint_inputs``: Tuning.midpoint_inputs."""
     n, nd, m, nnom = scale.size, qd.size, R.shape[0], nominal.size
     sizes = [(O_SCALE, n), (O_NOMINAL, nnom), (O_LOW, n - nd), (O_HIGH, n - nd), (O_QD, nd), (O_QP, n - nd),
              (O_R, m * m), (O_RING, nis_window), (O_UPREV, nu), (O_FDD, nd * nd), (O_W, nd * nd),
@@ -105,6 +106,7 @@ def filter_arrays(kind: int, scale: np.ndarray, nominal: np.ndarray, est: np.nda
         kf[ki[slot]:ki[slot] + v.size] = v
     ki[I_KIND], ki[I_ND], ki[I_N], ki[I_M], ki[I_NU], ki[I_NNOM] = kind, nd, n, m, nu, nnom
     ki[I_SUBSTEPS], ki[I_EVERY], ki[I_WINDOW], ki[I_PARAMS] = substeps, update_every, nis_window, 1
+    ki[I_MIDPOINT] = int(midpoint_inputs)
     ki[O_EST], ki[O_VALID], ki[O_ROWS] = I_HEADER, I_HEADER + n - nd, I_HEADER + n - nd + m
     ki[I_HEADER:I_HEADER + n - nd] = est
     ki[ki[O_VALID]:ki[O_VALID] + m] = 1
@@ -520,6 +522,9 @@ def step(kf: np.ndarray, ki: np.ndarray, xi: np.ndarray, P: np.ndarray, stamp_ns
         mode = CYCLE_END if total > dt else FULL
     nu = ki[I_NU]
     u_prev = kf[ki[O_UPREV]:ki[O_UPREV] + nu]
+    if ki[I_MIDPOINT] != 0:  # the mean of the sample's two inputs (in place: u_prev becomes u below)
+        for j in range(nu):
+            u_prev[j] = 0.5 * (u_prev[j] + u[j])
     nis = sample(kf, ki, mode, xi, P, u_prev, z, dt, steps, total)
     code = OK
     if mode != STATE:

@@ -44,4 +44,9 @@ def cylinder_tuning() -> Tuning:
         measurement_sd=np.array([0.2e5, 0.2e5]),
         initial_sd=np.array([0.5e5, 0.5e5, 1e-13, 3e-3, 3e8, 1e-5, 1e-5, 1e-5, 1e-5]),
         t_para=30.0,
+        # the spool position and ram motion change within a sample: held at the sample's start
+        # they cost a one-sample pressure error of p99 7.2 measurement sd under 5 mm steps and a
+        # median 0.63 sd at a 10 Hz sweep, taken out of the leakage (25-140x nominal on steps);
+        # their mean over the sample: p99 1.8 / median 0.15 (benchmarks/prediction_error.py)
+        midpoint_inputs=True,
     )
