@@ -1,6 +1,7 @@
-"""The adaptive coupling's parity model (paper section 5) while decisions stand: the coils that
-are not decided keep following the EKF's resistances (a frozen model had turned the heating of
-healthy coils into coil_voltage decisions minutes after an unrelated decision, issue 12)."""
+"""The adaptive coupling's parity model (paper section 5) while decisions stand: a decision on
+the valve, a cylinder or a spool sensor does not stop it (a frozen model had turned the heating
+of healthy coils into coil_voltage decisions minutes after an unrelated decision, issue 12); a
+decided coil or current sensor does."""
 
 from __future__ import annotations
 
@@ -56,26 +57,17 @@ def test_a_cylinder_decision_does_not_freeze_the_coils():
     assert _resistances(core.parity_model(t)) == [10.4, 10.3, 10.0, 10.0]
 
 
-def test_a_decided_coil_keeps_its_last_resistance_and_the_others_follow():
-    core, t = _core_after(2.0, [10.2, 10.0, 10.0, 10.0])
-    assert _resistances(core.parity_model(t)) == [10.2, 10.0, 10.0, 10.0]
-    d = _healthy_ddv_frame()
-    _decide(core, "coil1", "coil_resistance")
-    _decide(core, "current_sensor3", "current_sensor_fault")
-    # coils 1 and 3 move in the estimates (the fault, the gated sensor); 2 and 4 heat up
-    for j, r in enumerate([14.0, 10.5, 9.0, 10.6], start=1):
-        d[f"coil_resistance_{j}"], d[f"coil_resistance_{j}.support"] = r, 1.0
-    d["accepted"] = 1e6
-    t += PERIOD
-    core.update_ekf("ddv", t, list(d), list(d.values()))
-    assert _resistances(core.parity_model(t + 1.0)) == [10.2, 10.5, 10.0, 10.6]
+def test_a_decided_coil_or_current_sensor_stops_the_model():
+    """The DDV filter is pulled by a coil's or current sensor's fault on all its lanes: a coil
+    voltage fault's size drifted from 2.0 to 2.9 V in 3 s while the other lanes followed it."""
+    for component, fault_class in (("coil1", "coil_voltage"), ("current_sensor3", "current_sensor_fault")):
+        core, t = _core_after(2.0, [10.2, 10.0, 10.0, 10.0])
+        assert _resistances(core.parity_model(t)) == [10.2, 10.0, 10.0, 10.0]
+        _decide(core, component, fault_class)
+        assert core.parity_model(t + 1.0) is None
 
 
-def test_no_model_when_every_lane_is_decided_or_a_free_lane_leaves_the_band():
-    core, t = _core_after(2.0, [10.0, 10.0, 10.0, 10.0])
-    for j in range(1, 5):
-        _decide(core, f"coil{j}", "coil_resistance")
-    assert core.parity_model(t) is None
+def test_no_model_when_a_lane_leaves_the_band():
     core, t = _core_after(2.0, [10.0, 10.0, 10.0, 10.0])
     d = _healthy_ddv_frame()
     d["coil_resistance_4"], d["accepted"] = 16.0, 1e6  # lane 4 out of its healthy band, not yet decided

@@ -144,7 +144,6 @@ class FusionCore:
         self._candidates: dict[str, tuple[Row, float]] = {}  # component -> (row, since)
         self._gating: tuple[float, ...] = ()
         self._ekf_blackout_until = -math.inf
-        self._model_r: list[float] | None = None  # the coil resistances of the last parity model sent
         self._ekf_excited: dict[str, float] = {}  # filter -> s of excitation seen since its first frame
         self._ekf_last: dict[str, float] = {}
         self._gated_lanes: set[int] = set()
@@ -463,21 +462,18 @@ class FusionCore:
         d = self.evidence.estimates.get("ddv")
         if not d or self.evidence.symptoms["E.ddv.nis"].active or t < self._ekf_blackout_until:
             return None
-        # a decided coil or current sensor keeps its lane's resistance where the last model left it
-        # (the EKF's R of that lane follows the fault, or is unobservable with the sensor gated);
-        # the other lanes go on following the EKF: with the model frozen by any decision, the
-        # coils that kept heating were decided as coil_voltage faults minutes later (issue 12)
-        held = {lane_of(c) for c in self.decisions if c.startswith(("coil", "current_sensor"))}
-        if len(held) == COILS:
+        # a decided coil or current sensor stops the model: the DDV filter is pulled by that lane's
+        # fault, its other lanes' R too (a coil voltage fault's size drifted 2.0 -> 2.9 V in 3 s
+        # with the other lanes following it). A decision elsewhere (valve, cylinders, spool
+        # sensors) does not: with the model frozen by any decision, the coils that kept heating
+        # were decided as coil_voltage faults minutes later (issue 12)
+        if any(c.startswith(("coil", "current_sensor")) for c in self.decisions):
             return None
         o = self.options.evidence
         r0 = _R0
         names, values = [], []
         for j in range(1, COILS + 1):
             names.append(f"ddv.coil_resistance_{j}")
-            if j in held:
-                values.append(float(r0[j - 1]) if self._model_r is None else self._model_r[j - 1])
-                continue
             r = d.get(f"coil_resistance_{j}", math.nan)
             if not math.isfinite(r) or d.get(f"coil_resistance_{j}.support", 0.0) < self.options.min_excitation:
                 return None
@@ -485,7 +481,6 @@ class FusionCore:
                 return None  # outside the healthy band: a fault for the decisions, not a model update
             values.append(r)
         self._last_model_t = t
-        self._model_r = values
         return names, values
 
     def ekf_gating(self) -> tuple[list[str], list[float]]:
