@@ -4,29 +4,15 @@ false valve_friction from them in the fusion graph test's healthy run)."""
 
 from __future__ import annotations
 
-import functools
-
 import pytest
 
 from fdi_fusion.fusion import FusionCore
-from fdi_fusion.offline import run_scenario
 
 PERIOD = 0.02  # s: ekf_node's estimate frames at 50 Hz
 
 
-@functools.lru_cache(maxsize=1)
-def _healthy_ddv_frame() -> tuple[tuple[str, ...], tuple[float, ...]]:
-    """A DDV estimate frame of a converged filter on a healthy, excited run."""
-    frames = []
-    run_scenario({"duration": 2.0, "seed": 9, "profile": {"type": "pilot", "amplitude": 0.01}},
-                 on_estimates=lambda t, name, d: frames.append(d) if name == "ddv" else None)
-    d = frames[-1]
-    return tuple(d), tuple(float(v) for v in d.values())
-
-
-def _frame(accepted: int, friction_factor: float = 1.0) -> tuple[list[str], list[float]]:
-    names, values = _healthy_ddv_frame()
-    d = dict(zip(names, values))
+def _frame(base: dict[str, float], accepted: int, friction_factor: float = 1.0) -> tuple[list[str], list[float]]:
+    d = dict(base)
     d["accepted"] = float(accepted)
     d["coulomb_friction"] *= friction_factor
     d["coulomb_friction.sd"] = 0.01 * d["coulomb_friction"]
@@ -34,39 +20,40 @@ def _frame(accepted: int, friction_factor: float = 1.0) -> tuple[list[str], list
     return list(d), list(d.values())
 
 
-def _feed(core: FusionCore, t0: float, seconds: float, accepted0: int, friction_factor: float) -> int:
+def _feed(core: FusionCore, base: dict[str, float], t0: float, seconds: float, accepted0: int,
+          friction_factor: float) -> int:
     """DDV frames every 20 ms from ``t0``; returns the next ``accepted`` count."""
     accepted = accepted0
     for k in range(round(seconds / PERIOD)):
         accepted += round(PERIOD * 1000)
-        core.update_ekf("ddv", t0 + k * PERIOD, *_frame(accepted, friction_factor))
+        core.update_ekf("ddv", t0 + k * PERIOD, *_frame(base, accepted, friction_factor))
     return accepted
 
 
-def test_a_converged_filter_seeing_high_friction_decides_it():
+def test_a_converged_filter_seeing_high_friction_decides_it(ddv_frame):
     """The premise of the tests below: the same frames from a filter past its warm-up decide."""
     core = FusionCore()
-    n = _feed(core, 0.0, 2.0, 0, 1.0)
+    n = _feed(core, ddv_frame, 0.0, 2.0, 0, 1.0)
     assert core.decisions == {}
-    _feed(core, 2.0, 0.8, n, 4.0)
+    _feed(core, ddv_frame, 2.0, 0.8, n, 4.0)
     assert core.decisions["valve"].fault_class == "valve_friction"
 
 
 @pytest.mark.parametrize("how", ["new process", "gap", "stamps back"])
-def test_a_restarted_filter_warms_up_again(how):
+def test_a_restarted_filter_warms_up_again(how, ddv_frame):
     core = FusionCore()
-    n = _feed(core, 0.0, 2.0, 0, 1.0)
+    n = _feed(core, ddv_frame, 0.0, 2.0, 0, 1.0)
     # the new filter's transient (friction 4x, for 0.8 s: inside the DDV warm-up of 1 s)
     restart_t, accepted = {"new process": (2.0, 0), "gap": (3.5, n), "stamps back": (1.0, n)}[how]
-    n = _feed(core, restart_t, 0.8, accepted, 4.0)
-    n = _feed(core, restart_t + 0.8, 3.0, n, 1.0)
+    n = _feed(core, ddv_frame, restart_t, 0.8, accepted, 4.0)
+    n = _feed(core, ddv_frame, restart_t + 0.8, 3.0, n, 1.0)
     assert core.decisions == {}, {c: d.fault_class for c, d in core.decisions.items()}
 
 
-def test_a_fault_the_restarted_filter_still_sees_after_its_warm_up_is_decided():
+def test_a_fault_the_restarted_filter_still_sees_after_its_warm_up_is_decided(ddv_frame):
     core = FusionCore()
-    _feed(core, 0.0, 2.0, 0, 1.0)
-    _feed(core, 2.0, 2.0, 0, 4.0)  # a new ekf_node, friction high throughout
+    _feed(core, ddv_frame, 0.0, 2.0, 0, 1.0)
+    _feed(core, ddv_frame, 2.0, 2.0, 0, 4.0)  # a new ekf_node, friction high throughout
     d = core.decisions["valve"]
     assert d.fault_class == "valve_friction"
     assert d.detected_at >= 2.0 + core.options.ekf_warmup["ddv"]  # its transient left nothing behind

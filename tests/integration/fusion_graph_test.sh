@@ -99,8 +99,8 @@ analyse() {  # analyse CASE [PARAMS_FILE]: fdi_analyze of the case's recording (
   echo $? > "$IT_TMP/$1.rc"
 }
 
-# the recorded runs are analysed after the live ones, two at a time (the live runs have the
-# machine to themselves; the 13 analyses take some 25 s instead of 45 s one by one)
+# the recorded runs are analysed after the live ones, two at a time: no analysis competes with a
+# live run, and the two cores share the 13 analyses
 ANALYSE=()
 analyse_all() {
   local entry running=0

@@ -46,7 +46,8 @@ def cylinder_tuning() -> Tuning:
         t_para=30.0,
         # the spool position and ram motion change within a sample: held at the sample's start
         # they cost a one-sample pressure error of p99 7.2 measurement sd under 5 mm steps and a
-        # median 0.63 sd at a 10 Hz sweep, taken out of the leakage (25-140x nominal on steps);
-        # their mean over the sample: p99 1.8 / median 0.15 (benchmarks/prediction_error.py)
+        # median 0.63 sd at a 10 Hz sweep; their mean over the sample: p99 1.8 / median 0.15
+        # (benchmarks/prediction_error.py). Healthy 5 mm steps: leakage up to 370x nominal and
+        # window NIS up to 3170 held, 5.1x and 16.5 with the mean (benchmarks/profile_estimates.py)
         midpoint_inputs=True,
     )

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 
@@ -459,17 +459,18 @@ class Evidence:
         had pending or confirmed, its NIS median starts empty."""
         if filter_name not in self.tests:
             raise ValueError(f"unknown filter {filter_name!r}; known: {', '.join(self.tests)}")
-        self.version += 1
         self._nis_recent[filter_name].clear()
         self.estimates.pop(filter_name, None)
-        for s in (*(self.symptoms[name] for name, _ in self.tests[filter_name]), *self._nis_symptoms[filter_name]):
-            s.confirm.reset()
-            s.active, s.since, s.value = False, None, float("nan")
+        self._clear((*(self.symptoms[name] for name, _ in self.tests[filter_name]), *self._nis_symptoms[filter_name]))
 
     def reset(self) -> None:
-        self.version += 1
         for recent in self._nis_recent.values():
             recent.clear()
-        for s in self.symptoms.values():
+        self._clear(self.symptoms.values())
+
+    def _clear(self, symptoms: Iterable[Symptom]) -> None:
+        """Symptoms back to off with nothing pending (``version`` moves on)."""
+        self.version += 1
+        for s in symptoms:
             s.confirm.reset()
             s.active, s.since, s.value = False, None, float("nan")

@@ -173,11 +173,10 @@ class FusionCore:
             self._ekf_excited[filter_name] = 0.0
             self._filters_changed = True
             last = None
-        # a warming filter's tests do not hold (its transient leaves no symptom behind)
-        tested = last is not None and not self._warming(filter_name)
-        self.evidence.update_ekf(filter_name, t, names, values, tested=tested)
-        self.last_input[f"ekf.{filter_name}"] = t
         warming = last is not None and self._warming(filter_name)
+        # a warming filter's tests do not hold (its transient leaves no symptom behind)
+        self.evidence.update_ekf(filter_name, t, names, values, tested=last is not None and not warming)
+        self.last_input[f"ekf.{filter_name}"] = t
         self._ekf_last[filter_name] = t
         d = self.evidence.estimates.get(filter_name, {})
         excited = d.get("excitation", math.inf) >= self.options.excitation_threshold.get(filter_name, 0.0)
@@ -205,7 +204,7 @@ class FusionCore:
         if previous is None:
             return False
         try:
-            accepted = float(values[list(names).index("accepted")])
+            accepted = float(values[names.index("accepted")])
         except ValueError:
             return False
         return accepted < previous
@@ -463,22 +462,22 @@ class FusionCore:
         if not d or self.evidence.symptoms["E.ddv.nis"].active or t < self._ekf_blackout_until:
             return None
         # a decided coil or current sensor stops the model: the DDV filter is pulled by that lane's
-        # fault, its other lanes' R too (a coil voltage fault's size drifted 2.0 -> 2.9 V in 3 s
-        # with the other lanes following it). A decision elsewhere (valve, cylinders, spool
+        # fault, its other lanes' R too (with them followed, fusion_graph_test's coil voltage fault
+        # of 2 V ended its run sized 2.9 V). A decision elsewhere (valve, cylinders, spool
         # sensors) does not: with the model frozen by any decision, the coils that kept heating
-        # were decided as coil_voltage faults minutes later (issue 12)
+        # were decided as coil_voltage faults minutes later (issue 12: docs/evaluation.md)
         if any(c.startswith(("coil", "current_sensor")) for c in self.decisions):
             return None
         o = self.options.evidence
         r0 = _R0
         names, values = [], []
         for j in range(1, COILS + 1):
-            names.append(f"ddv.coil_resistance_{j}")
             r = d.get(f"coil_resistance_{j}", math.nan)
             if not math.isfinite(r) or d.get(f"coil_resistance_{j}.support", 0.0) < self.options.min_excitation:
                 return None
             if not o.coil_low * r0[j - 1] <= r <= o.coil_high * r0[j - 1]:
                 return None  # outside the healthy band: a fault for the decisions, not a model update
+            names.append(f"ddv.coil_resistance_{j}")
             values.append(r)
         self._last_model_t = t
         return names, values
