@@ -113,6 +113,11 @@ class IntakeThread:
             self._thread.join(timeout)
         if not self.running:  # the thread has ended: whatever was handed over last runs here
             self._run_calls()
+        elif self._thread is not threading.current_thread():
+            # still in a batch: destroying the subscriptions under it could crash the process
+            # (the node is going away, the process ends with it)
+            self.node.get_logger().warning(f"data flow still running {timeout:g} s after the stop; left to the exit")
+            return
         self._helper.destroy_node()
         self._wake.destroy()
 

@@ -10,6 +10,7 @@ error, 2 bad configuration.
 
 from __future__ import annotations
 
+import faulthandler
 import gc
 import os
 import signal
@@ -58,6 +59,9 @@ def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[B
         on_stop: Callable[[object], None] = lambda n: None, activity: Callable[[object], int] | None = None,
         quiet_s: float = 0.5, max_drain_s: float = 30.0, argv: list[str] | None = None,
         teardown_s: float = 5.0) -> int:
+    # a crash in the middleware (a segmentation fault, an abort) otherwise ends the process with no
+    # line in its log: the tracebacks of every thread go to stderr
+    faulthandler.enable(all_threads=True)
     rclpy.init(args=argv if argv is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     stop: list[int] = []
 
@@ -140,6 +144,10 @@ def _teardown_watchdog(name: str, rc: int, seconds: float) -> None:
         os._exit(rc)
 
     threading.Thread(target=expire, daemon=True).start()
+    # the thread above needs the GIL, which a call into the middleware that hangs may hold: then
+    # faulthandler's own thread (no GIL) prints where every thread is and exits with code 1 —
+    # a failed stop that says why, instead of a process the caller must kill
+    faulthandler.dump_traceback_later(seconds + 3.0, exit=True)
 
 
 def diagnostic_status(name: str, hardware_id: str, level: bytes, message: str, values: dict):
