@@ -10,7 +10,7 @@ filterpy — finite-difference Jacobians (central), transition Phi = scipy.linal
 Euler state prediction, filterpy's update. All run the same 3 s of simulated 1 kHz data;
 figures are medians over the repeats (us per filter step). Targets (issue 11): DDV step <= 20 us,
 cylinder step <= 10 us (a full step: prediction of state and covariance, measurement update).
-Also FilterBank.process per frame (the three filters at the paper's cycles, fdi_analyze's offline
+Also FilterBank.process per frame (the three filters at ekf_node's cycles, fdi_analyze's offline
 path). With --live-seconds, also the CPU of ekf_node on a live 1 kHz stream.
 """
 
@@ -30,7 +30,7 @@ from actuator_ekf.estimator import ParameterEKF
 from actuator_ekf.filters import FILTERS, FilterBank
 from actuator_ekf.frames import FrameMap
 from actuator_ekf.models import CylinderFilterModel, DdvFilterModel
-from actuator_ekf.tuning import cylinder_tuning, ddv_tuning, paper_tunings
+from actuator_ekf.tuning import PAPER_UPDATE_EVERY, UPDATE_EVERY, cylinder_tuning, ddv_tuning, default_tunings
 from actuator_sim.channels import MEASUREMENT_CHANNELS
 from actuator_sim.integrator import GAMMA, ros2_step
 from actuator_sim.scenario import from_mapping
@@ -120,7 +120,7 @@ def time_ours(model, tuning, samples, update_every=1, implementation="compiled")
 
 
 def time_bank(frames, implementation):
-    bank = FilterBank(FILTERS, 1e-3, paper_tunings(), implementation=implementation)
+    bank = FilterBank(FILTERS, 1e-3, default_tunings(), implementation=implementation)
     names = list(MEASUREMENT_CHANNELS)
     t0 = time.perf_counter()
     for k, m in enumerate(frames):
@@ -172,12 +172,16 @@ def main() -> int:
             reps.append((time.perf_counter() - t0) / 500 * 1e6)
         print(f"  {method:22s} {statistics.median(reps):8.1f}")
     print("per 1 kHz sample with ekf_node's update cycles (state every sample, covariance + update every N):")
-    for name, model, tuning, samples, n in (("DDV, N = 5", DdvFilterModel, ddv_tuning, ddv, 5),
-                                            ("cylinder, N = 2", CylinderFilterModel, cylinder_tuning, cyl, 2)):
+    for name, model, tuning, samples, n in (
+            (f"DDV, N = {UPDATE_EVERY['ddv']}", DdvFilterModel, ddv_tuning, ddv, UPDATE_EVERY["ddv"]),
+            (f"DDV, N = {PAPER_UPDATE_EVERY['ddv']} (paper)", DdvFilterModel, ddv_tuning, ddv,
+             PAPER_UPDATE_EVERY["ddv"]),
+            (f"cylinder, N = {UPDATE_EVERY['cylinder']}", CylinderFilterModel, cylinder_tuning, cyl,
+             UPDATE_EVERY["cylinder"])):
         comp = statistics.median(time_ours(model, tuning, samples, n) for _ in range(a.repeats))
         ref = statistics.median(time_ours(model, tuning, samples, n, "numpy") for _ in range(a.repeats))
         print(f"  {name:22s} compiled {comp:6.1f}, numpy {ref:6.1f} us per sample ({ref / comp:.1f}x)")
-    print("FilterBank.process per 1 kHz frame (ddv, cyl1, cyl2 at the paper's cycles; fdi_analyze's offline path):")
+    print("FilterBank.process per 1 kHz frame (ddv, cyl1, cyl2 at ekf_node's cycles; fdi_analyze's offline path):")
     comp = statistics.median(time_bank(frames, "compiled") for _ in range(a.repeats))
     ref = statistics.median(time_bank(frames, "numpy") for _ in range(a.repeats))
     print(f"  {'3 filters':22s} compiled {comp:6.1f}, numpy {ref:6.1f} us per frame ({ref / comp:.1f}x)")

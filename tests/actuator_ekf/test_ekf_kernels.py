@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from actuator_ekf.filters import FILTERS, FilterBank
-from actuator_ekf.tuning import paper_tunings
+from actuator_ekf.tuning import default_tunings
 from actuator_sim.channels import MEASUREMENT_CHANNELS
 from actuator_sim.faults import FAULT_KINDS
 from actuator_sim.scenario import from_mapping
@@ -58,7 +58,7 @@ def _close(a: np.ndarray, b: np.ndarray, floor: np.ndarray | float) -> float:
 
 @pytest.mark.parametrize("case", CASES)
 def test_compiled_filters_equal_numpy_reference(case):
-    tunings = paper_tunings()
+    tunings = default_tunings()
     sim = Simulator(from_mapping(_scenario(case)))
     banks = [FilterBank(FILTERS, 1e-3, tunings, implementation=impl) for impl in ("compiled", "numpy")]
     names = list(MEASUREMENT_CHANNELS)
@@ -94,7 +94,7 @@ def test_compiled_filter_converges_like_the_reference():
     """Not only equal: the compiled DDV filter finds a coil short (R_2 down to 6 ohm)."""
     sim = Simulator(from_mapping({"duration": 4.0, "seed": 2, "profile": {"type": "pilot", "amplitude": 0.01},
                                   "faults": [{"kind": "coil_short", "lane": 2, "magnitude": 0.4, "onset": 1.0}]}))
-    bank = FilterBank(("ddv",), 1e-3, paper_tunings())
+    bank = FilterBank(("ddv",), 1e-3, default_tunings())
     for k in range(4000):
         bank.process(k * 1_000_000, MEASUREMENT_CHANNELS, sim.step())
     r2 = bank.filters["ddv"].x[8]

@@ -9,21 +9,18 @@ States, covariances, NIS, stamps, counters and reset reasons are compared at eve
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
-from helpers import FRAME
+from helpers import FRAME, same_filter
 
 from actuator_ekf.estimator import ParameterEKF
 from actuator_ekf.filters import FILTERS, FilterBank
 from actuator_ekf.models import CylinderFilterModel, DdvFilterModel
-from actuator_ekf.tuning import cylinder_tuning, ddv_tuning, paper_tunings
+from actuator_ekf.tuning import cylinder_tuning, ddv_tuning, default_tunings
 from actuator_sim.channels import MEASUREMENT_CHANNELS
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
 
-RTOL = 1e-9
 NAMES = list(MEASUREMENT_CHANNELS)
 
 
@@ -47,23 +44,6 @@ def _stamps(n: int) -> list[int]:
         t += {500: 3_500_000, 800: 2_000_000, 1200: 7_300_000, 1700: 120_000_000}.get(k, 1_000_000)
         out.append(t)
     return out
-
-
-def _same_filter(c: ParameterEKF, r: ParameterEKF) -> None:
-    assert c.initialized == r.initialized and c.t_ns == r.t_ns
-    d = np.abs(c.ekf.x - r.ekf.x) / np.maximum(np.abs(r.ekf.x), 1.0)
-    assert np.all(d <= RTOL), f"states differ by {d.max():.2e}"
-    if r.initialized:
-        s = np.sqrt(np.outer(np.diag(r.ekf.P), np.diag(r.ekf.P)))
-        e = np.abs(c.ekf.P - r.ekf.P) / s
-        assert np.all(e <= RTOL), f"covariances differ by {e.max():.2e}"
-    assert c.nis == pytest.approx(r.nis, rel=1e-7, nan_ok=True)
-    assert c.parameters_enabled == r.parameters_enabled
-    assert np.array_equal(c.output_valid, r.output_valid)
-    hc, hr = dataclasses.asdict(c.health), dataclasses.asdict(r.health)
-    assert hc["nis_window_mean"] == pytest.approx(hr.pop("nis_window_mean"), rel=1e-7, nan_ok=True)
-    hc.pop("nis_window_mean")
-    assert hc == hr
 
 
 @pytest.mark.parametrize("kind,every", [("ddv", 1), ("ddv", 5), ("cyl", 1), ("cyl", 2)])
@@ -99,7 +79,7 @@ def test_step_kernel_equals_reference_on_stamps_resets_and_gating(kind, every):
                 f.parameters_enabled = True
         used = [f.step(stamp, z, u) for f in filters]
         assert used[0] == used[1], k
-        _same_filter(*filters)
+        same_filter(*filters)
     h = filters[0].health
     assert h.rejected_nonfinite == 3 and h.dropped_stamps == 2 and h.gaps >= 4 and h.resets == 2
     assert "gap of 120.0 ms" in h.last_reset_reason
@@ -121,7 +101,7 @@ def test_step_kernel_equals_reference_when_the_filter_diverges_or_loses_definite
             for f in filters:
                 f.ekf.P[3, 3] = -1.0
         assert filters[0].step(k * 1_000_000, z, u) == filters[1].step(k * 1_000_000, z, u)
-        _same_filter(*filters)
+        same_filter(*filters)
     reasons = filters[0].health.reasons
     assert any("the filter diverged" in r for r in reasons)
     assert any(r.startswith("covariance lost positive definiteness") for r in reasons)
@@ -132,7 +112,7 @@ def test_bank_kernel_equals_reference_frame_by_frame():
     the valid LVDTs (even and odd counts), excitations, stamps, gating and resets mid-run, a NaN in
     a DDV output and in a valid LVDT lane (the Python fallback)."""
     frames = _frames(2.5, seed=4, faults=[{"kind": "coil_short", "lane": 2, "magnitude": 0.4, "onset": 1.0}])
-    banks = [FilterBank(FILTERS, 1e-3, paper_tunings(), implementation=impl) for impl in ("compiled", "numpy")]
+    banks = [FilterBank(FILTERS, 1e-3, default_tunings(), implementation=impl) for impl in ("compiled", "numpy")]
     yS2, i3 = NAMES.index("yS2"), NAMES.index("i3")
     for k, (stamp, v) in enumerate(zip(_stamps(len(frames)), frames)):
         if k in (350, 1300):
@@ -153,7 +133,7 @@ def test_bank_kernel_equals_reference_frame_by_frame():
         assert used[0] == used[1], k
         assert banks[0].stamp_ns == banks[1].stamp_ns
         for name in FILTERS:
-            _same_filter(banks[0].filters[name], banks[1].filters[name])
+            same_filter(banks[0].filters[name], banks[1].filters[name])
             ec, er = banks[0].excitation[name], banks[1].excitation[name]
             # (a NaN LVDT sample makes the cylinders' excitation NaN from then on, in both)
             assert np.array_equal([ec.mean, ec.var, ec.started], [er.mean, er.var, er.started], equal_nan=True)
@@ -169,12 +149,12 @@ def test_bank_kernel_equals_reference_frame_by_frame():
 @pytest.mark.parametrize("filters", [("cyl1",), ("ddv",), ("cyl2", "ddv")])
 def test_bank_kernel_with_a_subset_of_the_filters(filters):
     frames = _frames(0.5, seed=6)
-    banks = [FilterBank(filters, 1e-3, paper_tunings(), implementation=impl) for impl in ("compiled", "numpy")]
+    banks = [FilterBank(filters, 1e-3, default_tunings(), implementation=impl) for impl in ("compiled", "numpy")]
     assert list(banks[0].filters) == list(filters) == list(banks[0].excitation)
     for k, v in enumerate(frames):
         assert banks[0].process(k * 1_000_000, NAMES, v) == banks[1].process(k * 1_000_000, NAMES, v)
     for name in filters:
-        _same_filter(banks[0].filters[name], banks[1].filters[name])
+        same_filter(banks[0].filters[name], banks[1].filters[name])
         assert banks[0].excitation[name].value == banks[1].excitation[name].value
 
 

@@ -62,6 +62,10 @@ class FilterModel:
     output_names: tuple[str, ...]
     # the compiled twin of this model (actuator_ekf.kernels.DDV / CYLINDER), None: numpy only
     kernel_kind: ClassVar[int | None] = None
+    # what marks a fast transient (Tuning.transient_hold): a jump of one of the first
+    # ``fast_inputs`` inputs, the magnitude of the dynamic state ``fast_state`` (-1: none)
+    fast_inputs: ClassVar[int] = 0
+    fast_state: ClassVar[int] = -1
 
     def derivatives(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:  # dx_dyn/dt
         raise NotImplementedError
@@ -105,6 +109,14 @@ class Tuning:
     # held: for inputs that are samples of continuous signals (the cylinders' spool position and
     # ram motion), not for inputs held by the electronics (the DDV's coil voltages)
     midpoint_inputs: bool = False
+    # parameter updates paused through fast transients, where the linearization over one sample
+    # fails (a coil-voltage jump, a fast spool): for ``transient_hold`` s after every sample where
+    # one of the model's ``fast_inputs`` jumped by more than ``transient_input_jump`` since the
+    # last sample, or its ``fast_state`` exceeded ``transient_speed`` in magnitude; 0 s: never.
+    # The states still follow the measurements, the parameters keep their estimate
+    transient_input_jump: float = math.inf
+    transient_speed: float = math.inf
+    transient_hold: float = 0.0
 
 
 class Excitation:
@@ -147,6 +159,7 @@ class Health:
     resets: int = 0
     last_reset_reason: str = ""
     nis_window_mean: float = float("nan")
+    transient_samples: int = 0  # samples with parameter updates paused by a fast transient
     reasons: list[str] = field(default_factory=list)
 
 
@@ -179,6 +192,8 @@ class ParameterEKF:
         low = np.asarray(getattr(model, "low", np.full(n - model.n_dyn, -np.inf)), dtype=float)
         high = np.asarray(getattr(model, "high", np.full(n - model.n_dyn, np.inf)), dtype=float)
         nu = int(getattr(model, "n_inputs", 5))
+        self._fast_inputs = int(getattr(model, "fast_inputs", 0))  # (FilterModel.fast_inputs, fast_state)
+        self._fast_state = int(getattr(model, "fast_state", -1))
         self._kf, self._ki = kernels.filter_arrays(
             getattr(model, "kernel_kind", None) or 0, np.asarray(model.scale, dtype=float), nominal, est, low, high,
             (tuning.process_sd / np.asarray(model.scale[:model.n_dyn], dtype=float)) ** 2,
@@ -186,7 +201,9 @@ class ParameterEKF:
             np.diag(tuning.measurement_sd ** 2), nu, tuning.state_substeps, tuning.update_every, tuning.nis_window,
             dt_nominal, tuning.max_gap, tuning.max_step, tuning.t_para,
             chi2.ppf(1.0 - tuning.nis_alpha, tuning.nis_window * m) / tuning.nis_window, tuning.nis_persist,
-            tuning.midpoint_inputs)
+            tuning.midpoint_inputs,
+            (self._fast_inputs, self._fast_state, tuning.transient_input_jump, tuning.transient_speed,
+             tuning.transient_hold))
         self._u_slice = slice(int(self._ki[kernels.O_UPREV]), int(self._ki[kernels.O_UPREV]) + nu)
         self._valid_slice = slice(int(self._ki[kernels.O_VALID]), int(self._ki[kernels.O_VALID]) + m)
         self.u_prev: np.ndarray | None = None
@@ -242,6 +259,11 @@ class ParameterEKF:
         self._ki[kernels.I_PARAMS] = bool(v)
 
     @property
+    def _updating_parameters(self) -> bool:
+        """Parameter updates on for this sample: enabled, and no fast transient (Tuning.transient_hold)."""
+        return bool(self._ki[kernels.I_PARAMS]) and not self._ki[kernels.I_FAST_NOW]
+
+    @property
     def output_valid(self) -> np.ndarray:
         """Per output, whether it enters the update (a copy: assign to change it)."""
         return self._ki[self._valid_slice] != 0
@@ -263,6 +285,7 @@ class ParameterEKF:
     def health(self) -> Health:
         """Counters and reset reasons (compiled: the kernel's counters copied in when read)."""
         h = self._health
+        h.transient_samples = int(self._ki[kernels.I_FAST_SAMPLES])
         if self.compiled:
             ki = self._ki
             h.accepted, h.rejected_nonfinite = int(ki[kernels.I_ACCEPTED]), int(ki[kernels.I_REJECTED])
@@ -295,6 +318,7 @@ class ParameterEKF:
             ki, kf = self._ki, self._kf
             ki[kernels.I_COUNT] = ki[kernels.I_HEAD] = ki[kernels.I_LEN] = ki[kernels.I_HAS_OVER] = 0
             kf[kernels.F_PENDING] = kf[kernels.F_NIS_SUM] = kf[kernels.W_VALID] = 0.0
+        self._ki[kernels.I_HAS_FAST] = self._ki[kernels.I_FAST_NOW] = 0  # (both implementations)
         if x is not None:
             self._start(x)
 
@@ -350,6 +374,7 @@ class ParameterEKF:
             h.gaps += 1
         steps = max(1, math.ceil(dt / self.tuning.max_step - 1e-9))
         self._count += 1
+        self._transient(stamp_ns, u)
         up = 0.5 * (self.u_prev + u) if self.tuning.midpoint_inputs else self.u_prev
         if self._count % self.tuning.update_every and self._w_inv is not None:
             # between update cycles: the state follows the inputs, P waits for the cycle
@@ -395,6 +420,22 @@ class ParameterEKF:
         else:
             raise RuntimeError(f"kernels.step returned {code}")
         return True
+
+    def _transient(self, stamp_ns: int, u: np.ndarray) -> None:
+        """Whether this sample's parameter updates pause for a fast transient (Tuning.transient_hold;
+        the state is in the kernel's ``ki``, kernels._transient the compiled twin)."""
+        t, ki = self.tuning, self._ki
+        if t.transient_hold <= 0.0:
+            return
+        k, s = self._fast_inputs, self._fast_state
+        fast = bool(np.any(np.abs(u[:k] - self.u_prev[:k]) > t.transient_input_jump))
+        if s >= 0 and abs(self.ekf.x[s] * self.scale[s]) > t.transient_speed:
+            fast = True
+        if fast:
+            ki[kernels.I_FAST_UNTIL], ki[kernels.I_HAS_FAST] = stamp_ns + int(round(t.transient_hold * 1e9)), 1
+        now = bool(ki[kernels.I_HAS_FAST]) and stamp_ns <= ki[kernels.I_FAST_UNTIL]
+        ki[kernels.I_FAST_NOW] = now
+        ki[kernels.I_FAST_SAMPLES] += now
 
     def _kernel_took(self, stamp_ns: int, u: np.ndarray) -> None:
         self.t_ns = stamp_ns
@@ -448,7 +489,7 @@ class ParameterEKF:
         phi = np.zeros((n, n))
         phi[:nd, :nd] = A
         phi[:nd, nd:] = dt * (A @ Fdp)
-        a = (1.0 - dt / self.tuning.t_para) if self.parameters_enabled else 1.0
+        a = (1.0 - dt / self.tuning.t_para) if self._updating_parameters else 1.0
         phi.flat[self._pdiag] = a
         self._Fdd = Fdd
         self._w_stale = True  # a fresh Jacobian: rebuild W for the state steps
@@ -456,7 +497,7 @@ class ParameterEKF:
             self._predict_state(dt, u)
         P = phi @ self.ekf.P @ phi.T
         P.flat[self._diag[:nd]] += self._qd * dt
-        if self.parameters_enabled:
+        if self._updating_parameters:
             P.flat[self._pdiag] += self._qp * dt
         P += P.T
         P *= 0.5
@@ -489,7 +530,7 @@ class ParameterEKF:
                 return model.outputs(xi * s)[valid]
 
         nd = self.nd
-        frozen = None if self.parameters_enabled else (self.ekf.x[nd:].copy(), self.ekf.P[nd:, nd:].copy())
+        frozen = None if self._updating_parameters else (self.ekf.x[nd:].copy(), self.ekf.P[nd:, nd:].copy())
         if self.update_method == "filterpy":
             self.ekf.update(zz, hj, hx, R=RR)
         else:

@@ -62,15 +62,17 @@ ACCEPTED_CODES = (OK, START, GAP, DIVERGED, UNHEALTHY)  # step returns True
 
 # ---- layout of a filter's ``kf`` (float64) ---------------------------------------------------
 (F_DT_NOMINAL, F_MAX_GAP, F_MAX_STEP, F_T_PARA, F_NIS_LIMIT, F_NIS_PERSIST, F_PENDING, F_NIS, F_NIS_SUM,
- F_NIS_MEAN, W_DT, W_STALE, W_VALID) = range(13)
-F_HEADER = 13
+ F_NIS_MEAN, W_DT, W_STALE, W_VALID, F_FAST_JUMP, F_FAST_SPEED, F_FAST_HOLD) = range(16)
+F_HEADER = 16
 # ---- layout of a filter's ``ki`` (int64) -----------------------------------------------------
 (I_KIND, I_ND, I_N, I_M, I_NU, I_NNOM, I_SUBSTEPS, I_EVERY, I_WINDOW,
  I_T_NS, I_HAS_T, I_COUNT, I_INIT, I_OVER_SINCE, I_HAS_OVER, I_HEAD, I_LEN, I_PARAMS,
  I_ACCEPTED, I_REJECTED, I_DROPPED, I_GAPS, I_MIDPOINT,
+ I_FAST_INPUTS, I_FAST_STATE, I_FAST_UNTIL, I_HAS_FAST, I_FAST_NOW, I_FAST_SAMPLES,
  O_SCALE, O_NOMINAL, O_LOW, O_HIGH, O_QD, O_QP, O_R, O_RING, O_UPREV, O_FDD, O_W, O_WS, O_EST, O_VALID,
- O_ROWS) = range(38)
-I_HEADER = 38
+ O_ROWS) = range(44)
+I_HEADER = 44
+OFF = (0, -1, 0.0, 0.0, 0.0)  # filter_arrays' transient: no input, no state checked, no hold
 
 
 def _workspace_size(n: int, nd: int, m: int, nnom: int) -> int:
@@ -86,9 +88,12 @@ def filter_arrays(kind: int, scale: np.ndarray, nominal: np.ndarray, est: np.nda
                   high: np.ndarray, qd: np.ndarray, qp: np.ndarray, R: np.ndarray, nu: int, substeps: int,
                   update_every: int, nis_window: int, dt_nominal: float, max_gap: float, max_step: float,
                   t_para: float, nis_limit: float, nis_persist: float,
-                  midpoint_inputs: bool = False) -> tuple[np.ndarray, np.ndarray]:
+                  midpoint_inputs: bool = False, transient: tuple[int, int, float, float, float] = OFF,
+                  ) -> tuple[np.ndarray, np.ndarray]:
     """The kernel state ``(kf, ki)`` of one filter: not initialized, no stamp, outputs valid,
-    parameter updates on. ``midpoint_inputs``: Tuning.midpoint_inputs."""
+    parameter updates on. ``midpoint_inputs``: Tuning.midpoint_inputs. ``transient``: (the
+    leading inputs whose jump is checked, the dynamic state whose speed is, the jump limit, the
+    speed limit, the hold in s; a hold of 0: off): :func:`_transient`."""
     n, nd, m, nnom = scale.size, qd.size, R.shape[0], nominal.size
     sizes = [(O_SCALE, n), (O_NOMINAL, nnom), (O_LOW, n - nd), (O_HIGH, n - nd), (O_QD, nd), (O_QP, n - nd),
              (O_R, m * m), (O_RING, nis_window), (O_UPREV, nu), (O_FDD, nd * nd), (O_W, nd * nd),
@@ -107,6 +112,8 @@ def filter_arrays(kind: int, scale: np.ndarray, nominal: np.ndarray, est: np.nda
     ki[I_KIND], ki[I_ND], ki[I_N], ki[I_M], ki[I_NU], ki[I_NNOM] = kind, nd, n, m, nu, nnom
     ki[I_SUBSTEPS], ki[I_EVERY], ki[I_WINDOW], ki[I_PARAMS] = substeps, update_every, nis_window, 1
     ki[I_MIDPOINT] = int(midpoint_inputs)
+    ki[I_FAST_INPUTS], ki[I_FAST_STATE] = transient[0], transient[1]
+    kf[F_FAST_JUMP], kf[F_FAST_SPEED], kf[F_FAST_HOLD] = transient[2], transient[3], transient[4]
     ki[O_EST], ki[O_VALID], ki[O_ROWS] = I_HEADER, I_HEADER + n - nd, I_HEADER + n - nd + m
     ki[I_HEADER:I_HEADER + n - nd] = est
     ki[ki[O_VALID]:ki[O_VALID] + m] = 1
@@ -321,7 +328,7 @@ def _predict(kf: np.ndarray, ki: np.ndarray, wk, xi: np.ndarray, P: np.ndarray, 
     est = ki[ki[O_EST]:ki[O_EST] + npar]
     qd = kf[ki[O_QD]:ki[O_QD] + nd]
     qp = kf[ki[O_QP]:ki[O_QP] + npar]
-    enabled = ki[I_PARAMS] != 0
+    enabled = ki[I_PARAMS] != 0 and ki[I_FAST_NOW] == 0
     x, p, Jd, Jp, M, Ai, AJp, col = wk[0], wk[1], wk[2], wk[3], wk[4], wk[5], wk[6], wk[7]
     phi, T, Pn = wk[8], wk[9], wk[10]
     fdd, ws = wk[18], wk[21]
@@ -382,7 +389,7 @@ def _update(kf: np.ndarray, ki: np.ndarray, wk, xi: np.ndarray, P: np.ndarray, z
     scale = kf[ki[O_SCALE]:ki[O_SCALE] + n]
     nominal = kf[ki[O_NOMINAL]:ki[O_NOMINAL] + ki[I_NNOM]]
     est = ki[ki[O_EST]:ki[O_EST] + npar]
-    enabled = ki[I_PARAMS] != 0
+    enabled = ki[I_PARAMS] != 0 and ki[I_FAST_NOW] == 0
     x, p, col, R = wk[0], wk[1], wk[7], wk[20]
     uw = wk[23] if mv == m else _update_work(wk[21], wk[22], n, nd, m, mv)
     Hf, hf, H, y, RR, S, SI, PHt, K, Ky, SIy, KP, x_frozen, P_frozen = (uw[0], uw[1], uw[2], uw[3], uw[4], uw[5],
@@ -522,6 +529,7 @@ def step(kf: np.ndarray, ki: np.ndarray, xi: np.ndarray, P: np.ndarray, stamp_ns
         mode = CYCLE_END if total > dt else FULL
     nu = ki[I_NU]
     u_prev = kf[ki[O_UPREV]:ki[O_UPREV] + nu]
+    _transient(kf, ki, xi, u_prev, u, stamp_ns)
     if ki[I_MIDPOINT] != 0:  # the mean of the sample's two inputs (in place: u_prev becomes u below)
         for j in range(nu):
             u_prev[j] = 0.5 * (u_prev[j] + u[j])
@@ -535,6 +543,30 @@ def step(kf: np.ndarray, ki: np.ndarray, xi: np.ndarray, P: np.ndarray, stamp_ns
     u_prev[:] = u
     ki[I_ACCEPTED] += 1
     return code
+
+
+@njit(cache=True)
+def _transient(kf: np.ndarray, ki: np.ndarray, xi: np.ndarray, u_prev: np.ndarray, u: np.ndarray,
+               stamp_ns: int) -> None:
+    """ParameterEKF._transient: whether this sample's parameter updates pause (``ki[I_FAST_NOW]``):
+    within ``hold`` of the last sample where a checked input jumped by more than the jump limit
+    or the checked state moved faster than the speed limit (Tuning.transient_hold)."""
+    hold = kf[F_FAST_HOLD]
+    if hold <= 0.0:
+        return
+    fast = False
+    for j in range(ki[I_FAST_INPUTS]):
+        if abs(u[j] - u_prev[j]) > kf[F_FAST_JUMP]:
+            fast = True
+    s = ki[I_FAST_STATE]
+    if s >= 0 and abs(xi[s] * kf[ki[O_SCALE] + s]) > kf[F_FAST_SPEED]:
+        fast = True
+    if fast:
+        ki[I_FAST_UNTIL], ki[I_HAS_FAST] = stamp_ns + int(round(hold * 1e9)), 1
+    now = ki[I_HAS_FAST] != 0 and stamp_ns <= ki[I_FAST_UNTIL]
+    ki[I_FAST_NOW] = 1 if now else 0
+    if now:
+        ki[I_FAST_SAMPLES] += 1
 
 
 # ---- FilterBank.process ---------------------------------------------------------------------
@@ -645,11 +677,11 @@ def warm() -> None:
 
     from .filters import FilterBank
     from .frames import FrameMap
-    from .tuning import paper_tunings
+    from .tuning import default_tunings
 
     physics.warm()
     sim = Simulator(from_mapping({"duration": 0.02, "profile": {"type": "sine", "amplitude": 0.002}}))
-    bank = FilterBank(tunings=paper_tunings())
+    bank = FilterBank(tunings=default_tunings())
     fm = FrameMap(MEASUREMENT_CHANNELS)
     for k in range(12):
         m = sim.step()

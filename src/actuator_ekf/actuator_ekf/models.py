@@ -28,6 +28,8 @@ CYLINDER_ESTIMATED = CYLINDER.names[:7]  # inner_leakage, flow_coefficient, bulk
 
 class DdvFilterModel(FilterModel):
     kernel_kind = kernels.DDV
+    fast_inputs = COILS  # the coil voltages' jumps, the spool speed (actuator_sim.ddv.FAST_*)
+    fast_state = ddv.I_YDOT
 
     def __init__(self, nominal: np.ndarray | None = None) -> None:
         self.nominal = DDV.default() if nominal is None else np.asarray(nominal, dtype=float).copy()

@@ -12,11 +12,12 @@ from typing import Any
 
 import numpy as np
 
+from actuator_sim import ddv
 from actuator_sim.param_spec import Param
 
 from .estimator import Tuning
 from .filters import FILTERS, FilterBank
-from .tuning import PAPER_UPDATE_EVERY, cylinder_tuning, ddv_tuning
+from .tuning import UPDATE_EVERY, cylinder_tuning, ddv_tuning
 
 NODE_NAME = "ekf_node"
 CONFIG = ("actuator_ekf", "ekf.yaml")
@@ -46,8 +47,11 @@ PARAMS = [
           0.1, 1000.0, read_only=True),
     Param("batch_period", 0.01, "The data flow takes its queued measurements at most every this many seconds "
           "(0 = at each arrival; one wake-up per batch instead of per sample)", 0.0, 1.0, read_only=True),
-    *_tuning_params("ddv", ddv_tuning(), PAPER_UPDATE_EVERY["ddv"]),
-    *_tuning_params("cylinder", cylinder_tuning(), PAPER_UPDATE_EVERY["cylinder"]),
+    *_tuning_params("ddv", ddv_tuning(), UPDATE_EVERY["ddv"]),
+    Param("ddv.transient_hold", ddv_tuning().transient_hold, "DDV parameter updates pause this long (s) after a "
+          f"fast transient: a coil voltage jumping by more than {ddv.FAST_VOLTAGE_JUMP:g} V between samples, the "
+          f"spool faster than {ddv.FAST_SPOOL_SPEED:g} m/s (0 = never)", 0.0, 1.0, read_only=True),
+    *_tuning_params("cylinder", cylinder_tuning(), UPDATE_EVERY["cylinder"]),
 ]
 
 
@@ -70,7 +74,7 @@ def _tuning(v: dict, prefix: str, base: Tuning) -> Tuning:
 
 def tunings(v: dict[str, Any]) -> dict[str, Tuning]:
     """The tuning of each filter for parameter values ``v`` (ValueError naming a bad one)."""
-    out = {"ddv": _tuning(v, "ddv", ddv_tuning())}
+    out = {"ddv": dataclasses.replace(_tuning(v, "ddv", ddv_tuning()), transient_hold=v["ddv.transient_hold"])}
     out["cyl1"] = out["cyl2"] = _tuning(v, "cylinder", cylinder_tuning())
     return out
 

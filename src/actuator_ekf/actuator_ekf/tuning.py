@@ -6,17 +6,26 @@ import dataclasses
 
 import numpy as np
 
+from actuator_sim import ddv
+
 from .estimator import Tuning
 
 # the paper's DSP cycles: covariance step and measurement update every 5 ms (DDV) and 2 ms
-# (cylinder), state prediction every 1 ms sample; ekf_node and the offline analysis run them
+# (cylinder), state prediction every 1 ms sample
 PAPER_UPDATE_EVERY = {"ddv": 5, "cylinder": 2}
+# the cycles ekf_node and the offline analysis run. The DDV filter updates every sample: one
+# implicit-Euler covariance step over 5 ms damps the 170 Hz spool mode in the transition and
+# biases the damping estimate wherever the spool moves fast (healthy runs, 20 s, seed 3: a
+# 5-10 Hz sweep D_vis 39.5 N s/m at 5 ms, 21.6 every sample; 5 mm steps, with the transient
+# pause: up to 105 at 5 ms, 19.6-23.5 every sample; nominal 20). Cost: 22.3 us per sample
+# compiled against 8.3 at 5 ms (benchmarks/ekf_benchmark.py, 2026-12-17)
+UPDATE_EVERY = {"ddv": 1, "cylinder": PAPER_UPDATE_EVERY["cylinder"]}
 
 
-def paper_tunings() -> dict[str, Tuning]:
-    """Per filter of :data:`actuator_ekf.filters.FILTERS` the default tuning at the paper's cycles."""
-    d = dataclasses.replace(ddv_tuning(), update_every=PAPER_UPDATE_EVERY["ddv"])
-    c = dataclasses.replace(cylinder_tuning(), update_every=PAPER_UPDATE_EVERY["cylinder"])
+def default_tunings() -> dict[str, Tuning]:
+    """Per filter of :data:`actuator_ekf.filters.FILTERS` the default tuning at the default cycles."""
+    d = dataclasses.replace(ddv_tuning(), update_every=UPDATE_EVERY["ddv"])
+    c = dataclasses.replace(cylinder_tuning(), update_every=UPDATE_EVERY["cylinder"])
     return {"ddv": d, "cyl1": c, "cyl2": c}
 
 
@@ -33,6 +42,12 @@ def ddv_tuning() -> Tuning:
         # of the prediction is taken out of D_vis (measured: 10 N s/m with one step, 24 with two,
         # 28 with four, against 20; the simulated plant itself runs two steps per sample)
         state_substeps=2,
+        # a step demand slams the spool with 28 V jumps at 0.38 m/s: far from linear over a sample,
+        # and updating the parameters through it made healthy 5 mm steps estimate D_vis 0-1340
+        # N s/m and F_C 0-390 N (nominal 20 and 5) and decide valve damping; paused for 20 ms
+        # after each such sample: D_vis 19.6-23.5, F_C 4.8-5.1 (20 s, every sample; pilot and
+        # sweep are not paused). Thresholds: the simulator's own for its transient refinement
+        transient_input_jump=ddv.FAST_VOLTAGE_JUMP, transient_speed=ddv.FAST_SPOOL_SPEED, transient_hold=0.02,
     )
 
 

@@ -30,6 +30,12 @@ STATE_NAMES = ("Psi_C1", "Psi_C2", "Psi_C3", "Psi_C4", "Psi_h", "ydot", "y")
 INPUT_NAMES = ("U1", "U2", "U3", "U4", "dp_SR")
 OUTPUT_NAMES = ("i1", "i2", "i3", "i4", "yS1", "yS2", "yS3", "yS4")
 I_PSI_H, I_YDOT, I_Y = 4, 5, 6
+# Fast transients, where a sample's dynamics are far from linear: a coil-voltage jump between two
+# samples excites the electrical and 170 Hz spool modes, and a fast spool runs through the steep
+# friction knee. The simulator integrates them with finer steps (Simulator.advance); the DDV
+# filter pauses its parameter updates through them (Tuning.transient_hold, docs/ekf.md)
+FAST_VOLTAGE_JUMP = 2.0  # V between two samples
+FAST_SPOOL_SPEED = 0.02  # m/s (2 % of the stroke per ms)
 N_MODEL_PARAMS = DDV.idx("sensor_bias_1")  # parameters entering the state equation
 _TWO_PI = 2.0 / math.pi
 

@@ -13,8 +13,8 @@ import math
 
 import numpy as np
 
+from . import ddv, kernels, plant
 from . import faults as faults_mod
-from . import kernels, plant
 from .channels import MEASUREMENT_CHANNELS, MEASUREMENT_INDEX, ground_truth_parameter_names, system_prefix
 from .electronics import Electronics, ElectronicsGains
 from .faults import FAULT_KINDS, Fault
@@ -69,9 +69,9 @@ class Simulator:
         self.active: dict[str, float] = {}
         self._applied_prev = np.zeros(COILS)
         # (the transient settings are read at construction by the compiled path)
-        self.transient_voltage_jump = 2.0  # V
+        self.transient_voltage_jump = ddv.FAST_VOLTAGE_JUMP  # V
         self.transient_refinement = 8
-        self.transient_spool_speed = 0.02  # m/s (2 % of the stroke per ms)
+        self.transient_spool_speed = ddv.FAST_SPOOL_SPEED  # m/s
         if implementation == "compiled":  # the arrays of kernels.sample.step
             self._k_gains = self.electronics.kernel_gains()
             self._k_state = np.zeros(3)  # electronics: last spool measurement, has one, spool command
