@@ -49,8 +49,8 @@ check "~/reset answers success" call_reset
 check "filters restarted (resets counted) and estimating again" probe until /ekf/ddv/estimates \
   --expr "resets >= 1 and abs(coil_resistance_1 - 10.0) < 0.5" --window 5 --timeout 20
 
-stop sim INT; check "sim exits 0 on SIGINT" test "$IT_RC" -eq 0
-stop ekf INT; check "ekf_node exits 0 on SIGINT" test "$IT_RC" -eq 0
+stop sim INT; check "sim exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
+stop ekf INT; check "ekf_node exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
 published=$(grep -Eo 'after [0-9]+ samples' "$IT_TMP/sim.log" | grep -Eo '[0-9]+')
 processed=$(grep -Eo 'stopped after [0-9]+ samples' "$IT_TMP/ekf.log" | grep -Eo '[0-9]+')
 log "sim published ${published:-?}, ekf processed ${processed:-?}"

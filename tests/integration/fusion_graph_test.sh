@@ -36,7 +36,7 @@ graph_down() {  # graph_down CASE: SIGINT to every node at once, exit codes chec
   for n in sim fusion parity ekf; do kill -INT "${IT_PIDS[$n]}" 2>/dev/null; done
   for n in sim fusion parity ekf; do
     stop "$n" INT
-    check "$1: $n exits 0 on SIGINT" test "$IT_RC" -eq 0
+    check "$1: $n exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
   done
 }
 
@@ -67,7 +67,7 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
   check "$name: no other component decided" json "$IT_TMP/$name.json" "list(d['decided']) == ['$comp']"
   graph_down "$name"
   stop rec INT
-  check "$name: recorder exits 0 on SIGINT" test "$IT_RC" -eq 0
+  check "$name: recorder exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
   keep_logs "$name"
   ANALYSE+=("$name:$PARAMS_FILE")
 }

@@ -38,6 +38,9 @@ stop() {  # stop NAME [SIGNAL]: signal, wait up to 15 s; the exit code is left i
   wait "$pid" 2>/dev/null; IT_RC=$?
   unset "IT_PIDS[$name]"
   log "$name exited with code $IT_RC"
+  # a hung middleware teardown is ended by the node's watchdog with its own exit code: said here
+  grep -q "middleware teardown did not finish" "$IT_TMP/$name.log" 2>/dev/null &&
+    log "$name: its teardown hung; its watchdog ended it (where the threads were: its log)"
   if [ "$IT_RC" -ne 0 ]; then  # the test command's output is often all that is kept: say why here
     [ "$IT_RC" -gt 128 ] && log "$name: code $IT_RC is death by signal $((IT_RC - 128)) ($(kill -l $((IT_RC - 128)) 2>/dev/null))"
     log "$name: last lines of its log:"; tail -n 15 "$IT_TMP/$name.log" | sed "s/^/    /" >&2

@@ -70,8 +70,8 @@ check "spool sensor fault: U-independent residual alarms within 50 ms" json "$IT
 check "spool sensor fault: the y_x-independent residual stays silent for 200 ms" json "$IT_TMP/watch.json" \
   "d['delay_ms'].get('nonlinear.yx_independent', 1e9) > 200 and d['delay_ms'].get('primary.yx_independent', 1e9) > 200"
 
-stop sim INT; check "sim exits 0 on SIGINT" test "$IT_RC" -eq 0
-stop parity INT; check "parity_node exits 0 on SIGINT" test "$IT_RC" -eq 0
+stop sim INT; check "sim exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
+stop parity INT; check "parity_node exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
 published=$(grep -Eo 'after [0-9]+ samples' "$IT_TMP/sim.log" | grep -Eo '[0-9]+' | tail -1)
 processed=$(grep -Eo 'stopped after [0-9]+ residual samples' "$IT_TMP/parity.log" | grep -Eo '[0-9]+')
 log "sim published ${published:-?}, parity produced residuals for ${processed:-?} (window: first 4 samples give none)"

@@ -27,7 +27,7 @@ check "sim runs to the end of the scenario" wait_log sim "stopped at t = 7" 60
 stop sim INT
 check "sim exits 0" test "$IT_RC" -eq 0
 stop recorder INT
-check "recorder exits 0 on SIGINT" test "$IT_RC" -eq 0
+check "recorder exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
 check "the bag holds all 7000 measurement frames" \
   bash -c "'$RUN' actuator_sim bag_summary '$BAG' | grep -q 'measurements: 7000 samples'"
 
@@ -59,7 +59,7 @@ check "replayed and offline decisions agree (components, classes, isolation with
   python3 -c "import json, sys; d = json.load(open('$IT_TMP/replayed.json')); $(echo "$same" | sed 's/^/ /' | tr '\n' ';') sys.exit(0 if ok else 1)"
 for n in fusion parity ekf; do
   stop "$n" INT
-  check "$n exits 0 on SIGINT" test "$IT_RC" -eq 0
+  check "$n exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
 done
 
 # replay_node: bad input and SIGINT mid-replay

@@ -44,9 +44,9 @@ check "set coil break coil 4" "$RUN" actuator_sim sim_param set /sim_node fault.
 check "coil 4 current drops to zero" probe until /actuator/measurements --expr "abs(i4) < 0.003" --window 200 --timeout 10
 
 # 6. SIGINT: clean exits; the bag holds every published sample
-stop sim INT; check "sim exits 0 on SIGINT" test "$IT_RC" -eq 0
+stop sim INT; check "sim exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
 published=$(grep -Eo 'after [0-9]+ samples' "$IT_TMP/sim.log" | grep -Eo '[0-9]+')
-stop recorder INT; check "recorder exits 0 on SIGINT" test "$IT_RC" -eq 0
+stop recorder INT; check "recorder exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
 log "recorder: $(tr '\n' ' ' < "$IT_TMP/recorder.log" | grep -o 'bag_recorder: wrote.*')"
 recorded=$(grep -Eo '/actuator/measurements: [0-9]+' "$IT_TMP/recorder.log" | grep -Eo '[0-9]+$')
 log "published $published, recorded $recorded"
@@ -76,8 +76,8 @@ check "recorder 2 is up" wait_log recorder2 "recording to" 30
 # starts once both the recorder and the probe below are matched
 start simfast "$RUN" actuator_sim sim_node --ros-args -p real_time_factor:=0.0 -p wait_for_subscribers:=2
 check "fast mode publishes" probe wait /actuator/measurements --timeout 30
-stop simfast TERM; check "sim exits 0 on SIGTERM" test "$IT_RC" -eq 0
-stop recorder2 TERM; check "recorder 2 exits 0 on SIGTERM" test "$IT_RC" -eq 0
+stop simfast TERM; check "sim exits 0 on SIGTERM (code $IT_RC)" test "$IT_RC" -eq 0
+stop recorder2 TERM; check "recorder 2 exits 0 on SIGTERM (code $IT_RC)" test "$IT_RC" -eq 0
 fast=$(grep -Eo 'after [0-9]+ samples' "$IT_TMP/simfast.log" | grep -Eo '[0-9]+')
 "$RUN" actuator_sim bag_summary --json "$IT_TMP/bag2" > "$IT_TMP/summary2.json"
 check "sqlite3 bag with measurements and /clock" json "$IT_TMP/summary2.json" \

@@ -23,6 +23,8 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
+from . import exit_watchdog
+
 
 def make_executor():
     """The classic SingleThreadedExecutor. (rclpy's experimental EventsExecutor has far less
@@ -129,24 +131,26 @@ def _settle_memory() -> None:
 
 
 def _teardown_watchdog(name: str, rc: int, seconds: float) -> None:
-    """Exit with ``rc`` if destroying the node hangs for ``seconds``.
+    """Exit with ``rc`` if destroying the node (or the interpreter's exit after it) hangs for ``seconds``.
 
-    Fast DDS 2.14 can deadlock while a participant is destroyed and, at the same moment, remote
-    participants leave (the whole graph stopping at once): the main thread busy-waits in
-    ``DomainParticipant::set_listener`` for discovery callbacks that wait for a mutex it holds
-    (seen once, parity_node at 100 % CPU after ``on_stop``). Everything the node had to flush is
-    flushed by then, so exiting is safe.
+    Fast DDS can deadlock while a node's entities or the participant are destroyed and, at the
+    same moment, remote participants leave (the whole graph stopping at once): seen as parity_node
+    at 100 % CPU after ``on_stop``, and as an ekf_node that logged its last line and never exited
+    (:mod:`actuator_sim.exit_watchdog`: why the watchdog cannot be Python). Everything the node had
+    to flush is flushed by then, so exiting is safe. At ``seconds`` faulthandler (no GIL needed)
+    writes where every thread is; half a second later the native timers write the reason and exit.
     """
-    def expire() -> None:
-        time.sleep(seconds)
-        print(f"{name}: middleware teardown did not finish within {seconds:g} s; exiting with {rc}",
-              file=sys.stderr, flush=True)
+    faulthandler.dump_traceback_later(seconds, exit=False)
+    message = f"{name}: middleware teardown did not finish within {seconds:g} s (threads above); exiting with {rc}"
+    if exit_watchdog.arm(seconds + 0.5, rc, message):
+        return
+
+    def expire() -> None:  # no POSIX timers: a Python thread, and faulthandler's exit as the backstop
+        time.sleep(seconds + 0.5)
+        print(message, file=sys.stderr, flush=True)
         os._exit(rc)
 
     threading.Thread(target=expire, daemon=True).start()
-    # the thread above needs the GIL, which a call into the middleware that hangs may hold: then
-    # faulthandler's own thread (no GIL) prints where every thread is and exits with code 1 —
-    # a failed stop that says why, instead of a process the caller must kill
     faulthandler.dump_traceback_later(seconds + 3.0, exit=True)
 
 
