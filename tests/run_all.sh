@@ -30,8 +30,9 @@ echo "== ruff"
 if ruff check --quiet src tests benchmarks; then echo "ruff: clean"
 else status=1; echo "ruff: findings above"; echo "ruff: findings (see above)" >> "$failures"; fi
 
-# The unit tests (one process) run beside the integration tests: the command takes 10.5-11.4 min
-# on a fresh clone instead of 12.6-13.8 (2026-12-17), and the live tests, which assert in sample
+# The unit tests (one process) run beside the integration tests: the command took 10.5-11.4 min
+# on a fresh clone instead of 12.6-13.8 (2026-12-16; 14.2-15.9 min on 2026-12-17, with the DDV
+# filter's numpy reference every sample in the kernel = reference tests), and the live tests, which assert in sample
 # time, run on a busy machine every time (as a node graph on board shares its computer). Their
 # output follows the integration tests'.
 echo "== unit tests (pytest, one process) started beside the integration tests"

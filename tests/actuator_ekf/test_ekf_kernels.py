@@ -1,7 +1,8 @@
 """The compiled EKF (actuator_ekf.kernels) equals the numpy reference of ParameterEKF.
 
-10 s of simulated 1 kHz data per fault class (and healthy), the three filters at the paper's
-cycles (state every sample, covariance and update every 5 / 2 samples), fed to a compiled and a
+10 s of simulated 1 kHz data per fault class (and healthy), the three filters at ekf_node's
+cycles (state every sample; covariance and update every sample for the DDV, every 2 for the
+cylinders; the DDV's pauses through fast transients in the 0.5 s steps), fed to a compiled and a
 numpy filter bank side by side: states (scaled units, order one) and covariances agree to 1e-9
 relative at every estimate frame (50 Hz), and the NIS and health counters are the same. Gating
 changes (a sensor taken out, parameter updates paused) and a non-finite sample are part of the
