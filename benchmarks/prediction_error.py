@@ -31,6 +31,7 @@ PROFILES = {
     "pilot": {"type": "pilot", "amplitude": 0.008, "bandwidth": 2.0, "mean_interval": 0.5},
     "steps 5 mm": {"type": "step", "amplitude": 0.005, "period": 2.0},
     "sweep 8-10 Hz": {"type": "sweep", "amplitude": 0.002, "f0": 8.0, "f1": 10.0},
+    "steps 3 mm every 0.5 s": {"type": "step", "amplitude": 0.003, "period": 0.5},
 }
 PRESSURE_SD = 0.2e5  # Pa: the cylinder filter's measurement sd
 DDV_SD = np.array([1e-3] * 4 + [5e-3] * 4)  # A, V: the DDV filter's measurement sd

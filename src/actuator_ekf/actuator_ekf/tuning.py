@@ -15,10 +15,11 @@ from .estimator import Tuning
 PAPER_UPDATE_EVERY = {"ddv": 5, "cylinder": 2}
 # the cycles ekf_node and the offline analysis run. The DDV filter updates every sample: one
 # implicit-Euler covariance step over 5 ms damps the 170 Hz spool mode in the transition and
-# biases the damping estimate wherever the spool moves fast (healthy runs, 20 s, seed 3: a
-# 5-10 Hz sweep D_vis 39.5 N s/m at 5 ms, 21.6 every sample; 5 mm steps, with the transient
-# pause: up to 105 at 5 ms, 19.6-23.5 every sample; nominal 20). Cost: 22.3 us per sample
-# compiled against 8.3 at 5 ms (benchmarks/ekf_benchmark.py, 2026-12-17)
+# biases the damping estimate wherever the spool moves fast (healthy runs of 20 s, seed 3,
+# nominal 20 N s/m: a 5-10 Hz sweep D_vis median 39.5 at 5 ms, 21.6 every sample; a 5 Hz sine
+# 29.4 / 22.0; `python benchmarks/profile_estimates.py --seconds 20 [--ddv-update-every 5]`).
+# Cost: 21.8-32.2 us per sample compiled against 6.3-7.1 at 5 ms (two runs of
+# `python benchmarks/ekf_benchmark.py --repeats 5`, 2026-12-17)
 UPDATE_EVERY = {"ddv": 1, "cylinder": PAPER_UPDATE_EVERY["cylinder"]}
 
 
@@ -42,11 +43,13 @@ def ddv_tuning() -> Tuning:
         # of the prediction is taken out of D_vis (measured: 10 N s/m with one step, 24 with two,
         # 28 with four, against 20; the simulated plant itself runs two steps per sample)
         state_substeps=2,
-        # a step demand slams the spool with 28 V jumps at 0.38 m/s: far from linear over a sample,
-        # and updating the parameters through it made healthy 5 mm steps estimate D_vis 0-1340
-        # N s/m and F_C 0-390 N (nominal 20 and 5) and decide valve damping; paused for 20 ms
-        # after each such sample: D_vis 19.6-23.5, F_C 4.8-5.1 (20 s, every sample; pilot and
-        # sweep are not paused). Thresholds: the simulator's own for its transient refinement
+        # a step demand slams the spool with 28 V jumps at 0.38 m/s: far from linear over a sample.
+        # Healthy 5 mm steps, 20 s, seed 3 (nominal D_vis 20 N s/m, F_C 5 N): updating the
+        # parameters through it, D_vis 0-0.18 every sample (0-4480 at the paper's 5 ms, with a
+        # valve damping decision); paused for 20 ms after each such sample, 19.9-23.3 and F_C
+        # 4.9-5.1, 5.8 % of the samples paused (pilot, sweep, 5 Hz sine: none). `python
+        # benchmarks/profile_estimates.py --seconds 20 [--transient-hold 0]`. Thresholds: the
+        # simulator's own for its transient refinement
         transient_input_jump=ddv.FAST_VOLTAGE_JUMP, transient_speed=ddv.FAST_SPOOL_SPEED, transient_hold=0.02,
     )
 
