@@ -27,6 +27,8 @@ export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 export FDI_WS="$_fdi_ws"
 # numba's on-disk cache of the compiled kernels (warmed by setup.sh): one place for every tree
 export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$_fdi_ws/.numba_cache}"
+# the nominal parity design, made once per code version (actuator_parity.design_cache)
+export FDI_CACHE_DIR="${FDI_CACHE_DIR:-$_fdi_ws/.design_cache}"
 unset _fdi_ws
 case $_fdi_flags in *u*) set -u ;; esac
 unset _fdi_flags

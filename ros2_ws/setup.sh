@@ -80,6 +80,7 @@ fi
 # numba compiles on first use and caches the machine code; compile now, not at a node's first
 # sample (redone whenever the build changed or the cache is gone)
 export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$WS/.numba_cache}"
+export FDI_CACHE_DIR="${FDI_CACHE_DIR:-$WS/.design_cache}"
 if [ "${SETUP_FORCE:-0}" != 1 ] && [ -d "$NUMBA_CACHE_DIR" ] \
    && [ "$(cat "$STAMPS/kernels" 2>/dev/null)" = "$src_hash" ]; then
   log "compiled kernels up to date ($NUMBA_CACHE_DIR)"

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Fill numba's cache (NUMBA_CACHE_DIR) with every package's compiled kernels.
+"""Fill numba's cache (NUMBA_CACHE_DIR) with every package's compiled kernels, and the design
+cache (FDI_CACHE_DIR) with the nodes' nominal parity design.
 
 Run by setup.sh after each build, so that no node compiles at its first sample (a cold compile
 of all kernels takes tens of seconds; a warm start loads them in well under a second). Each
@@ -27,6 +28,14 @@ def main() -> int:
             continue
         module.warm()
         warmed.append(pkg)
+    # the nominal parity design of the nodes' configuration (actuator_parity.design_cache): made
+    # once per code version, so that no parity_node or fdi_analyze spends 1.5 s on it at its start
+    from actuator_parity.design_cache import nominal_design
+    from actuator_parity.settings import design_options
+    from fdi_fusion.settings import graph_settings
+
+    nominal_design(design_options(graph_settings().parity))
+    warmed.append("parity design")
     print(f"[setup] compiled kernels ready ({', '.join(warmed)}) in {time.perf_counter() - t0:.1f} s",
           file=sys.stderr)
     return 0

@@ -32,8 +32,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
-from filterpy.kalman import ExtendedKalmanFilter
-from scipy.stats import chi2
+from scipy.special import chdtri
 
 from actuator_sim.integrator import GAMMA, ros2_step
 
@@ -163,6 +162,28 @@ class Health:
     reasons: list[str] = field(default_factory=list)
 
 
+class FilterState:
+    """What a filter carries from step to step: the scaled state ``x``, its covariance ``P`` and the
+    last update's innovation ``y`` and inverse innovation covariance ``SI`` -- the attributes of
+    filterpy's ``ExtendedKalmanFilter`` that the lean update and the kernel use, without importing
+    filterpy, whose package imports scipy.stats: 1.5 s of every ekf_node and fusion_node start
+    (2026-12-17). ``update_method="filterpy"`` still uses filterpy's own object."""
+
+    __slots__ = ("P", "SI", "x", "y")
+
+    def __init__(self, n: int, m: int) -> None:
+        self.x = np.zeros(n)
+        self.P = np.eye(n)
+        self.y = np.zeros(m)
+        self.SI = np.zeros((m, m))
+
+
+def _filterpy_ekf(n: int, m: int):
+    from filterpy.kalman import ExtendedKalmanFilter  # only for update_method="filterpy" (see FilterState)
+
+    return ExtendedKalmanFilter(dim_x=n, dim_z=m)
+
+
 class ParameterEKF:
     def __init__(self, model: FilterModel, tuning: Tuning, dt_nominal: float, update_method: str = "lean",
                  implementation: str = "compiled") -> None:
@@ -183,7 +204,7 @@ class ParameterEKF:
         n, m = len(model.state_names), len(model.output_names)
         self.n, self.m, self.nd = n, m, model.n_dyn
         self.scale = np.asarray(model.scale, dtype=float)
-        self.ekf = ExtendedKalmanFilter(dim_x=n, dim_z=m)
+        self.ekf = _filterpy_ekf(n, m) if update_method == "filterpy" else FilterState(n, m)
         self._health = Health()
         # the kernel state (kernels.filter_arrays): also the storage of t_ns, initialized, nis,
         # parameters_enabled, output_valid and (compiled) the counters, in both implementations
@@ -200,7 +221,7 @@ class ParameterEKF:
             (tuning.parameter_sd / np.asarray(model.scale[model.n_dyn:], dtype=float)) ** 2,
             np.diag(tuning.measurement_sd ** 2), nu, tuning.state_substeps, tuning.update_every, tuning.nis_window,
             dt_nominal, tuning.max_gap, tuning.max_step, tuning.t_para,
-            chi2.ppf(1.0 - tuning.nis_alpha, tuning.nis_window * m) / tuning.nis_window, tuning.nis_persist,
+            chdtri(tuning.nis_window * m, tuning.nis_alpha) / tuning.nis_window, tuning.nis_persist,
             tuning.midpoint_inputs,
             (self._fast_inputs, self._fast_state, tuning.transient_input_jump, tuning.transient_speed,
              tuning.transient_hold))
@@ -208,7 +229,7 @@ class ParameterEKF:
         self._valid_slice = slice(int(self._ki[kernels.O_VALID]), int(self._ki[kernels.O_VALID]) + m)
         self.u_prev: np.ndarray | None = None
         self._nis = deque(maxlen=tuning.nis_window)
-        self._nis_limit = chi2.ppf(1.0 - tuning.nis_alpha, tuning.nis_window * m) / tuning.nis_window
+        self._nis_limit = chdtri(tuning.nis_window * m, tuning.nis_alpha) / tuning.nis_window
         self.nis = float("nan")
         self._I = np.eye(n)
         self._Ind = np.eye(model.n_dyn)

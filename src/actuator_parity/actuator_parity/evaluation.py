@@ -14,7 +14,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.signal
 
 
 class RecursiveStatistics:
@@ -40,6 +39,7 @@ class RecursiveStatistics:
 
     def run(self, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Means and variances for a block ``R`` (samples x residuals), continuing the state."""
+        import scipy.signal  # here, not at the top: 1.5 s of every parity_node start, for offline blocks only
         M = np.empty_like(R)
         V = np.empty_like(R)
         for j, lam in enumerate(self.lam):

@@ -10,7 +10,8 @@ from actuator_sim.channels import MEASUREMENT_CHANNELS
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
 
-from .design import Design, design
+from .design import Design
+from .design_cache import nominal_design
 from .evaluation import Threshold
 from .generator import GeneratorOptions, ResidualGenerator
 
@@ -61,5 +62,5 @@ def run_frames(frames: np.ndarray, dt: float, gen: ResidualGenerator) -> Residua
 def simulate_residuals(scenario: dict, thresholds: dict[str, Threshold] | None = None, the_design: Design | None = None,
                        options: GeneratorOptions | None = None) -> ResidualTrace:
     frames, dt = simulate_frames(scenario)
-    gen = ResidualGenerator(the_design or design(), thresholds, options)
+    gen = ResidualGenerator(the_design or nominal_design(), thresholds, options)
     return run_frames(frames, dt, gen)

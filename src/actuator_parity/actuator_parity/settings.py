@@ -13,7 +13,8 @@ from typing import Any
 
 from actuator_sim.param_spec import Param
 
-from .design import FAMILIES, Design, DesignOptions, design
+from .design import FAMILIES, Design, DesignOptions
+from .design_cache import nominal_design
 from .evaluation import Threshold
 from .generator import GeneratorOptions, ResidualGenerator
 from .model_input import ModelInputOptions
@@ -82,7 +83,7 @@ def build(v: dict[str, Any], background: bool = False, initial: Design | None = 
     path = Path(v["thresholds_file"]) if v["thresholds_file"] else default_thresholds_path()
     thresholds, meta = load(path)
     options = design_options(v)
-    gen = ResidualGenerator(initial or design(options=options), {}, GeneratorOptions(
+    gen = ResidualGenerator(initial or nominal_design(options), {}, GeneratorOptions(
         families=tuple(v["families"]), forgetting={f: v[f"{f}.forgetting"] for f in FAMILIES},
         sample_time=1.0 / v["sample_rate"], redesign_threshold=v["redesign_threshold"],
         implementation=implementation))

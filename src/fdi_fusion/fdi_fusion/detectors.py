@@ -17,15 +17,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+# scipy.special, not scipy.stats: the same functions (scipy.stats' norm.isf, chi2.isf and chi2.sf call
+# them) without importing scipy.stats, which took 1.0 s of every fusion_node start (2026-12-17)
 import scipy.optimize
-import scipy.stats
+import scipy.special
 
 
 def normal_quantile(false_alarm_probability: float) -> float:
     """One-sided z with P(N(0,1) > z) = P_fa."""
     if not 0.0 < false_alarm_probability < 0.5:
         raise ValueError(f"false-alarm probability must lie in (0, 0.5), got {false_alarm_probability}")
-    return float(scipy.stats.norm.isf(false_alarm_probability))
+    return float(-scipy.special.ndtri(false_alarm_probability))
 
 
 @dataclass(frozen=True)
@@ -89,7 +91,7 @@ class Cusum:
 def chi_square_limit(window: int, dof: int, false_alarm_probability: float) -> float:
     """Limit of the mean of ``window`` independent NIS values of ``dof`` degrees of freedom."""
     n = window * dof
-    return float(scipy.stats.chi2.isf(false_alarm_probability, n) / window)
+    return float(scipy.special.chdtri(n, false_alarm_probability) / window)
 
 
 def chi_square_median_limit(window: int, dof: int, false_alarm_probability: float) -> float:
@@ -100,7 +102,7 @@ def chi_square_median_limit(window: int, dof: int, false_alarm_probability: floa
     k = window // 2 + 1  # the median exceeds x when at least k of the values do
 
     def excess(x: float) -> float:
-        return float(scipy.stats.binom.sf(k - 1, window, scipy.stats.chi2.sf(x, dof))) - false_alarm_probability
+        return float(scipy.special.bdtrc(k - 1, window, scipy.special.chdtrc(dof, x))) - false_alarm_probability
 
     return float(scipy.optimize.brentq(excess, 1e-9, 1e4 * dof))
 

@@ -28,7 +28,8 @@ from actuator_ekf import settings as ekf_settings
 from actuator_ekf.gating_input import GatingInput
 from actuator_ekf.schedule import EstimateSchedule
 from actuator_parity import settings as parity_settings
-from actuator_parity.design import Design, design
+from actuator_parity.design import Design
+from actuator_parity.design_cache import nominal_design
 from actuator_parity.frames import ParityFrames
 from actuator_parity.generator import Sample
 from actuator_parity.model_input import ModelInput
@@ -49,7 +50,7 @@ def default_settings() -> GraphSettings:
 
 @functools.lru_cache(maxsize=4)
 def _design(sample_rate: float, primary_order: int, set_order: int) -> Design:
-    return design(options=parity_settings.design_options(
+    return nominal_design(parity_settings.design_options(
         {"sample_rate": sample_rate, "design.primary_order": primary_order, "design.set_order": set_order}))
 
 

@@ -19,7 +19,8 @@ import numpy as np
 
 from actuator_sim.parameters import DDV
 
-from ..design import LEVEL_UNITS, PRIMARY, SECONDARY, design
+from ..design import LEVEL_UNITS, PRIMARY, SECONDARY
+from ..design_cache import nominal_design
 from ..evaluation import calibrate
 from ..generator import GeneratorOptions, ResidualGenerator
 from ..offline import ResidualTrace, run_frames, simulate_frames
@@ -53,7 +54,7 @@ def fault_scenario(seed: int = 21) -> tuple[dict, list[tuple[str, float]]]:
 def generator(thresholds=None) -> ResidualGenerator:
     if thresholds is None:
         thresholds, _ = load(default_thresholds_path())
-    return ResidualGenerator(design(), thresholds, GeneratorOptions())
+    return ResidualGenerator(nominal_design(), thresholds, GeneratorOptions())
 
 
 def run(scenario: dict, thresholds=None) -> ResidualTrace:
