@@ -507,16 +507,21 @@ class ParameterEKF:
         J = model.jacobian(x, u) * s / sd[:, None]  # scaled: diag(1/s) J diag(s), nd x n
         Fdd, Fdp = J[:, :nd], J[:, nd:]
         A = inv_small(self._Ind - dt * Fdd)
-        phi = np.zeros((n, n))
-        phi[:nd, :nd] = A
-        phi[:nd, nd:] = dt * (A @ Fdp)
+        G = np.hstack((A, dt * (A @ Fdp)))  # the dynamic rows of Phi; its parameter rows are a I
         a = (1.0 - dt / self.tuning.t_para) if self._updating_parameters else 1.0
-        phi.flat[self._pdiag] = a
         self._Fdd = Fdd
         self._w_stale = True  # a fresh Jacobian: rebuild W for the state steps
         if state:
             self._predict_state(dt, u)
-        P = phi @ self.ekf.P @ phi.T
+        # Phi P Phi^T by blocks: a quarter of the products of the full one for the DDV filter
+        # (7 dynamic states of 21)
+        P0 = self.ekf.P
+        GP = G @ P0
+        P = np.empty((n, n))
+        P[:nd, :nd] = GP @ G.T
+        P[:nd, nd:] = a * GP[:, nd:]
+        P[nd:, :nd] = P[:nd, nd:].T
+        P[nd:, nd:] = a * (a * P0[nd:, nd:])
         P.flat[self._diag[:nd]] += self._qd * dt
         if self._updating_parameters:
             P.flat[self._pdiag] += self._qp * dt

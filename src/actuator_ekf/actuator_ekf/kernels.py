@@ -347,18 +347,27 @@ def _predict(kf: np.ndarray, ki: np.ndarray, wk, xi: np.ndarray, P: np.ndarray, 
     _inverse_into(M, Ai, np.eye(nd))
     np.dot(Ai, Jp, AJp)
     a = (1.0 - dt / kf[F_T_PARA]) if enabled else 1.0
-    for r in range(n):
+    G = phi[:nd]  # the dynamic rows of Phi, [A, T_s A F_dp]; its parameter rows are a I
+    for r in range(nd):
         for c in range(n):
-            if r < nd:
-                phi[r, c] = Ai[r, c] if c < nd else dt * AJp[r, c - nd]
-            else:
-                phi[r, c] = a if r == c else 0.0
+            G[r, c] = Ai[r, c] if c < nd else dt * AJp[r, c - nd]
     fdd[:, :] = Jd
     kf[W_STALE] = 1.0  # a fresh Jacobian: rebuild W for the state steps
     if state:
         _predict_state(kf, ki, wk, xi, u, dt)
-    np.dot(phi, P, T)
-    np.dot(T, phi.T, Pn)
+    # Phi P Phi^T by blocks (ParameterEKF.predict): GP = G P, then [[GP G^T, a GP_p], [a GP_p^T, a^2 P_pp]]
+    GP = T[:nd]
+    np.dot(G, P, GP)
+    np.dot(GP, G.T, M)  # M is free once inverted; BLAS writes contiguous arrays only
+    for r in range(nd):
+        for c in range(nd):
+            Pn[r, c] = M[r, c]
+        for c in range(nd, n):
+            Pn[r, c] = a * GP[r, c]
+            Pn[c, r] = Pn[r, c]
+    for r in range(nd, n):
+        for c in range(nd, n):
+            Pn[r, c] = a * (a * P[r, c])
     for k in range(nd):
         Pn[k, k] += qd[k] * dt
     if enabled:
