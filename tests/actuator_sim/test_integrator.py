@@ -67,17 +67,19 @@ def test_fast_sweep_converges_with_substeps():
 
 
 def test_one_sample_error_through_hard_steps_is_bounded():
-    """Steps saturate the coil voltages (+-28 V): with the refined transient samples each sample's
-    error (restarted from the exact state) stays within 1.5 % of the peak for positions, 2 % for
-    pressures; the spool velocity's initial layer after a voltage jump is the worst (20 %)."""
+    """Steps saturate the coil voltages (+-28 V): with the refined transient samples (and the
+    samples that cross the friction knee, checked at their end) each sample's error (restarted
+    from the exact state) stays within 0.6 % of the peak for positions and pressures; the spool
+    velocity's initial layer after a voltage jump is the worst (15 %)."""
     ref, volts, rsim = trajectory(RadauSimulator, {"type": "step", "amplitude": 3e-3, "period": 0.3}, 0.35)
     sim = Simulator(rsim.scenario)  # the simulator's own integration, from each exact state
     start = np.vstack([plant.equilibrium(sim.base), ref[:-1]])
     err = np.array([sim.advance(start[k], volts[k], sim.params) - ref[k] for k in range(len(ref))])
     rel = np.abs(err).max(axis=0) / np.abs(ref).max(axis=0)
-    # measured (benchmarks/integrator_accuracy.py): flux 2e-3, spool velocity 0.15, spool position
-    # 9e-3, pressures 1.4e-2, ram 9e-3 / 7e-4
-    bound = np.array([5e-3] * 5 + [0.2, 1.5e-2] + [2e-2] * 4 + [1.5e-2, 1.5e-3])
+    # measured (benchmarks/integrator_accuracy.py, 2026-12-17): flux 2.2e-4, spool velocity 0.095,
+    # spool position 2.9e-3, pressures 3.1e-3, ram 4.5e-3 / 5e-4; without the knee check (before
+    # 2026-12-17) flux 2.2e-3, spool position 8.6e-3, pressures 1.4e-2: outside these bounds
+    bound = np.array([1e-3] * 5 + [0.15, 6e-3] + [6e-3] * 4 + [9e-3, 1e-3])
     assert np.all(rel < bound), dict(zip(plant.STATE_NAMES, rel.round(5)))
 
 

@@ -36,6 +36,12 @@ I_PSI_H, I_YDOT, I_Y = 4, 5, 6
 # filter pauses its parameter updates through them (Tuning.transient_hold, docs/ekf.md)
 FAST_VOLTAGE_JUMP = 2.0  # V between two samples
 FAST_SPOOL_SPEED = 0.02  # m/s (2 % of the stroke per ms)
+# A sample over which the spool velocity changed by more than this many friction velocities v_F
+# crossed the friction knee (the arctan's slope falls 5-fold within 2 v_F of rest): a Jacobian
+# taken at the sample's start is wrong for its end. The simulator integrates such a sample again
+# with the fine steps (checked after the normal step: the spool leaving rest after an edge's
+# ringing showed one-sample errors of up to 74 LVDT sd without it, benchmarks/integrator_accuracy.py)
+KNEE_CROSSING = 2.0  # friction velocities
 N_MODEL_PARAMS = DDV.idx("sensor_bias_1")  # parameters entering the state equation
 _TWO_PI = 2.0 / math.pi
 

@@ -26,6 +26,7 @@ from .sensors import SensorModel
 
 _U = slice(MEASUREMENT_INDEX["U1"], MEASUREMENT_INDEX["U1"] + COILS)
 _SPOOL_STROKE = DDV.idx("spool_stroke")
+_FRICTION_VELOCITY = DDV.idx("friction_velocity")
 
 
 class SimulationError(RuntimeError):
@@ -79,7 +80,7 @@ class Simulator:
             self._k_limits = (float(spec.spool_sensor_limit), float(spec.pressure_range[0]),
                               float(spec.pressure_range[1]))
             self._k_transients = np.array([self.transient_voltage_jump, self.transient_spool_speed,
-                                           float(self.transient_refinement)])
+                                           float(self.transient_refinement), ddv.KNEE_CROSSING])
 
     @property
     def t(self) -> float:
@@ -152,17 +153,23 @@ class Simulator:
         Fast transients are integrated with ``transient_refinement`` times more steps and a
         fresh Jacobian per step: a voltage jump (> ``transient_voltage_jump``) excites the fast
         electrical and spool modes, and a fast-moving spool (> ``transient_spool_speed``) or
-        one at its end stops runs through the steep friction knee and the stiff contact.
+        one at its end stops runs through the steep friction knee and the stiff contact. A
+        sample that ends fast, at a stop, or with a spool velocity changed by more than
+        ``ddv.KNEE_CROSSING`` friction velocities (it crossed the knee) is integrated again so.
         """
         jump = float(np.max(np.abs(applied - self._applied_prev)))
         self._applied_prev = applied
         ymax = params.ddv[_SPOOL_STROKE]
         fast = (jump > self.transient_voltage_jump or abs(x[plant.I_SPOOL]) > ymax
                 or abs(x[plant.I_SPOOL - 1]) > self.transient_spool_speed)  # I_SPOOL - 1: spool velocity
-        if fast:
-            return self.integrate(x, applied, params, self.dt, self.scenario.substeps * self.transient_refinement,
-                                  shared_jacobian=False)
-        return self.integrate(x, applied, params, self.dt, self.scenario.substeps)
+        if not fast:
+            x1 = self.integrate(x, applied, params, self.dt, self.scenario.substeps)
+            speed, knee = abs(x1[plant.I_SPOOL - 1]), ddv.KNEE_CROSSING * params.ddv[_FRICTION_VELOCITY]
+            if (speed <= self.transient_spool_speed and abs(x1[plant.I_SPOOL]) <= ymax
+                    and abs(x1[plant.I_SPOOL - 1] - x[plant.I_SPOOL - 1]) <= knee):
+                return x1
+        return self.integrate(x, applied, params, self.dt, self.scenario.substeps * self.transient_refinement,
+                              shared_jacobian=False)
 
     def integrate(self, x: np.ndarray, voltages: np.ndarray, params: plant.PlantParameters,
                   dt: float, substeps: int, shared_jacobian: bool = True) -> np.ndarray:

@@ -23,8 +23,9 @@ U0, I0, YS0, PA1, PS1, X_RAM, V_RAM, X_CMD = 0, 4, 8, 12, 16, 20, 21, 22
 RAM_GAIN, CMD_LIMIT, SPOOL_GAIN, RATE_GAIN, VOLTAGE_LIMIT, NOMINAL_SCALE, FF_GAIN, DT = range(8)
 # electronics state vector (Electronics.state)
 Y_PREV, HAS_PREV, SPOOL_COMMAND = range(3)
-# transient settings (Simulator.kernel_transients): voltage jump (V), spool speed (m/s), refinement
-JUMP, SPEED, REFINE = range(3)
+# transient settings (Simulator._k_transients): voltage jump (V), spool speed (m/s), refinement,
+# knee crossing (friction velocities: ddv.KNEE_CROSSING)
+JUMP, SPEED, REFINE, KNEE = range(4)
 
 
 @njit(cache=True)
@@ -80,8 +81,12 @@ def step(x: np.ndarray, m: np.ndarray, noise: np.ndarray, demand: float, current
         applied[j] = u + coil_voltage[j]
         jump = max(jump, abs(applied[j] - applied_prev[j]))
         applied_prev[j] = applied[j]
-    fast = jump > transients[JUMP] or abs(x[I_SPOOL]) > p_ddv[ddv_k.YMAX] or abs(x[I_SPOOL - 1]) > transients[SPEED]
-    if fast:
-        return integrate(x, applied, dt, substeps * int(transients[REFINE]), False, p_ddv, p_cyl1, p_cyl2, p_ram,
-                         supply, ret)
-    return integrate(x, applied, dt, substeps, True, p_ddv, p_cyl1, p_cyl2, p_ram, supply, ret)
+    ymax = p_ddv[ddv_k.YMAX]
+    fast = jump > transients[JUMP] or abs(x[I_SPOOL]) > ymax or abs(x[I_SPOOL - 1]) > transients[SPEED]
+    if not fast:  # checked again at the sample's end (Simulator.advance)
+        x1 = integrate(x, applied, dt, substeps, True, p_ddv, p_cyl1, p_cyl2, p_ram, supply, ret)
+        if (abs(x1[I_SPOOL - 1]) <= transients[SPEED] and abs(x1[I_SPOOL]) <= ymax
+                and abs(x1[I_SPOOL - 1] - x[I_SPOOL - 1]) <= transients[KNEE] * p_ddv[ddv_k.VF]):
+            return x1
+    return integrate(x, applied, dt, substeps * int(transients[REFINE]), False, p_ddv, p_cyl1, p_cyl2, p_ram,
+                     supply, ret)
