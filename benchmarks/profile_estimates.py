@@ -7,12 +7,14 @@ and window NIS, of the DDV filter's damping and friction and window NIS, and the
 false: nothing is faulty), and the share of samples where the DDV filter's parameter updates
 paused for a fast transient. ``--held-inputs`` runs the cylinder filters with their inputs held
 over each sample (``Tuning.midpoint_inputs`` off: the filters before 2026-12-17);
-``--ddv-update-every 5 --transient-hold 0`` runs the DDV filter as it was before 2026-12-17 (the
-paper's 5 ms cycle, no pause); ``--transient-jump`` / ``--transient-speed`` try other pause
-thresholds.
+``--ddv-update-every 5 --transient-refinement 1`` runs the DDV filter as it was before 2026-12-17
+(the paper's 5 ms cycle, no refined fast samples, no pause); ``--transient-refinement 1
+--transient-hold 0.02`` as it was in the middle of that day (every sample, paused through fast
+transients); ``--transient-jump`` / ``--transient-speed`` try other thresholds of the fast
+samples. The simulator is today's in every case (its end-of-sample check of 2026-12-17 included).
 
     python benchmarks/profile_estimates.py [--seconds 30] [--held-inputs] [--ddv-update-every N]
-        [--transient-hold S] [--transient-jump V] [--transient-speed M_PER_S]
+        [--transient-refinement N] [--transient-hold S] [--transient-jump V] [--transient-speed M_PER_S]
 """
 
 from __future__ import annotations
@@ -74,6 +76,8 @@ def main() -> int:
                     help="DDV covariance step and update every N samples (the paper: 5)")
     ap.add_argument("--transient-hold", type=float, default=tuning.ddv_tuning().transient_hold,
                     help="s the DDV parameter updates pause after a fast transient (0: never)")
+    ap.add_argument("--transient-refinement", type=int, default=tuning.ddv_tuning().transient_refinement,
+                    help="finer state steps through a fast sample, times the normal ones (1: none)")
     ap.add_argument("--transient-jump", type=float, default=tuning.ddv_tuning().transient_input_jump,
                     help="coil voltage jump (V) that marks a fast transient")
     ap.add_argument("--transient-speed", type=float, default=tuning.ddv_tuning().transient_speed,
@@ -83,14 +87,15 @@ def main() -> int:
         held = dataclasses.replace(tuning.cylinder_tuning(), midpoint_inputs=False)
         ekf_settings.cylinder_tuning = lambda: held  # the settings build the tunings from this function
     thresholds = dataclasses.replace(tuning.ddv_tuning(), transient_input_jump=a.transient_jump,
-                                     transient_speed=a.transient_speed)
+                                     transient_speed=a.transient_speed, transient_refinement=a.transient_refinement)
     ekf_settings.ddv_tuning = lambda: thresholds
     ekf = {"ddv.update_every": a.ddv_update_every, "ddv.transient_hold": a.transient_hold}
     leak0 = float(CYLINDER.default()[CYLINDER.idx("inner_leakage")])
     limit = Evidence().nis_limit  # the fusion stage's window NIS tests
     d0 = DDV.default()
     inputs = "held" if a.held_inputs else "mean of the sample"
-    print(f"DDV filter: update every {a.ddv_update_every}, pause {a.transient_hold:g} s after a jump > "
+    print(f"DDV filter: update every {a.ddv_update_every}, fast samples refined x{a.transient_refinement}, "
+          f"pause {a.transient_hold:g} s after a jump > "
           f"{a.transient_jump:g} V or a spool speed > {a.transient_speed:g} m/s")
     print(f"healthy runs of {a.seconds:g} s, seed 3; cylinder inputs {inputs}; ranges after 5 s (nominal damping "
           f"{d0[DDV.idx('viscous_damping')]:g} N s/m, friction {d0[DDV.idx('coulomb_friction')]:g} N; "

@@ -34,7 +34,7 @@ from typing import ClassVar
 import numpy as np
 from scipy.special import chdtri
 
-from actuator_sim.integrator import GAMMA, ros2_step
+from actuator_sim.integrator import GAMMA, ros2_integrate, ros2_step
 
 from . import kernels
 
@@ -65,6 +65,11 @@ class FilterModel:
     # ``fast_inputs`` inputs, the magnitude of the dynamic state ``fast_state`` (-1: none)
     fast_inputs: ClassVar[int] = 0
     fast_state: ClassVar[int] = -1
+    # Tuning.transient_refinement: the position state checked against ``stroke`` (-1: none) and the
+    # speed change that crosses the friction knee
+    fast_position: ClassVar[int] = -1
+    knee_speed_change: float = math.inf
+    stroke: float = math.inf
 
     def derivatives(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:  # dx_dyn/dt
         raise NotImplementedError
@@ -116,6 +121,12 @@ class Tuning:
     transient_input_jump: float = math.inf
     transient_speed: float = math.inf
     transient_hold: float = 0.0
+    # the state steps through a fast sample refined as the simulator's (Simulator.advance): this
+    # many times ``state_substeps`` steps with a fresh Jacobian each, when one of ``fast_inputs``
+    # jumped before the sample, or ``fast_state`` is faster than ``transient_speed`` or the
+    # model's ``fast_position`` beyond its ``stroke`` at the sample's start or end, or the speed
+    # changed by more than the model's ``knee_speed_change`` over it; 1: never
+    transient_refinement: int = 1
 
 
 class Excitation:
@@ -159,6 +170,7 @@ class Health:
     last_reset_reason: str = ""
     nis_window_mean: float = float("nan")
     transient_samples: int = 0  # samples with parameter updates paused by a fast transient
+    refined_samples: int = 0  # samples whose state steps were refined (Tuning.transient_refinement)
     reasons: list[str] = field(default_factory=list)
 
 
@@ -224,7 +236,7 @@ class ParameterEKF:
             chdtri(tuning.nis_window * m, tuning.nis_alpha) / tuning.nis_window, tuning.nis_persist,
             tuning.midpoint_inputs,
             (self._fast_inputs, self._fast_state, tuning.transient_input_jump, tuning.transient_speed,
-             tuning.transient_hold))
+             tuning.transient_hold), self._refinement(model, tuning))
         self._u_slice = slice(int(self._ki[kernels.O_UPREV]), int(self._ki[kernels.O_UPREV]) + nu)
         self._valid_slice = slice(int(self._ki[kernels.O_VALID]), int(self._ki[kernels.O_VALID]) + m)
         self.u_prev: np.ndarray | None = None
@@ -250,6 +262,16 @@ class ParameterEKF:
         if self.compiled:  # the kernel's arrays: 1-D float64 state (filterpy starts with an (n, 1) x)
             self.ekf.x = np.zeros(n)
             self.ekf.P = np.eye(n)
+
+    @staticmethod
+    def _refinement(model: FilterModel, tuning: Tuning) -> tuple[int, int, float, float]:
+        """kernels.filter_arrays' refinement: (factor, position state, knee speed change, stroke)."""
+        if tuning.transient_refinement <= 1 or getattr(model, "fast_position", -1) < 0:
+            return kernels.NO_REFINEMENT
+        if tuning.transient_refinement > 64:
+            raise ValueError(f"transient_refinement: 1..64, got {tuning.transient_refinement}")
+        return (int(tuning.transient_refinement), int(model.fast_position), float(model.knee_speed_change),
+                float(model.stroke))
 
     # -- state shared with the kernel (kernels.filter_arrays) ------------------------------------
     @property
@@ -307,6 +329,7 @@ class ParameterEKF:
         """Counters and reset reasons (compiled: the kernel's counters copied in when read)."""
         h = self._health
         h.transient_samples = int(self._ki[kernels.I_FAST_SAMPLES])
+        h.refined_samples = int(self._ki[kernels.I_REFINED_SAMPLES])
         if self.compiled:
             ki = self._ki
             h.accepted, h.rejected_nonfinite = int(ki[kernels.I_ACCEPTED]), int(ki[kernels.I_REJECTED])
@@ -339,7 +362,7 @@ class ParameterEKF:
             ki, kf = self._ki, self._kf
             ki[kernels.I_COUNT] = ki[kernels.I_HEAD] = ki[kernels.I_LEN] = ki[kernels.I_HAS_OVER] = 0
             kf[kernels.F_PENDING] = kf[kernels.F_NIS_SUM] = kf[kernels.W_VALID] = 0.0
-        self._ki[kernels.I_HAS_FAST] = self._ki[kernels.I_FAST_NOW] = 0  # (both implementations)
+        self._ki[kernels.I_HAS_FAST] = self._ki[kernels.I_FAST_NOW] = self._ki[kernels.I_JUMPED] = 0  # (both)
         if x is not None:
             self._start(x)
 
@@ -396,12 +419,14 @@ class ParameterEKF:
         steps = max(1, math.ceil(dt / self.tuning.max_step - 1e-9))
         self._count += 1
         self._transient(stamp_ns, u)
+        jumped = self._input_jumped(u)  # for the next sample's prediction (kernels.input_jumped)
         up = 0.5 * (self.u_prev + u) if self.tuning.midpoint_inputs else self.u_prev
         if self._count % self.tuning.update_every and self._w_inv is not None:
             # between update cycles: the state follows the inputs, P waits for the cycle
             for _ in range(steps):
                 self._predict_state(dt / steps, up)
             self._pending += dt
+            self._ki[kernels.I_JUMPED] = jumped
         else:
             total = self._pending + dt
             self._pending = 0.0
@@ -412,11 +437,17 @@ class ParameterEKF:
             else:
                 for _ in range(steps):
                     self.predict(dt / steps, up)
+            # set before the check, as the kernel does before Python resets a diverged filter
+            self._ki[kernels.I_JUMPED] = jumped
             self.update(z)
             self._check()
         self.t_ns, self.u_prev = stamp_ns, u.copy()
         h.accepted += 1
         return True
+
+    def _input_jumped(self, u: np.ndarray) -> bool:
+        k = self._fast_inputs
+        return bool(np.any(np.abs(u[:k] - self.u_prev[:k]) > self.tuning.transient_input_jump))
 
     def _finish(self, code: int, stamp_ns: int, z: np.ndarray, u: np.ndarray) -> bool:
         """What :func:`kernels.step` leaves to Python, as :meth:`step`'s numpy branches do it."""
@@ -448,8 +479,8 @@ class ParameterEKF:
         t, ki = self.tuning, self._ki
         if t.transient_hold <= 0.0:
             return
-        k, s = self._fast_inputs, self._fast_state
-        fast = bool(np.any(np.abs(u[:k] - self.u_prev[:k]) > t.transient_input_jump))
+        s = self._fast_state
+        fast = self._input_jumped(u)
         if s >= 0 and abs(self.ekf.x[s] * self.scale[s]) > t.transient_speed:
             fast = True
         if fast:
@@ -471,7 +502,10 @@ class ParameterEKF:
 
     def _predict_state(self, dt: float, u: np.ndarray) -> None:
         """ROS2 step of the dynamic states only, with the W matrix of the last full prediction
-        (ROS2 keeps order two with any W), rebuilt if the step size changed."""
+        (ROS2 keeps order two with any W), rebuilt if the step size changed. A fast sample
+        (Tuning.transient_refinement) again from its start with finer steps and a fresh Jacobian
+        each, as the simulator integrates it: one Jacobian from a sample's start is wrong across a
+        28 V jump or the friction knee (the prediction of the spool speed 7x too small)."""
         s, nd = self.scale, self.nd
         if self._w_inv is None or abs(dt - self._w_dt) > 1e-12 or self._w_stale:
             self._w_stale = False
@@ -485,11 +519,33 @@ class ParameterEKF:
             work[:nd] = xd * sd
             return model.derivatives(work, u_) / sd
 
-        xi = self.ekf.x.copy()
-        h = dt / self.state_substeps
-        for _ in range(self.state_substeps):
-            xi[:nd] = ros2_step(xi[:nd], h, f, self._w_inv)
+        x0 = self.ekf.x
+        refine = self.tuning.transient_refinement if self._refinement(model, self.tuning)[0] > 1 else 1
+        fast = refine > 1 and (bool(self._ki[kernels.I_JUMPED]) or self._fast_at(x0))
+        xi = x0.copy()
+        if not fast:
+            h = dt / self.state_substeps
+            for _ in range(self.state_substeps):
+                xi[:nd] = ros2_step(xi[:nd], h, f, self._w_inv)
+            v = self._fast_state
+            if refine <= 1 or not (self._fast_at(xi) or abs(xi[v] - x0[v]) * s[v] > model.knee_speed_change):
+                self.ekf.x = xi
+                return
+            xi = x0.copy()
+
+        def jacobian(xd):
+            work[:nd] = xd * sd
+            return model.jacobian(work, u_)[:, :nd] * sd / sd[:, None]
+
+        xi[:nd] = ros2_integrate(xi[:nd], dt, self.state_substeps * refine, f, jacobian, shared_jacobian=False)
+        self._ki[kernels.I_REFINED_SAMPLES] += 1
         self.ekf.x = xi
+
+    def _fast_at(self, xi: np.ndarray) -> bool:
+        """kernels._fast_at: the checked speed above the limit or the position beyond the stroke."""
+        v, q = self._fast_state, self.model.fast_position
+        return bool(abs(xi[v] * self.scale[v]) > self.tuning.transient_speed
+                    or abs(xi[q] * self.scale[q]) > self.model.stroke)
 
     def predict(self, dt: float, u: np.ndarray, state: bool = True) -> None:
         """Eq. 6-9: implicit-Euler transition for P, random-walk parameters with limited variance.

@@ -62,17 +62,20 @@ ACCEPTED_CODES = (OK, START, GAP, DIVERGED, UNHEALTHY)  # step returns True
 
 # ---- layout of a filter's ``kf`` (float64) ---------------------------------------------------
 (F_DT_NOMINAL, F_MAX_GAP, F_MAX_STEP, F_T_PARA, F_NIS_LIMIT, F_NIS_PERSIST, F_PENDING, F_NIS, F_NIS_SUM,
- F_NIS_MEAN, W_DT, W_STALE, W_VALID, F_FAST_JUMP, F_FAST_SPEED, F_FAST_HOLD) = range(16)
-F_HEADER = 16
+ F_NIS_MEAN, W_DT, W_STALE, W_VALID, F_FAST_JUMP, F_FAST_SPEED, F_FAST_HOLD, F_KNEE, F_STROKE) = range(18)
+F_HEADER = 18
 # ---- layout of a filter's ``ki`` (int64) -----------------------------------------------------
 (I_KIND, I_ND, I_N, I_M, I_NU, I_NNOM, I_SUBSTEPS, I_EVERY, I_WINDOW,
  I_T_NS, I_HAS_T, I_COUNT, I_INIT, I_OVER_SINCE, I_HAS_OVER, I_HEAD, I_LEN, I_PARAMS,
  I_ACCEPTED, I_REJECTED, I_DROPPED, I_GAPS, I_MIDPOINT,
  I_FAST_INPUTS, I_FAST_STATE, I_FAST_UNTIL, I_HAS_FAST, I_FAST_NOW, I_FAST_SAMPLES,
+ I_REFINE, I_FAST_POSITION, I_JUMPED, I_REFINED_SAMPLES,
  O_SCALE, O_NOMINAL, O_LOW, O_HIGH, O_QD, O_QP, O_R, O_RING, O_UPREV, O_FDD, O_W, O_WS, O_EST, O_VALID,
- O_ROWS) = range(44)
-I_HEADER = 44
+ O_ROWS) = range(48)
+I_HEADER = 48
 OFF = (0, -1, 0.0, 0.0, 0.0)  # filter_arrays' transient: no input, no state checked, no hold
+# filter_arrays' refinement: (factor, position state, knee speed change m/s, stroke m); factor 1: off
+NO_REFINEMENT = (1, -1, 0.0, 0.0)
 
 
 def _workspace_size(n: int, nd: int, m: int, nnom: int) -> int:
@@ -89,11 +92,13 @@ def filter_arrays(kind: int, scale: np.ndarray, nominal: np.ndarray, est: np.nda
                   update_every: int, nis_window: int, dt_nominal: float, max_gap: float, max_step: float,
                   t_para: float, nis_limit: float, nis_persist: float,
                   midpoint_inputs: bool = False, transient: tuple[int, int, float, float, float] = OFF,
-                  ) -> tuple[np.ndarray, np.ndarray]:
+                  refinement: tuple[int, int, float, float] = NO_REFINEMENT) -> tuple[np.ndarray, np.ndarray]:
     """The kernel state ``(kf, ki)`` of one filter: not initialized, no stamp, outputs valid,
     parameter updates on. ``midpoint_inputs``: Tuning.midpoint_inputs. ``transient``: (the
     leading inputs whose jump is checked, the dynamic state whose speed is, the jump limit, the
-    speed limit, the hold in s; a hold of 0: off): :func:`_transient`."""
+    speed limit, the hold in s; a hold of 0: off): :func:`_transient`. ``refinement``: (the
+    factor of finer state steps through a fast sample, the position state, the speed change that
+    crosses the friction knee, the end-stop position): :func:`_predict_state`."""
     n, nd, m, nnom = scale.size, qd.size, R.shape[0], nominal.size
     sizes = [(O_SCALE, n), (O_NOMINAL, nnom), (O_LOW, n - nd), (O_HIGH, n - nd), (O_QD, nd), (O_QP, n - nd),
              (O_R, m * m), (O_RING, nis_window), (O_UPREV, nu), (O_FDD, nd * nd), (O_W, nd * nd),
@@ -114,6 +119,8 @@ def filter_arrays(kind: int, scale: np.ndarray, nominal: np.ndarray, est: np.nda
     ki[I_MIDPOINT] = int(midpoint_inputs)
     ki[I_FAST_INPUTS], ki[I_FAST_STATE] = transient[0], transient[1]
     kf[F_FAST_JUMP], kf[F_FAST_SPEED], kf[F_FAST_HOLD] = transient[2], transient[3], transient[4]
+    ki[I_REFINE], ki[I_FAST_POSITION] = refinement[0], refinement[1]
+    kf[F_KNEE], kf[F_STROKE] = refinement[2], refinement[3]
     ki[O_EST], ki[O_VALID], ki[O_ROWS] = I_HEADER, I_HEADER + n - nd, I_HEADER + n - nd + m
     ki[I_HEADER:I_HEADER + n - nd] = est
     ki[ki[O_VALID]:ki[O_VALID] + m] = 1
@@ -273,8 +280,39 @@ def _clamp(xi: np.ndarray, scale: np.ndarray, low: np.ndarray, high: np.ndarray,
 
 
 @njit(cache=True)
+def _ros2_step(kind: int, xd: np.ndarray, h: float, w_inv: np.ndarray, scale: np.ndarray, work: np.ndarray,
+               u: np.ndarray, p: np.ndarray, f: np.ndarray, g: np.ndarray, k1: np.ndarray, k2: np.ndarray) -> None:
+    """One ROS2 step of the scaled dynamic states ``xd`` (actuator_sim.integrator.ros2_step)."""
+    nd = xd.size
+    c1, c2 = 1.5 * h, 0.5 * h
+    for k in range(nd):
+        work[k] = xd[k] * scale[k]
+    _derivatives(kind, work, u, p, f)
+    for k in range(nd):
+        g[k] = f[k] / scale[k]
+    np.dot(w_inv, g, k1)
+    for k in range(nd):
+        work[k] = (xd[k] + h * k1[k]) * scale[k]
+    _derivatives(kind, work, u, p, f)
+    for k in range(nd):
+        g[k] = f[k] / scale[k] - 2.0 * k1[k]
+    np.dot(w_inv, g, k2)
+    for k in range(nd):
+        xd[k] = xd[k] + c1 * k1[k] + c2 * k2[k]
+
+
+@njit(cache=True)
+def _fast_at(kf: np.ndarray, ki: np.ndarray, scale: np.ndarray, x: np.ndarray) -> bool:
+    """The checked state fast or at an end stop (Simulator.advance's test at a sample's start)."""
+    s, q = ki[I_FAST_STATE], ki[I_FAST_POSITION]
+    return abs(x[s] * scale[s]) > kf[F_FAST_SPEED] or abs(x[q] * scale[q]) > kf[F_STROKE]
+
+
+@njit(cache=True)
 def _predict_state(kf: np.ndarray, ki: np.ndarray, wk, xi: np.ndarray, u: np.ndarray, dt: float) -> None:
-    """ROS2 steps of the dynamic states (ParameterEKF._predict_state), W rebuilt when stale."""
+    """ROS2 steps of the dynamic states (ParameterEKF._predict_state), W rebuilt when stale; a
+    fast sample (an input jump before it, the spool fast or at a stop at its start or its end, or
+    across the friction knee) again with ``ki[I_REFINE]`` times the steps, a fresh Jacobian each."""
     nd, n, substeps, kind = ki[I_ND], ki[I_N], ki[I_SUBSTEPS], ki[I_KIND]
     scale = kf[ki[O_SCALE]:ki[O_SCALE] + n]
     nominal = kf[ki[O_NOMINAL]:ki[O_NOMINAL] + ki[I_NNOM]]
@@ -293,25 +331,35 @@ def _predict_state(kf: np.ndarray, ki: np.ndarray, wk, xi: np.ndarray, u: np.nda
     for k in range(n):
         work[k] = xi[k] * scale[k]
     _params_into(p, nominal, est, work, nd)
-    h = dt / substeps
-    c1, c2 = 1.5 * h, 0.5 * h
+    refine = ki[I_REFINE]
+    fast = refine > 1 and (ki[I_JUMPED] != 0 or _fast_at(kf, ki, scale, xi))
     for k in range(nd):
         xd[k] = xi[k]
-    for _ in range(substeps):
+    if not fast:
+        for _ in range(substeps):
+            _ros2_step(kind, xd, dt / substeps, w_inv, scale, work, u, p, f, g, k1, k2)
+        s = ki[I_FAST_STATE]
+        if refine <= 1 or not (_fast_at(kf, ki, scale, xd) or abs(xd[s] - xi[s]) * scale[s] > kf[F_KNEE]):
+            for k in range(nd):
+                xi[k] = xd[k]
+            return
+        for k in range(nd):  # again from the sample's start, refined
+            xd[k] = xi[k]
+    # refined: the Jacobian, M and Ai of the covariance step are free here (consumed before)
+    Jd, Jp, M, Ai, col, ws = wk[2], wk[3], wk[4], wk[5], wk[7], wk[21]
+    steps = substeps * refine
+    h = dt / steps
+    eye = np.eye(nd)
+    for _ in range(steps):
         for k in range(nd):
             work[k] = xd[k] * scale[k]
-        _derivatives(kind, work, u, p, f)
-        for k in range(nd):
-            g[k] = f[k] / scale[k]
-        np.dot(w_inv, g, k1)
-        for k in range(nd):
-            work[k] = (xd[k] + h * k1[k]) * scale[k]
-        _derivatives(kind, work, u, p, f)
-        for k in range(nd):
-            g[k] = f[k] / scale[k] - 2.0 * k1[k]
-        np.dot(w_inv, g, k2)
-        for k in range(nd):
-            xd[k] = xd[k] + c1 * k1[k] + c2 * k2[k]
+        _jacobian_into(kind, work, u, p, est, Jd, Jp, col, ws[wk[23][14]:])
+        for r in range(nd):
+            for q in range(nd):
+                M[r, q] = (1.0 if r == q else 0.0) - GAMMA * h * (Jd[r, q] * scale[q] / scale[r])
+        _inverse_into(M, Ai, eye)
+        _ros2_step(kind, xd, h, Ai, scale, work, u, p, f, g, k1, k2)
+    ki[I_REFINED_SAMPLES] += 1
     for k in range(nd):
         xi[k] = xd[k]
 
@@ -539,6 +587,7 @@ def step(kf: np.ndarray, ki: np.ndarray, xi: np.ndarray, P: np.ndarray, stamp_ns
     nu = ki[I_NU]
     u_prev = kf[ki[O_UPREV]:ki[O_UPREV] + nu]
     _transient(kf, ki, xi, u_prev, u, stamp_ns)
+    jumped = input_jumped(kf, ki, u_prev, u)  # for the next sample's prediction (held from this one)
     if ki[I_MIDPOINT] != 0:  # the mean of the sample's two inputs (in place: u_prev becomes u below)
         for j in range(nu):
             u_prev[j] = 0.5 * (u_prev[j] + u[j])
@@ -550,8 +599,18 @@ def step(kf: np.ndarray, ki: np.ndarray, xi: np.ndarray, P: np.ndarray, stamp_ns
         code = _check(kf, ki, xi, P)
     ki[I_T_NS], ki[I_HAS_T] = stamp_ns, 1
     u_prev[:] = u
+    ki[I_JUMPED] = 1 if jumped else 0
     ki[I_ACCEPTED] += 1
     return code
+
+
+@njit(cache=True)
+def input_jumped(kf: np.ndarray, ki: np.ndarray, u_prev: np.ndarray, u: np.ndarray) -> bool:
+    """A checked input (the coil voltages) jumped by more than the jump limit between two samples."""
+    for j in range(ki[I_FAST_INPUTS]):
+        if abs(u[j] - u_prev[j]) > kf[F_FAST_JUMP]:
+            return True
+    return False
 
 
 @njit(cache=True)
@@ -563,10 +622,7 @@ def _transient(kf: np.ndarray, ki: np.ndarray, xi: np.ndarray, u_prev: np.ndarra
     hold = kf[F_FAST_HOLD]
     if hold <= 0.0:
         return
-    fast = False
-    for j in range(ki[I_FAST_INPUTS]):
-        if abs(u[j] - u_prev[j]) > kf[F_FAST_JUMP]:
-            fast = True
+    fast = input_jumped(kf, ki, u_prev, u)
     s = ki[I_FAST_STATE]
     if s >= 0 and abs(xi[s] * kf[ki[O_SCALE] + s]) > kf[F_FAST_SPEED]:
         fast = True

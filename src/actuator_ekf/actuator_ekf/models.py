@@ -30,6 +30,7 @@ class DdvFilterModel(FilterModel):
     kernel_kind = kernels.DDV
     fast_inputs = COILS  # the coil voltages' jumps, the spool speed (actuator_sim.ddv.FAST_*)
     fast_state = ddv.I_YDOT
+    fast_position = ddv.I_Y  # and the spool position, against the end stops (Tuning.transient_refinement)
 
     def __init__(self, nominal: np.ndarray | None = None) -> None:
         self.nominal = DDV.default() if nominal is None else np.asarray(nominal, dtype=float).copy()
@@ -40,6 +41,9 @@ class DdvFilterModel(FilterModel):
             state_names=ddv.STATE_NAMES + DDV_ESTIMATED, n_dyn=ddv.N_STATES,
             scale=np.concatenate(([0.01] * 5, [0.01, 1e-4], scale_p)), output_names=ddv.OUTPUT_NAMES)
         self._p = self.nominal.copy()
+        # the simulator's tests of a fast sample (actuator_sim.ddv.KNEE_CROSSING, the end stops)
+        self.knee_speed_change = ddv.KNEE_CROSSING * float(self.nominal[DDV.idx("friction_velocity")])
+        self.stroke = float(self.nominal[DDV.idx("spool_stroke")])
         self.low = DDV.low[self.est]
         self.high = DDV.high[self.est]
 

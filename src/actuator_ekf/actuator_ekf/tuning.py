@@ -50,7 +50,15 @@ def ddv_tuning() -> Tuning:
         # 4.9-5.1, 5.8 % of the samples paused (pilot, sweep, 5 Hz sine: none). `python
         # benchmarks/profile_estimates.py --seconds 20 [--transient-hold 0]`. Thresholds: the
         # simulator's own for its transient refinement
-        transient_input_jump=ddv.FAST_VOLTAGE_JUMP, transient_speed=ddv.FAST_SPOOL_SPEED, transient_hold=0.02,
+        # The pause is off since the state steps through those samples are refined as the
+        # simulator's (below): it was a remedy for the prediction, not for the updates. With one
+        # Jacobian from the sample's start, the spool speed 1 ms after a 28 V jump came out
+        # -0.019 m/s instead of -0.133 (NIS 11660); refined, the updates through the transients
+        # are what identifies D_vis. 20 s of healthy steps, seed 3, after 3 s, refined, no pause /
+        # paused 20 ms: 5 mm D_vis 19.4-22.1 / 19.2-22.5, 2 mm 19.4-20.8 / 22.2-25.9, 3 mm every
+        # 0.5 s 19.4-21.0 / 0-70.6 with 5 resets (`python benchmarks/transient_consistency.py`)
+        transient_input_jump=ddv.FAST_VOLTAGE_JUMP, transient_speed=ddv.FAST_SPOOL_SPEED, transient_hold=0.0,
+        transient_refinement=ddv.TRANSIENT_REFINEMENT,
     )
 
 

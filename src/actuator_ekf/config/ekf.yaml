@@ -14,7 +14,7 @@
     ddv.initial_sd: [0.001, 0.001, 0.001, 0.001, 0.001, 0.01, 2.0e-05, 1.0, 1.0, 1.0, 1.0, 2.0, 20.0, 0.1, 0.1, 0.1, 0.1, 500.0, 500.0, 500.0, 500.0]  # Initial sd per state (P0)
     ddv.t_para: 30.0  # T_para of eq. 8-9 (s): how long missing excitation is tolerated
     ddv.update_every: 1  # Covariance step and measurement update every N samples (state: every sample)
-    ddv.transient_hold: 0.02  # DDV parameter updates pause this long (s) after a fast transient: a coil voltage jumping by more than 2 V between samples, the spool faster than 0.02 m/s (0 = never)
+    ddv.transient_hold: 0.0  # DDV parameter updates pause this long (s) after a fast transient: a coil voltage jumping by more than 2 V between samples, the spool faster than 0.02 m/s (0 = never: the default since the filter integrates such samples as finely as the simulator, docs/ekf.md)
     cylinder.process_sd: [200000.0, 200000.0]  # Process noise sd per dynamic state (per sqrt(s))
     cylinder.parameter_sd: [3.0e-13, 0.0001, 1.0e+06, 1.0e-07, 1.0e-07, 1.0e-07, 1.0e-07]  # Random-walk sd per parameter (per sqrt(s)), eq. 7
     cylinder.measurement_sd: [20000.0, 20000.0]  # Measurement noise sd per output

@@ -42,6 +42,7 @@ FAST_SPOOL_SPEED = 0.02  # m/s (2 % of the stroke per ms)
 # with the fine steps (checked after the normal step: the spool leaving rest after an edge's
 # ringing showed one-sample errors of up to 74 LVDT sd without it, benchmarks/integrator_accuracy.py)
 KNEE_CROSSING = 2.0  # friction velocities
+TRANSIENT_REFINEMENT = 8  # times the normal steps for a fast sample, each with a fresh Jacobian
 N_MODEL_PARAMS = DDV.idx("sensor_bias_1")  # parameters entering the state equation
 _TWO_PI = 2.0 / math.pi
 

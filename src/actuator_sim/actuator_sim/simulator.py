@@ -71,7 +71,7 @@ class Simulator:
         self._applied_prev = np.zeros(COILS)
         # (the transient settings are read at construction by the compiled path)
         self.transient_voltage_jump = ddv.FAST_VOLTAGE_JUMP  # V
-        self.transient_refinement = 8
+        self.transient_refinement = ddv.TRANSIENT_REFINEMENT
         self.transient_spool_speed = ddv.FAST_SPOOL_SPEED  # m/s
         if implementation == "compiled":  # the arrays of kernels.sample.step
             self._k_gains = self.electronics.kernel_gains()
