@@ -4,6 +4,7 @@ code version and options, and a bad cache never gives a wrong design or an error
 from __future__ import annotations
 
 import dataclasses
+import os
 
 import numpy as np
 import pytest
@@ -76,3 +77,15 @@ def test_an_unwritable_cache_costs_a_design_not_an_error(counted, tmp_path, monk
     assert design_cache.nominal_design(SMALL).window == 5
     assert design_cache.nominal_design(SMALL).window == 5
     assert len(counted) == 2 and "cannot write" in capsys.readouterr().err
+
+
+def test_only_the_newest_entries_are_kept(counted, tmp_path):
+    for k in range(design_cache.KEEP + 3):  # stale entries of older code versions
+        old = tmp_path / f"parity_design_{k:032x}.npz"
+        old.write_bytes(b"old")
+        os.utime(old, (1000.0 + k, 1000.0 + k))
+    design_cache.nominal_design(SMALL)
+    kept = sorted(tmp_path.glob("parity_design_*.npz"))
+    assert len(kept) == design_cache.KEEP
+    assert (tmp_path / f"parity_design_{design_cache.key(SMALL)}.npz") in kept  # the new one
+    assert not (tmp_path / f"parity_design_{0:032x}.npz").exists()  # the oldest went first

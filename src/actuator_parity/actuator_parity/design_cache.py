@@ -36,6 +36,7 @@ from . import design as design_module
 from .design import Design, DesignOptions
 
 FORMAT = 1  # bump when the file layout changes
+KEEP = 8  # entries kept (the newest): every edit of the source makes a new one
 
 
 def cache_dir() -> Path:
@@ -118,12 +119,20 @@ def save(path: Path, d: Design) -> bool:
             tmp = f.name
             np.savez(f, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays)
         os.replace(tmp, path)
+        _prune(path.parent)
         return True
     except OSError as e:
         print(f"design cache: cannot write {path} ({e}); the design is made at every start", file=sys.stderr)
         if tmp is not None:
             Path(tmp).unlink(missing_ok=True)
         return False
+
+
+def _prune(directory: Path) -> None:
+    """Remove all but the :data:`KEEP` newest entries (a missing one is only a design again)."""
+    entries = sorted(directory.glob("parity_design_*.npz"), key=lambda f: f.stat().st_mtime, reverse=True)
+    for old in entries[KEEP:]:
+        old.unlink(missing_ok=True)
 
 
 def nominal_design(options: DesignOptions | None = None, sensors: SensorSpec | None = None) -> Design:
