@@ -399,8 +399,13 @@ class FusionCore:
                 continue  # latched until reset
             ekf_only = not any(s.startswith("P.") for s in row.required)
             if ekf_only and comp.startswith(DDV_COMPONENTS):
-                if ddv_decided and old is None:
-                    continue  # single fault: the EKF is pulled by the fault already decided, not a second one
+                # single fault: the EKF is pulled by the fault already decided, not a second one,
+                # unless the parity space alone isolates this component too (two methods agree:
+                # the demo's coil 2 short after the LVDT 1 bias, whose R_2 estimate now comes
+                # before the parity-named coil_resistance it used to refine)
+                if ddv_decided and old is None and comp not in isolate(
+                        self.rows, {s for s in active if s.startswith("P.")}):
+                    continue
                 delay = self.options.ekf_isolation_delay
             elif comp.startswith("coil") and not _ekf_backed(row):
                 delay = self.options.coil_isolation_delay
