@@ -134,6 +134,22 @@ def test_coil_resistance_correction_removes_the_alarms_of_a_resistance_mismatch(
 
 def test_resistance_correction_is_slew_limited_so_an_abrupt_fault_is_not_absorbed(frames):
     gen = ResidualGenerator(DESIGN)  # default slew: 2 % of R per second
+    gen.set_resistances(DESIGN.parameters[:4])  # the first model (applied at once: the next test)
+    feed(gen, frames[:10])
     gen.set_resistances(0.5 * DESIGN.parameters[:4])
-    feed(gen, frames[:100])  # 0.1 s
+    feed(gen, frames[10:110])  # 0.1 s
     assert np.allclose(gen._r_delta, -0.002 * DESIGN.parameters[:4], rtol=0.02)
+
+
+def test_the_first_model_is_applied_at_once(frames):
+    """A graph started on warm coils: the first model aligns the cold design with the plant at
+    once (slewed at 2 %/s, 24 % took 12 s, and the mismatch's residuals decided a coil fault);
+    the models after it are slewed."""
+    gen = ResidualGenerator(DESIGN)
+    warm = np.array([1.16, 1.16, 1.24, 1.16]) * DESIGN.parameters[:4]
+    gen.set_resistances(warm)
+    feed(gen, frames[:10])
+    assert np.allclose(gen._r_delta, warm - DESIGN.parameters[:4])
+    gen.set_resistances(1.2 * warm)
+    feed(gen, frames[10:20])
+    assert np.allclose(gen._r_delta, warm - DESIGN.parameters[:4] + 10 * 2e-5 * DESIGN.parameters[:4])

@@ -177,6 +177,7 @@ class ResidualGenerator:
         self._cols = np.zeros(0, dtype=int)
         self._offset = lay.view(self._state, "offset")
         self._r_target: np.ndarray | None = None  # coil resistances of the plant (EKF, via the fusion)
+        self._aligned = False  # a model has been applied since the start (set_resistances)
         # weighted sums of 1, m, m^2, yS, m*yS, yS^2 per lane (m: others' median)
         self._fit_sums = lay.view(self._state, "fit_sums").reshape(kernels.N_FIT, COILS)
         self._fit_term = np.ones((6, 4))
@@ -254,15 +255,22 @@ class ResidualGenerator:
         """Plant coil resistances (ohm, coils 1..4) for the adaptive coupling (paper section 5):
         until the next re-design the coil voltages are corrected by ``-(R - R_design) * i``, the
         exact first-order change of the electrical equation ``U = R i + dPsi/dt`` (eq. 1), slewed
-        at ``resistance_slew`` so that an abrupt coil fault cannot be absorbed. Thread safe.
-        Returns True when R is more than ``redesign_threshold`` away from the design's (a
-        re-design is advised: the linearization then changes too)."""
+        at ``resistance_slew`` so that an abrupt coil fault cannot be absorbed. The first model
+        since the start is applied at once: it aligns the cold design with the plant as it is (a
+        graph started on warm coils had the mismatch's residuals decide a coil fault while the
+        slew took 12 s to get there, docs/evaluation.md "Start on a warm actuator"); the fusion
+        stage sends no resistance outside the healthy band, so a coil fault is not absorbed by it
+        either. Thread safe. Returns True when R is more than ``redesign_threshold`` away from the
+        design's (a re-design is advised: the linearization then changes too)."""
         r = np.asarray(resistances, dtype=float)
         if r.shape != (4,) or not np.all(np.isfinite(r)) or np.any(r <= 0.0):
             raise ValueError(f"coil resistances must be 4 finite positive values (ohm), got {resistances!r}")
         with self._lock:
             self._r_target = r.copy()
             self._layout.view(self._param, "r_target")[:] = r
+            if not self._aligned:
+                self._r_delta[:] = r - self._r_design  # (the compiled and the numpy path share it)
+                self._aligned = True
             self._param[kernels.P_CORRECT] = 1.0  # after the target: a kernel call never sees a partial one
             r_design = self._r_design
         limit = self.options.redesign_threshold  # 0: every model is re-designed

@@ -1,9 +1,9 @@
 # The diagnosis started on a warm actuator (a second run after a short turnaround): healthy, every
 # coil 16 % above its cold resistance (+40 K), coil 3 24 % (+61 K), as at the end of the 1 h soak.
-# A known false decision (2026-12-17, docs/evaluation.md "Start on a warm actuator"): the parity
-# space starts from the cold design, its voltage correction slews at 2 %/s and the first re-design
-# is installed 5 s after its start, while the mismatch's residuals decide `coil3 coil_resistance`
-# (16.4 ohm, parity only) at 4.44 s; the EKF has the resistances right within 0.1 s.
+# A false decision until 2026-12-17 (docs/evaluation.md "Start on a warm actuator"): the parity
+# space started from the cold design and slewed its voltage correction at 2 %/s, and the mismatch's
+# residuals decided `coil3 coil_resistance` (16.4 ohm, parity only) at 4.44 s, while the EKF had
+# the resistances right within 0.1 s. The first model is now applied at once: no decision.
 #   ros2_ws/run actuator_sim simulate --scenario src/actuator_sim/scenarios/warm_start.yaml --out /tmp/warm.bag
 #   ros2_ws/run fdi_fusion fdi_analyze /tmp/warm.bag --no-plots
 name: warm_start
