@@ -3,7 +3,10 @@
 the fast samples' state steps refined as the simulator's (Tuning.transient_refinement, the
 default) and without (refinement 1: the filter before 2026-12-17), side by side (issue 12).
 
-    source ros2_ws/env.sh && python benchmarks/transient_consistency.py [--seconds 20]
+    source ros2_ws/env.sh && python benchmarks/transient_consistency.py [--seconds 20] [--transient-hold S]
+
+With ``--transient-hold S`` a third run per profile: refined, with the parameter updates paused
+for S s after each fast transient (the DDV filter's default until 2026-12-17 was 0.02).
 
 Per profile and setting, after the first second of a healthy run (seed 3): the NIS of every
 update (8 outputs: chi-square median 7.3, p99 20.1 for a consistent filter), the damping estimate
@@ -35,9 +38,10 @@ PROFILES = {
 }
 
 
-def run(samples: list, refinement: int) -> str:
+def run(samples: list, refinement: int, hold: float = 0.0) -> str:
     model = DdvFilterModel()
-    f = ParameterEKF(model, dataclasses.replace(ddv_tuning(), transient_refinement=refinement), 1e-3)
+    f = ParameterEKF(model, dataclasses.replace(ddv_tuning(), transient_refinement=refinement, transient_hold=hold),
+                     1e-3)
     i_d = model.state_names.index("viscous_damping")
     nis, damping = [], []
     for k, (z, u) in enumerate(samples):
@@ -54,6 +58,7 @@ def run(samples: list, refinement: int) -> str:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--transient-hold", type=float, default=0.0, help="also a refined run paused this long (s)")
     a = ap.parse_args()
     fm = FrameMap(MEASUREMENT_CHANNELS)
     default = ddv_tuning().transient_refinement
@@ -65,6 +70,8 @@ def main() -> int:
         print(f"{name}:")
         for refinement in (1, default):
             print(f"  refinement {refinement}: {run(samples, refinement)}")
+        if a.transient_hold > 0:
+            print(f"  refinement {default}, paused {a.transient_hold:g} s: {run(samples, default, a.transient_hold)}")
     return 0
 
 

@@ -1,8 +1,9 @@
 """The DDV filter integrates a fast sample as finely as the simulator (Tuning.transient_refinement).
 
 A 5 mm step demand jumps the coil voltages by up to 28 V: with one Jacobian from the sample's
-start, the predicted spool speed 1 ms after the jump was -0.019 m/s where the plant reached
--0.133 (NIS 11 660 at one sample; the filter then re-converged for tens of ms after each edge).
+start (the friction knee's damping of a spool at rest) the filter predicted the spool several
+times too slow (per-update NIS up to 51 520 in 20 s, benchmarks/transient_consistency.py) and
+re-converged for tens of ms after each edge.
 Refined as the simulator refines it (8 x the steps, a fresh Jacobian each: an input jump before
 the sample, the spool fast or at a stop, or across the friction knee), the innovations stay
 consistent. Only fast samples are refined: none on a pilot profile.

@@ -68,8 +68,8 @@ class FilterModel:
     # Tuning.transient_refinement: the position state checked against ``stroke`` (-1: none) and the
     # speed change that crosses the friction knee
     fast_position: ClassVar[int] = -1
-    knee_speed_change: float = math.inf
-    stroke: float = math.inf
+    knee_speed_change: ClassVar[float] = math.inf  # (a model sets its own from its parameters)
+    stroke: ClassVar[float] = math.inf
 
     def derivatives(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:  # dx_dyn/dt
         raise NotImplementedError
@@ -520,7 +520,7 @@ class ParameterEKF:
             return model.derivatives(work, u_) / sd
 
         x0 = self.ekf.x
-        refine = self.tuning.transient_refinement if self._refinement(model, self.tuning)[0] > 1 else 1
+        refine = int(self._ki[kernels.I_REFINE])  # (filter_arrays: 1 when off)
         fast = refine > 1 and (bool(self._ki[kernels.I_JUMPED]) or self._fast_at(x0))
         xi = x0.copy()
         if not fast:

@@ -43,20 +43,16 @@ def ddv_tuning() -> Tuning:
         # of the prediction is taken out of D_vis (measured: 10 N s/m with one step, 24 with two,
         # 28 with four, against 20; the simulated plant itself runs two steps per sample)
         state_substeps=2,
-        # a step demand slams the spool with 28 V jumps at 0.38 m/s: far from linear over a sample.
-        # Healthy 5 mm steps, 20 s, seed 3 (nominal D_vis 20 N s/m, F_C 5 N): updating the
-        # parameters through it, D_vis 0-0.18 every sample (0-4480 at the paper's 5 ms, with a
-        # valve damping decision); paused for 20 ms after each such sample, 19.9-23.3 and F_C
-        # 4.9-5.1, 5.8 % of the samples paused (pilot, sweep, 5 Hz sine: none). `python
-        # benchmarks/profile_estimates.py --seconds 20 [--transient-hold 0]`. Thresholds: the
-        # simulator's own for its transient refinement
-        # The pause is off since the state steps through those samples are refined as the
-        # simulator's (below): it was a remedy for the prediction, not for the updates. With one
-        # Jacobian from the sample's start, the spool speed 1 ms after a 28 V jump came out
-        # -0.019 m/s instead of -0.133 (NIS 11660); refined, the updates through the transients
-        # are what identifies D_vis. 20 s of healthy steps, seed 3, after 3 s, refined, no pause /
-        # paused 20 ms: 5 mm D_vis 19.4-22.1 / 19.2-22.5, 2 mm 19.4-20.8 / 22.2-25.9, 3 mm every
-        # 0.5 s 19.4-21.0 / 0-70.6 with 5 resets (`python benchmarks/transient_consistency.py`)
+        # a step demand slams the spool with 28 V jumps at 0.38 m/s: far from linear over a sample
+        # (thresholds: the simulator's own for its transient refinement). The pause of the
+        # parameter updates through such samples (transient_hold, the morning of 2026-12-17) is
+        # off since the state steps through them are refined as the simulator's (below): it was a
+        # remedy for the prediction, not for the updates. With one Jacobian from the sample's
+        # start the spool is predicted several times too slow after a 28 V jump (healthy 5 mm steps:
+        # per-update NIS up to 51520); refined, the updates through the transients identify D_vis, and
+        # the pause only kept them from it: healthy steps, 20 s, seed 3, refined without / with
+        # the pause in `python benchmarks/transient_consistency.py --seconds 20 --transient-hold
+        # 0.02` (docs/ekf.md)
         transient_input_jump=ddv.FAST_VOLTAGE_JUMP, transient_speed=ddv.FAST_SPOOL_SPEED, transient_hold=0.0,
         transient_refinement=ddv.TRANSIENT_REFINEMENT,
     )

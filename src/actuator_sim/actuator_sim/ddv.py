@@ -32,15 +32,16 @@ OUTPUT_NAMES = ("i1", "i2", "i3", "i4", "yS1", "yS2", "yS3", "yS4")
 I_PSI_H, I_YDOT, I_Y = 4, 5, 6
 # Fast transients, where a sample's dynamics are far from linear: a coil-voltage jump between two
 # samples excites the electrical and 170 Hz spool modes, and a fast spool runs through the steep
-# friction knee. The simulator integrates them with finer steps (Simulator.advance); the DDV
-# filter pauses its parameter updates through them (Tuning.transient_hold, docs/ekf.md)
+# friction knee. The simulator and the DDV filter integrate them with finer steps and a fresh
+# Jacobian each (Simulator.advance, Tuning.transient_refinement; docs/physics.md, docs/ekf.md)
 FAST_VOLTAGE_JUMP = 2.0  # V between two samples
 FAST_SPOOL_SPEED = 0.02  # m/s (2 % of the stroke per ms)
 # A sample over which the spool velocity changed by more than this many friction velocities v_F
 # crossed the friction knee (the arctan's slope falls 5-fold within 2 v_F of rest): a Jacobian
 # taken at the sample's start is wrong for its end. The simulator integrates such a sample again
-# with the fine steps (checked after the normal step: the spool leaving rest after an edge's
-# ringing showed one-sample errors of up to 74 LVDT sd without it, benchmarks/integrator_accuracy.py)
+# with the fine steps (checked after the normal step: without it, the spool leaving rest in an
+# edge's ringing gave one-sample spool position errors of 8.6e-3 of the peak under 3 mm steps,
+# 2.9e-3 with it: `python benchmarks/integrator_accuracy.py`)
 KNEE_CROSSING = 2.0  # friction velocities
 TRANSIENT_REFINEMENT = 8  # times the normal steps for a fast sample, each with a fresh Jacobian
 N_MODEL_PARAMS = DDV.idx("sensor_bias_1")  # parameters entering the state equation
