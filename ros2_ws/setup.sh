@@ -85,8 +85,21 @@ if [ "${SETUP_FORCE:-0}" != 1 ] && [ -d "$NUMBA_CACHE_DIR" ] \
    && [ "$(cat "$STAMPS/kernels" 2>/dev/null)" = "$src_hash" ]; then
   log "compiled kernels up to date ($NUMBA_CACHE_DIR)"
 else
-  log "compiling kernels into $NUMBA_CACHE_DIR"
+  log "compiling kernels into $NUMBA_CACHE_DIR (installed tree and source tree side by side)"
+  # Two trees, two caches: numba keys its cache on the path of each kernel's source file, so the
+  # nodes' kernels (ros2_ws/install) do not serve the unit tests, which import src/<pkg>
+  # (tests/conftest.py). Without the second warm-up the unit tests compiled every kernel again
+  # inside their first test (76 s of a 378 s unit run, 2026-12-19); the two compilations are
+  # single-threaded and run here on the two cores at once, so the set-up takes no longer.
+  src_path=$(for d in "$ROOT"/src/*/; do [ -f "$d/package.xml" ] && printf '%s:' "${d%/}"; done)
   # shellcheck disable=SC1091
-  (set +u; source "$WS/install/setup.bash"; python "$WS/warm_kernels.py") || { log "kernel compilation failed"; exit 1; }
+  (set +u; source "$WS/install/setup.bash"; python "$WS/warm_kernels.py") & installed=$!
+  # shellcheck disable=SC1091
+  (set +u; source "$WS/install/setup.bash"; PYTHONPATH="$src_path${PYTHONPATH:-}" \
+     python "$WS/warm_kernels.py" --kernels-only --tree "source tree") & source_tree=$!
+  ok=1
+  wait "$installed" || ok=0
+  wait "$source_tree" || ok=0
+  [ "$ok" = 1 ] || { log "kernel compilation failed"; exit 1; }
   echo "$src_hash" > "$STAMPS/kernels"
 fi

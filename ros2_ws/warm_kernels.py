@@ -9,6 +9,7 @@ package that has compiled kernels offers ``<package>.kernels.warm()``.
 
 from __future__ import annotations
 
+import argparse
 import importlib
 import sys
 import time
@@ -16,7 +17,13 @@ import time
 PACKAGES = ("actuator_sim", "actuator_ekf", "actuator_parity", "fdi_fusion")
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--kernels-only", action="store_true",
+                    help="compile the kernels, not the parity design (the design cache is keyed by the "
+                         "source's content, so one tree's warm-up serves both)")
+    ap.add_argument("--tree", default="installed tree", help="what to call the imported tree in the log line")
+    args = ap.parse_args(argv)
     t0 = time.perf_counter()
     warmed = []
     for pkg in PACKAGES:
@@ -28,16 +35,17 @@ def main() -> int:
             continue
         module.warm()
         warmed.append(pkg)
-    # the nominal parity design of the nodes' configuration (actuator_parity.design_cache): made
-    # once per code version, so that no parity_node or fdi_analyze spends 1.5 s on it at its start
-    from actuator_parity.design_cache import nominal_design
-    from actuator_parity.settings import design_options
-    from fdi_fusion.settings import graph_settings
+    if not args.kernels_only:
+        # the nominal parity design of the nodes' configuration (actuator_parity.design_cache): made
+        # once per code version, so that no parity_node or fdi_analyze spends 1.5 s on it at its start
+        from actuator_parity.design_cache import nominal_design
+        from actuator_parity.settings import design_options
+        from fdi_fusion.settings import graph_settings
 
-    nominal_design(design_options(graph_settings().parity))
-    warmed.append("parity design")
-    print(f"[setup] compiled kernels ready ({', '.join(warmed)}) in {time.perf_counter() - t0:.1f} s",
-          file=sys.stderr)
+        nominal_design(design_options(graph_settings().parity))
+        warmed.append("parity design")
+    print(f"[setup] compiled kernels of the {args.tree} ready ({', '.join(warmed)}) in "
+          f"{time.perf_counter() - t0:.1f} s", file=sys.stderr)
     return 0
 
 
