@@ -22,6 +22,7 @@ from actuator_sim.simulator import Simulator
 from fdi_fusion.evidence import Evidence
 from fdi_fusion.fusion import Decision, FusionCore, FusionOptions
 from fdi_fusion.pipeline import Pipeline
+from fdi_fusion.symptoms import lvdt_bias
 
 PILOT = {"type": "pilot", "amplitude": 0.01}
 
@@ -224,7 +225,7 @@ def test_a_gated_sensor_leaves_the_set_at_once():
         rec.calls += [("e", "ddv", 0.02 * k, *_ddv_frame(0.5 + 1e-3 * k)), ("g", 0.02 * k)]
     fast, _ = replay(rec, ekf_settle=0.0)
     assert "spool_sensor1" in fast.decisions and fast._gated_lanes == {1}
-    assert "E.Sb1" in fast.evidence.active() and "E.Sb1" not in fast._active
+    assert lvdt_bias(1) in fast.evidence.active() and lvdt_bias(1) not in fast._active
 
 
 def _frame(names: list[str], on: set[str], levels: dict[str, float]) -> list[float]:

@@ -8,6 +8,15 @@ from fdi_fusion.catalog import COMPONENTS
 from fdi_fusion.fusion import FusionCore, FusionOptions
 from fdi_fusion.offline import run_scenario
 from fdi_fusion.signatures import check_table, isolate, signature_table
+from fdi_fusion.symptoms import (
+    F_R,
+    U_INDEPENDENT,
+    YI_INDEPENDENT,
+    YX_INDEPENDENT,
+    lane_offset,
+    lane_residual,
+    lvdt_bias,
+)
 
 ROWS = signature_table()
 PILOT = {"type": "pilot", "amplitude": 0.01}
@@ -20,17 +29,18 @@ def test_signature_table_is_complete_and_unambiguous():
 
 
 def test_parity_lane_pattern_locates_a_spool_sensor_and_a_coil():
-    sensor = isolate(ROWS, {"P.lane1", "P.lane2", "P.lane4", "P.u", "P.yi", "P.offset3"})
+    lanes_but_3 = {lane_residual(1), lane_residual(2), lane_residual(4), U_INDEPENDENT, YI_INDEPENDENT}
+    sensor = isolate(ROWS, lanes_but_3 | {lane_offset(3)})
     assert set(sensor) == {"spool_sensor3"} and sensor["spool_sensor3"][0].fault_class == "spool_sensor_fault"
     # the lane pattern alone, with lane 3 agreeing with the other LVDTs (no offset): no sensor fault
-    assert "spool_sensor3" not in isolate(ROWS, {"P.lane1", "P.lane2", "P.lane4", "P.u", "P.yi"})
-    coil = isolate(ROWS, {"P.lane2", "P.f_R", "P.yx"})
+    assert "spool_sensor3" not in isolate(ROWS, lanes_but_3)
+    coil = isolate(ROWS, {lane_residual(2), F_R, YX_INDEPENDENT})
     assert set(coil) == {"coil2"} and coil["coil2"][0].fault_class == "coil_resistance"
 
 
 def test_an_ekf_sensor_symptom_contradicted_by_the_parity_lanes_is_not_a_sensor_fault():
     # the EKF's S_b2 pulled by a fault on lane 1: lane 2's residual alarms, so it is not sensor 2
-    got = isolate(ROWS, {"E.Sb2", "P.lane2", "P.lane3", "P.lane4", "P.offset1"})
+    got = isolate(ROWS, {lvdt_bias(2), lane_residual(2), lane_residual(3), lane_residual(4), lane_offset(1)})
     assert "spool_sensor2" not in got and "spool_sensor1" in got
 
 

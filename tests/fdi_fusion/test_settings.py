@@ -22,13 +22,15 @@ def test_a_parameter_file_reaches_every_core_of_the_pipeline():
     assert pipe.bank.filters["ddv"].tuning.state_substeps == default.bank.filters["ddv"].tuning.state_substeps == 2
     assert pipe.gen.options.forgetting["primary"] == 0.985 and pipe.gen.options.forgetting["secondary"] == 0.96
     assert np.allclose(pipe.gen.mean_limit, 1.2 * default.gen.mean_limit)
-    assert pipe.core.options.isolation_delay == 0.08
+    assert pipe.core.options.isolation_delay == 0.08 and default.core.options.isolation_delay == 0.05
+    assert pipe.core.options.evidence.coil_high == 1.25 and pipe.core.options.ekf_warmup["cyl1"] == 2.5
+    assert pipe.core.options.ekf_warmup["ddv"] == default.core.options.ekf_warmup["ddv"]
     assert pipe.coupling.delay_ns == 300_000_000 and pipe.coupling.join_ns == 70_000_000
 
 
 def test_command_line_style_overrides_win_over_the_file():
     g = graph_settings(SETTINGS, {"fusion_node": {"scheme": "comparison"}})
-    assert g.fusion["scheme"] == "comparison" and g.fusion["isolation_delay"] == 0.08
+    assert g.fusion["scheme"] == "comparison" and g.fusion["decision.fusion.isolation_delay"] == 0.08
 
 
 @pytest.mark.parametrize("body, reason", [

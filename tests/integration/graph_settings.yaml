@@ -17,6 +17,12 @@ parity_node:
     secondary.forgetting: 0.96
 fusion_node:
   ros__parameters:
-    isolation_delay: 0.08
+    decision.fusion.isolation_delay: 0.08
+    decision:  # nested, as a ROS 2 parameter file may write it
+      evidence:
+        coil_high: 1.25
+      fusion:
+        ekf_warmup:
+          cyl1: 2.5
     coupling_delay: 0.3
     ekf_join: 0.07

@@ -1,9 +1,11 @@
 # Parameters of fusion_node (fdi_fusion). Override with --ros-args -p name:=value or --params-file.
+# The decision numbers (bands, confirmation times, isolation delays, warm-ups) are parameters
+# decision.<section>.<name> whose defaults and their reasons are in config/decision.yaml: set
+# them here, in a --params-file or with -p decision.fusion.isolation_delay:=0.08.
 /**:
   ros__parameters:
     scheme: "adaptive"  # Coupling scheme: none, comparison or adaptive (paper section 5)
     stale_after: 1.0  # Seconds without input after which a source is reported stale
-    isolation_delay: 0.05  # Seconds a candidate must stay the best match before it is decided
     model_update_interval: 0.2  # Minimum seconds between two parity models (adaptive)
     # the coupling outputs (gating, DDV restart, parity model) take effect this long after the
     # sample they were computed at, in ekf_node and parity_node as in the offline pipeline. It must

@@ -1,11 +1,12 @@
-"""Symptoms: named, confirmed boolean evidence from EKF estimate frames and parity residual frames.
+"""Evidence: the confirmed state of every symptom (:mod:`fdi_fusion.symptoms`), from EKF estimate
+frames and parity residual frames.
 
-EKF symptoms ``E.<filter>.<test>`` come from :class:`~fdi_fusion.detectors.ParameterTest` on the
-estimate frames (value, ``.sd``, ``.support``) plus a chi-square test of the windowed NIS;
-parity symptoms ``P.<residual>`` come from the residual frames' alarm flags (the parity node
-already tests each statistic at P_fa 1e-7 per sample). Every symptom goes through a
-:class:`~fdi_fusion.detectors.Confirmation` and records when it was first confirmed, its last
-value (for the magnitude) and which method saw it.
+EKF symptoms come from :class:`~fdi_fusion.detectors.ParameterTest` on the estimate frames
+(value, ``.sd``, ``.support``) plus chi-square tests of the NIS; parity symptoms come from the
+residual frames' alarm flags (the parity node already tests each statistic at P_fa 1e-7 per
+sample) and from the LVDT line fit and offsets of its hardware redundancy. Every symptom goes
+through a :class:`~fdi_fusion.detectors.Confirmation` and records when it was first confirmed
+and its last value (for the magnitude).
 
 Per residual frame (1 kHz) the work is kept small: the frame's columns are resolved to index
 plans once per column layout, a symptom whose Confirmation is off with its raw test False is not
@@ -26,60 +27,58 @@ import numpy as np
 
 from actuator_sim.parameters import COILS, CYLINDER, DDV, HYDRAULIC_SYSTEMS
 
+from . import symptoms as sym
+from .decision_config import default
 from .detectors import Confirmation, ParameterTest, chi_square_limit, chi_square_median_limit
+from .symptoms import CYLINDER_FILTERS, OVERLAP_MEAN, PARITY_RESIDUALS, Condition, Symptom
 
 
 @dataclass
-class Symptom:
-    name: str
-    method: str  # "ekf" or "parity"
+class SymptomState:
+    symptom: Symptom
     confirm: Confirmation
     active: bool = False
     since: float | None = None  # time it was (last) confirmed
     value: float = float("nan")  # EKF: the estimate; parity: the secondary level when there is one
 
 
+def _number(name: str):
+    """The option's default: its value in config/decision.yaml (where its reason is)."""
+    return field(default_factory=default("evidence", name))
+
+
 @dataclass
 class EvidenceOptions:
-    parameter_false_alarm: float = 1e-6  # per evaluation of an EKF parameter test (50 Hz)
-    nis_false_alarm: float = 1e-6
-    nis_fast_frames: int = 9  # estimate frames (0.18 s at 50 Hz) of the fast innovation test (median; odd)
-    nis_fast_release: float = 0.2  # s
-    ekf_confirm: float = 0.2  # s the test must hold
-    # cylinder filters: a leak or wear is a slow plant fault, while a fast ram step (a demand jump)
-    # throws the leakage estimate up for a few tenths of a second with a small sd
-    cylinder_confirm: float = 1.0
-    parity_confirm: float = 0.005
-    release: float = 1.0  # s without the raw test before a symptom is released
-    min_support: float = 0.5
-    # healthy bands (relative to nominal unless stated); coil heating of +40 K is +16 % R
-    coil_low: float = 0.75
-    coil_high: float = 1.3
-    # an open coil: the EKF cannot estimate R beyond some 3-4 R0 (no current, R unobservable), so
-    # above 2.5 R0 (40 % of the current left) a coil is reported open
-    coil_break: float = 2.5
-    sensor_bias_band: float = 0.05  # V
-    sensor_hard_band: float = 3.0  # V
-    sensor_scale_band: float = 0.03
-    friction_high: float = 1.6
-    damping_high: float = 2.0  # the healthy D_vis estimate is 15-20 % high and weakly identified (docs/ekf.md)
-    leakage_high: float = 3.0
-    overlap_low: float = 0.5
-    # the parity node's line fit of each LVDT against the median of the others (hardware redundancy)
-    fit_confirm: float = 0.1  # s
-    fit_min_spread: float = 0.2  # V: the others' median must move this much (std over the fit's 0.2 s)
-    stuck_slope: float = 0.2  # a lane whose slope is below this no longer follows the spool (stuck sensor)
-    fit_max_residual: float = 0.03  # V rms: a worse fit (a step inside the fit's memory) is no evidence
-    # ``P.offset<j>``: lane j's LVDT differs from the median of the others by more than this (V). The
-    # parity node filters that offset over 0.1 s: with 5 mV of LVDT noise its sd is about 0.5 mV, so
-    # 10 mV is 20 sd. A spool sensor fault the parity space locates by its lane pattern but the
-    # hardware redundancy does not see is no sensor fault (seen live: a coil-1 voltage fault with
-    # lanes 1, 3 and 4 alarming was decided as spool_sensor2 with a 1 mV offset)
-    spool_offset_min: float = 0.01
+    """The numbers of the evidence (units in fdi_fusion.decision_config.SPEC)."""
+
+    parameter_false_alarm: float = _number("parameter_false_alarm")
+    nis_false_alarm: float = _number("nis_false_alarm")
+    nis_fast_frames: int = _number("nis_fast_frames")
+    nis_fast_release: float = _number("nis_fast_release")
+    ekf_confirm: float = _number("ekf_confirm")
+    cylinder_confirm: float = _number("cylinder_confirm")
+    parity_confirm: float = _number("parity_confirm")
+    release: float = _number("release")
+    min_support: float = _number("min_support")
+    coil_low: float = _number("coil_low")
+    coil_high: float = _number("coil_high")
+    coil_break: float = _number("coil_break")
+    sensor_bias_band: float = _number("sensor_bias_band")
+    sensor_hard_band: float = _number("sensor_hard_band")
+    sensor_scale_band: float = _number("sensor_scale_band")
+    friction_high: float = _number("friction_high")
+    damping_high: float = _number("damping_high")
+    leakage_high: float = _number("leakage_high")
+    overlap_low: float = _number("overlap_low")
+    fit_confirm: float = _number("fit_confirm")
+    fit_min_spread: float = _number("fit_min_spread")
+    stuck_slope: float = _number("stuck_slope")
+    fit_max_residual: float = _number("fit_max_residual")
+    spool_offset_min: float = _number("spool_offset_min")
 
 
-def ekf_tests(o: EvidenceOptions) -> dict[str, list[tuple[str, ParameterTest]]]:
-    """Per filter: (symptom name, test) pairs on that filter's parameter estimates."""
+def ekf_tests(o: EvidenceOptions) -> dict[str, list[tuple[Symptom, ParameterTest]]]:
+    """Per filter: (symptom, test) pairs on that filter's parameter estimates."""
     p, c = DDV.default(), CYLINDER.default()
     pfa, sup = o.parameter_false_alarm, o.min_support
 
@@ -90,22 +89,23 @@ def ekf_tests(o: EvidenceOptions) -> dict[str, list[tuple[str, ParameterTest]]]:
     for j in range(1, COILS + 1):
         r = f"coil_resistance_{j}"
         r0 = p[DDV.idx(r)]
-        ddv += [(f"E.R{j}.low", t(r, r0, o.coil_low * r0, None)),
-                (f"E.R{j}.high", t(r, r0, None, o.coil_high * r0)),
-                (f"E.R{j}.break", t(r, r0, None, o.coil_break * r0))]
+        ddv += [(sym.coil(j, Condition.LOW), t(r, r0, o.coil_low * r0, None)),
+                (sym.coil(j, Condition.HIGH), t(r, r0, None, o.coil_high * r0)),
+                (sym.coil(j, Condition.BREAK), t(r, r0, None, o.coil_break * r0))]
         b, s = f"sensor_bias_{j}", f"sensor_scale_{j}"
         s0 = p[DDV.idx(s)]
-        ddv += [(f"E.Sb{j}", t(b, 0.0, -o.sensor_bias_band, o.sensor_bias_band)),
-                (f"E.Sb{j}.hard", t(b, 0.0, -o.sensor_hard_band, o.sensor_hard_band)),
-                (f"E.Skf{j}", t(s, s0, (1 - o.sensor_scale_band) * s0, (1 + o.sensor_scale_band) * s0))]
+        ddv += [(sym.lvdt_bias(j), t(b, 0.0, -o.sensor_bias_band, o.sensor_bias_band)),
+                (sym.lvdt_bias(j, hard=True), t(b, 0.0, -o.sensor_hard_band, o.sensor_hard_band)),
+                (sym.lvdt_scale(j), t(s, s0, (1 - o.sensor_scale_band) * s0, (1 + o.sensor_scale_band) * s0))]
     fc, dv = p[DDV.idx("coulomb_friction")], p[DDV.idx("viscous_damping")]
-    ddv += [("E.F_C.high", t("coulomb_friction", fc, None, o.friction_high * fc)),
-            ("E.D_vis.high", t("viscous_damping", dv, None, o.damping_high * dv))]
-    out = {"ddv": ddv}
+    ddv += [(sym.valve("coulomb_friction"), t("coulomb_friction", fc, None, o.friction_high * fc)),
+            (sym.valve("viscous_damping"), t("viscous_damping", dv, None, o.damping_high * dv))]
+    out = {sym.DDV_FILTER: ddv}
     kli, ov = c[CYLINDER.idx("inner_leakage")], c[CYLINDER.idx("overlap_1")]
     for j in range(1, HYDRAULIC_SYSTEMS + 1):
-        out[f"cyl{j}"] = [(f"E.cyl{j}.K_Li.high", t("inner_leakage", kli, None, o.leakage_high * kli)),
-                          (f"E.cyl{j}.overlap.low", t("overlap_mean", ov, o.overlap_low * ov, None))]
+        out[CYLINDER_FILTERS[j - 1]] = [
+            (sym.cylinder(j, "inner_leakage", Condition.HIGH), t("inner_leakage", kli, None, o.leakage_high * kli)),
+            (sym.cylinder(j, OVERLAP_MEAN, Condition.LOW), t(OVERLAP_MEAN, ov, o.overlap_low * ov, None))]
     return out
 
 
@@ -113,23 +113,15 @@ _OVERLAP = tuple(f"overlap_{k}" for k in range(1, 5))
 _OVERLAP_SD = tuple(f"overlap_{k}.sd" for k in range(1, 5))
 _OVERLAP_SUPPORT = tuple(f"overlap_{k}.support" for k in range(1, 5))
 
-# parity residuals used as evidence (the families whose signatures are measured in docs/parity.md)
-PARITY_EVIDENCE = {
-    "P.u": "nonlinear.u_independent", "P.yx": "nonlinear.yx_independent", "P.yi": "nonlinear.yi_independent",
-    **{f"P.lane{j}": f"set_of_models.lane{j}" for j in range(1, COILS + 1)},
-    "P.f_R": "secondary.f_R", "P.f_u": "secondary.f_u", "P.f_yi": "secondary.f_yi",
-}
-
-
 @dataclass(frozen=True)
 class _ParityPlan:
     """Where a residual frame of one column layout keeps what the evidence reads."""
 
     names: tuple[str, ...]
-    # (symptom, its confirmation, alarm_mean, alarm_var, level or -1)
-    alarms: tuple[tuple[Symptom, Confirmation, int, int, int], ...]
-    # per lane (P.Skf, P.stuck, slope, intercept, spread, residual); None when a lane's fit is missing
-    fit: tuple[tuple[Symptom, Symptom, int, int, int, int], ...] | None
+    # (symptom state, its confirmation, alarm_mean, alarm_var, level or -1)
+    alarms: tuple[tuple[SymptomState, Confirmation, int, int, int], ...]
+    # per lane (fit scale, stuck, slope, intercept, spread, residual); None when a lane's fit is missing
+    fit: tuple[tuple[SymptomState, SymptomState, int, int, int, int], ...] | None
 
 
 class _Levels(Mapping[str, float]):
@@ -175,7 +167,7 @@ class _Levels(Mapping[str, float]):
 
 @dataclass
 class Evidence:
-    """All symptoms, updated from frames; ``stamp`` of the latest input per source.
+    """The state of every symptom, updated from frames.
 
     ``version`` grows whenever a symptom's confirmed state flips (and on reset): an unchanged
     version means an unchanged :meth:`active` set. ``reference``: the per-frame parsing and the
@@ -187,43 +179,48 @@ class Evidence:
     def __post_init__(self) -> None:
         o = self.options
         self.tests = ekf_tests(o)
-        self.symptoms: dict[str, Symptom] = {}
-        for tests in self.tests.values():
-            for name, _ in tests:
-                confirm = o.cylinder_confirm if name.startswith("E.cyl") else o.ekf_confirm
-                self.symptoms[name] = Symptom(name, "ekf", Confirmation(confirm, o.release))
+        self.symptoms: dict[Symptom, SymptomState] = {}
+
+        def add(s: Symptom, confirm: float, release: float = o.release) -> None:
+            self.symptoms[s] = SymptomState(s, Confirmation(confirm, release))
+
+        for f, tests in self.tests.items():
+            for s, _ in tests:
+                add(s, o.cylinder_confirm if f in CYLINDER_FILTERS else o.ekf_confirm)
         for f in self.tests:
-            self.symptoms[f"E.{f}.nis"] = Symptom(f"E.{f}.nis", "ekf", Confirmation(o.ekf_confirm, o.release))
-            self.symptoms[f"E.{f}.nis_fast"] = Symptom(f"E.{f}.nis_fast", "ekf",
-                                                       Confirmation(o.ekf_confirm, o.nis_fast_release))
-        for name in PARITY_EVIDENCE:
-            self.symptoms[name] = Symptom(name, "parity", Confirmation(o.parity_confirm, o.release))
+            add(sym.nis(f), o.ekf_confirm)
+            add(sym.nis(f, fast=True), o.ekf_confirm, o.nis_fast_release)
+        for res in PARITY_RESIDUALS:
+            add(sym.residual(res), o.parity_confirm)
         for j in range(1, COILS + 1):
-            for name in (f"P.Skf{j}", f"P.stuck{j}"):
-                self.symptoms[name] = Symptom(name, "parity", Confirmation(o.fit_confirm, o.release))
-            self.symptoms[f"P.offset{j}"] = Symptom(f"P.offset{j}", "parity", Confirmation(o.parity_confirm, o.release))
+            add(sym.lane_fit(j, Condition.FIT_SCALE), o.fit_confirm)
+            add(sym.lane_fit(j, Condition.STUCK), o.fit_confirm)
+            add(sym.lane_offset(j), o.parity_confirm)
         # the EKF reports the mean NIS over its last 500 updates (actuator_ekf Tuning.nis_window)
         # and each frame its last NIS: the median of the last frames' tells within 0.2 s whether the
         # filter explains the data now (the 500-update window keeps a transient for seconds)
-        self.nis_fast_limit = {f: chi_square_median_limit(o.nis_fast_frames, 2 * COILS if f == "ddv" else 2,
-                                                          o.nis_false_alarm) for f in self.tests}
+        outputs = {f: 2 * COILS if f == sym.DDV_FILTER else 2 for f in self.tests}  # measured outputs per filter
+        self.nis_fast_limit = {f: chi_square_median_limit(o.nis_fast_frames, outputs[f], o.nis_false_alarm)
+                               for f in self.tests}
         self._nis_recent: dict[str, deque[float]] = {f: deque(maxlen=o.nis_fast_frames) for f in self.tests}
-        self.nis_limit = {f: chi_square_limit(500, 2 * COILS if f == "ddv" else 2, o.nis_false_alarm)
-                          for f in self.tests}
+        self.nis_limit = {f: chi_square_limit(500, outputs[f], o.nis_false_alarm) for f in self.tests}
         self.estimates: dict[str, dict[str, float]] = {}
         # the reference keeps a dict; the fast path a view on the latest frame (no per-frame copy)
         self.levels: Mapping[str, float] = {} if self.reference else _Levels()
-        self._ekf_plan = {f: [(self.symptoms[name], test, test.parameter, f"{test.parameter}.sd",
-                               f"{test.parameter}.support") for name, test in tests]
+        self._ekf_plan = {f: [(self.symptoms[s], test, test.parameter, f"{test.parameter}.sd",
+                               f"{test.parameter}.support") for s, test in tests]
                           for f, tests in self.tests.items()}
-        self._nis_symptoms = {f: (self.symptoms[f"E.{f}.nis"], self.symptoms[f"E.{f}.nis_fast"]) for f in self.tests}
-        self._parity_cols: tuple[tuple[str, ...], list[tuple[str, int, int, int]], dict[str, int]] | None = None
+        self._nis_symptoms = {f: (self.symptoms[sym.nis(f)], self.symptoms[sym.nis(f, fast=True)]) for f in self.tests}
+        self._offsets = tuple((j, self.symptoms[sym.lane_offset(j)]) for j in range(1, COILS + 1))
+        self._fits = tuple((j, self.symptoms[sym.lane_fit(j, Condition.FIT_SCALE)],
+                            self.symptoms[sym.lane_fit(j, Condition.STUCK)]) for j in range(1, COILS + 1))
+        self._parity_cols: tuple[tuple[str, ...], list[tuple[Symptom, int, int, int]], dict[str, int]] | None = None
         self._plan: _ParityPlan | None = None
         self.version = 0
-        self._active: frozenset[str] = frozenset()
+        self._active: frozenset[Symptom] = frozenset()
         self._active_version = 0
 
-    def active(self) -> AbstractSet[str]:
+    def active(self) -> AbstractSet[Symptom]:
         """The confirmed symptoms: a frozenset rebuilt only after a symptom flipped (the reference:
         a new set every call)."""
         if self.reference:
@@ -233,10 +230,10 @@ class Evidence:
             self._active_version = self.version
         return self._active
 
-    def _set(self, name: str, raw: bool, t: float, value: float = float("nan")) -> None:
-        self._update(self.symptoms[name], raw, t, value)
+    def _set(self, symptom: Symptom, raw: bool, t: float, value: float = float("nan")) -> None:
+        self._update(self.symptoms[symptom], raw, t, value)
 
-    def _update(self, s: Symptom, raw: bool, t: float, value: float) -> None:
+    def _update(self, s: SymptomState, raw: bool, t: float, value: float) -> None:
         state = s.confirm.update(raw, t)
         if state != s.active:
             self.version += 1
@@ -258,7 +255,7 @@ class Evidence:
             self._update_ekf_reference(filter_name, t, names, values, tested)
             return
         d = dict(zip(names, np.asarray(values, dtype=float).tolist()))  # the same floats as float(v)
-        if filter_name.startswith("cyl"):
+        if filter_name in CYLINDER_FILTERS:
             self._overlap_mean_fast(d)
         self.estimates[filter_name] = d
         updates = tested and d.get("parameter_updates", 1.0) >= 0.5
@@ -313,24 +310,25 @@ class Evidence:
     def _update_ekf_reference(self, filter_name: str, t: float, names: Sequence[str], values: Sequence[float],
                               tested: bool = True) -> None:
         d = dict(zip(names, (float(v) for v in values)))
-        if filter_name.startswith("cyl"):
+        if filter_name in CYLINDER_FILTERS:
             self._overlap_mean(d)
         self.estimates[filter_name] = d
         updates = tested and d.get("parameter_updates", 1.0) >= 0.5
-        for name, test in self.tests[filter_name]:
+        for s, test in self.tests[filter_name]:
             v = d.get(test.parameter, np.nan)
             raw = updates and test.evaluate(v, d.get(f"{test.parameter}.sd", np.nan),
                                             d.get(f"{test.parameter}.support", 1.0))
-            self._set(name, raw, t, v)
+            self._set(s, raw, t, v)
         nis = d.get("nis_window_mean", np.nan)
-        self._set(f"E.{filter_name}.nis", tested and bool(np.isfinite(nis) and nis > self.nis_limit[filter_name]),
+        self._set(sym.nis(filter_name), tested and bool(np.isfinite(nis) and nis > self.nis_limit[filter_name]),
                   t, nis)
         recent = self._nis_recent[filter_name]
         last = d.get("nis", np.nan)
         if np.isfinite(last):
             recent.append(last)
         fast = float(np.median(recent)) if len(recent) == recent.maxlen else np.nan
-        self._set(f"E.{filter_name}.nis_fast", tested and bool(fast > self.nis_fast_limit[filter_name]), t, fast)
+        self._set(sym.nis(filter_name, fast=True), tested and bool(fast > self.nis_fast_limit[filter_name]), t,
+                  fast)
 
     # -- parity residual frames ------------------------------------------------------------
     def update_parity(self, t: float, names: Sequence[str], values: Sequence[float]) -> None:
@@ -365,15 +363,14 @@ class Evidence:
 
     def _parity_plan(self, names: tuple[str, ...]) -> _ParityPlan:
         idx = {n: k for k, n in enumerate(names)}
-        alarms = tuple((self.symptoms[sym], self.symptoms[sym].confirm, idx[f"{res}.alarm_mean"],
-                        idx[f"{res}.alarm_var"], idx.get(f"{res}.level", -1))
-                       for sym, res in PARITY_EVIDENCE.items() if f"{res}.alarm_mean" in idx)
+        states = [self.symptoms[sym.residual(res)] for res in PARITY_RESIDUALS]
+        alarms = tuple((s, s.confirm, idx[f"{res}.alarm_mean"], idx[f"{res}.alarm_var"], idx.get(f"{res}.level", -1))
+                       for s, res in zip(states, PARITY_RESIDUALS) if f"{res}.alarm_mean" in idx)
         fit = None
         cols = [[idx.get(f"spool_fit.{q}.{j}") for q in ("slope", "intercept", "spread", "residual")]
                 for j in range(1, COILS + 1)]
         if all(k is not None for lane in cols for k in lane):
-            fit = tuple((self.symptoms[f"P.Skf{j}"], self.symptoms[f"P.stuck{j}"], *cols[j - 1])
-                        for j in range(1, COILS + 1))
+            fit = tuple((skf, stuck, *cols[j - 1]) for j, skf, stuck in self._fits)
         return _ParityPlan(names, alarms, fit)
 
     @staticmethod
@@ -392,15 +389,15 @@ class Evidence:
         if self._parity_cols is None or self._parity_cols[0] != names:
             idx = {n: k for k, n in enumerate(names)}
             cols = []
-            for sym, res in PARITY_EVIDENCE.items():
+            for res in PARITY_RESIDUALS:
                 if f"{res}.alarm_mean" in idx:
                     level = idx.get(f"{res}.level", -1)
-                    cols.append((sym, idx[f"{res}.alarm_mean"], idx[f"{res}.alarm_var"], level))
+                    cols.append((sym.residual(res), idx[f"{res}.alarm_mean"], idx[f"{res}.alarm_var"], level))
             self._parity_cols = (names, cols, self._level_columns(idx))
         v = np.asarray(values, dtype=float)
-        for sym, km, kv, kl in self._parity_cols[1]:
+        for s, km, kv, kl in self._parity_cols[1]:
             raw = bool(v[km] > 0.5 or v[kv] > 0.5)
-            self._set(sym, raw, t, float(v[kl]) if kl >= 0 else float("nan"))
+            self._set(s, raw, t, float(v[kl]) if kl >= 0 else float("nan"))
         for f, k in self._parity_cols[2].items():
             self.levels[f] = float(v[k])
         self._lane_offsets(t)
@@ -408,32 +405,31 @@ class Evidence:
             self._lane_fit(t)
 
     def _lane_offsets(self, t: float) -> None:
-        """``P.offset<j>``: lane j's LVDT off the median of the other lanes (hardware redundancy)."""
+        """Lane j's LVDT off the median of the other lanes (hardware redundancy)."""
         lv, limit = self.levels, self.options.spool_offset_min
-        for j in range(1, COILS + 1):
+        for j, s in self._offsets:
             off = lv.get(f"offset{j}")
             if off is None:  # a frame without that lane's offset
                 continue
-            s = self.symptoms[f"P.offset{j}"]
             raw = abs(off) >= limit
             if raw or s.active or s.confirm.first_seen is not None or s.confirm.state:
-                self._set(f"P.offset{j}", raw, t, off)
+                self._update(s, raw, t, off)
 
     def _lane_fit(self, t: float) -> None:
-        """``P.Skf<j>``: lane j's LVDT scale differs from the others' (relative slope beyond the
-        scale band); ``P.stuck<j>``: it no longer follows them (slope near 0: stuck at 0 V or
-        +-10 V). Tested only while the spool moves enough for a slope to mean something and the line
+        """FIT_SCALE: lane j's LVDT scale differs from the others' (relative slope beyond the
+        scale band); STUCK: it no longer follows them (slope near 0: stuck at 0 V or +-10 V).
+        Tested only while the spool moves enough for a slope to mean something and the line
         explains the lane (no step inside the fit's memory, as when a bias appears); otherwise both
         keep their state (no information is not evidence of health)."""
         o, lv = self.options, self.levels
-        for j in range(1, COILS + 1):
+        for j, skf, stuck in self._fits:
             if not (lv[f"spread{j}"] >= o.fit_min_spread and lv[f"residual{j}"] <= o.fit_max_residual):
                 continue
             slope = lv[f"slope{j}"]
-            self._set(f"P.Skf{j}", slope >= o.stuck_slope and abs(slope - 1.0) > o.sensor_scale_band, t, slope - 1.0)
-            self._set(f"P.stuck{j}", slope < o.stuck_slope, t, lv[f"intercept{j}"])
+            self._update(skf, slope >= o.stuck_slope and abs(slope - 1.0) > o.sensor_scale_band, t, slope - 1.0)
+            self._update(stuck, slope < o.stuck_slope, t, lv[f"intercept{j}"])
 
-    def _lane_fit_fast(self, t: float, fit: tuple[tuple[Symptom, Symptom, int, int, int, int], ...],
+    def _lane_fit_fast(self, t: float, fit: tuple[tuple[SymptomState, SymptomState, int, int, int, int], ...],
                        vals: list[float]) -> None:
         """:meth:`_lane_fit` on this frame's columns (the levels it reads were just set from them)."""
         o = self.options
@@ -461,14 +457,14 @@ class Evidence:
             raise ValueError(f"unknown filter {filter_name!r}; known: {', '.join(self.tests)}")
         self._nis_recent[filter_name].clear()
         self.estimates.pop(filter_name, None)
-        self._clear((*(self.symptoms[name] for name, _ in self.tests[filter_name]), *self._nis_symptoms[filter_name]))
+        self._clear((*(self.symptoms[s] for s, _ in self.tests[filter_name]), *self._nis_symptoms[filter_name]))
 
     def reset(self) -> None:
         for recent in self._nis_recent.values():
             recent.clear()
         self._clear(self.symptoms.values())
 
-    def _clear(self, symptoms: Iterable[Symptom]) -> None:
+    def _clear(self, symptoms: Iterable[SymptomState]) -> None:
         """Symptoms back to off with nothing pending (``version`` moves on)."""
         self.version += 1
         for s in symptoms:

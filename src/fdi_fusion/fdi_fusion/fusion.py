@@ -38,13 +38,16 @@ from dataclasses import dataclass, field
 from actuator_sim.channels import EKF_FILTERS, RESTART_DDV_CHANNEL, parameter_update_channel, sensor_valid_channel
 from actuator_sim.parameters import COILS, CYLINDER, DDV
 
-from .catalog import COMPONENTS, FAULT_CLASSES, lane_of
+from .catalog import COMPONENTS, FAULT_CLASSES, component_family, lane_of
+from .decision_config import default
 from .evidence import Evidence, EvidenceOptions
+from .rules import DDV_FAMILIES, F_R_LEVEL, fault_class, isolation_delay, refines
 from .signatures import Row, isolate, signature_table
+from .symptoms import DDV_FILTER, DDV_NIS, DDV_NIS_FAST, Condition, Method, SecondaryLevel, SpoolOffset, Symptom, coil
 
 SCHEMES = ("none", "comparison", "adaptive")
 _FILTER_ORDER = {name: k for k, name in enumerate(EKF_FILTERS)}  # the gating frame's order, whatever came first
-DDV_COMPONENTS = ("coil", "spool_sensor", "current_sensor", "valve")
+_COIL_FAMILIES = frozenset({"coil", "current_sensor"})
 
 
 @dataclass
@@ -58,35 +61,39 @@ class Decision:
     isolated_at: float  # s, sample time the row matched
     methods: str  # "ekf", "parity" or "ekf+parity"
     agreement: str  # comparison: "agree", "ekf only", "parity only", "disagree: ..."
-    evidence: tuple[str, ...]
+    evidence: tuple[str, ...]  # the labels of the symptoms used (fdi_fusion.symptoms), sorted
     score: int = 0  # symptoms matched by the row (a later, better-supported row refines the decision)
     refined_at: float = float("nan")  # s, sample time of the last refinement (class or magnitude source)
     classified_at: float = float("nan")  # s, sample time the current class was first named
     row: Row | None = field(default=None, repr=False, compare=False)
 
 
+def _number(name: str):
+    """The option's default: its value in config/decision.yaml (where its reason is)."""
+    return field(default_factory=default("fusion", name))
+
+
 @dataclass
 class FusionOptions:
+    """The decision core's options. The decision numbers (delays, warm-ups, excitation) default
+    to config/decision.yaml, where each value's reason is (units in
+    fdi_fusion.decision_config.SPEC); the others are fusion_node's parameters (settings.py)."""
+
     scheme: str = "adaptive"
     stale_after: float = 1.0  # s of sample time without input from a source
     # s between two parity models (adaptive): the parity node corrects its coil voltages at once
     # and re-designs only when the resistances moved far (actuator_parity generator)
     model_update_interval: float = 0.2
-    min_excitation: float = 0.5  # support the EKF needs before its values feed the parity model
-    # excitation (the EKF's input standard deviation over 1 s) below which parameter updates pause:
-    # DDV mean coil voltage (V), cylinders spool position (m, 2 % of the stroke)
-    excitation_threshold: dict[str, float] = field(default_factory=lambda: {"ddv": 0.2, "cyl1": 2e-5, "cyl2": 2e-5})
-    shift_min: float = 0.05  # relative R_j change that names the lane of a current sensor fault
-    isolation_delay: float = 0.05  # s a candidate must stay the best match before it is decided
-    ekf_isolation_delay: float = 0.3  # s for EKF-only DDV candidates (the parity evidence is faster)
-    # s for parity-only coil candidates: a current sensor fault first looks like a coil fault in
-    # lane j's residual, its U-independent symptom confirms some 70 ms later
-    coil_isolation_delay: float = 0.12
-    ekf_settle: float = 3.0  # s after a gating change during which the EKF's symptoms are not used
-    # s of input excitation (excitation_threshold) a filter must have seen before its symptoms are
-    # used: a cylinder filter started in a quiet hold converges onto a far too high leakage with a
-    # small sd (the null flow of the valve and the leakage are not separable without spool motion)
-    ekf_warmup: dict[str, float] = field(default_factory=lambda: {"ddv": 1.0, "cyl1": 3.0, "cyl2": 3.0})
+    min_excitation: float = _number("min_excitation")  # support the EKF needs before its values feed the parity model
+    # excitation (the EKF's input standard deviation over 1 s) below which parameter updates pause
+    excitation_threshold: dict[str, float] = field(default_factory=default("fusion", "excitation_threshold"))
+    shift_min: float = _number("shift_min")  # relative R_j change that names the lane of a current sensor fault
+    isolation_delay: float = _number("isolation_delay")  # s a candidate must stay the best match
+    ekf_isolation_delay: float = _number("ekf_isolation_delay")  # s, EKF-only DDV candidates
+    coil_isolation_delay: float = _number("coil_isolation_delay")  # s, parity-only coil candidates
+    ekf_settle: float = _number("ekf_settle")  # s after a gating restart without the DDV filter's symptoms
+    # s of excitation before a filter's symptoms count
+    ekf_warmup: dict[str, float] = field(default_factory=default("fusion", "ekf_warmup"))
     evidence: EvidenceOptions = field(default_factory=EvidenceOptions)
     # decide when a symptom (or anything the isolation depends on) changes; False: the whole
     # decision step on every frame (the reference; the decisions are identical)
@@ -100,34 +107,32 @@ _CLASS_NOMINAL = {"valve_friction": float(_DDV0[DDV.idx("coulomb_friction")]),
                   "inner_leakage": float(_CYL0[CYLINDER.idx("inner_leakage")]),
                   "edge_wear": float(_CYL0[CYLINDER.idx("overlap_1")])}
 _SCALE0 = float(_DDV0[DDV.idx("sensor_scale_1")])
-# the names the derived symptoms use, once: (lane, R estimate, R0), (low, high, consistent), shift
+# the derived symptoms, once: (lane, R estimate, R0), (low, high, consistent), shift
 _R_LANES = tuple((j, f"coil_resistance_{j}", float(_R0[j - 1])) for j in range(1, COILS + 1))
-_CONSISTENT = tuple((f"E.R{j}.low", f"E.R{j}.high", f"E.R{j}.consistent") for j in range(1, COILS + 1))
-_SHIFT = tuple(f"E.R{j}.shift" for j in range(1, COILS + 1))
+_CONSISTENT = tuple((coil(j, Condition.LOW), coil(j, Condition.HIGH), coil(j, Condition.CONSISTENT))
+                    for j in range(1, COILS + 1))
+_SHIFT = tuple(coil(j, Condition.SHIFT) for j in range(1, COILS + 1))
+# the EKF symptoms of spool sensor j's parameters (left out while the sensor is gated)
+_SENSOR_PARAMETERS = {j: frozenset({f"sensor_bias_{j}", f"sensor_scale_{j}"}) for j in range(1, COILS + 1)}
+_SCALE_PARAMETERS = frozenset(f"sensor_scale_{j}" for j in range(1, COILS + 1))
 
 
 def _nominal(fault_class: str, component: str) -> float:
     """The healthy value of a decision's magnitude (its deviation from it is the fault's size)."""
-    if component.startswith("coil") and fault_class != "coil_voltage":
+    if component_family(component) == "coil" and fault_class != "coil_voltage":
         return float(_R0[lane_of(component) - 1])
     return _CLASS_NOMINAL.get(fault_class, 0.0)
-
-
-def _filter_of(symptom: str) -> str:
-    """``E.cyl2.K_Li.high`` -> ``cyl2``; every other EKF symptom is the DDV filter's."""
-    part = symptom.split(".")[1]
-    return part if part.startswith("cyl") else "ddv"
 
 
 def _follows(row: Row) -> bool:
     """The magnitude is an estimate (EKF parameter, LVDT line fit) that follows the fault, not a
     parity level whose peak is kept (the level vanishes when the fault enters the model)."""
-    return bool(row.magnitude_from) and row.magnitude_from[0].startswith(("E.", "P."))
+    return bool(row.magnitude_from) and isinstance(row.magnitude_from[0], Symptom)
 
 
-def _ekf_backed(row: Row) -> bool:
-    """The row requires an EKF parameter test: its magnitude is an estimate of that parameter."""
-    return any(s.startswith("E.") for s in row.required)
+def _relative_scale(src: Symptom) -> bool:
+    """The symptom's value is the EKF's LVDT scale factor (V/m), reported relative to nominal."""
+    return src.filter == DDV_FILTER and src.parameter in _SCALE_PARAMETERS
 
 
 class FusionCore:
@@ -229,10 +234,10 @@ class FusionCore:
         """``E.R<j>.shift``: the lane whose coil resistance estimate moved most (> shift_min);
         ``E.R<j>.consistent``: R_j is out of its band and the DDV filter explains the data (fast
         NIS healthy), i.e. the EKF sees a resistance fault, not the wandering R of an f_u."""
-        d = self.evidence.estimates.get("ddv")
+        d = self.evidence.estimates.get(DDV_FILTER)
         if not d:
             return active
-        if "E.ddv.nis_fast" not in active:
+        if DDV_NIS_FAST not in active:
             active = active | {c for low, high, c in _CONSISTENT if low in active or high in active}
         finite = []
         for j, key, r0 in _R_LANES:
@@ -247,17 +252,17 @@ class FusionCore:
 
     def _magnitude(self, row: Row) -> float:
         for src in row.magnitude_from:
-            if src.startswith("offset:"):
-                v = self.evidence.levels.get(f"offset{src[7:]}", math.nan)
-            elif src.startswith("level:"):
+            if isinstance(src, SpoolOffset):
+                v = self.evidence.levels.get(f"offset{src.lane}", math.nan)
+            elif isinstance(src, SecondaryLevel):
                 # the secondary residuals see lane means: a one-lane fault enters with 1/4 of its size
-                v = self.evidence.levels.get(src[6:], math.nan) * COILS
-                if src == "level:f_R":  # coil magnitudes are resistances (ohm), like the EKF's
+                v = self.evidence.levels.get(src.fault, math.nan) * COILS
+                if src == F_R_LEVEL:  # coil magnitudes are resistances (ohm), like the EKF's
                     v += _R0[lane_of(row.component) - 1]
             else:
                 s = self.evidence.symptoms.get(src)
                 v = math.nan if s is None else s.value
-                if src.startswith("E.Skf"):  # the EKF estimates Skf in V/m; the decision is relative
+                if _relative_scale(src):  # the EKF estimates Skf in V/m; the decision is relative
                     v = v / _SCALE0 - 1.0
             if math.isfinite(v):
                 return v
@@ -285,19 +290,18 @@ class FusionCore:
             for entry in self._following:
                 self._follow_planned(*entry)
 
-    def _filtered(self, t: float) -> AbstractSet[str]:
+    def _filtered(self, t: float) -> AbstractSet[Symptom]:
         """The active symptoms the isolation uses (before :meth:`_derived`): without a warming
         filter's, without the DDV filter's during its blackout and those of gated sensors."""
         active = self.evidence.active()
         warming = {f for f in self._ekf_last if self._ekf_excited.get(f, 0.0) < self.options.ekf_warmup.get(f, 0.0)}
         if warming:  # a filter that has not yet been excited long enough: its estimates are no evidence
-            active = {s for s in active if not s.startswith("E.") or _filter_of(s) not in warming}
+            active = {s for s in active if s.filter not in warming}
         if t < self._ekf_blackout_until:  # the restarted DDV filter converges again
-            active = {s for s in active if not s.startswith("E.") or s.startswith("E.cyl")}
+            active = {s for s in active if s.filter != DDV_FILTER}
         if self._gated_lanes:  # the EKF knows nothing of a sensor it no longer uses
-            sb = tuple(f"E.Sb{j}" for j in self._gated_lanes)
-            skf = {f"E.Skf{j}" for j in self._gated_lanes}
-            active = {s for s in active if not (s.startswith(sb) or s in skf)}
+            gated = frozenset().union(*(_SENSOR_PARAMETERS[j] for j in self._gated_lanes))
+            active = {s for s in active if not (s.filter == DDV_FILTER and s.parameter in gated)}
         return active
 
     def _follow(self, d: Decision) -> None:
@@ -319,12 +323,12 @@ class FusionCore:
             return got[1]
         plan = []
         for src in row.magnitude_from:
-            if src.startswith("offset:"):
-                plan.append((0, f"offset{src[7:]}", None))
-            elif src.startswith("level:"):
-                plan.append((1, src[6:], _R0[lane_of(row.component) - 1] if src == "level:f_R" else None))
+            if isinstance(src, SpoolOffset):
+                plan.append((0, f"offset{src.lane}", None))
+            elif isinstance(src, SecondaryLevel):
+                plan.append((1, src.fault, _R0[lane_of(row.component) - 1] if src == F_R_LEVEL else None))
             else:
-                plan.append((2, self.evidence.symptoms.get(src), src.startswith("E.Skf")))
+                plan.append((2, self.evidence.symptoms.get(src), _relative_scale(src)))
         self._plans[id(row)] = (row, tuple(plan))
         return tuple(plan)
 
@@ -351,7 +355,7 @@ class FusionCore:
         if follows or not math.isfinite(d.magnitude) or abs(m - nominal) > abs(d.magnitude - nominal):
             d.magnitude = m
 
-    def _decide(self, t: float, active: AbstractSet[str]) -> None:
+    def _decide(self, t: float, active: AbstractSet[Symptom]) -> None:
         """The decision step on the filtered active set; records what the event-driven core needs
         to know when the next one is due (a decision changed, candidates still settling)."""
         self.decision_steps += 1
@@ -373,75 +377,39 @@ class FusionCore:
                     following.append((d, self._magnitude_plan(d.row), _follows(d.row),
                                       _nominal(d.fault_class, d.component)))
                 self._follow(d)
-        ddv_decided = any(c.startswith(DDV_COMPONENTS) for c in self.decisions)
+        ddv_decided = any(component_family(c) in DDV_FAMILIES for c in self.decisions)
         for comp, (row, conf) in joint.items():
             score = row.score(active)[0]
             old = self.decisions.get(comp)
-            if old is not None and row is not old.row and old.row is not None:
-                # an EKF estimate changes a decided class only while that filter explains the data
-                # (NIS healthy; an escalation excepted): under an additive voltage fault the R
-                # estimate wanders between short and open
-                nis = "E.ddv.nis_fast" if comp.startswith(DDV_COMPONENTS) else f"E.cyl{lane_of(comp)}.nis_fast"
-                if _ekf_backed(row) and nis in active and row.priority <= old.row.priority:
-                    continue
-                quantified = _ekf_backed(row) and not _ekf_backed(old.row)
-                downgrade = _ekf_backed(old.row) and not _ekf_backed(row)
-                # the symptoms that named the class are gone while the component's fault persists
-                # under another pattern (f_u first excites the f_R residual, which then falls quiet)
-                revised = not old.row.matches(active)
-                if revised and row.fault_class == "coil_voltage" and "E.ddv.nis_fast" not in active:
-                    # the EKF (which has no voltage-offset state) explains the data with a changed
-                    # R: a resistance fault whose f_R residual fell quiet, not an f_u
-                    revised = False
-                if downgrade or not (score > old.score or row.priority > old.row.priority or quantified or revised):
-                    continue  # latched; better support, an escalation, an EKF estimate or new evidence refines it
-            elif old is not None:
-                continue  # latched until reset
-            ekf_only = not any(s.startswith("P.") for s in row.required)
-            if ekf_only and comp.startswith(DDV_COMPONENTS):
-                # single fault: the EKF is pulled by the fault already decided, not a second one,
-                # unless the parity space alone isolates this component too (two methods agree:
-                # the demo's coil 2 short after the LVDT 1 bias, whose R_2 estimate now comes
-                # before the parity-named coil_resistance it used to refine)
-                if ddv_decided and old is None and comp not in isolate(
-                        self.rows, {s for s in active if s.startswith("P.")}):
-                    continue
-                delay = self.options.ekf_isolation_delay
-            elif comp.startswith("coil") and not _ekf_backed(row):
-                delay = self.options.coil_isolation_delay
-            else:
-                delay = self.options.isolation_delay
+            if old is not None and not refines(old, row, score, active):
+                continue  # latched until reset, unless the rules of refinement say otherwise
+            delay = isolation_delay(self.options, self.rows, comp, row, old is None, ddv_decided, active)
+            if delay is None:
+                continue  # the single-fault rule
             since = self._candidates.setdefault(comp, (row, t))[1]
             if t - since < delay:
                 waiting.append((since, delay))
                 continue  # the symptom pattern is still settling (lanes confirm one by one)
             syms = [self.evidence.symptoms[s] for s in row.required if s in self.evidence.symptoms]
             detected = min((s.since for s in syms if s.since is not None), default=t)
-            used = sorted(row.required | (row.supporting & active))
-            methods = "+".join(m for m, p in (("ekf", "E."), ("parity", "P.")) if any(u.startswith(p) for u in used))
+            used = row.required | (row.supporting & active)
+            methods = "+".join(m.value for m in Method if any(u.method is m for u in used))
             if scheme != "none" and not per_method:
-                per_method.update({m: isolate(self.rows, {s for s in active if s.startswith(p)})
-                                   for m, p in (("ekf", "E."), ("parity", "P."))})
+                per_method.update({m.value: isolate(self.rows, {s for s in active if s.method is m}) for m in Method})
             agreement = self._agreement(comp, row, per_method) if per_method else ""
-            fault_class = self._refine_class(row)
-            d = Decision(comp, fault_class, self._magnitude(row), FAULT_CLASSES[fault_class].unit, conf, detected, t,
-                         methods, agreement, tuple(used), score, row=row)
+            magnitude = self._magnitude(row)
+            named = fault_class(row, magnitude)
+            d = Decision(comp, named, magnitude, FAULT_CLASSES[named].unit, conf, detected, t,
+                         methods, agreement, tuple(sorted(map(str, used))), score, row=row)
             d.classified_at = t
             if old is not None:
                 d.detected_at, d.isolated_at, d.refined_at = min(old.detected_at, detected), old.isolated_at, t
-                if old.fault_class == fault_class:
+                if old.fault_class == named:
                     d.classified_at = old.classified_at
-                if not math.isfinite(d.magnitude) or (not _follows(row) and old.fault_class == fault_class):
+                if not math.isfinite(d.magnitude) or (not _follows(row) and old.fault_class == named):
                     d.magnitude = old.magnitude
             self.decisions[comp] = d
             self._changed = True  # the next step sees it (single-fault rule, latching, refinements)
-
-    def _refine_class(self, row: Row) -> str:
-        """A parity-only coil resistance decision with a negative level is a short."""
-        r0 = _R0[max(lane_of(row.component), 1) - 1]
-        if row.fault_class == "coil_resistance" and row.magnitude_from == ("level:f_R",) and self._magnitude(row) < r0:
-            return "coil_short"
-        return row.fault_class
 
     @staticmethod
     def _agreement(comp: str, row: Row, per_method: dict[str, dict[str, tuple[Row, float]]]) -> str:
@@ -463,15 +431,15 @@ class FusionCore:
         """DDV parameters for the parity re-design, or None when the EKF must not feed it now."""
         if self.options.scheme != "adaptive" or t - self._last_model_t < self.options.model_update_interval:
             return None
-        d = self.evidence.estimates.get("ddv")
-        if not d or self.evidence.symptoms["E.ddv.nis"].active or t < self._ekf_blackout_until:
+        d = self.evidence.estimates.get(DDV_FILTER)
+        if not d or self.evidence.symptoms[DDV_NIS].active or t < self._ekf_blackout_until:
             return None
         # a decided coil or current sensor stops the model: the DDV filter is pulled by that lane's
         # fault, its other lanes' R too (with them followed, fusion_graph_test's coil voltage fault
         # of 2 V ended its run sized 2.9 V). A decision elsewhere (valve, cylinders, spool
         # sensors) does not: with the model frozen by any decision, the coils that kept heating
         # were decided as coil_voltage faults minutes later (issue 12: docs/evaluation.md)
-        if any(c.startswith(("coil", "current_sensor")) for c in self.decisions):
+        if any(component_family(c) in _COIL_FAMILIES for c in self.decisions):
             return None
         o = self.options.evidence
         r0 = _R0
@@ -493,7 +461,7 @@ class FusionCore:
         names, values = [], []
         adaptive = self.options.scheme == "adaptive"
         for family, channel in (("current_sensor", "i"), ("spool_sensor", "yS")):
-            flagged = {lane_of(c) for c in self.decisions if c.startswith(family)}
+            flagged = {lane_of(c) for c in self.decisions if component_family(c) == family}
             for j in range(1, COILS + 1):
                 names.append(sensor_valid_channel(f"{channel}{j}"))
                 values.append(0.0 if (j in flagged and adaptive) else 1.0)

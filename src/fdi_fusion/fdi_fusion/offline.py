@@ -16,6 +16,7 @@ from .coupling import DecisionChanges
 from .fusion import Decision, FusionOptions
 from .pipeline import EstimateHook, Pipeline
 from .settings import GraphSettings
+from .symptoms import Condition, Method
 
 
 @dataclass
@@ -54,10 +55,10 @@ def run_scenario(scenario: dict, options: FusionOptions | None = None,
         t = pipe.time_of(stamp)
         if t >= symptoms_after and len(run.first_symptom) < 2:
             for n, s in core.evidence.symptoms.items():
-                if s.active and not n.endswith(".nis"):
-                    run.first_symptom.setdefault("ekf" if n.startswith("E.") else "parity", t)
+                if s.active and n.condition is not Condition.NIS:
+                    run.first_symptom.setdefault(n.method.value, t)
         if count_window[0] <= t < count_window[1] and any(
-                s.active for n, s in core.evidence.symptoms.items() if n.startswith("P.")):
+                s.active for n, s in core.evidence.symptoms.items() if n.method is Method.PARITY):
             run.parity_alarm_samples += 1
         track_decisions(changes, core, t, run.timeline)
     pipe.finish()

@@ -15,9 +15,12 @@ from typing import Any
 
 from actuator_ekf import settings as ekf_settings
 from actuator_parity import settings as parity_settings
+from actuator_sim.channels import EKF_FILTERS
 from actuator_sim.param_spec import Param, config_defaults, read_params_file, resolve
 
+from . import decision_config
 from .coupling import DEFAULT_DELAY, DEFAULT_EKF_JOIN, Coupling, time_of_stamp
+from .evidence import EvidenceOptions
 from .fusion import SCHEMES, FusionCore, FusionOptions
 
 NODE_NAME = "fusion_node"
@@ -27,8 +30,6 @@ PARAMS = [
     Param("scheme", "adaptive", "Coupling scheme: none, comparison or adaptive (paper section 5)",
           read_only=True, choices=SCHEMES),
     Param("stale_after", 1.0, "Seconds without input after which a source is reported stale", 0.1, 60.0),
-    Param("isolation_delay", 0.05, "Seconds a candidate must stay the best match before it is decided", 0.0, 10.0,
-          read_only=True),
     Param("model_update_interval", 0.2, "Minimum seconds between two parity models (adaptive)", 0.05, 3600.0,
           read_only=True),
     Param("coupling_delay", DEFAULT_DELAY, "Sample time (s) from the sample a coupling output (gating, EKF restart, "
@@ -51,9 +52,45 @@ PARAMS = [
 ]
 
 
+def _decision_params() -> list[Param]:
+    """Every number of the decision configuration (config/decision.yaml) as a read-only
+    parameter ``decision.<section>.<name>`` (``.<filter>`` for the per-filter ones), its default
+    the file's value and its range fdi_fusion.decision_config's: a user's --params-file or
+    ``-p decision.fusion.isolation_delay:=0.08`` changes it live and offline alike."""
+    out = []
+    values = decision_config.packaged()
+    for section, numbers in decision_config.SPEC.items():
+        for name, number in numbers.items():
+            value = values[section][name]
+            for f, v in (value.items() if number.per_filter else [("", value)]):
+                pname = f"decision.{section}.{name}" + (f".{f}" if f else "")
+                out.append(Param(pname, v, f"{section}.{name}{' of ' + f if f else ''} ({number.unit}); the "
+                                 "reason for its default is in config/decision.yaml", number.low, number.high,
+                                 read_only=True))
+    return out
+
+
+PARAMS += _decision_params()
+
+
+def decision_values(v: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """The decision configuration of parameter values ``v`` (the decision.* parameters),
+    checked as a whole (ValueError with the reason: an even median length, say)."""
+    out: dict[str, dict[str, Any]] = {}
+    for section, numbers in decision_config.SPEC.items():
+        out[section] = {}
+        for name, number in numbers.items():
+            key = f"decision.{section}.{name}"
+            value = {f: v[f"{key}.{f}"] for f in EKF_FILTERS} if number.per_filter else v[key]
+            out[section][name] = number.check(f"parameter {key}", value)
+    return out
+
+
 def fusion_options(v: dict[str, Any]) -> FusionOptions:
-    return FusionOptions(scheme=v["scheme"], stale_after=v["stale_after"], isolation_delay=v["isolation_delay"],
-                         model_update_interval=v["model_update_interval"])
+    d = decision_values(v)
+    return FusionOptions(scheme=v["scheme"], stale_after=v["stale_after"],
+                         model_update_interval=v["model_update_interval"],
+                         evidence=EvidenceOptions(**d["evidence"]), **d["fusion"])
 
 
 def coupling(core: FusionCore, v: dict[str, Any], clock: Callable[[], float] | None = None,

@@ -20,104 +20,144 @@ symptoms alone select exactly that row for its component.
 
 from __future__ import annotations
 
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass
 
 from actuator_sim.parameters import COILS, HYDRAULIC_SYSTEMS
 
 from .catalog import COMPONENTS, FAULT_CLASSES
+from .symptoms import (
+    DDV_NIS_FAST,
+    F_R,
+    F_U,
+    F_YI,
+    OVERLAP_MEAN,
+    U_INDEPENDENT,
+    YI_INDEPENDENT,
+    YX_INDEPENDENT,
+    Condition,
+    MagnitudeSource,
+    Method,
+    SecondaryLevel,
+    SpoolOffset,
+    Symptom,
+    coil,
+    cylinder,
+    lane_fit,
+    lane_offset,
+    lane_residual,
+    lvdt_bias,
+    lvdt_scale,
+    valve,
+)
 
 
 @dataclass(frozen=True)
 class Row:
     component: str
     fault_class: str
-    required: frozenset[str]
-    forbidden: frozenset[str] = frozenset()
-    supporting: frozenset[str] = frozenset()
-    magnitude_from: tuple[str, ...] = ()  # symptoms or parity levels giving the magnitude, first finite wins
+    required: frozenset[Symptom]
+    forbidden: frozenset[Symptom] = frozenset()
+    supporting: frozenset[Symptom] = frozenset()
+    magnitude_from: tuple[MagnitudeSource, ...] = ()  # giving the magnitude, first finite wins
     priority: int = 0  # a matching row of higher priority (an escalation: break, hard fault) refines a decision
 
-    def matches(self, active: set[str]) -> bool:
+    def matches(self, active: AbstractSet[Symptom]) -> bool:
         return self.required <= active and not (self.forbidden & active)
 
-    def score(self, active: set[str]) -> tuple[int, float]:
+    def score(self, active: AbstractSet[Symptom]) -> tuple[int, float]:
         sup = len(self.supporting & active)
         return len(self.required) + sup, (sup / len(self.supporting)) if self.supporting else 1.0
 
+    @property
+    def ekf_backed(self) -> bool:
+        """The row requires an EKF parameter test: its magnitude is an estimate of that parameter."""
+        return any(s.method is Method.EKF for s in self.required)
 
-def _lanes(j: int) -> frozenset[str]:
-    return frozenset(f"P.lane{m}" for m in range(1, COILS + 1) if m != j)
+    @property
+    def ekf_only(self) -> bool:
+        """No parity symptom is required: the EKF alone names the row."""
+        return all(s.method is Method.EKF for s in self.required)
+
+
+def _lanes(j: int) -> frozenset[Symptom]:
+    """The set-of-models residuals of every lane but j (all four for j = 0)."""
+    return frozenset(lane_residual(m) for m in range(1, COILS + 1) if m != j)
 
 
 def signature_table() -> tuple[Row, ...]:
     rows: list[Row] = []
     for j in range(1, COILS + 1):
-        others, own = _lanes(j), frozenset({f"P.lane{j}"})
-        offset = frozenset({f"P.offset{j}"})  # lane j off the other LVDTs: supports every sensor-j row
-        sensor = frozenset({"P.u", "P.yi"}) | others | offset
+        others, own = _lanes(j), frozenset({lane_residual(j)})
+        offset = frozenset({lane_offset(j)})  # lane j off the other LVDTs: supports every sensor-j row
+        sensor = frozenset({U_INDEPENDENT, YI_INDEPENDENT}) | others | offset
+        bias, hard, scale = lvdt_bias(j), lvdt_bias(j, hard=True), lvdt_scale(j)
+        stuck, fit_scale = lane_fit(j, Condition.STUCK), lane_fit(j, Condition.FIT_SCALE)
+        low, high, open_ = coil(j, Condition.LOW), coil(j, Condition.HIGH), coil(j, Condition.BREAK)
         # a faulty spool sensor j leaves the lane-j set-of-models residual (which does not use
         # yS_j) quiet: an EKF sensor symptom with that residual alarming is the EKF being pulled
         # by another lane's fault, not this sensor
         rows += [
-            Row(f"spool_sensor{j}", "sensor_hard", frozenset({f"E.Sb{j}.hard"}), own, supporting=sensor,
-                magnitude_from=(f"E.Sb{j}.hard", f"offset:{j}"), priority=1),
+            Row(f"spool_sensor{j}", "sensor_hard", frozenset({hard}), own, supporting=sensor,
+                magnitude_from=(hard, SpoolOffset(j)), priority=1),
             # once the sensor is gated out of the EKF its bias estimate freezes: the size comes
             # from the lane's offset against the median of the other lanes (parity node)
-            Row(f"spool_sensor{j}", "sensor_bias", frozenset({f"E.Sb{j}"}), own | {f"E.Sb{j}.hard"},
-                supporting=sensor, magnitude_from=(f"offset:{j}", f"E.Sb{j}")),
-            Row(f"spool_sensor{j}", "sensor_scale", frozenset({f"E.Skf{j}"}), own | {f"E.Sb{j}"},
-                supporting=others | offset, magnitude_from=(f"E.Skf{j}",)),
+            Row(f"spool_sensor{j}", "sensor_bias", frozenset({bias}), own | {hard},
+                supporting=sensor, magnitude_from=(SpoolOffset(j), bias)),
+            Row(f"spool_sensor{j}", "sensor_scale", frozenset({scale}), own | {bias},
+                supporting=others | offset, magnitude_from=(scale,)),
             # once located, the kind of an LVDT fault from the lane's line fit against the others
             # (parity node): slope near 0 is a stuck sensor, a slope off 1 a scale fault
-            Row(f"spool_sensor{j}", "sensor_hard", others | {f"P.stuck{j}"}, own,
-                supporting=frozenset({"P.u", "P.yi"}) | offset, magnitude_from=(f"P.stuck{j}",), priority=1),
-            Row(f"spool_sensor{j}", "sensor_scale", others | {f"P.Skf{j}"}, own | {f"P.stuck{j}"},
-                supporting=frozenset({"P.u", "P.yi"}) | offset, magnitude_from=(f"P.Skf{j}",)),
+            Row(f"spool_sensor{j}", "sensor_hard", others | {stuck}, own,
+                supporting=frozenset({U_INDEPENDENT, YI_INDEPENDENT}) | offset, magnitude_from=(stuck,), priority=1),
+            Row(f"spool_sensor{j}", "sensor_scale", others | {fit_scale}, own | {stuck},
+                supporting=frozenset({U_INDEPENDENT, YI_INDEPENDENT}) | offset, magnitude_from=(fit_scale,)),
             # the lane pattern locates it; the lane's offset against the other LVDTs confirms it
-            Row(f"spool_sensor{j}", "spool_sensor_fault", others | {f"P.offset{j}"}, own | {f"E.Sb{j}", f"E.Skf{j}"},
-                supporting=frozenset({"P.u", "P.yi"}), magnitude_from=(f"offset:{j}", "level:f_yx")),
-            Row(f"coil{j}", "coil_break", frozenset({f"E.R{j}.break"}), supporting=own,
-                magnitude_from=(f"E.R{j}.break",), priority=1),
+            Row(f"spool_sensor{j}", "spool_sensor_fault", others | offset, own | {bias, scale},
+                supporting=frozenset({U_INDEPENDENT, YI_INDEPENDENT}),
+                magnitude_from=(SpoolOffset(j), SecondaryLevel("f_yx"))),
+            Row(f"coil{j}", "coil_break", frozenset({open_}), supporting=own, magnitude_from=(open_,), priority=1),
             # a low R estimate counts while the DDV filter explains the data (NIS healthy): with an
             # additive voltage fault f_u the estimate first drops, then wanders, its innovations
             # stay large (a rising R is not held back: an open coil's estimate climbs with large
             # innovations too)
-            Row(f"coil{j}", "coil_short", frozenset({f"E.R{j}.low"}), frozenset({"P.u", "E.ddv.nis_fast"}),
-                supporting=own | {"P.yx", "P.f_R"},
-                magnitude_from=(f"E.R{j}.low",)),
-            Row(f"coil{j}", "coil_resistance", frozenset({f"E.R{j}.high"}), frozenset({f"E.R{j}.break"}),
-                supporting=own | {"P.yx", "P.f_R"}, magnitude_from=(f"E.R{j}.high",)),
-            Row(f"coil{j}", "coil_resistance", own | {"P.f_R"}, others | {f"E.R{j}.low", f"E.R{j}.high", "P.u"},
-                supporting=frozenset({"P.yx", "P.yi"}), magnitude_from=("level:f_R",)),
+            Row(f"coil{j}", "coil_short", frozenset({low}), frozenset({U_INDEPENDENT, DDV_NIS_FAST}),
+                supporting=own | {YX_INDEPENDENT, F_R}, magnitude_from=(low,)),
+            Row(f"coil{j}", "coil_resistance", frozenset({high}), frozenset({open_}),
+                supporting=own | {YX_INDEPENDENT, F_R}, magnitude_from=(high,)),
+            Row(f"coil{j}", "coil_resistance", own | {F_R}, others | {low, high, U_INDEPENDENT},
+                supporting=frozenset({YX_INDEPENDENT, YI_INDEPENDENT}), magnitude_from=(SecondaryLevel("f_R"),)),
             # f_u and f_R share their structured column (Table 1); the secondary f_R residual
             # reacts to f_R and not to f_u (Table 2, measured), which separates them
-            Row(f"coil{j}", "coil_voltage", frozenset({"P.yx", "P.yi", "P.f_u"}) | own,
-                frozenset({"P.u", "P.f_R", f"E.R{j}.consistent"}) | others, magnitude_from=("level:f_u",)),
-            Row(f"current_sensor{j}", "current_sensor_fault", frozenset({"P.u", "P.yx", f"E.R{j}.shift"}),
-                frozenset({"P.yi"}), supporting=frozenset({"P.f_yi"}), magnitude_from=("level:f_yi",)),
+            Row(f"coil{j}", "coil_voltage", frozenset({YX_INDEPENDENT, YI_INDEPENDENT, F_U}) | own,
+                frozenset({U_INDEPENDENT, F_R, coil(j, Condition.CONSISTENT)}) | others,
+                magnitude_from=(SecondaryLevel("f_u"),)),
+            Row(f"current_sensor{j}", "current_sensor_fault",
+                frozenset({U_INDEPENDENT, YX_INDEPENDENT, coil(j, Condition.SHIFT)}), frozenset({YI_INDEPENDENT}),
+                supporting=frozenset({F_YI}), magnitude_from=(SecondaryLevel("f_yi"),)),
         ]
     rows += [
         # friction and damping are what the set-of-models residuals are robust to: with one of
         # them alarming, an EKF friction symptom is the EKF pulled by a coil or sensor fault
-        Row("valve", "valve_friction", frozenset({"E.F_C.high"}), _lanes(0), magnitude_from=("E.F_C.high",)),
-        Row("valve", "damping", frozenset({"E.D_vis.high"}), _lanes(0), magnitude_from=("E.D_vis.high",)),
+        Row("valve", "valve_friction", frozenset({friction := valve("coulomb_friction")}), _lanes(0),
+            magnitude_from=(friction,)),
+        Row("valve", "damping", frozenset({damping := valve("viscous_damping")}), _lanes(0),
+            magnitude_from=(damping,)),
     ]
     for j in range(1, HYDRAULIC_SYSTEMS + 1):
+        leak, wear = cylinder(j, "inner_leakage", Condition.HIGH), cylinder(j, OVERLAP_MEAN, Condition.LOW)
         rows += [
             # worn edges leak near null too: the K_Li estimate jumps while the overlap estimates
             # are still unsure; once they confirm, the leak is the wear
-            Row(f"cylinder{j}", "inner_leakage", frozenset({f"E.cyl{j}.K_Li.high"}),
-                frozenset({f"E.cyl{j}.overlap.low"}),
-                magnitude_from=(f"E.cyl{j}.K_Li.high",)),
-            Row(f"cylinder{j}", "edge_wear", frozenset({f"E.cyl{j}.overlap.low"}),
-                magnitude_from=(f"E.cyl{j}.overlap.low",)),
+            Row(f"cylinder{j}", "inner_leakage", frozenset({leak}), frozenset({wear}), magnitude_from=(leak,)),
+            Row(f"cylinder{j}", "edge_wear", frozenset({wear}), magnitude_from=(wear,)),
         ]
     for r in rows:
         assert r.component in COMPONENTS and r.fault_class in FAULT_CLASSES, r
     return tuple(rows)
 
 
-def isolate(rows: tuple[Row, ...], active: set[str]) -> dict[str, tuple[Row, float]]:
+def isolate(rows: tuple[Row, ...], active: AbstractSet[Symptom]) -> dict[str, tuple[Row, float]]:
     """Per component the best matching row and its confidence (0.5..1: the share of supporting
     symptoms present, plus agreement of the two methods)."""
     best: dict[str, tuple[Row, tuple[int, float]]] = {}
@@ -129,8 +169,8 @@ def isolate(rows: tuple[Row, ...], active: set[str]) -> dict[str, tuple[Row, flo
             best[r.component] = (r, s)
     out = {}
     for comp, (r, (_, frac)) in best.items():
-        methods = {sym[0] for sym in (r.required | (r.supporting & active))}
-        both = "E" in methods and "P" in methods
+        methods = {s.method for s in (r.required | (r.supporting & active))}
+        both = len(methods) == 2
         out[comp] = (r, min(1.0, 0.5 + 0.3 * frac + (0.2 if both else 0.0)))
     return out
 
@@ -141,6 +181,6 @@ def check_table(rows: tuple[Row, ...]) -> list[str]:
     for r in rows:
         got = isolate(rows, set(r.required)).get(r.component)
         if got is None or got[0] is not r:
-            problems.append(f"{r.component}/{r.fault_class} (requires {sorted(r.required)}) resolves to "
+            problems.append(f"{r.component}/{r.fault_class} (requires {sorted(map(str, r.required))}) resolves to "
                             f"{got[0].fault_class if got else 'nothing'}")
     return problems

@@ -201,7 +201,7 @@ class FusionNode(Node):
 
     # -- outputs ---------------------------------------------------------------------------
     def _log_symptoms(self) -> None:
-        active = tuple(sorted(self.core.evidence.active()))
+        active = tuple(sorted(map(str, self.core.evidence.active())))
         if active != self._symptoms:
             self._symptoms = active
             self.get_logger().info(f"symptoms at {self.core.t:.3f} s: {' '.join(active) or 'none'}")

@@ -1,0 +1,139 @@
+"""The decision rules one by one (fdi_fusion.rules): refinement of a latched decision, the
+isolation delays and the single-fault rule, the class of a parity-only resistance fault."""
+
+from __future__ import annotations
+
+import pytest
+
+from fdi_fusion.fusion import Decision, FusionOptions
+from fdi_fusion.rules import fault_class, isolation_delay, refines
+from fdi_fusion.signatures import Row, signature_table
+from fdi_fusion.symptoms import (
+    DDV_NIS_FAST,
+    F_R,
+    F_U,
+    U_INDEPENDENT,
+    YI_INDEPENDENT,
+    YX_INDEPENDENT,
+    Condition,
+    coil,
+    cylinder,
+    lane_residual,
+    lvdt_bias,
+    valve,
+)
+
+ROWS = signature_table()
+OPTIONS = FusionOptions()
+
+
+def row(component: str, cls: str, ekf: bool) -> Row:
+    """The table's row of ``component`` and ``cls`` that does (``ekf``) or does not need the EKF."""
+    (r,) = [r for r in ROWS if r.component == component and r.fault_class == cls and r.ekf_backed == ekf]
+    return r
+
+
+def decided(r: Row, active: set) -> Decision:
+    """The latched decision ``r`` made on ``active``."""
+    return Decision(r.component, r.fault_class, 1.0, "", 0.8, 3.0, 3.05, "", "", (), r.score(active)[0], row=r)
+
+
+def test_the_symptom_labels_are_the_published_names():
+    assert [str(s) for s in (coil(2, Condition.LOW), coil(3, Condition.BREAK), lvdt_bias(1), lvdt_bias(4, hard=True),
+                             valve("viscous_damping"), cylinder(2, "inner_leakage", Condition.HIGH), DDV_NIS_FAST,
+                             lane_residual(3), F_R, U_INDEPENDENT)] == [
+        "E.R2.low", "E.R3.break", "E.Sb1", "E.Sb4.hard", "E.D_vis.high", "E.cyl2.K_Li.high", "E.ddv.nis_fast",
+        "P.lane3", "P.f_R", "P.u"]
+    with pytest.raises(ValueError, match="no parameter 'coil_resistance_9'"):
+        coil(9, Condition.LOW)
+
+
+# -- refinement --------------------------------------------------------------------------------
+PARITY_F_R = {lane_residual(2), F_R, YX_INDEPENDENT}  # coil 2's resistance fault in the parity space
+
+
+def test_an_ekf_estimate_quantifies_a_parity_decision_while_the_filter_explains_the_data():
+    old = decided(row("coil2", "coil_resistance", ekf=False), PARITY_F_R)
+    new = row("coil2", "coil_resistance", ekf=True)
+    active = PARITY_F_R | {coil(2, Condition.HIGH)}
+    assert refines(old, new, new.score(active)[0], active)
+    # the same estimate while the DDV filter's innovations are too large: not evidence of a class
+    assert not refines(old, new, new.score(active)[0], active | {DDV_NIS_FAST})
+
+
+def test_an_escalation_refines_even_while_the_innovations_are_large():
+    active = {coil(2, Condition.LOW)}
+    old = decided(row("coil2", "coil_short", ekf=True), active)
+    new = row("coil2", "coil_break", ekf=True)  # priority 1
+    now = {coil(2, Condition.BREAK), coil(2, Condition.HIGH), DDV_NIS_FAST}
+    assert refines(old, new, new.score(now)[0], now)
+
+
+def test_an_ekf_decision_is_not_downgraded_to_a_parity_level():
+    active = {coil(2, Condition.HIGH)}
+    old = decided(row("coil2", "coil_resistance", ekf=True), active)
+    new = row("coil2", "coil_resistance", ekf=False)
+    now = PARITY_F_R | {YI_INDEPENDENT}  # better supported, and the EKF symptom is gone
+    assert new.score(now)[0] > old.score
+    assert not refines(old, new, new.score(now)[0], now)
+
+
+def test_the_row_that_made_a_decision_or_a_decision_without_one_is_never_refined():
+    r = row("coil2", "coil_resistance", ekf=False)
+    old = decided(r, PARITY_F_R)
+    assert not refines(old, r, 99, PARITY_F_R)
+    old.row = None
+    assert not refines(old, row("coil2", "coil_resistance", ekf=True), 99, PARITY_F_R)
+
+
+def test_better_support_refines_an_equal_one_does_not():
+    sensor = {lane_residual(1), lane_residual(3), lane_residual(4)}
+    old = decided(row("spool_sensor2", "sensor_bias", ekf=True), {lvdt_bias(2)})
+    new = row("spool_sensor2", "sensor_hard", ekf=True)  # priority 1: refines at any support
+    assert refines(old, new, new.score(sensor)[0], sensor | {lvdt_bias(2, hard=True), lvdt_bias(2)})
+    same = decided(row("valve", "valve_friction", ekf=True), {valve("coulomb_friction")})
+    other = row("valve", "damping", ekf=True)
+    both = {valve("coulomb_friction"), valve("viscous_damping")}
+    assert not refines(same, other, other.score(both)[0], both)  # equal score, old row still matches
+
+
+def test_a_voltage_fault_revises_a_resistance_decision_only_while_the_ekf_cannot_explain_it():
+    old = decided(row("coil2", "coil_resistance", ekf=False), PARITY_F_R)
+    new = row("coil2", "coil_voltage", ekf=False)
+    now = {lane_residual(2), YX_INDEPENDENT, YI_INDEPENDENT, F_U}  # f_R fell quiet, f_u alarms
+    assert refines(old, new, new.score(now)[0], now | {DDV_NIS_FAST})
+    # the DDV filter explains the data with a changed R: a resistance fault, not an f_u
+    assert not refines(old, new, old.score, now)
+
+
+# -- isolation delays and the single-fault rule -------------------------------------------------
+def test_delays_follow_the_evidence_each_candidate_rests_on():
+    sensor = row("spool_sensor1", "sensor_bias", ekf=True)  # EKF only
+    assert isolation_delay(OPTIONS, ROWS, "spool_sensor1", sensor, True, False, {lvdt_bias(1)}) \
+        == OPTIONS.ekf_isolation_delay
+    parity_coil = row("coil2", "coil_resistance", ekf=False)
+    assert isolation_delay(OPTIONS, ROWS, "coil2", parity_coil, True, False, PARITY_F_R) \
+        == OPTIONS.coil_isolation_delay
+    leak = row("cylinder1", "inner_leakage", ekf=True)  # EKF only, but not the DDV filter's
+    leaking = {cylinder(1, "inner_leakage", Condition.HIGH)}
+    assert isolation_delay(OPTIONS, ROWS, "cylinder1", leak, True, True, leaking) == OPTIONS.isolation_delay
+
+
+def test_an_ekf_only_second_ddv_fault_waits_for_the_parity_space():
+    short = row("coil2", "coil_short", ekf=True)
+    ekf_alone = {coil(2, Condition.LOW)}
+    # another DDV component decided: the EKF alone is pulled by that fault
+    assert isolation_delay(OPTIONS, ROWS, "coil2", short, True, True, ekf_alone) is None
+    # the parity space isolates coil 2 on its own: two methods agree, the second fault is decided
+    assert isolation_delay(OPTIONS, ROWS, "coil2", short, True, True, ekf_alone | PARITY_F_R) \
+        == OPTIONS.ekf_isolation_delay
+    # a refinement of the component's own decision is not a second fault
+    assert isolation_delay(OPTIONS, ROWS, "coil2", short, False, True, ekf_alone) == OPTIONS.ekf_isolation_delay
+
+
+# -- the class -------------------------------------------------------------------------------
+def test_a_parity_only_resistance_fault_below_r0_is_a_short():
+    parity = row("coil2", "coil_resistance", ekf=False)
+    assert fault_class(parity, 6.0) == "coil_short"
+    assert fault_class(parity, 15.0) == "coil_resistance"
+    assert fault_class(row("coil2", "coil_resistance", ekf=True), 6.0) == "coil_resistance"
