@@ -3,6 +3,11 @@ isolation delays and the single-fault rule, the class of a parity-only resistanc
 
 from __future__ import annotations
 
+import os
+import pickle
+import subprocess
+import sys
+
 import pytest
 
 from fdi_fusion.fusion import Decision, FusionOptions
@@ -46,6 +51,17 @@ def test_the_symptom_labels_are_the_published_names():
         "P.lane3", "P.f_R", "P.u"]
     with pytest.raises(ValueError, match="no parameter 'coil_resistance_9'"):
         coil(9, Condition.LOW)
+
+
+def test_a_symptom_sent_to_another_process_is_the_same_key_there():
+    """Pickled (a worker's result, a process pool): equal and of the same hash in a process whose
+    string hashing is salted differently."""
+    s = coil(3, Condition.SHIFT)
+    assert pickle.loads(pickle.dumps(s)) == s and hash(pickle.loads(pickle.dumps(s))) == hash(s)
+    code = ("import pickle, sys; from fdi_fusion.symptoms import Condition, coil; "
+            "s = pickle.loads(sys.stdin.buffer.read()); sys.exit(0 if s in {coil(3, Condition.SHIFT)} else 1)")
+    env = {**os.environ, "PYTHONHASHSEED": "12345", "PYTHONPATH": os.pathsep.join(sys.path)}
+    assert subprocess.run([sys.executable, "-c", code], input=pickle.dumps(s), env=env).returncode == 0
 
 
 # -- refinement --------------------------------------------------------------------------------

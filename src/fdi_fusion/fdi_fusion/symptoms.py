@@ -81,6 +81,11 @@ class Symptom:
     def __hash__(self) -> int:  # computed once: symptom sets are built and compared often
         return self._hash
 
+    def __reduce__(self) -> tuple:
+        # rebuilt from its fields, not its state: the cached hash of the enums' names differs from
+        # one process to the next (string hashing is salted), so an unpickled copy must hash anew
+        return Symptom, (self.method, self.condition, self.source, self.parameter, self.lane)
+
     def __str__(self) -> str:
         return self.label
 
