@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from actuator_sim.scenario import from_mapping
 from fdi_fusion.suite import SuiteError, check_thresholds, expand, indices, run_suite
 
 TINY = {"name": "tiny", "duration": 3.0, "onset": 1.5, "seeds": [9],
@@ -35,6 +36,29 @@ def test_expansion_multiplies_lanes_magnitudes_ramps_profiles_and_seeds():
 def test_bad_suites_are_refused_with_the_entry_named(change, message):
     with pytest.raises(SuiteError, match=message):
         expand(dict(TINY, **change))
+
+
+DRIFTS = {"uniform": [{"kind": "coil_temperature", "delta_kelvin": 40, "duration": 60, "coils": [1, 2, 3, 4]}],
+          "coils_1_2": [{"kind": "coil_temperature", "delta_kelvin": 40, "duration": 30, "coils": [1, 2]}]}
+
+
+def test_healthy_runs_with_named_drifts_one_per_profile_seed_and_drift():
+    suite = dict(TINY, seeds=[1, 2], faults=[], healthy={"duration": 60.0, "drifts": DRIFTS})
+    specs = expand(suite)
+    assert [s.label for s in specs] == [f"healthy pilot drift {d} seed {k}" for k in (1, 2) for d in DRIFTS]
+    assert all(s.healthy and s.scenario["duration"] == 60.0 for s in specs)
+    assert specs[1].scenario["drifts"] == DRIFTS["coils_1_2"]
+    assert from_mapping(specs[1].scenario).drifts[0].coils == (1, 2)  # the simulator heats those coils
+
+
+@pytest.mark.parametrize("healthy,message", [
+    ({"duration": 10.0, "drifts": {"hot": [{"kind": "coil_cooling"}]}}, "healthy pilot drift hot seed 9: drifts"),
+    ({"duration": 10.0, "drifts": [DRIFTS["uniform"]]}, "healthy.drifts: must map a name"),
+    ({"duration": 10.0, "drift": {}}, "healthy: unknown key"),
+])
+def test_bad_healthy_sections_are_refused_with_the_entry_named(healthy, message):
+    with pytest.raises(SuiteError, match=message):
+        expand(dict(TINY, healthy=healthy))
 
 
 def test_a_tiny_suite_scores_a_coil_short_and_a_healthy_run():

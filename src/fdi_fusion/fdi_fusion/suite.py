@@ -12,7 +12,11 @@ A suite is a YAML mapping (docs/evaluation.md has the full format)::
       pilot: {type: pilot, amplitude: 0.01}
     faults:                  # each entry: kind x lanes x magnitudes x ramps x profiles x seeds
       - {kind: sensor_bias, lanes: [1], magnitudes: [0.5], ramps: [0.0, 1.0]}
-    healthy: {duration: 30.0}  # one healthy run per profile and seed (false alarms per hour)
+    healthy:                 # one healthy run per profile and seed (false alarms per hour) ...
+      duration: 30.0
+      drifts:                # ... and per named drift (actuator_sim's scenario format), if given
+        uniform: [{kind: coil_temperature, delta_kelvin: 40, duration: 30, coils: [1, 2, 3, 4]}]
+        coils_1_2: [{kind: coil_temperature, delta_kelvin: 40, duration: 10, coils: [1, 2]}]
     thresholds:              # optional pass/fail limits checked by fdi_evaluate (exit 1 if missed),
                              # rates over the runs with excitation (profiles not named hold*)
       isolation_accuracy: 0.9
@@ -47,6 +51,7 @@ SUITE_KEYS = {"name", "duration", "durations", "onset", "seeds", "scheme", "prof
               "thresholds"}
 FAULT_KEYS = {"kind", "lanes", "magnitudes", "ramps", "profiles"}
 THRESHOLD_KEYS = {"detection_rate", "isolation_accuracy", "class_accuracy", "false_alarms_per_hour"}
+HEALTHY_KEYS = {"duration", "drifts"}
 
 
 class SuiteError(ValueError):
@@ -128,13 +133,7 @@ def expand(suite: Mapping) -> list[RunSpec]:
                             shape = f" ramp {ramp:g} s" if ramp else ""
                             label = f"{kind} lane {lane} {mag:g}{shape} {name} seed {seed}"
                             specs.append(RunSpec(label, name, seed, sc, scheme, False))
-    healthy = suite.get("healthy")
-    if healthy:
-        hd = float(healthy.get("duration", 30.0)) if isinstance(healthy, Mapping) else 30.0
-        for name in profiles:
-            for seed in seeds:
-                specs.append(RunSpec(f"healthy {name} seed {seed}", name, seed,
-                                     {"duration": hd, "seed": seed, "profile": profiles[name]}, scheme, True))
+    specs += _healthy_runs(suite.get("healthy"), profiles, seeds, scheme)
     if not specs:
         raise SuiteError("the suite has no runs (no faults and no healthy runs)")
     # the scenarios must be valid before any worker starts
@@ -147,6 +146,35 @@ def expand(suite: Mapping) -> list[RunSpec]:
     extra = set(thresholds) - THRESHOLD_KEYS
     if extra:
         raise SuiteError(f"thresholds: unknown key(s) {sorted(extra)}; allowed: {', '.join(sorted(THRESHOLD_KEYS))}")
+    return specs
+
+
+def _healthy_runs(healthy, profiles: Mapping, seeds: list[int], scheme: str) -> list[RunSpec]:
+    """One healthy run per profile and seed, and per named drift when ``healthy.drifts`` names
+    some (a drift is the plant's healthy change, coil heating: a decision it causes is false)."""
+    if not healthy:
+        return []
+    if healthy is True:
+        healthy = {}
+    if not isinstance(healthy, Mapping):
+        raise SuiteError("healthy: must be a mapping (duration, drifts) or true")
+    extra = set(healthy) - HEALTHY_KEYS
+    if extra:
+        raise SuiteError(f"healthy: unknown key(s) {sorted(extra)}; allowed: {', '.join(sorted(HEALTHY_KEYS))}")
+    duration = float(healthy.get("duration", 30.0))
+    drifts = healthy.get("drifts")
+    if drifts is not None and not (isinstance(drifts, Mapping) and drifts):
+        raise SuiteError("healthy.drifts: must map a name to a list of drifts (actuator_sim's scenario format)")
+    specs = []
+    for name in profiles:
+        for seed in seeds:
+            base = {"duration": duration, "seed": seed, "profile": profiles[name]}
+            if drifts is None:
+                specs.append(RunSpec(f"healthy {name} seed {seed}", name, seed, base, scheme, True))
+                continue
+            for drift, entries in drifts.items():
+                specs.append(RunSpec(f"healthy {name} drift {drift} seed {seed}", name, seed,
+                                     {**base, "drifts": entries}, scheme, True))
     return specs
 
 
