@@ -155,7 +155,8 @@ def main() -> int:
     if not a.skip_analyze:
         s = analyze_speed(a.repeats, a.profile)
         print(f"fdi_analyze on a 20 s 1 kHz bag, one process: median {statistics.median(s):.2f}x real time "
-              f"(runs: {', '.join(f'{x:.2f}' for x in s)}; target >= 10x)")
+              f"(runs: {', '.join(f'{x:.2f}' for x in s)}; targets: issue 6 >= 10x for the analysis, issue 11 "
+              f">= 30x for the whole process)")
     if not a.skip_live:
         periods = {k: float(v) for k, v in (b.split("=", 1) for b in a.batch_period)}
         r = live(a.seconds, domain=100 + os.getpid() % 50, batch_period=periods)
