@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
+import yaml
 
 from actuator_sim.scenario import from_mapping
 from fdi_fusion.suite import SuiteError, check_thresholds, expand, indices, run_suite
@@ -70,3 +73,15 @@ def test_a_tiny_suite_scores_a_coil_short_and_a_healthy_run():
     assert ix["table3"]["coil_short"]["category"] == "plant"
     assert check_thresholds(ix, TINY["thresholds"]) == []
     assert check_thresholds(ix, {"false_alarms_per_hour": -1.0})  # a limit that cannot be met is reported
+
+
+SUITES = sorted((Path(__file__).resolve().parents[2] / "src" / "fdi_fusion" / "suites").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", SUITES, ids=lambda p: p.name)
+def test_every_suite_of_the_package_expands(path):
+    """ci.yaml, full.yaml, healthy_2h.yaml ...: valid before anyone spends an hour on them."""
+    specs = expand(yaml.safe_load(path.read_text()))
+    assert specs and len({s.label for s in specs}) == len(specs)  # every run named once
+    if path.name == "healthy_2h.yaml":
+        assert all(s.healthy for s in specs) and sum(s.scenario["duration"] for s in specs) >= 2 * 3600
