@@ -15,7 +15,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -140,3 +140,8 @@ def default(section: str, name: str) -> Callable[[], Any]:
         return dict(value) if isinstance(value, dict) else value
 
     return factory
+
+
+def option(section: str, name: str) -> Any:
+    """A dataclass field whose default is the option ``name`` of ``section`` in the package's file."""
+    return field(default_factory=default(section, name))

@@ -28,7 +28,7 @@ import numpy as np
 from actuator_sim.parameters import COILS, CYLINDER, DDV, HYDRAULIC_SYSTEMS
 
 from . import symptoms as sym
-from .decision_config import default
+from .decision_config import option
 from .detectors import Confirmation, ParameterTest, chi_square_limit, chi_square_median_limit
 from .symptoms import CYLINDER_FILTERS, OVERLAP_MEAN, PARITY_RESIDUALS, Condition, Symptom
 
@@ -42,39 +42,34 @@ class SymptomState:
     value: float = float("nan")  # EKF: the estimate; parity: the secondary level when there is one
 
 
-def _number(name: str):
-    """The option's default: its value in config/decision.yaml (where its reason is)."""
-    return field(default_factory=default("evidence", name))
-
-
 @dataclass
 class EvidenceOptions:
     """The numbers of the evidence (units in fdi_fusion.decision_config.SPEC)."""
 
-    parameter_false_alarm: float = _number("parameter_false_alarm")
-    nis_false_alarm: float = _number("nis_false_alarm")
-    nis_fast_frames: int = _number("nis_fast_frames")
-    nis_fast_release: float = _number("nis_fast_release")
-    ekf_confirm: float = _number("ekf_confirm")
-    cylinder_confirm: float = _number("cylinder_confirm")
-    parity_confirm: float = _number("parity_confirm")
-    release: float = _number("release")
-    min_support: float = _number("min_support")
-    coil_low: float = _number("coil_low")
-    coil_high: float = _number("coil_high")
-    coil_break: float = _number("coil_break")
-    sensor_bias_band: float = _number("sensor_bias_band")
-    sensor_hard_band: float = _number("sensor_hard_band")
-    sensor_scale_band: float = _number("sensor_scale_band")
-    friction_high: float = _number("friction_high")
-    damping_high: float = _number("damping_high")
-    leakage_high: float = _number("leakage_high")
-    overlap_low: float = _number("overlap_low")
-    fit_confirm: float = _number("fit_confirm")
-    fit_min_spread: float = _number("fit_min_spread")
-    stuck_slope: float = _number("stuck_slope")
-    fit_max_residual: float = _number("fit_max_residual")
-    spool_offset_min: float = _number("spool_offset_min")
+    parameter_false_alarm: float = option("evidence", "parameter_false_alarm")
+    nis_false_alarm: float = option("evidence", "nis_false_alarm")
+    nis_fast_frames: int = option("evidence", "nis_fast_frames")
+    nis_fast_release: float = option("evidence", "nis_fast_release")
+    ekf_confirm: float = option("evidence", "ekf_confirm")
+    cylinder_confirm: float = option("evidence", "cylinder_confirm")
+    parity_confirm: float = option("evidence", "parity_confirm")
+    release: float = option("evidence", "release")
+    min_support: float = option("evidence", "min_support")
+    coil_low: float = option("evidence", "coil_low")
+    coil_high: float = option("evidence", "coil_high")
+    coil_break: float = option("evidence", "coil_break")
+    sensor_bias_band: float = option("evidence", "sensor_bias_band")
+    sensor_hard_band: float = option("evidence", "sensor_hard_band")
+    sensor_scale_band: float = option("evidence", "sensor_scale_band")
+    friction_high: float = option("evidence", "friction_high")
+    damping_high: float = option("evidence", "damping_high")
+    leakage_high: float = option("evidence", "leakage_high")
+    overlap_low: float = option("evidence", "overlap_low")
+    fit_confirm: float = option("evidence", "fit_confirm")
+    fit_min_spread: float = option("evidence", "fit_min_spread")
+    stuck_slope: float = option("evidence", "stuck_slope")
+    fit_max_residual: float = option("evidence", "fit_max_residual")
+    spool_offset_min: float = option("evidence", "spool_offset_min")
 
 
 def ekf_tests(o: EvidenceOptions) -> dict[str, list[tuple[Symptom, ParameterTest]]]:

@@ -39,9 +39,9 @@ from actuator_sim.channels import EKF_FILTERS, RESTART_DDV_CHANNEL, parameter_up
 from actuator_sim.parameters import COILS, CYLINDER, DDV
 
 from .catalog import COMPONENTS, FAULT_CLASSES, component_family, lane_of
-from .decision_config import default
+from .decision_config import default, option
 from .evidence import Evidence, EvidenceOptions
-from .rules import DDV_FAMILIES, F_R_LEVEL, fault_class, isolation_delay, refines
+from .rules import DDV_FAMILIES, F_R_LEVEL, R0, fault_class, isolation_delay, refines
 from .signatures import Row, isolate, signature_table
 from .symptoms import DDV_FILTER, DDV_NIS, DDV_NIS_FAST, Condition, Method, SecondaryLevel, SpoolOffset, Symptom, coil
 
@@ -68,11 +68,6 @@ class Decision:
     row: Row | None = field(default=None, repr=False, compare=False)
 
 
-def _number(name: str):
-    """The option's default: its value in config/decision.yaml (where its reason is)."""
-    return field(default_factory=default("fusion", name))
-
-
 @dataclass
 class FusionOptions:
     """The decision core's options. The decision numbers (delays, warm-ups, excitation) default
@@ -84,14 +79,14 @@ class FusionOptions:
     # s between two parity models (adaptive): the parity node corrects its coil voltages at once
     # and re-designs only when the resistances moved far (actuator_parity generator)
     model_update_interval: float = 0.2
-    min_excitation: float = _number("min_excitation")  # support the EKF needs before its values feed the parity model
+    min_excitation: float = option("fusion", "min_excitation")  # EKF support before its R feed the parity model
     # excitation (the EKF's input standard deviation over 1 s) below which parameter updates pause
     excitation_threshold: dict[str, float] = field(default_factory=default("fusion", "excitation_threshold"))
-    shift_min: float = _number("shift_min")  # relative R_j change that names the lane of a current sensor fault
-    isolation_delay: float = _number("isolation_delay")  # s a candidate must stay the best match
-    ekf_isolation_delay: float = _number("ekf_isolation_delay")  # s, EKF-only DDV candidates
-    coil_isolation_delay: float = _number("coil_isolation_delay")  # s, parity-only coil candidates
-    ekf_settle: float = _number("ekf_settle")  # s after a gating restart without the DDV filter's symptoms
+    shift_min: float = option("fusion", "shift_min")  # relative R_j change naming a current sensor's lane
+    isolation_delay: float = option("fusion", "isolation_delay")  # s a candidate must stay the best match
+    ekf_isolation_delay: float = option("fusion", "ekf_isolation_delay")  # s, EKF-only DDV candidates
+    coil_isolation_delay: float = option("fusion", "coil_isolation_delay")  # s, parity-only coil candidates
+    ekf_settle: float = option("fusion", "ekf_settle")  # s after a gating restart without the DDV filter's symptoms
     # s of excitation before a filter's symptoms count
     ekf_warmup: dict[str, float] = field(default_factory=default("fusion", "ekf_warmup"))
     evidence: EvidenceOptions = field(default_factory=EvidenceOptions)
@@ -101,14 +96,13 @@ class FusionOptions:
 
 
 _DDV0, _CYL0 = DDV.default(), CYLINDER.default()
-_R0 = _DDV0[:COILS].copy()
 _CLASS_NOMINAL = {"valve_friction": float(_DDV0[DDV.idx("coulomb_friction")]),
                   "damping": float(_DDV0[DDV.idx("viscous_damping")]),
                   "inner_leakage": float(_CYL0[CYLINDER.idx("inner_leakage")]),
                   "edge_wear": float(_CYL0[CYLINDER.idx("overlap_1")])}
 _SCALE0 = float(_DDV0[DDV.idx("sensor_scale_1")])
 # the derived symptoms, once: (lane, R estimate, R0), (low, high, consistent), shift
-_R_LANES = tuple((j, f"coil_resistance_{j}", float(_R0[j - 1])) for j in range(1, COILS + 1))
+_R_LANES = tuple((j, f"coil_resistance_{j}", float(R0[j - 1])) for j in range(1, COILS + 1))
 _CONSISTENT = tuple((coil(j, Condition.LOW), coil(j, Condition.HIGH), coil(j, Condition.CONSISTENT))
                     for j in range(1, COILS + 1))
 _SHIFT = tuple(coil(j, Condition.SHIFT) for j in range(1, COILS + 1))
@@ -120,7 +114,7 @@ _SCALE_PARAMETERS = frozenset(f"sensor_scale_{j}" for j in range(1, COILS + 1))
 def _nominal(fault_class: str, component: str) -> float:
     """The healthy value of a decision's magnitude (its deviation from it is the fault's size)."""
     if component_family(component) == "coil" and fault_class != "coil_voltage":
-        return float(_R0[lane_of(component) - 1])
+        return float(R0[lane_of(component) - 1])
     return _CLASS_NOMINAL.get(fault_class, 0.0)
 
 
@@ -258,7 +252,7 @@ class FusionCore:
                 # the secondary residuals see lane means: a one-lane fault enters with 1/4 of its size
                 v = self.evidence.levels.get(src.fault, math.nan) * COILS
                 if src == F_R_LEVEL:  # coil magnitudes are resistances (ohm), like the EKF's
-                    v += _R0[lane_of(row.component) - 1]
+                    v += R0[lane_of(row.component) - 1]
             else:
                 s = self.evidence.symptoms.get(src)
                 v = math.nan if s is None else s.value
@@ -326,7 +320,7 @@ class FusionCore:
             if isinstance(src, SpoolOffset):
                 plan.append((0, f"offset{src.lane}", None))
             elif isinstance(src, SecondaryLevel):
-                plan.append((1, src.fault, _R0[lane_of(row.component) - 1] if src == F_R_LEVEL else None))
+                plan.append((1, src.fault, R0[lane_of(row.component) - 1] if src == F_R_LEVEL else None))
             else:
                 plan.append((2, self.evidence.symptoms.get(src), _relative_scale(src)))
         self._plans[id(row)] = (row, tuple(plan))
@@ -442,7 +436,7 @@ class FusionCore:
         if any(component_family(c) in _COIL_FAMILIES for c in self.decisions):
             return None
         o = self.options.evidence
-        r0 = _R0
+        r0 = R0
         names, values = [], []
         for j in range(1, COILS + 1):
             r = d.get(f"coil_resistance_{j}", math.nan)

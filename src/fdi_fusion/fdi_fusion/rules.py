@@ -27,7 +27,7 @@ if TYPE_CHECKING:  # (fusion imports this module)
 
 DDV_FAMILIES = frozenset({"coil", "spool_sensor", "current_sensor", "valve"})  # what the DDV filter estimates
 F_R_LEVEL = SecondaryLevel("f_R")
-_R0 = DDV.default()[:COILS].copy()
+R0 = DDV.default()[:COILS].copy()  # the nominal coil resistances (ohm)
 
 
 def filter_nis(component: str) -> Symptom:
@@ -82,7 +82,7 @@ def isolation_delay(options: FusionOptions, rows: tuple[Row, ...], component: st
 def fault_class(row: Row, magnitude: float) -> str:
     """The class ``row`` names at ``magnitude``: a parity-only coil resistance decision with a
     negative level (a resistance below R0) is a short."""
-    r0 = _R0[max(lane_of(row.component), 1) - 1]
+    r0 = R0[max(lane_of(row.component), 1) - 1]
     if row.fault_class == "coil_resistance" and row.magnitude_from == (F_R_LEVEL,) and magnitude < r0:
         return "coil_short"
     return row.fault_class

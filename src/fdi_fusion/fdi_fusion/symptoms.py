@@ -90,14 +90,6 @@ class Symptom:
         return self.label
 
     @property
-    def ekf(self) -> bool:
-        return self.method is Method.EKF
-
-    @property
-    def parity(self) -> bool:
-        return self.method is Method.PARITY
-
-    @property
     def filter(self) -> str | None:
         """The EKF filter whose estimates the symptom tests (None: a parity symptom)."""
         return self.source if self.method is Method.EKF else None
