@@ -35,11 +35,20 @@ else status=1; echo "ruff: findings above"; echo "ruff: findings (see above)" >>
 # filter's numpy reference every sample in the kernel = reference tests), and the live tests, which assert in sample
 # time, run on a busy machine every time (as a node graph on board shares its computer). Their
 # output follows the integration tests'.
-echo "== unit tests (pytest, one process) started beside the integration tests"
-xml=$(mktemp); unit_log=$(mktemp)
-python -m pytest tests -q -p no:cacheprovider -p no:xdist --junitxml="$xml" > "$unit_log" 2>&1 &
-unit_pid=$!
-trap 'kill ${burner:-} "$unit_pid" 2>/dev/null' EXIT
+# The evaluation suite follows the unit tests in the same lane, on one worker: the lane (7.0 min
+# of unit tests beside the integration tests, 2026-12-19) then still ends before the integration
+# tests (8.4 min), and the command no longer waits 0.8 min for the suite after them.
+echo "== unit tests (pytest, one process), then the evaluation suite (one worker), beside the integration tests"
+xml=$(mktemp); unit_log=$(mktemp); unit_rc=$(mktemp); eval_log=$(mktemp); eval_rc=$(mktemp)
+(
+  python -m pytest tests -q -p no:cacheprovider -p no:xdist --junitxml="$xml" > "$unit_log" 2>&1
+  echo $? > "$unit_rc"
+  "$ROOT/ros2_ws/run" fdi_fusion fdi_evaluate "$ROOT/src/fdi_fusion/suites/ci.yaml" --jobs 1 \
+    --out "$(mktemp -d)" > "$eval_log" 2>&1
+  echo $? > "$eval_rc"
+) &
+lane_pid=$!
+trap 'kill ${burner:-} 2>/dev/null; pkill -P "$lane_pid" 2>/dev/null; kill "$lane_pid" 2>/dev/null' EXIT
 
 echo "== integration tests (launch-free, real processes)"
 for t in "$ROOT"/tests/integration/*_test.sh; do
@@ -57,9 +66,9 @@ for t in "$ROOT"/tests/integration/*_test.sh; do
 done
 
 echo "== unit tests (pytest)"
-wait "$unit_pid"
-rc=$?
-cat "$unit_log"; rm -f "$unit_log"
+wait "$lane_pid"
+rc=$(cat "$unit_rc"); rc=${rc:-1}
+cat "$unit_log"; rm -f "$unit_log" "$unit_rc"
 if [ "$rc" -eq 5 ]; then echo "pytest collected no tests: that is a failure"; status=1
   echo "pytest: collected no tests" >> "$failures"; fi
 [ "$rc" -ne 0 ] && status=1
@@ -77,14 +86,16 @@ PY
 rm -f "$xml"
 passed=$((passed + up)); failed=$((failed + uf))
 
-echo "== evaluation suite (CI-sized, offline on every core)"
-if "$ROOT/ros2_ws/run" fdi_fusion fdi_evaluate "$ROOT/src/fdi_fusion/suites/ci.yaml" --out "$(mktemp -d)"; then
+echo "== evaluation suite (CI-sized, offline, one worker; ran after the unit tests)"
+cat "$eval_log"
+if [ "$(cat "$eval_rc")" = 0 ]; then
   passed=$((passed + 1))
 else
   status=1; failed=$((failed + 1)); echo "evaluation suite: thresholds missed or suite failed"
   echo "evaluation suite: thresholds missed or suite failed" >> "$failures"
 fi
 
+rm -f "$eval_log" "$eval_rc"
 echo "== done"
 if [ -s "$failures" ]; then echo "failed:"; sed 's/^/  /' "$failures"; fi
 rm -f "$failures"

@@ -9,6 +9,21 @@
 # stale by the fusion node, and after its restart the inputs are fresh again. SIGINT everywhere.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 json() { python3 -c "import json,sys; d=json.load(open('$1')); sys.exit(0 if ($2) else 1)"; }
+# json_all FILE EXPR...: every expression on the file's JSON (as d) in one process (a python3
+# start is 0.05-0.2 s, five per case); JSON_OK[k] is 1 where expression k holds (an exception: 0)
+json_all() {
+  local file=$1; shift
+  mapfile -t JSON_OK < <(python3 - "$file" "$@" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for expr in sys.argv[2:]:
+    try:
+        print(1 if eval(expr) else 0)
+    except Exception:
+        print(0)
+PY
+  )
+}
 ONSET=3.0
 LIVE_OFFLINE_TOLERANCE=0.0002  # s: the decisions print their times to 0.1 ms
 # sim_node starts once the coupling loop is wired (each topic has a publisher and a subscriber):
@@ -22,14 +37,15 @@ scenario() {  # scenario FILE DURATION [fault mapping]
     if [ -n "${3:-}" ]; then echo "faults:"; echo "  - $3"; fi; } > "$1"
 }
 
-graph_up() {
+graph_start() {  # the three diagnosis nodes started, not waited for (graph_ready)
   local args=()
   [ -n "$PARAMS_FILE" ] && args=(--ros-args --params-file "$PARAMS_FILE")
   start ekf "$RUN" actuator_ekf ekf_node "${args[@]}"
   start parity "$RUN" actuator_parity parity_node "${args[@]}"
   start fusion "$RUN" fdi_fusion fusion_node "${args[@]}"
-  wait_log ekf "running filters" 60 && wait_log parity "families" 60 && wait_log fusion "coupling scheme" 60
 }
+graph_ready() { wait_log ekf "running filters" 60 && wait_log parity "families" 60 && wait_log fusion "coupling scheme" 60; }
+graph_up() { graph_start; graph_ready; }
 
 graph_down() {  # graph_down CASE: SIGINT to every node at once, exit codes checked
   local n
@@ -43,9 +59,11 @@ graph_down() {  # graph_down CASE: SIGINT to every node at once, exit codes chec
 run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_DELAY_S MAGNITUDE [ABS_TOL [DURATION]]
   local name=$1 fault=$2 comp=$3 cls=$4 bound=$5 mag=$6 tol=${7:-0} duration=${8:-7.0}
   scenario "$IT_TMP/$name.yaml" "$duration" "$fault"
-  check "$name: graph up" graph_up
+  # the recorder starts beside the nodes (a start is some 1.5 s of imports, 13 cases)
+  graph_start
   start rec "$RUN" actuator_sim bag_recorder --ros-args -p output:="$IT_TMP/$name.bag" \
     -p topics:="['/actuator/measurements', '/actuator/ground_truth']"
+  check "$name: graph up" graph_ready
   check "$name: recorder up" wait_log rec "recording" 60
   # until the component is decided with the right class (a parity-named class may be refined by
   # later evidence), then 3 s more: a class that flips away again fails the class check. Started
@@ -58,13 +76,16 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
     -p wait_for_subscribers:=3 -p "${WIRED%]}, '/fdi/decisions']"
   wait "$watch"
   log "$name: $(cat "$IT_TMP/$name.json")"
-  check "$name: $comp decided" json "$IT_TMP/$name.json" "'$comp' in d['decided']"
-  check "$name: class $cls" json "$IT_TMP/$name.json" "d['decided'].get('$comp', {}).get('class') in '$cls'.split()"
-  check "$name: magnitude within 20 % (or $tol) of $mag" json "$IT_TMP/$name.json" \
-    "abs(d['decided'].get('$comp', {}).get('magnitude', float('nan')) - $mag) <= max(0.2 * abs($mag), $tol)"
-  check "$name: isolated with that class within $bound s of the onset" json "$IT_TMP/$name.json" \
-    "0 <= d['decided']['$comp']['isolated_at'] - $ONSET <= d['decided']['$comp']['named_at'] - $ONSET <= $bound"
-  check "$name: no other component decided" json "$IT_TMP/$name.json" "list(d['decided']) == ['$comp']"
+  json_all "$IT_TMP/$name.json" "'$comp' in d['decided']" \
+    "d['decided'].get('$comp', {}).get('class') in '$cls'.split()" \
+    "abs(d['decided'].get('$comp', {}).get('magnitude', float('nan')) - $mag) <= max(0.2 * abs($mag), $tol)" \
+    "0 <= d['decided']['$comp']['isolated_at'] - $ONSET <= d['decided']['$comp']['named_at'] - $ONSET <= $bound" \
+    "list(d['decided']) == ['$comp']"
+  check "$name: $comp decided" test "${JSON_OK[0]:-0}" = 1
+  check "$name: class $cls" test "${JSON_OK[1]:-0}" = 1
+  check "$name: magnitude within 20 % (or $tol) of $mag" test "${JSON_OK[2]:-0}" = 1
+  check "$name: isolated with that class within $bound s of the onset" test "${JSON_OK[3]:-0}" = 1
+  check "$name: no other component decided" test "${JSON_OK[4]:-0}" = 1
   graph_down "$name"
   stop rec INT
   check "$name: recorder exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
