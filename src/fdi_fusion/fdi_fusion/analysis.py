@@ -68,6 +68,8 @@ class BagAnalysis:
     false_decisions: list[dict] = field(default_factory=list)
     rejected_frames: int = 0
     parity_counters: dict[str, int] = field(default_factory=dict)
+    intake_counters: dict[str, int] = field(default_factory=dict)  # actuator_sim.validated_intake
+    source_restarts: list[tuple[float, float]] = field(default_factory=list)  # (newest s before, first s after)
     traces: Traces = field(default_factory=Traces)
 
     @property
@@ -130,7 +132,7 @@ def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, graph: Gr
         if pipe.samples % residual_every == 0:
             tr.residual_t.append(t)
             for k in plotted:
-                tr.residual_ratio[gen.names[k]].append(float(abs(s.mean[k]) / gen.mean_limit[k]))
+                tr.residual_ratio[gen.names[k]].append(float(abs(s.mean[k]) / pipe.gen.mean_limit[k]))
 
     pipe.on_residuals = on_residuals
     changes = DecisionChanges()
@@ -164,10 +166,11 @@ def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, graph: Gr
     out.span_s = (last - first) * 1e-9 + 1.0 / pipe.settings.ekf["sample_rate"]
     out.decisions = pipe.core.decisions
     out.rejected_frames = pipe.rejected
-    c = gen.counters
-    out.parity_counters = {"accepted": c.accepted, "rejected_nonfinite": c.rejected_nonfinite,
-                           "dropped_stamps": c.dropped_stamps, "gaps": c.gaps, "saturated": c.saturated,
+    c, ic = pipe.gen.counters, pipe.intake.counters
+    out.parity_counters = {"accepted": c.accepted, "gaps": c.gaps, "saturated": c.saturated,
                            "redesigns": c.redesigns}
+    out.intake_counters = ic.as_dict()
+    out.source_restarts = [(a * 1e-9, b * 1e-9) for a, b in pipe.restarts]
     if progress is not None:
         progress(total, total)
     if out.ground_truth:
@@ -190,7 +193,8 @@ def summary(a: BagAnalysis) -> dict:
     return {
         "bag": a.bag, "samples": a.samples, "span_s": a.span_s, "analysis_wall_s": a.wall_s,
         "speed_x_real_time": a.speed, "damage": a.damage, "rejected_frames": a.rejected_frames,
-        "parity_counters": a.parity_counters,
+        "parity_counters": a.parity_counters, "intake_counters": a.intake_counters,
+        "source_restarts": a.source_restarts,
         "decisions": [dec(d) for d in sorted(a.decisions.values(), key=lambda d: d.isolated_at)],
         "timeline": [{"t": t, "component": c, "class": k} for t, c, k in a.timeline],
         "ground_truth": a.ground_truth,
@@ -206,11 +210,18 @@ def markdown(a: BagAnalysis) -> str:
              f"({a.speed:.1f}x real time).", ""]
     if a.damage:
         lines += [f"**Damaged bag:** {a.damage}", ""]
-    pc = a.parity_counters
-    lines += [f"Input: {pc.get('rejected_nonfinite', 0)} non-finite frames rejected, {pc.get('dropped_stamps', 0)} "
-              f"reordered/duplicate stamps dropped, {pc.get('gaps', 0)} gaps, {pc.get('saturated', 0)} saturated "
-              f"LVDT samples, {a.rejected_frames} frames without the contract's channels.", "",
-              "## Decisions", ""]
+    pc, ic = a.parity_counters, a.intake_counters
+    refused = ", ".join(f"{v} {k.removeprefix('rejected_').replace('_', ' ')}" for k, v in ic.items()
+                        if k.startswith("rejected_") and v)
+    lines += [f"Input: {ic.get('accepted', 0)} frames accepted; refused: {refused or 'none'} "
+              f"(actuator_sim.validated_intake); {pc.get('gaps', 0)} gaps, {pc.get('saturated', 0)} saturated "
+              f"LVDT samples, {a.rejected_frames} frames without the contract's channels.", ""]
+    if a.source_restarts:
+        lines += [f"**{len(a.source_restarts)} source restart(s)** (the stamps started again: "
+                  + ", ".join(f"{b:.3f} s after {x:.3f} s" for x, b in a.source_restarts)
+                  + "): every core was re-initialised at each, as the nodes are; the decisions are those of "
+                  "the last run.", ""]
+    lines += ["## Decisions", ""]
     if not s["decisions"]:
         lines.append("No fault decided.")
     else:

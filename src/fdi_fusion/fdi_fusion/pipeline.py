@@ -33,6 +33,7 @@ from actuator_parity.design_cache import nominal_design
 from actuator_parity.frames import ParityFrames
 from actuator_parity.generator import Sample
 from actuator_parity.model_input import ModelInput
+from actuator_sim.validated_intake import MeasurementIntake
 
 from . import settings
 from .coupling import Outputs, time_of_stamp
@@ -65,18 +66,26 @@ class Pipeline:
                  on_estimates: EstimateHook | None = None, on_residuals: ResidualHook | None = None) -> None:
         """``graph``: the nodes' parameter values (default: their package configs); ``fusion``
         replaces the fusion options derived from them (tests and evaluation variants)."""
-        self.settings = g = graph or default_settings()
+        self.settings = graph or default_settings()
+        self._fusion = fusion
+        self.intake = MeasurementIntake()  # the nodes' validated intake (actuator_sim.validated_intake)
+        self.on_estimates, self.on_residuals = on_estimates, on_residuals
+        self.samples = 0  # frames fed (before the intake)
+        self.rejected = 0  # frames the EKF refused (missing channels)
+        self.restarts: list[tuple[int, int]] = []  # (newest stamp before, first stamp after) per source restart
+        self._cores()
+
+    def _cores(self) -> None:
+        """The cores as a node graph starts them (also after a source restart: as new nodes)."""
+        g = self.settings
         self.bank = ekf_settings.build(g.ekf)
         self.gating = GatingInput(self.bank)
         setup = parity_settings.build(g.parity, background=False, initial=_initial_design(g.parity))
         self.gen = setup.gen
         self.model_input = ModelInput(self.gen, setup.design_options, setup.model_options)
-        self.core = FusionCore(fusion or settings.fusion_options(g.fusion))
+        self.core = FusionCore(self._fusion or settings.fusion_options(g.fusion))
         self.coupling = settings.coupling(self.core, g.fusion, clock=lambda: 0.0, time_of=self.time_of)
         self.schedule = EstimateSchedule(g.ekf["publish_rate"], g.ekf["sample_rate"])
-        self.on_estimates, self.on_residuals = on_estimates, on_residuals
-        self.samples = 0
-        self.rejected = 0  # frames the EKF refused (missing channels)
         self._t0: int | None = None
         self._frames: ParityFrames | None = None
 
@@ -91,11 +100,23 @@ class Pipeline:
         return time_of_stamp(stamp_ns - (self._t0 if self._t0 is not None else stamp_ns))
 
     def feed(self, stamp_ns: int, names: Sequence[str], values: np.ndarray) -> None:
-        """One measurement frame (names and values of /actuator/measurements)."""
+        """One measurement frame (names and values of /actuator/measurements), through the
+        nodes' validated intake: a refused frame is counted in ``intake.counters``; a source
+        restart (the stamps start again, e.g. two runs in one recording) re-initialises every
+        core, as it does each node, and the decisions are then those of the new run."""
+        self.samples += 1
+        restart, frames = self.intake.take(stamp_ns, names, np.asarray(values, dtype=np.float64))
+        if restart:
+            newest = self.bank.stamp_ns
+            self.restarts.append((-1 if newest is None else newest, frames[0][0]))
+            self._cores()
+        for frame in frames:
+            self._sample(*frame)
+
+    def _sample(self, stamp_ns: int, names: Sequence[str], values: np.ndarray) -> None:
         if self._t0 is None:
             self._t0 = stamp_ns
         t = self.time_of(stamp_ns)
-        self.samples += 1
         self.model_input.before_sample(stamp_ns)
         s = self.gen.process(stamp_ns, names, values)
         if s is not None:

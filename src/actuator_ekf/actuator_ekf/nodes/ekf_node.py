@@ -20,9 +20,9 @@ from std_srvs.srv import Trigger
 
 from actuator_sim import ros_main
 from actuator_sim.channels import TOPIC_DIAGNOSTICS, TOPIC_EKF_GATING, TOPIC_MEASUREMENTS, ekf_topic
-from actuator_sim.frame_codec import FrameDecoder
 from actuator_sim.intake_thread import IntakeThread
 from actuator_sim.ros_params import config_defaults, declare
+from actuator_sim.validated_intake import FrameIntake
 
 from .. import kernels, settings
 from ..gating_input import GatingInput
@@ -38,12 +38,10 @@ class EkfNode(Node):
         # numba loads each cached kernel at its first call (some 0.5 s for all): load them now, not
         # at the first sample (measured: the first second of samples was processed 0.5 s late)
         kernels.warm()
-        v = declare(self, PARAMS, config_defaults(*CONFIG, NODE_NAME))
-        self.bank = settings.build(v)
-        self.gating = GatingInput(self.bank)
-        self.bad_frames = 0
-        self.last_bad = ""
-        self.decoder = FrameDecoder()
+        self.values = v = declare(self, PARAMS, config_defaults(*CONFIG, NODE_NAME))
+        self._filters()
+        # every measurement frame checked once (actuator_sim.validated_intake), as offline
+        self.input = FrameIntake(self.get_logger().warning, self.get_logger().info)
         # the data flow (measurements and gating in, estimates out) on its own thread, in batches
         # at most every batch_period (actuator_sim.intake_thread: why not the executor)
         self.flow = IntakeThread(self, v["batch_period"])
@@ -61,29 +59,38 @@ class EkfNode(Node):
         self.create_service(Trigger, "~/reset", self._on_reset)
         for name in self.bank.filters:  # ~/reset_ddv, ~/reset_cyl1, ...: one filter only
             self.create_service(Trigger, f"~/reset_{name}", lambda req, resp, name=name: self._on_reset_one(name, resp))
-        self.schedule = EstimateSchedule(v["publish_rate"], v["sample_rate"])  # in sample time, as offline
         self.create_timer(1.0, lambda: self.flow.post(self._diagnostics))  # the filters' health between batches
         self.processed = 0
         self.get_logger().info(f"running filters {', '.join(self.bank.filters)}")
         self.flow.start()
+
+    def _filters(self) -> None:
+        """The filter bank, its gating input and its publishing schedule as the node starts them
+        (also after a source restart: the pending gating commands belong to the old run)."""
+        v = self.values
+        self.bank = settings.build(v)
+        self.gating = GatingInput(self.bank)
+        self.schedule = EstimateSchedule(v["publish_rate"], v["sample_rate"])  # in sample time, as offline
 
     def destroy_node(self) -> None:
         self.flow.stop()
         super().destroy_node()
 
     def _on_measurement(self, cdr: bytes) -> None:
-        try:
-            stamp, names, values = self.decoder.decode(cdr)
+        restart, frames = self.input.take(cdr)
+        if restart:
+            self._filters()
+        for stamp, names, values in frames:
             self.gating.before_sample(stamp)
-            if self.bank.process(stamp, names, values):
+            try:
+                used = self.bank.process(stamp, names, values)
+            except ValueError as e:  # a frame without the contract's channels
+                self.input.refuse("malformed", str(e))
+                continue
+            if used:
                 self.processed += 1
                 if self.schedule.due(stamp):
                     self._publish()
-        except ValueError as e:
-            self.bad_frames += 1
-            if self.bad_frames == 1 or self.bad_frames % 1000 == 0:
-                self.get_logger().warning(f"ignoring measurement frame ({self.bad_frames} so far): {e}")
-            self.last_bad = str(e)
 
     def _on_gating(self, msg: JointState) -> None:
         """Applied at the sample it is stamped with (``actuator_ekf.gating_input``; stamp 0: at once)."""
@@ -128,7 +135,10 @@ class EkfNode(Node):
         ros_main.publish_diagnostics(self, self.pub_diag, self._statuses())
 
     def _statuses(self) -> list:
-        statuses = []
+        ok, message, values = self.input.status()
+        statuses = [ros_main.diagnostic_status(
+            f"{NODE_NAME}: input", "actuator_ekf", DiagnosticStatus.OK if ok else DiagnosticStatus.WARN,
+            message or "measurement frames valid", values)]
         for name, f in self.bank.filters.items():
             h = f.health
             if not f.initialized and h.accepted == 0:
@@ -142,7 +152,7 @@ class EkfNode(Node):
                 "accepted": h.accepted, "rejected_nonfinite": h.rejected_nonfinite,
                 "dropped_stamps": h.dropped_stamps, "gaps": h.gaps, "resets": h.resets,
                 "transient_paused": h.transient_samples,
-                "nis_window_mean": f"{h.nis_window_mean:.3f}", "bad_frames": self.bad_frames,
+                "nis_window_mean": f"{h.nis_window_mean:.3f}", "refused_frames": self.input.intake.counters.refused,
                 "parameter_updates": f.parameters_enabled, "gating_frames": self.gating.applied,
                 "late_gating": self.gating.late, "coupling_restarts": self.gating.restarts}))
         return statuses

@@ -33,11 +33,12 @@ from actuator_sim.channels import (
     TOPIC_PARITY_STATISTICS,
     TOPIC_RESIDUALS,
 )
-from actuator_sim.frame_codec import FrameDecoder
 from actuator_sim.intake_thread import IntakeThread
 from actuator_sim.ros_params import config_defaults, declare
+from actuator_sim.validated_intake import FrameIntake
 
 from .. import kernels, settings
+from ..design_cache import nominal_design
 from ..frames import ParityFrames
 from ..generator import COIL_RESISTANCES
 from ..model_input import ModelInput
@@ -50,17 +51,16 @@ class ParityNode(Node):
         # numba loads each cached kernel at its first call: now, not at the first sample (measured:
         # the first second of residual frames came out 0.5 s late)
         kernels.warm()
-        v = declare(self, PARAMS, config_defaults(*CONFIG, NODE_NAME))
+        self.values = v = declare(self, PARAMS, config_defaults(*CONFIG, NODE_NAME))
         t0 = time.perf_counter()
-        setup = settings.build(v, background=True)
+        self._initial_design = nominal_design(settings.design_options(v))
+        setup = self._generator()
         self.design_seconds = time.perf_counter() - t0
-        self.gen, self.thresholds = setup.gen, setup.thresholds
-        self.model_input = ModelInput(self.gen, setup.design_options, setup.model_options,
-                                      log=self.get_logger().warning)
         self.frames = ParityFrames(self.gen)
         self.serialize_residuals = FrameSerializer(self.frames.residual_names)
         self.serialize_statistics = FrameSerializer(self.frames.statistics_names)
-        self.decoder = FrameDecoder()
+        # every measurement frame checked once (actuator_sim.validated_intake), as offline
+        self.input = FrameIntake(self.get_logger().warning, self.get_logger().info)
         # the data flow (measurements in, parity models in, residual frames out) on its own thread,
         # in batches at most every batch_period (actuator_sim.intake_thread: why not the executor)
         self.flow = IntakeThread(self, v["batch_period"], on_batch=self._after_batch)
@@ -81,8 +81,6 @@ class ParityNode(Node):
         self.publish_every = v["publish_every"]
         self.statistics_every = v["statistics_every"]
         self.processed = 0
-        self.bad_frames = 0
-        self.last_bad = ""
         self.refused_models = 0
         self.last_refusal = ""
         self._redesigns_logged = 0
@@ -92,9 +90,21 @@ class ParityNode(Node):
                                f"(P_fa {setup.thresholds_meta.get('false_alarm_probability', '?')} per sample)")
         self.flow.start()
 
+    def _generator(self):
+        """The generator and its model input as the node starts them (also after a source
+        restart: the re-designs and pending parity models belong to the old run)."""
+        setup = settings.build(self.values, background=True, initial=self._initial_design)
+        self.gen, self.thresholds = setup.gen, setup.thresholds
+        self.model_input = ModelInput(self.gen, setup.design_options, setup.model_options,
+                                      log=self.get_logger().warning)
+        self._redesigns_logged = 0
+        return setup
+
     def _on_set(self, params):
         from rcl_interfaces.msg import SetParametersResult
         for p in params:
+            if p.name in self.values:
+                self.values[p.name] = p.value  # a source restart rebuilds the generator with it
             if p.name == "threshold_scale":
                 limits = settings.scaled(self.thresholds, self.gen.names, float(p.value))
                 self.flow.post(lambda limits=limits: self.gen.set_thresholds(limits))
@@ -121,15 +131,18 @@ class ParityNode(Node):
                                    f"{m.options.redesign_delay} s of sample time after its start, as offline)")
 
     def _on_measurement(self, cdr: bytes) -> None:
+        restart, frames = self.input.take(cdr)
+        if restart:
+            self._generator()
+        for stamp, names, values in frames:
+            self._sample(stamp, names, values)
+
+    def _sample(self, stamp: int, names, values) -> None:
+        self.model_input.before_sample(stamp)
         try:
-            stamp, names, values = self.decoder.decode(cdr)
-            self.model_input.before_sample(stamp)
             s = self.gen.process(stamp, names, values)
-        except ValueError as e:
-            self.bad_frames += 1
-            if self.bad_frames == 1 or self.bad_frames % 1000 == 0:
-                self.get_logger().warning(f"ignoring measurement frame ({self.bad_frames} so far): {e}")
-            self.last_bad = str(e)
+        except ValueError as e:  # a frame without the contract's channels
+            self.input.refuse("malformed", str(e))
             return
         if s is None:
             return
@@ -165,18 +178,18 @@ class ParityNode(Node):
 
     def _diagnostics(self) -> None:
         c, m = self.gen.counters, self.model_input
+        ok, refused, values = self.input.status()
         if c.accepted == 0:
             level, message = DiagnosticStatus.WARN, "no measurements yet"
-        elif c.rejected_nonfinite or c.dropped_stamps or self.bad_frames:
-            level, message = DiagnosticStatus.WARN, "bad input rejected (see counters)"
+        elif not ok:
+            level, message = DiagnosticStatus.WARN, refused
         elif m.late:
             level, message = DiagnosticStatus.WARN, "coupling applied late (the live run differs from offline)"
         else:
             level, message = DiagnosticStatus.OK, "generating residuals"
         ros_main.publish_diagnostics(self, self.pub_diag, [ros_main.diagnostic_status(
             f"{NODE_NAME}: residuals", "actuator_parity", level, message, {
-            "accepted": c.accepted, "rejected_nonfinite": c.rejected_nonfinite, "dropped_stamps": c.dropped_stamps,
-            "gaps": c.gaps, "saturated": c.saturated, "bad_frames": self.bad_frames, "redesigns": c.redesigns,
+            **values, "gaps": c.gaps, "saturated": c.saturated, "redesigns": c.redesigns,
             "models": m.models, "late_models": m.queue.late, "late_designs": m.late_designs,
             "failed_designs": m.failed_designs, "refused_models": self.refused_models,
             "last_refusal": self.last_refusal or m.last_error,

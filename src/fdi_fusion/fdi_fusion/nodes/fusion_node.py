@@ -49,6 +49,7 @@ from ..catalog import COMPONENTS
 from ..coupling import DecisionChanges, Outputs
 from ..fusion import Decision, FusionCore
 from ..settings import CONFIG, NODE_NAME, PARAMS
+from ..source_restart import SourceRestarts
 
 FILTERS = EKF_FILTERS
 
@@ -73,10 +74,10 @@ def decision_status(component: str, d: Decision | None, stale: list[str]) -> Dia
 class FusionNode(Node):
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        v = declare(self, PARAMS, config_defaults(*CONFIG, NODE_NAME))
-        self.core = FusionCore(settings.fusion_options(v))
-        self.coupling = settings.coupling(self.core, v)  # wall clock for reorder_wait
+        self.values = v = declare(self, PARAMS, config_defaults(*CONFIG, NODE_NAME))
+        self._new_core()
         self.changes = DecisionChanges()
+        self.sources = SourceRestarts()  # a new run of the source starts a new core (fdi_fusion.source_restart)
         # the data flow (estimates and residual frames in, coupling frames and decisions out) on
         # its own thread, in batches at most every batch_period (actuator_sim.intake_thread: why
         # not the executor); frames as CDR bytes (a message object of 55 channels costs tens of
@@ -121,7 +122,27 @@ class FusionNode(Node):
             self.get_logger().warning(f"ignoring {name} estimate frame ({self.bad_frames} bad frames so far): {e}")
             return
         self.last_rx[f"ekf.{name}"] = time.monotonic()
-        self._send(self.coupling.ekf_frame(name, stamp_ns, list(names), values.tolist()))
+        frame = (name, stamp_ns, list(names), values.tolist())
+        self.sources.ekf(frame)
+        self._send(self.coupling.ekf_frame(*frame))
+
+    def _new_core(self) -> None:
+        """The decision core and the coupling as the node starts them (also after a source restart)."""
+        self.core = FusionCore(settings.fusion_options(self.values))
+        self.coupling = settings.coupling(self.core, self.values)  # wall clock for reorder_wait
+
+    def _new_run(self, newest_ns: int | None, first_ns: int) -> None:
+        """A source restart: a new core, fed first the estimate frames of the new run that came
+        before its residual frames; the cleared decisions go out."""
+        self._new_core()
+        early = self.sources.early_ekf()
+        for frame in early:
+            self._send(self.coupling.ekf_frame(*frame))
+        old = "" if newest_ns is None else f" from {newest_ns * 1e-9:.3f} s"
+        self.get_logger().info(f"source restart: residual stamps jumped back{old} to {first_ns * 1e-9:.3f} s: "
+                               f"decisions cleared, coupling re-initialised as a new node ({len(early)} estimate "
+                               "frame(s) of the new run came first)")
+        self._maybe_publish()
 
     def _on_set(self, params):
         from rcl_interfaces.msg import SetParametersResult
@@ -164,8 +185,13 @@ class FusionNode(Node):
             if self.bad_frames == 1 or self.bad_frames % 1000 == 0:
                 self.get_logger().warning(f"ignoring residual frame ({self.bad_frames} so far): {e}")
             return
-        self.frames += 1
-        self._send(self.coupling.residual_frame(stamp_ns, names, values))
+        newest = self.sources.newest_ns
+        restart, frames = self.sources.residual(stamp_ns, names, values)
+        if restart:
+            self._new_run(newest, frames[0][0])
+        for frame in frames:
+            self.frames += 1
+            self._send(self.coupling.residual_frame(*frame))
         fed = self.coupling.fed_ns  # the newest frame the core has (a frame may wait for the EKF)
         if fed is not None:
             self._latency_ms.append((time.time_ns() - fed) * 1e-6)
@@ -262,6 +288,7 @@ class FusionNode(Node):
         c = self.coupling
         values = {"decisions": len(self.core.decisions), "scheme": self.core.options.scheme,
                   "stale": ", ".join(stale), "residual_frames": self.frames, "bad_frames": self.bad_frames,
+                  "refused_residual_frames": self.sources.refused, "source_restarts": self.sources.restarts,
                   "late_ekf_frames": c.late_ekf_frames, "reorder_timeouts": c.timeouts,
                   "waiting_frames": c.waiting_frames, "ekf_restarts": self.restarts,
                   "flow_batches": self.flow.batches, "decisions_published": self.pub_decisions is not None}

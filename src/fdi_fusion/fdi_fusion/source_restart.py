@@ -1,0 +1,78 @@
+"""fusion_node's two input streams across a source restart (a new sim_node, a second replay).
+
+ekf_node and parity_node see a restart in the measurements (:mod:`actuator_sim.validated_intake`)
+and start again as new nodes; fusion_node sees it in the residual stream, whose stamps jump back
+the same way: the same :class:`~actuator_sim.validated_intake.StampGuard` holds the first frame
+of the new time base until the next one confirms it, and the node then starts a new coupling core
+and feeds it the held frame first. The EKF frames of the new run may come before that residual
+frame (the two nodes publish independently): an estimate frame stamped far before the residual
+stream's newest one is kept here as well as fed as today (a late frame: the restarted ekf_node
+of a running source replays its history that way), and at a restart the kept ones that came after
+the last in-order estimate frame go to the new core first, in their order — so the new core sees
+the same frames a freshly started fusion_node would.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Sequence
+
+from actuator_sim.validated_intake import ACCEPT, HOLD, JUMP, MAX_AHEAD, RESTART, RESTART_BACK, StampGuard
+
+ResidualFrame = tuple[int, Sequence[str], Sequence[float]]
+EkfFrame = tuple[str, int, Sequence[str], Sequence[float]]
+EARLY_EKF_FRAMES = 250  # 5 s of one filter's 50 Hz frames: more than a new run sends before its residuals
+
+
+class SourceRestarts:
+    """``residual(frame) -> (restart, frames)`` and ``ekf(frame, newest_residual_ns)``."""
+
+    def __init__(self, restart_back: float = RESTART_BACK, max_ahead: float = MAX_AHEAD) -> None:
+        self.guard = StampGuard(restart_back, max_ahead)
+        self.back_ns = self.guard.back_ns
+        self.restarts = 0
+        self.refused = 0  # residual frames reordered, or held and not followed
+        self._held: ResidualFrame | None = None
+        self._early: deque[EkfFrame] = deque(maxlen=EARLY_EKF_FRAMES)
+        self._outliers = 0
+
+    def residual(self, stamp_ns: int, names: Sequence[str], values: Sequence[float]
+                 ) -> tuple[bool, tuple[ResidualFrame, ...]]:
+        """The residual frames to feed now (0, 1 or 2), and whether a new core must take them."""
+        verdict = self.guard.check(stamp_ns)
+        if self.guard.outliers != self._outliers:
+            self.refused += self.guard.outliers - self._outliers
+            self._outliers = self.guard.outliers
+            self._held = None
+        if verdict == ACCEPT:
+            return False, ((stamp_ns, names, values),)
+        if verdict == HOLD:
+            self._held = (stamp_ns, names, values)
+            return False, ()
+        if verdict in (RESTART, JUMP):
+            held, self._held = self._held, None
+            if verdict == RESTART:
+                self.restarts += 1
+            return verdict == RESTART, (held, (stamp_ns, names, values))
+        self.refused += 1  # reordered or repeated
+        return False, ()
+
+    def ekf(self, frame: EkfFrame) -> None:
+        """Note an estimate frame (fed to the current core as well): kept while it is far before
+        the residual stream's newest stamp, forgotten once an in-order one comes."""
+        newest = self.guard.newest
+        if newest is not None and frame[1] < newest - self.back_ns:
+            self._early.append(frame)
+        else:
+            self._early.clear()
+
+    def early_ekf(self) -> list[EkfFrame]:
+        """The kept estimate frames (for the new core after a restart), in their order; forgets them."""
+        frames = list(self._early)
+        self._early.clear()
+        return frames
+
+    @property
+    def newest_ns(self) -> int | None:
+        return self.guard.newest
+
