@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from actuator_sim.channels import MEASUREMENT_CHANNELS, MEASUREMENT_INDEX
+from actuator_sim.channels import MEASUREMENT_CHANNELS
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
 from fdi_fusion.pipeline import Pipeline
@@ -127,10 +127,10 @@ def test_fusion_keeps_the_new_runs_early_estimate_frames_for_its_new_core():
     names, values = ("a",), (0.0,)
     for k in range(300):  # the old run, to 0.3 s
         assert s.residual(k * MS, names, values) == (False, ((k * MS, names, values),))
-    s.ekf(("ddv", 280 * MS, names, values))  # in order: nothing kept
+    assert s.ekf(("ddv", 280 * MS, names, values)) is False  # in order: nothing kept
     early = [("ddv", 20 * MS, names, values), ("cyl1", 20 * MS, names, values)]
     for f in early:  # the new run's first estimates, before its residual frames
-        s.ekf(f)
+        assert s.ekf(f) is True
     assert s.residual(0, names, values) == (False, ())  # held: a new time base?
     restart, fed = s.residual(MS, names, values)
     assert restart and [f[0] for f in fed] == [0, MS]
@@ -144,7 +144,7 @@ def test_fusion_forgets_far_estimate_frames_once_in_order_ones_come():
     names, values = ("a",), (0.0,)
     for k in range(0, 6000, 10):
         s.residual(k * MS, names, values)
-    s.ekf(("ddv", 1000 * MS, names, values))
-    s.ekf(("ddv", 5990 * MS, names, values))
+    assert s.ekf(("ddv", 1000 * MS, names, values)) is True
+    assert s.ekf(("ddv", 5990 * MS, names, values)) is False
     assert s.early_ekf() == []
     assert s.residual(6000 * MS, names, values)[0] is False and s.restarts == 0

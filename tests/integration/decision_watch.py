@@ -8,7 +8,10 @@
     decision_watch.py --seconds S                        collect for S seconds (exit 0)
 
 Prints JSON: every component decided (level ERROR) with class, magnitude, detection and
-isolation time (sample time, s), and the last summary of stale inputs.
+isolation time (sample time, s), and the last summary of stale inputs. The fusion core latches
+its decisions: a component reported OK after a decision was cleared (``~/reset``, or a source
+restart: a new sim_node while the graph runs) and is dropped, so that a watcher started before a
+new run does not count the latched decision of the run before.
 """
 
 from __future__ import annotations
@@ -52,6 +55,8 @@ def main() -> int:
                     "named_at": float(kv.get("classified_at", "nan"))}
             elif st.level == DiagnosticStatus.STALE:
                 stale.append(st.hardware_id)
+            elif st.level == DiagnosticStatus.OK:
+                decided.pop(st.hardware_id, None)  # cleared (see the module docstring)
 
     q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
                    durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -2,7 +2,10 @@
 # Launch-free integration test of the full graph: sim_node, ekf_node, parity_node and
 # fusion_node as processes through ros2_ws/run. One run per fault class of DESIGN 5 (fault at 3 s of sim
 # time): the decision on /fdi/decisions names the right component and class within the delay
-# bound. Every fault run is recorded and analysed offline with fdi_analyze (with the nodes'
+# bound. The diagnosis nodes stay up from one case to the next and each case starts a new
+# sim_node: every node detects the source restart and re-initialises (logged, checked), and the
+# live = offline comparison below, against a fresh offline pipeline per recording, shows that
+# nothing of the run before is left. Every fault run is recorded and analysed offline with fdi_analyze (with the nodes'
 # parameter file where the case has one): live = offline (the same components and classes, the
 # same isolation and classification times, to the 0.1 ms the decisions print), and no coupling
 # command reached ekf_node or parity_node after its sample. A healthy run makes no decision; the EKF node killed mid-run is reported
@@ -48,23 +51,38 @@ graph_ready() { wait_log ekf "running filters" 60 && wait_log parity "families" 
 graph_up() { graph_start; graph_ready; }
 
 graph_down() {  # graph_down CASE: SIGINT to every node at once, exit codes checked
-  local n
-  for n in sim fusion parity ekf; do kill -INT "${IT_PIDS[$n]}" 2>/dev/null; done
-  for n in sim fusion parity ekf; do
+  local n nodes=()
+  for n in sim fusion parity ekf; do [ -n "${IT_PIDS[$n]:-}" ] && nodes+=("$n"); done
+  for n in "${nodes[@]}"; do kill -INT "${IT_PIDS[$n]}" 2>/dev/null; done
+  for n in "${nodes[@]}"; do
     stop "$n" INT
     check "$1: $n exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
   done
 }
 
+declare -A LOG_MARK=()
+mark_logs() {  # the diagnosis nodes' log lines so far: a case's own lines come after them
+  local n
+  for n in ekf parity fusion; do LOG_MARK[$n]=$(wc -l < "$IT_TMP/$n.log"); done
+}
+
+restarted() {  # restarted CASE: each diagnosis node logged the source restart in this case
+  grep -q "source restart: stamps jumped back" "$IT_TMP/$1.ekf.log" &&
+    grep -q "source restart: stamps jumped back" "$IT_TMP/$1.parity.log" &&
+    grep -q "source restart: residual stamps jumped back" "$IT_TMP/$1.fusion.log"
+}
+
 run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_DELAY_S MAGNITUDE [ABS_TOL [DURATION]]
-  local name=$1 fault=$2 comp=$3 cls=$4 bound=$5 mag=$6 tol=${7:-0} duration=${8:-7.0}
+  local name=$1 fault=$2 comp=$3 cls=$4 bound=$5 mag=$6 tol=${7:-0} duration=${8:-7.0} fresh=0
   scenario "$IT_TMP/$name.yaml" "$duration" "$fault"
-  # the recorder starts beside the nodes (a start is some 1.5 s of imports, 13 cases)
-  graph_start
+  # the graph is started for the first case (the recorder beside it: a start is some 1.5 s of
+  # imports) and kept for the next ones
+  [ -z "${IT_PIDS[ekf]:-}" ] && { fresh=1; graph_start; }
   start rec "$RUN" actuator_sim bag_recorder --ros-args -p output:="$IT_TMP/$name.bag" \
     -p topics:="['/actuator/measurements', '/actuator/ground_truth']"
-  check "$name: graph up" graph_ready
+  [ "$fresh" = 1 ] && check "$name: graph up" graph_ready
   check "$name: recorder up" wait_log rec "recording" 60
+  mark_logs
   # until the component is decided with the right class (a parity-named class may be refined by
   # later evidence), then 3 s more: a class that flips away again fails the class check. Started
   # before the simulator (which waits for its subscription): a process starting beside the
@@ -86,10 +104,13 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
   check "$name: magnitude within 20 % (or $tol) of $mag" test "${JSON_OK[2]:-0}" = 1
   check "$name: isolated with that class within $bound s of the onset" test "${JSON_OK[3]:-0}" = 1
   check "$name: no other component decided" test "${JSON_OK[4]:-0}" = 1
-  graph_down "$name"
+  stop sim INT
+  check "$name: sim exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
   stop rec INT
   check "$name: recorder exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
   keep_logs "$name"
+  [ "$fresh" = 0 ] && check "$name: ekf, parity and fusion each re-initialised on the new sim_node (source restart)" \
+    restarted "$name"
   ANALYSE+=("$name:$PARAMS_FILE")
 }
 
@@ -103,8 +124,8 @@ keep_logs() {  # keep_logs CASE: the nodes' logs of the case, and whether a coup
   local name=$1
   # a coupling command (gating, parity model, re-design) applied after its sample would make the
   # live run differ from the offline one: the nodes log each one
-  cp "$IT_TMP/ekf.log" "$IT_TMP/$name.ekf.log"; cp "$IT_TMP/parity.log" "$IT_TMP/$name.parity.log"
-  cp "$IT_TMP/fusion.log" "$IT_TMP/$name.fusion.log"
+  local n
+  for n in ekf parity fusion; do tail -n +$((LOG_MARK[$n] + 1)) "$IT_TMP/$n.log" > "$IT_TMP/$name.$n.log"; done
   # a known gap: in 1-3 of 13 cases per run a coupling frame of the first second (mostly the
   # first gating frame) reaches its node 9-288 ms after its sample: docs/fusion.md, "One
   # coupling core" (the garbage collector's stalls are gone); the decisions stayed equal
@@ -173,11 +194,13 @@ run_case f_yi "{kind: current_sensor, lane: 2, magnitude: 0.1, onset: $ONSET}" c
   0.5 0.1
 run_case leak "{kind: inner_leakage, lane: 1, magnitude: 10.0, onset: $ONSET}" cylinder1 inner_leakage 2.0 1.0e-12
 run_case damping "{kind: damping, lane: 0, magnitude: 3.0, onset: $ONSET}" valve damping 8.0 80.0 0 14.0
+graph_down "fault cases"
 # the same LVDT bias with other settings for every node (graph_settings.yaml): offline = live
 # at these settings too, not only at the defaults
 PARAMS_FILE="$IT_DIR/graph_settings.yaml"
 run_case settings "{kind: sensor_bias, lane: 1, magnitude: 0.5, onset: $ONSET}" spool_sensor1 \
   "sensor_bias spool_sensor_fault" 1.0 0.5
+graph_down settings
 PARAMS_FILE=""
 # edge wear is not in this list: on this profile the cylinder filter's overlap estimates stay
 # unsupported and the wear is decided as inner_leakage of the right system (docs/fusion.md);

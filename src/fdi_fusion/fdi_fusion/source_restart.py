@@ -7,7 +7,9 @@ of the new time base until the next one confirms it, and the node then starts a 
 and feeds it the held frame first. The EKF frames of the new run may come before that residual
 frame (the two nodes publish independently): an estimate frame stamped far before the residual
 stream's newest one is kept here as well as fed as today (a late frame: the restarted ekf_node
-of a running source replays its history that way), and at a restart the kept ones that came after
+of a running source replays its history that way; the coupling outputs of such a frame are not
+sent: stamped 0.1 s or more before the residual stream, they belong to another run or re-write
+the gating of samples long passed), and at a restart the kept ones that came after
 the last in-order estimate frame go to the new core first, in their order — so the new core sees
 the same frames a freshly started fusion_node would.
 """
@@ -57,14 +59,15 @@ class SourceRestarts:
         self.refused += 1  # reordered or repeated
         return False, ()
 
-    def ekf(self, frame: EkfFrame) -> None:
+    def ekf(self, frame: EkfFrame) -> bool:
         """Note an estimate frame (fed to the current core as well): kept while it is far before
-        the residual stream's newest stamp, forgotten once an in-order one comes."""
+        the residual stream's newest stamp (returns True), forgotten once an in-order one comes."""
         newest = self.guard.newest
         if newest is not None and frame[1] < newest - self.back_ns:
             self._early.append(frame)
-        else:
-            self._early.clear()
+            return True
+        self._early.clear()
+        return False
 
     def early_ekf(self) -> list[EkfFrame]:
         """The kept estimate frames (for the new core after a restart), in their order; forgets them."""

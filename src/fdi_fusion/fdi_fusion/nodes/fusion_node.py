@@ -123,8 +123,10 @@ class FusionNode(Node):
             return
         self.last_rx[f"ekf.{name}"] = time.monotonic()
         frame = (name, stamp_ns, list(names), values.tolist())
-        self.sources.ekf(frame)
-        self._send(self.coupling.ekf_frame(*frame))
+        far_behind = self.sources.ekf(frame)
+        outputs = self.coupling.ekf_frame(*frame)
+        if not far_behind:  # the outputs of a frame far behind the residuals are not sent (source_restart)
+            self._send(outputs)
 
     def _new_core(self) -> None:
         """The decision core and the coupling as the node starts them (also after a source restart)."""
