@@ -51,12 +51,12 @@ def test_simulate_writes_every_sample_and_the_ground_truth(tmp_path, capsys):
 def test_simulate_refuses_bad_input_with_a_message(tmp_path, capsys):
     sc = tmp_path / "s.yaml"
     sc.write_text("duration: 1\nfaults: [{kind: coil_short, lane: 1, magnitude: 3}]\n")
-    assert simulate.main(["--scenario", str(sc), "--out", str(tmp_path / "b"), "--quiet"]) == 1
+    assert simulate.main(["--scenario", str(sc), "--out", str(tmp_path / "b"), "--quiet"]) == 2
     assert "faults[0].magnitude: coil_short accepts [0, 0.95]" in capsys.readouterr().err
     good = tmp_path / "g.yaml"
     good.write_text("duration: 0.01\n")
     (tmp_path / "exists").mkdir()
-    assert simulate.main(["--scenario", str(good), "--out", str(tmp_path / "exists"), "--quiet"]) == 1
+    assert simulate.main(["--scenario", str(good), "--out", str(tmp_path / "exists"), "--quiet"]) == 2
     assert "already exists" in capsys.readouterr().err
     assert bag_summary.main([str(tmp_path / "nothing")]) == 1
 

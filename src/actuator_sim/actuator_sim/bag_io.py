@@ -100,9 +100,12 @@ class BagWriter:
         self.path = Path(path)
         if self.path.exists():
             raise BagError(f"{self.path} already exists: refusing to overwrite a bag")
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._writer = Writer(self.path, version=9, storage_plugin=STORAGES[storage])
-        self._writer.open()
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._writer = Writer(self.path, version=9, storage_plugin=STORAGES[storage])
+            self._writer.open()
+        except OSError as e:  # an unwritable place: one line for the user, not a traceback
+            raise BagError(f"{self.path}: cannot create the bag ({e.strerror or e})") from None
         self._conns: dict[str, object] = {}
         self.counts: dict[str, int] = {}
 

@@ -3,8 +3,10 @@
 rclpy's own signal handlers shut the context down at once, which would drop messages still
 queued in subscriptions. We install ours: a signal sets a flag, the loop stops; a node that
 passes ``activity`` (a message counter) keeps taking messages until none arrived for
-``quiet_s`` (a recorder must not lose what is still queued); then ``on_stop`` runs (close bags,
-print counts) and the node is destroyed. Exit codes: 0 clean stop, 1 the node reported an
+``quiet_s`` (a recorder must not lose what is still queued), at most ``max_drain_s`` (a source
+that still publishes never goes quiet: the recorder then stops 1.5 s after the signal instead of
+recording on) and not after a second signal; then ``on_stop`` runs (close bags, print counts)
+and the node is destroyed. Exit codes: 0 clean stop, 1 the node reported an
 error, 2 bad configuration.
 """
 
@@ -23,7 +25,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
-from . import exit_watchdog
+from . import exit_watchdog, ros_args
 
 
 def make_executor():
@@ -59,12 +61,26 @@ def drain(subscription, handler: Callable[[object], None], limit: int = 200) -> 
 def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[BaseException], ...] = (ValueError,),
         done: Callable[[object], bool] = lambda n: False, failed: Callable[[object], bool] = lambda n: False,
         on_stop: Callable[[object], None] = lambda n: None, activity: Callable[[object], int] | None = None,
-        quiet_s: float = 0.5, max_drain_s: float = 30.0, argv: list[str] | None = None,
+        quiet_s: float = 0.5, max_drain_s: float = 1.5, argv: list[str] | None = None,
         teardown_s: float = 5.0) -> int:
     # a crash in the middleware (a segmentation fault, an abort) otherwise ends the process with no
     # line in its log: the tracebacks of every thread go to stderr
     faulthandler.enable(all_threads=True)
-    rclpy.init(args=argv if argv is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    args = argv if argv is not None else sys.argv
+    files = ros_args.params_files(args)
+    for f in files:  # actuator_sim.ros_args: one line and exit code 2, not a traceback
+        problem = ros_args.check_params_file(f)
+        if problem:
+            print(f"{name}: error: {problem}", file=sys.stderr, flush=True)
+            return 2
+    ros_args.PARAMS_FILES[:] = files  # for ros_params.declare's check of unknown names
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as e:  # rcl's argument parser: "Couldn't parse parameter override rule: '-p rate:='"
+        first = str(e).split(", at ")[0].removeprefix("failed to initialize rcl: ")
+        first = first.replace(". Error: error not set", "")
+        print(f"{name}: error: invalid --ros-args: {first}", file=sys.stderr, flush=True)
+        return 2
     stop: list[int] = []
 
     def handler(signum, _frame):
@@ -87,14 +103,23 @@ def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[B
     try:
         while rclpy.ok() and not stop and not done(node):
             executor.spin_once(timeout_sec=0.05)
-        if activity is not None:  # drain: take messages until none came for quiet_s
-            give_up = time.monotonic() + max_drain_s
-            last, quiet_since = activity(node), time.monotonic()
-            while rclpy.ok() and time.monotonic() - quiet_since < quiet_s and time.monotonic() < give_up:
+        if activity is not None and stop:  # drain: take messages until none came for quiet_s
+            started = time.monotonic()
+            give_up = started + max_drain_s
+            first = last = activity(node)
+            quiet_since = started
+            print(f"{name}: stopping: taking what is still queued (at most {max_drain_s:g} s; "
+                  "a second Ctrl-C stops at once)", file=sys.stderr, flush=True)
+            while (rclpy.ok() and time.monotonic() - quiet_since < quiet_s and time.monotonic() < give_up
+                   and len(stop) < 2):
                 executor.spin_once(timeout_sec=0.02)
                 now = activity(node)
                 if now != last:
                     last, quiet_since = now, time.monotonic()
+            why = ("a second signal" if len(stop) >= 2 else "the source still publishing"
+                   if time.monotonic() >= give_up else f"{quiet_s:g} s without a message")
+            print(f"{name}: took {last - first} more message(s) in {time.monotonic() - started:.2f} s; "
+                  f"stopped on {why}", file=sys.stderr, flush=True)
     except ExternalShutdownException:
         pass
     finally:

@@ -4,11 +4,13 @@ Used by every node of the project (the other packages import it): the YAML file 
 ``share/<pkg>/config/`` holds the values, the node's code holds the descriptors (type, range,
 description, read-only). Values given on the command line (``--ros-args -p`` or
 ``--params-file``) override both. Out-of-range values set at run time are refused by rclpy with
-the range in the reason; :func:`check` adds the project's own checks.
+the range in the reason; :func:`check` adds the project's own checks, and a name the node does
+not declare is refused (:mod:`actuator_sim.ros_args`).
 """
 
 from __future__ import annotations
 
+import difflib
 import math
 from typing import Any
 
@@ -16,6 +18,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
+from . import ros_args
 from .param_spec import Param, check, config_defaults
 
 __all__ = ["Param", "check", "config_defaults", "declare", "descriptor"]
@@ -53,6 +56,11 @@ def declare(node, params: list[Param], defaults: dict[str, Any]) -> dict[str, An
         if isinstance(p.default, list) and p.default and isinstance(p.default[0], float) and isinstance(value, list):
             value = [float(x) for x in value]
         o = overrides.get(p.name)
+        if o is not None and isinstance(p.default, list) and o.type_ == Parameter.Type.NOT_SET:
+            # ``-p filters:=[]``: rclpy cannot type an empty list and passes None, which failed
+            # with a TypeError deep in the node
+            raise ValueError(f"parameter {p.name}: an empty list was given, which ROS 2 cannot type; give at "
+                             f"least one value (default: {p.default})")
         if isinstance(p.default, float) and o is not None and o.type_ == Parameter.Type.INTEGER:
             overrides[p.name] = Parameter(p.name, Parameter.Type.DOUBLE, float(o.value))
         try:
@@ -62,4 +70,17 @@ def declare(node, params: list[Param], defaults: dict[str, Any]) -> dict[str, An
         reason = check(p, values[p.name])
         if reason:
             raise ValueError(f"parameter {reason}")
+    refused, warned = ros_args.unknown_overrides(node, ros_args.PARAMS_FILES)
+    if warned:
+        node.get_logger().warning(f"parameter(s) of the /** section that {node.get_name()} does not have, "
+                                  f"ignored: {', '.join(warned)}")
+    if refused:
+        known = [p.name for p in params]
+
+        def named(n: str) -> str:
+            close = difflib.get_close_matches(n, known, n=1)
+            return f"{n} (did you mean {close[0]}?)" if close else n
+
+        raise ValueError(f"unknown parameter(s) {', '.join(map(named, refused))}; `ros2 param list "
+                         f"/{node.get_name()}` shows the {len(known)} the node has")
     return values

@@ -125,6 +125,9 @@ def from_mapping(data: dict, name: str = "scenario") -> Scenario:
             raise
         except ValueError as e:
             raise ScenarioError(f"{where}{e}") from None
+        if sc.faults[-1].onset >= sc.duration:
+            raise ScenarioError(f"{where}onset: {sc.faults[-1].onset:g} s is not before the end of the run "
+                                f"(duration {sc.duration:g} s): the fault would never act")
     drifts = data.get("drifts") or []
     if not isinstance(drifts, list):
         raise ScenarioError("drifts: must be a list")
@@ -186,7 +189,11 @@ def load(path: str | Path) -> Scenario:
     if not path.is_file():
         raise ScenarioError(f"scenario file {path} does not exist")
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(path.read_bytes().decode("utf-8"))
+    except OSError as e:
+        raise ScenarioError(f"scenario file {path}: cannot be read ({e.strerror or e})") from None
+    except UnicodeDecodeError as e:
+        raise ScenarioError(f"scenario file {path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
     except yaml.YAMLError as e:
         raise ScenarioError(f"{path}: not valid YAML: {e}") from None
     try:

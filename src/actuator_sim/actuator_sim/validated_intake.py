@@ -290,6 +290,13 @@ class FrameIntake:
             self.warn(f"measurement frame refused ({kind}, {n} so far): {self.intake.last_reason}; "
                       f"{c} refused in all")
 
+    def summary(self) -> str:
+        """``"N measurement frames refused (n kind, ...)"`` for the node's last log line."""
+        c = self.intake.counters
+        kinds = ", ".join(f"{v} {k.replace('_', ' ')}" for k, v in c.rejected.items() if v)
+        return f"{c.refused} measurement frames refused" + (f" ({kinds})" if kinds else "") + (
+            f", {c.restarts} source restart(s)" if c.restarts else "")
+
     def status(self) -> tuple[bool, str, dict[str, int | str]]:
         """(all frames good, message, counters) for the node's /diagnostics."""
         c = self.intake.counters

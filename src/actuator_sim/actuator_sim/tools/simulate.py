@@ -57,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
         counts = run(a.scenario, a.out, a.storage, a.ground_truth_rate, progress=False if a.quiet else None)
     except (ScenarioError, BagError, SimulationError) as e:
         print(f"simulate: error: {e}", file=sys.stderr)
-        return 1
+        return 2
     wall = time.perf_counter() - t0
     sim_time = counts[TOPIC_MEASUREMENTS] / load(a.scenario).rate
     print(f"wrote {a.out}: " + ", ".join(f"{t} {n}" for t, n in counts.items())

@@ -57,14 +57,31 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as e:
         print(f"fdi_analyze: error: {e}", file=sys.stderr)
         return 2
+    out = Path(a.out) if a.out else Path(str(Path(a.bag).resolve()) + "_analysis")
+    made = not out.exists()
+    try:  # before the analysis: a long bag is not analysed for nothing
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        print(f"fdi_analyze: error: cannot create the output directory {out} ({e.strerror or e})", file=sys.stderr)
+        return 2
     try:
         res = analyze_bag(a.bag, graph=graph, progress=progress)
     except BagError as e:
         bar.close()
+        if made and not any(out.iterdir()):
+            out.rmdir()
         print(f"fdi_analyze: error: {e}", file=sys.stderr)
         return 2
     bar.close()
-    out = Path(a.out) if a.out else Path(str(Path(a.bag).resolve()) + "_analysis")
+    try:
+        _write(a, res, out)
+    except OSError as e:  # an unwritable --out: one line, not a traceback
+        print(f"fdi_analyze: error: cannot write the analysis to {out} ({e.strerror or e})", file=sys.stderr)
+        return 2
+    return 0
+
+
+def _write(a: argparse.Namespace, res, out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
     for t, comp, cls in res.timeline:
         d = res.decisions[comp]
@@ -87,7 +104,6 @@ def main(argv: list[str] | None = None) -> int:
               f"{len(res.false_decisions)} false decisions")
     print(f"{res.samples} samples ({res.span_s:.2f} s) in {res.wall_s:.2f} s: {res.speed:.1f}x real time; "
           f"wrote {', '.join(str(out / w) for w in written)}")
-    return 0
 
 
 def _json_default(v):

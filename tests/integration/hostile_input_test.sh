@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Launch-free integration test of the validated intake (issue 13), live: ekf_node, parity_node
+# and fusion_node as processes take a healthy 10 s run with one seeded bad frame after every good
+# one (10 000 bad frames: non-finite and absurd values, duplicate names, 23 names with 10 or 22
+# positions, truncated CDR, repeated, reordered and wild stamps; hostile_publisher.py). No node
+# crashes or stalls, nothing non-finite or absurd is published, each node refuses every bad frame
+# with its reason counted and processes every good one, the fusion decides nothing, SIGINT
+# everywhere exits 0.
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+json() { python3 -c "import json,sys; d=json.load(open('$1')); sys.exit(0 if ($2) else 1)"; }
+
+start ekf "$RUN" actuator_ekf ekf_node
+start parity "$RUN" actuator_parity parity_node
+start fusion "$RUN" fdi_fusion fusion_node
+check "diagnosis nodes up" eval 'wait_log ekf "running filters" 60 && wait_log parity "families" 60 &&
+  wait_log fusion "coupling scheme" 60'
+python3 "$IT_DIR/hostile_publisher.py" --seconds 10 > "$IT_TMP/hostile.json"
+check "hostile publisher ran (exit 0)" test $? -eq 0
+log "hostile publisher: $(cat "$IT_TMP/hostile.json")"
+check "10 000 bad frames sent, every kind" json "$IT_TMP/hostile.json" \
+  "d['bad'] == 10000 and min(d['sent'].values()) > 1000"
+check "nothing non-finite or absurd published (estimates, residuals)" json "$IT_TMP/hostile.json" \
+  "all(not s['nonfinite'] and not s['absurd'] for s in d['seen'].values())"
+check "estimates and residual frames kept coming (every good sample)" json "$IT_TMP/hostile.json" \
+  "all(d['seen'][f'/ekf/{f}/estimates']['frames'] >= 450 for f in ('ddv', 'cyl1', 'cyl2')) and \
+   d['seen']['/parity/residuals']['frames'] >= d['good'] - 50"
+check "ekf_node reports the refused frames (WARN)" probe_diag "ekf_node: input" "input frames refused" 15
+check "parity_node reports the refused frames (WARN)" probe_diag "parity_node: residuals" "input frames refused" 15
+python3 "$IT_DIR/decision_watch.py" --seconds 2 > "$IT_TMP/decisions.json"  # the latched decisions
+log "decisions: $(cat "$IT_TMP/decisions.json")"
+check "fusion decided nothing on the healthy run" json "$IT_TMP/decisions.json" "d['frames'] > 0 and d['decided'] == {}"
+good=$(python3 -c "import json; print(json.load(open('$IT_TMP/hostile.json'))['good'])")
+for n in fusion parity ekf; do kill -INT "${IT_PIDS[$n]}" 2>/dev/null; done
+for n in fusion parity ekf; do
+  stop "$n" INT
+  check "$n exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
+done
+ekf_line=$(grep -Eo 'stopped after [0-9]+ samples; [0-9]+ measurement frames refused.*' "$IT_TMP/ekf.log")
+parity_line=$(grep -Eo 'stopped after [0-9]+ residual samples; [0-9]+ measurement frames refused.*' "$IT_TMP/parity.log")
+log "ekf_node: $ekf_line"
+log "parity_node: $parity_line"
+refused() { echo "$1" | grep -Eo '[0-9]+ measurement frames refused' | grep -Eo '^[0-9]+'; }
+check "ekf_node processed every good sample ($good)" test "$(echo "$ekf_line" | grep -Eo '^stopped after [0-9]+' |
+  grep -Eo '[0-9]+')" = "$good"
+check "ekf_node refused every bad frame (10000)" test "$(refused "$ekf_line")" = 10000
+check "parity_node refused every bad frame (10000)" test "$(refused "$parity_line")" = 10000
+check "each refusal kind counted with its reason" eval 'echo "$ekf_line" | grep -q "malformed" &&
+  echo "$ekf_line" | grep -q "non finite" && echo "$ekf_line" | grep -q "out of range" &&
+  echo "$ekf_line" | grep -q "duplicate names" && echo "$ekf_line" | grep -q "reordered" &&
+  echo "$ekf_line" | grep -q "stamp jump"'
+left=$(pgrep -f "$IT_TMP" || true)
+check "no leftover processes" test -z "$left"
+summary
