@@ -61,6 +61,22 @@ def test_truncated_or_garbage_bytes_are_refused_with_the_place(cut):
         FrameDecoder().decode(raw[:cut])
 
 
+@pytest.mark.parametrize("cut", [1, 4, 5, 8, 9, 12])
+def test_a_frame_cut_near_its_end_is_refused_also_once_padded_to_4_bytes(cut):
+    """DDS pads a payload to 4 bytes: a cut into the last value or the velocity and effort
+    counts could still hold every position (seen live: 13 of 1473 truncated frames passed)."""
+    raw = serialize_frame(7, MEASUREMENT_CHANNELS, np.ones(len(MEASUREMENT_CHANNELS)))
+    short = bytes(raw)[:-cut]
+    padded = short + bytes(-len(short) % 4)
+    dec = FrameDecoder()
+    dec.decode(raw)  # the layout cached: the fast path must refuse them too
+    for frame in (short, padded) if padded != bytes(raw) else (short,):  # (a zero byte cut and put back: the frame)
+        with pytest.raises(FrameError, match="truncated"):
+            dec.decode(frame)
+        with pytest.raises(FrameError, match="truncated"):
+            FrameDecoder().decode(frame)
+
+
 def test_names_and_positions_must_pair():
     from rosbags.typesys import Stores, get_typestore
     ts = get_typestore(Stores.ROS2_JAZZY)

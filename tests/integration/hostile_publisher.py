@@ -71,7 +71,16 @@ def main() -> int:
                 elif math.isfinite(v) and abs(v) > ABSURD and len(stats["absurd"]) < 5:
                     stats["absurd"].append(f"{n}={v:.3g} at {stamp * 1e-9:.3f} s")
 
-        node.create_subscription(JointState, topic, on_msg, ros_main.latched_qos(5000), raw=True)
+        # taken with drain() in the publishing loop: one spin_once per sample fell behind the
+        # residuals (1 kHz) and the estimates, and the 5000-frame history overflowed
+        subs.append((node.create_subscription(JointState, topic, lambda _m: None, ros_main.latched_qos(5000),
+                                              raw=True), on_msg))
+
+    subs: list = []
+
+    def take() -> None:
+        for sub, handler in subs:
+            ros_main.drain(sub, handler, limit=100_000)
 
     for f in ("ddv", "cyl1", "cyl2"):
         watch(ekf_topic(f), skip_nan=("nis_window_mean",))
@@ -113,7 +122,8 @@ def main() -> int:
             pub.publish(serialize(stamp - int(rng.integers(0, 50)) * MS, bad))
         else:  # a second to a day away, either way
             pub.publish(serialize(stamp + int(rng.choice([-1, 1]) * 10.0 ** rng.uniform(9.1, 13.9)), bad))
-        rclpy.spin_once(node, timeout_sec=0.0)
+        if k % 10 == 0:
+            take()
         rest = start + (k + 1) * 1e-3 - time.monotonic()
         if rest > 0:
             time.sleep(rest)
@@ -121,6 +131,7 @@ def main() -> int:
     t_end = time.monotonic() + 3.0
     while time.monotonic() < t_end:
         rclpy.spin_once(node, timeout_sec=0.05)
+        take()
     print(json.dumps({"good": len(rows) + 1, "bad": sum(sent.values()), "sent": sent, "seen": seen}))
     node.destroy_node()
     rclpy.try_shutdown()

@@ -58,12 +58,13 @@ class FrameDecoder:
         self._names: tuple[str, ...] = ()
         self._data = 0  # offset of the position values
         self._n = 0
+        self._end = 0
         self.parsed = 0  # full parses (layout changes); the rest took the cached layout
 
     def decode(self, cdr: bytes | memoryview) -> tuple[int, tuple[str, ...], np.ndarray]:
         cdr = bytes(cdr) if isinstance(cdr, memoryview) else cdr
         block = self._block
-        if block is None or len(cdr) < self._data + 8 * self._n or (
+        if block is None or len(cdr) < self._end or (
                 cdr[12:12 + len(block)] != block and not self._same_but_padding(cdr)):
             self._parse(cdr)
         sec, nsec = _STAMP.unpack_from(cdr, 4)
@@ -113,6 +114,17 @@ class FrameDecoder:
         data = _align(pos, 8) if n else pos
         if data + 8 * n > len(cdr):
             raise FrameError(f"frame truncated in position (needs {data + 8 * n} bytes, has {len(cdr)})")
+        # velocity and effort: a frame cut after its positions is truncated too (DDS pads a
+        # payload to 4 bytes, so a cut a few bytes into the last value could still hold n values)
+        end = data + 8 * n
+        for what in ("velocity", "effort"):
+            end = _align(end, 4)
+            m = _u32(cdr, end, f"{what} count")
+            end += 4
+            if m:
+                end = _align(end, 8) + 8 * m
+                if end > len(cdr):
+                    raise FrameError(f"frame truncated in {what} (needs {end} bytes, has {len(cdr)})")
         self._block = cdr[12:pos]
         mask = np.full(pos - 12, 0xFF, dtype=np.uint8)
         mask[np.asarray(padding, dtype=np.int64) - 12] = 0
@@ -120,4 +132,5 @@ class FrameDecoder:
         self._masked = np.frombuffer(self._block, dtype=np.uint8) & mask
         self._names = tuple(names)
         self._data, self._n = data, n
+        self._end = data + 8 * n + 8  # the shortest frame of this layout: empty velocity and effort
         self.parsed += 1
