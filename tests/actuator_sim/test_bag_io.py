@@ -67,3 +67,62 @@ def test_bad_bags_are_refused_with_a_reason(tmp_path):
     (broken / "metadata.yaml").write_text("rosbag2_bagfile_information: [\n")
     with pytest.raises(BagError, match="cannot open bag"):
         topic_counts(broken)
+
+
+def _recording(path, frames: int = 3000) -> None:
+    ser = FrameSerializer(MEASUREMENT_CHANNELS)
+    with BagWriter(path) as bag:
+        bag.add_topic("/actuator/measurements", bag_io.JOINT_STATE)
+        for k in range(frames):
+            values = np.full(len(MEASUREMENT_CHANNELS), float(k))
+            bag.write("/actuator/measurements", k * 1_000_000, ser(k * 1_000_000, values))
+
+
+@pytest.mark.parametrize("cut", [None, 0.92, 0.5])
+def test_a_recording_killed_at_any_moment_opens_with_what_it_holds(tmp_path, cut):
+    """A recorder killed with SIGKILL leaves no metadata.yaml and (cut) an MCAP file without its
+    summary: open_bag, and with it bag_summary, replay_node and fdi_analyze, read what it holds."""
+    from actuator_sim.tools.bag_summary import summarize
+
+    path = tmp_path / "killed"
+    _recording(path)
+    (path / "metadata.yaml").unlink()
+    (mcap,) = path.glob("*.mcap")
+    if cut is not None:
+        mcap.write_bytes(mcap.read_bytes()[:int(mcap.stat().st_size * cut)])
+    source = bag_io.open_bag(path)
+    assert source.storage == mcap and "no metadata.yaml" in source.damage
+    n = source.require("/actuator/measurements")
+    if cut is None:
+        assert n == 3000 and "complete" in source.damage
+        stamps = [f.stamp_ns for f in read_frames(source, "/actuator/measurements")]
+        assert stamps == [k * 1_000_000 for k in range(3000)]
+    else:
+        assert 3000 * cut * 0.9 < n < 3000 and "storage damaged" in source.damage
+        got = []
+        with pytest.raises(bag_io.StorageDamaged):
+            for f in read_frames(source, "/actuator/measurements"):
+                got.append(f.values[0])
+        assert got == list(range(n))  # every whole message before the damage, in order
+    s = summarize(str(path))
+    assert s["measurements"]["samples"] == n and s["damage"] == source.damage
+
+
+def test_the_mcap_walker_recovers_a_cut_chunk_the_stream_reader_loses(tmp_path):
+    """Why actuator_sim.mcap_salvage and not mcap's StreamReader (its docstring)."""
+    import io
+
+    from mcap.records import Message
+    from mcap.stream_reader import StreamReader
+
+    path = tmp_path / "b"
+    _recording(path, 1000)
+    (mcap,) = path.glob("*.mcap")
+    data = mcap.read_bytes()[:int(mcap.stat().st_size * 0.6)]
+    mcap.write_bytes(data)
+    streamed = 0
+    with pytest.raises(Exception):  # noqa: B017 (mcap.exceptions.EndOfFile)
+        for r in StreamReader(io.BytesIO(data)).records:
+            streamed += isinstance(r, Message)
+    (path / "metadata.yaml").unlink()
+    assert streamed == 0 and bag_io.open_bag(path).topics["/actuator/measurements"][1] > 550

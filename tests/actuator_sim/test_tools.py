@@ -58,7 +58,7 @@ def test_simulate_refuses_bad_input_with_a_message(tmp_path, capsys):
     (tmp_path / "exists").mkdir()
     assert simulate.main(["--scenario", str(good), "--out", str(tmp_path / "exists"), "--quiet"]) == 2
     assert "already exists" in capsys.readouterr().err
-    assert bag_summary.main([str(tmp_path / "nothing")]) == 1
+    assert bag_summary.main([str(tmp_path / "nothing")]) == 2
 
 
 def test_committed_sample_bag_matches_its_scenario():

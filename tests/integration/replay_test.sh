@@ -20,14 +20,30 @@ faults:
   - {kind: inner_leakage, lane: 1, magnitude: 10.0, onset: 4.0}
 YAML
 start recorder "$RUN" actuator_sim bag_recorder --ros-args -p output:="$BAG"
+# a second recorder, killed with SIGKILL before it closes its bag (no metadata.yaml, an MCAP file
+# without its summary): every tool must still open what it holds
+start killed "$RUN" actuator_sim bag_recorder --ros-args -p output:="$IT_TMP/killed"
 check "recorder up" wait_log recorder "recording" 60
+check "second recorder up" wait_log killed "recording" 60
 start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/live.yaml" -p publish_clock:=true \
   -p wait_for_subscribers:=1
 check "sim runs to the end of the scenario" wait_log sim "stopped at t = 7" 60
 stop sim INT
 check "sim exits 0" test "$IT_RC" -eq 0
+stop killed KILL
 stop recorder INT
 check "recorder exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
+check "the killed recording has no metadata.yaml (as a recorder killed mid-run leaves it)" \
+  test ! -e "$IT_TMP/killed/metadata.yaml"
+"$RUN" actuator_sim bag_summary "$IT_TMP/killed" > "$IT_TMP/killed.summary" 2>&1
+check "bag_summary opens the killed recording (exit 0) and says it is damaged" \
+  bash -c "test $? -eq 0 && grep -q '^damaged: ' '$IT_TMP/killed.summary'"
+log "killed recording: $(tr '\n' ' ' < "$IT_TMP/killed.summary")"
+"$RUN" fdi_fusion fdi_analyze "$IT_TMP/killed" --out "$IT_TMP/killed.analysis" --quiet --no-plots \
+  > "$IT_TMP/killed.analyze.log" 2>&1
+check "fdi_analyze analyses the killed recording (exit 0)" test $? -eq 0
+KILLED_N=$(python3 -c "import json; print(json.load(open('$IT_TMP/killed.analysis/summary.json'))['samples'])")
+check "... what it holds: more than 3000 of the 7000 frames ($KILLED_N)" test "${KILLED_N:-0}" -gt 3000
 check "the bag holds all 7000 measurement frames" \
   bash -c "'$RUN' actuator_sim bag_summary '$BAG' | grep -q 'measurements: 7000 samples'"
 
@@ -61,6 +77,12 @@ for n in fusion parity ekf; do
   stop "$n" INT
   check "$n exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
 done
+
+start replay3 "$RUN" actuator_sim replay_node --ros-args -p bag:="$IT_TMP/killed" -p rate:=0.0
+check "replay_node replays the killed recording to its end (exit 0)" \
+  wait_log replay3 "stopped after $KILLED_N of $KILLED_N measurement frames" 60
+stop replay3 INT
+check "... and exits 0 (code $IT_RC)" test "$IT_RC" -eq 0
 
 # replay_node: bad input and SIGINT mid-replay
 "$RUN" actuator_sim replay_node --ros-args -p bag:="$IT_TMP/no_such_bag" > "$IT_TMP/missing.log" 2>&1

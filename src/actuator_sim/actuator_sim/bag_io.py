@@ -175,21 +175,93 @@ def _frames(decoder: FrameDecoder, raw: bytes, t_ns: int) -> Frame:
     return Frame(stamp, t_ns, names, values)
 
 
-def damaged_mcap(path: str | Path) -> Path | None:
-    """The MCAP storage file of a bag directory that rosbags cannot open (None: not that case)."""
+@dataclass
+class BagSource:
+    """A recording opened for reading, whatever state it was left in: the one way the project's
+    tools open a bag (``bag_summary``, ``replay_node``, ``fdi_analyze`` and the helpers below).
+
+    A complete rosbag2 directory is read through rosbags. A directory whose ``metadata.yaml`` is
+    missing (a recorder killed with SIGKILL never writes it) or unusable, or whose MCAP file
+    rosbags cannot open (cut off part-way: no summary, no footer), is read from its MCAP file
+    record by record up to the damage (:mod:`actuator_sim.mcap_salvage`; ``damage`` says what is
+    wrong). ``topics``: ``{topic: (msgtype, readable messages)}``."""
+
+    path: Path
+    topics: dict[str, tuple[str, int]]
+    storage: Path | None = None  # the MCAP file read record by record, or None (rosbags)
+    damage: str = ""
+
+    def messages(self, topics: Sequence[str] | None = None) -> Iterator[tuple[str, int, bytes]]:
+        """``(topic, receive time ns, cdr)`` of ``topics`` (default: all), in bag order. For a
+        damaged recording, :class:`~actuator_sim.mcap_salvage.StorageDamaged` is raised where it
+        breaks off, after every message before it."""
+        wanted = None if topics is None else set(topics)
+        if self.storage is not None:
+            for t, _msgtype, t_ns, raw in salvage_messages(self.storage):
+                if wanted is None or t in wanted:
+                    yield t, t_ns, raw
+            return
+        reader = open_reader(self.path)
+        try:
+            conns = [c for c in reader.connections if wanted is None or c.topic in wanted]
+            for conn, t_ns, raw in reader.messages(connections=conns):
+                yield conn.topic, t_ns, raw
+        finally:
+            reader.close()
+
+    def require(self, topic: str, msgtype: str = JOINT_STATE) -> int:
+        """The number of messages of ``topic``; BagError when it is missing or of another type."""
+        if topic not in self.topics:
+            have = ", ".join(sorted(self.topics)) or "none"
+            raise BagError(f"{self.path}: no topic {topic} (topics: {have})"
+                           + (f"; {self.damage}" if self.damage else ""))
+        if self.topics[topic][0] != msgtype:
+            raise BagError(f"{self.path}: {topic} has type {self.topics[topic][0]}, expected {msgtype}")
+        return self.topics[topic][1]
+
+
+def open_bag(path: str | Path) -> BagSource:
+    """Open a recording (:class:`BagSource`), or raise BagError saying why it cannot be read."""
     path = Path(path)
-    files = sorted(path.glob("*.mcap")) if path.is_dir() and (path / "metadata.yaml").is_file() else []
-    if not files:
-        return None
-    try:
-        open_reader(path).close()
-    except BagError:
-        return files[0]
-    return None
+    if not path.exists():
+        raise BagError(f"{path}: no such bag")
+    if path.is_file():
+        if path.suffix != ".mcap":
+            raise BagError(f"{path}: not a rosbag2 directory or an MCAP file")
+        mcaps, why = [path], "an MCAP file without its bag directory"
+    else:
+        mcaps = sorted(path.glob("*.mcap"))
+        if (path / "metadata.yaml").is_file():
+            try:
+                reader = open_reader(path)
+            except BagError as e:
+                if not mcaps:
+                    raise
+                why = f"rosbags cannot open it ({str(e).removeprefix(f'{path}: ')})"
+            else:
+                try:
+                    return BagSource(path, {c.topic: (c.msgtype, c.msgcount) for c in reader.connections})
+                finally:
+                    reader.close()
+        elif mcaps:
+            why = "no metadata.yaml (the recording was never closed: its recorder was killed?)"
+        else:
+            raise BagError(f"{path}: not a rosbag2 directory (no metadata.yaml)")
+    topics, damage = salvage_counts(mcaps[0])
+    name = mcaps[0].name
+    text = (f"storage damaged ({why}); read from {name} up to the damage: {damage}" if damage
+            else f"{why}; read from {name}, which is complete")
+    return BagSource(path, topics, mcaps[0], text)
+
+
+def damaged_mcap(path: str | Path) -> Path | None:
+    """The MCAP file a recording is read from record by record (None: a complete bag)."""
+    return open_bag(path).storage
 
 
 def salvage_counts(storage: Path) -> tuple[dict[str, tuple[str, int]], str]:
-    """{topic: (msgtype, readable messages)} of a damaged MCAP file, and what is damaged."""
+    """{topic: (msgtype, readable messages)} of an MCAP file read record by record, and what is
+    damaged (empty: the file is complete)."""
     counts: dict[str, list] = {}
     try:
         for topic, msgtype, _, _ in salvage_messages(storage):
@@ -199,37 +271,16 @@ def salvage_counts(storage: Path) -> tuple[dict[str, tuple[str, int]], str]:
     return {t: (m, n) for t, (m, n) in counts.items()}, ""
 
 
-def read_frames(path: str | Path, topic: str, salvage: bool = False) -> Iterator[Frame]:
-    """Named-channel frames of one topic, in bag order. With ``salvage``, a bag whose MCAP file
-    rosbags cannot open (truncated) is read record by record up to the damage, where
-    :class:`~actuator_sim.mcap_salvage.StorageDamaged` is raised."""
-    storage = damaged_mcap(path) if salvage else None
+def read_frames(path: str | Path | BagSource, topic: str) -> Iterator[Frame]:
+    """Named-channel frames of one topic, in bag order (:func:`open_bag`: a damaged recording is
+    read up to the damage, where :class:`~actuator_sim.mcap_salvage.StorageDamaged` is raised)."""
+    source = path if isinstance(path, BagSource) else open_bag(path)
+    source.require(topic)
     decoder = FrameDecoder()
-    if storage is not None:
-        for t, msgtype, t_ns, raw in salvage_messages(storage):
-            if t == topic:
-                if msgtype != JOINT_STATE:
-                    raise BagError(f"{path}: {topic} has type {msgtype}, expected {JOINT_STATE}")
-                yield _frames(decoder, raw, t_ns)
-        return
-    reader = open_reader(path)
-    try:
-        conns = [c for c in reader.connections if c.topic == topic]
-        if not conns:
-            have = ", ".join(sorted({c.topic for c in reader.connections})) or "none"
-            raise BagError(f"{path}: no topic {topic} (topics: {have})")
-        if conns[0].msgtype != JOINT_STATE:
-            raise BagError(f"{path}: {topic} has type {conns[0].msgtype}, expected {JOINT_STATE}")
-        for _conn, t_ns, raw in reader.messages(connections=conns):
-            yield _frames(decoder, raw, t_ns)
-    finally:
-        reader.close()
+    for _topic, t_ns, raw in source.messages([topic]):
+        yield _frames(decoder, raw, t_ns)
 
 
 def topic_counts(path: str | Path) -> dict[str, tuple[str, int]]:
-    """{topic: (msgtype, message count)} from the bag's metadata."""
-    reader = open_reader(path)
-    try:
-        return {c.topic: (c.msgtype, c.msgcount) for c in reader.connections}
-    finally:
-        reader.close()
+    """{topic: (msgtype, message count)} of a recording (readable messages, for a damaged one)."""
+    return open_bag(path).topics

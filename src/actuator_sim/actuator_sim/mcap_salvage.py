@@ -4,7 +4,11 @@ A complete MCAP file ends with a summary and a footer that ``rosbags`` needs to 
 cut off part-way has neither. :func:`salvage_messages` walks the records from the start instead
 (MCAP spec: magic, then ``opcode u8 | length u64 | content`` records; uncompressed chunks hold
 the same records), yields every message up to the damage and then raises :class:`StorageDamaged`
-saying where the file broke off. Compressed chunks are not salvaged (the writers here do not
+saying where the file broke off (a complete file, read this way because its bag directory lacks
+its metadata, ends without it). Why not the ``mcap`` library's stream reader: it reads a chunk
+record whole, and rosbags writes a 1 s recording as one 0.7 MB chunk — cut at 60 %, the stream
+reader recovered 0 of its 1000 measurement frames (``mcap.exceptions.EndOfFile``), this walker
+every whole message of the cut chunk. Compressed chunks are not salvaged (the writers here do not
 compress).
 """
 
@@ -32,6 +36,7 @@ class _Walker:
         self.schemas: dict[int, str] = {}
         self.channels: dict[int, tuple[str, str]] = {}  # id -> (topic, msgtype)
         self.messages = 0
+        self.complete = False  # the data section ended (data end or footer record): nothing is missing
 
     def records(self, buf: bytes, pos: int, end: int, partial: bool = False) -> Iterator[tuple[str, str, int, bytes]]:
         """Records in ``buf[pos:end]``; ``partial``: the range is a cut chunk, stop at the first cut record."""
@@ -68,6 +73,7 @@ class _Walker:
                 if nxt > end:
                     raise StorageDamaged(f"the chunk at byte {pos} is cut off")
             elif op in (OP_DATA_END, OP_FOOTER):
+                self.complete = True
                 return
             pos = nxt
 
@@ -85,4 +91,5 @@ def salvage_messages(path: str | Path) -> Iterator[tuple[str, str, int, bytes]]:
         raise StorageDamaged(f"{path}: a record is malformed after {w.messages} messages") from None
     except StorageDamaged as e:
         raise StorageDamaged(f"{Path(path).name}: {e} (after {w.messages} messages)") from None
-    raise StorageDamaged(f"{Path(path).name}: no summary or footer: the file ends after {w.messages} messages")
+    if not w.complete:
+        raise StorageDamaged(f"{Path(path).name}: no summary or footer: the file ends after {w.messages} messages")

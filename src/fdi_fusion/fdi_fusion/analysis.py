@@ -19,15 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from actuator_sim.bag_io import (
-    JOINT_STATE,
-    BagError,
-    StorageDamaged,
-    damaged_mcap,
-    read_frames,
-    salvage_counts,
-    topic_counts,
-)
+from actuator_sim.bag_io import BagError, BagSource, StorageDamaged, open_bag, read_frames
 from actuator_sim.channels import TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
 
 from .coupling import DecisionChanges
@@ -78,10 +70,11 @@ class BagAnalysis:
         return self.span_s / self.wall_s if self.wall_s > 0 else math.nan
 
 
-def _read_truth(path: str, t0_ns: int | None, traces: Traces) -> tuple[list[tuple[float, dict[str, float]]], str]:
+def _read_truth(source: BagSource, t0_ns: int | None, traces: Traces
+                ) -> tuple[list[tuple[float, dict[str, float]]], str]:
     frames, damage = [], ""
     try:
-        for f in read_frames(path, TOPIC_GROUND_TRUTH, salvage=True):
+        for f in read_frames(source, TOPIC_GROUND_TRUTH):
             t0_ns = f.stamp_ns if t0_ns is None else t0_ns
             d = dict(zip(f.names, f.values.tolist()))
             t = (f.stamp_ns - t0_ns) * 1e-9
@@ -104,19 +97,10 @@ def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, graph: Gr
     for a bag that cannot be analysed at all (missing, not a rosbag2 directory, no or mistyped
     measurement topic)."""
     path = str(path)
-    storage = damaged_mcap(path)
-    damage = ""
-    if storage is not None:  # rosbags cannot open it: read the records up to the damage
-        counts, damage = salvage_counts(storage)
-    else:
-        counts = topic_counts(path)  # opens the bag: a missing or unreadable one raises here
-    if TOPIC_MEASUREMENTS not in counts:
-        have = ", ".join(sorted(counts)) or "none"
-        raise BagError(f"{path}: no topic {TOPIC_MEASUREMENTS} (topics: {have})" + (f"; {damage}" if damage else ""))
-    if counts[TOPIC_MEASUREMENTS][0] != JOINT_STATE:
-        raise BagError(f"{path}: {TOPIC_MEASUREMENTS} has type {counts[TOPIC_MEASUREMENTS][0]}, expected {JOINT_STATE}")
-    total = counts[TOPIC_MEASUREMENTS][1]
-    out = BagAnalysis(path, ground_truth=TOPIC_GROUND_TRUTH in counts)
+    source = open_bag(path)  # a missing or unreadable one raises here; a damaged one says why
+    damage = source.damage
+    total = source.require(TOPIC_MEASUREMENTS)
+    out = BagAnalysis(path, ground_truth=TOPIC_GROUND_TRUTH in source.topics)
     tr = out.traces
 
     def on_estimates(t: float, name: str, d: dict[str, float]) -> None:
@@ -138,7 +122,7 @@ def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, graph: Gr
     changes = DecisionChanges()
     t0 = time.perf_counter()
     first = last = None
-    frames = read_frames(path, TOPIC_MEASUREMENTS, salvage=True)
+    frames = read_frames(source, TOPIC_MEASUREMENTS)
     try:
         for f in frames:
             first = f.stamp_ns if first is None else first
@@ -149,8 +133,8 @@ def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, graph: Gr
                 progress(pipe.samples, total)
     except BagError:
         raise
-    except StorageDamaged as e:
-        out.damage = f"storage damaged: {e}; the {pipe.samples} readable measurement frames were analysed"
+    except StorageDamaged:
+        out.damage = f"{damage}; the {pipe.samples} readable measurement frames were analysed"
     except Exception as e:  # a damaged sqlite3 file raises whatever its reader raises
         out.damage = (f"{TOPIC_MEASUREMENTS} unreadable after {pipe.samples} of {total} messages "
                       f"({type(e).__name__}: {e}); the readable part was analysed")
@@ -158,7 +142,7 @@ def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, graph: Gr
     if last is not None:
         track_decisions(changes, pipe.core, pipe.time_of(last), out.timeline)
     if damage and not out.damage:
-        out.damage = f"storage damaged: {damage}"
+        out.damage = damage
     if pipe.samples == 0:
         raise BagError(f"{path}: no readable {TOPIC_MEASUREMENTS} message" + (f" ({out.damage})" if out.damage else ""))
     out.wall_s = time.perf_counter() - t0
@@ -174,7 +158,7 @@ def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, graph: Gr
     if progress is not None:
         progress(total, total)
     if out.ground_truth:
-        truth_frames, damage = _read_truth(path, first, tr)
+        truth_frames, damage = _read_truth(source, first, tr)
         if damage:
             out.damage = "; ".join(x for x in (out.damage, damage) if x)
         out.faults = faults_from_ground_truth(truth_frames)

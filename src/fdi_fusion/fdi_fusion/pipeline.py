@@ -71,7 +71,7 @@ class Pipeline:
         self.intake = MeasurementIntake()  # the nodes' validated intake (actuator_sim.validated_intake)
         self.on_estimates, self.on_residuals = on_estimates, on_residuals
         self.samples = 0  # frames fed (before the intake)
-        self.rejected = 0  # frames the EKF refused (missing channels)
+        self.rejected = 0  # frames the EKF or the generator refused (missing channels)
         self.restarts: list[tuple[int, int]] = []  # (newest stamp before, first stamp after) per source restart
         self._cores()
 
@@ -118,7 +118,11 @@ class Pipeline:
             self._t0 = stamp_ns
         t = self.time_of(stamp_ns)
         self.model_input.before_sample(stamp_ns)
-        s = self.gen.process(stamp_ns, names, values)
+        try:
+            s = self.gen.process(stamp_ns, names, values)
+        except ValueError:  # a frame without the DDV channels: parity_node refuses it too
+            self.rejected += 1
+            s = None
         if s is not None:
             if self.on_residuals is not None:
                 self.on_residuals(t, s)

@@ -25,7 +25,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from .. import ros_main
-from ..bag_io import JOINT_STATE, BagError, header_stamp, open_reader
+from ..bag_io import JOINT_STATE, BagError, StorageDamaged, header_stamp, open_bag
 from ..channels import TOPIC_DIAGNOSTICS, TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
 from ..ros_params import Param, config_defaults, declare
 
@@ -53,24 +53,21 @@ class ReplayNode(Node):
             raise ValueError("parameter bag: the bag directory to replay is required")
         if v["end"] and v["end"] <= v["start"]:
             raise ValueError(f"parameter end: must be 0 (to the end) or after start ({v['start']} s), got {v['end']}")
-        self.reader = open_reader(v["bag"])  # BagError: missing, not a bag, unreadable
-        conns = {c.topic: c for c in self.reader.connections}
-        meas = conns.get(TOPIC_MEASUREMENTS)
-        if meas is None:
-            self.reader.close()
-            raise BagError(f"{v['bag']}: no topic {TOPIC_MEASUREMENTS} (topics: {', '.join(sorted(conns)) or 'none'})")
-        if meas.msgtype != JOINT_STATE:
-            self.reader.close()
-            raise BagError(f"{v['bag']}: {TOPIC_MEASUREMENTS} has type {meas.msgtype}, expected {JOINT_STATE}")
-        self.connections = [meas] + ([conns[TOPIC_GROUND_TRUTH]] if v["ground_truth"] and TOPIC_GROUND_TRUTH in conns
-                                     else [])
-        self.total = meas.msgcount
+        # BagError: missing, not a bag, unreadable; a damaged recording (a recorder killed, a cut
+        # file) is replayed up to the damage (actuator_sim.bag_io.open_bag)
+        self.source = open_bag(v["bag"])
+        self.total = self.source.require(TOPIC_MEASUREMENTS)
+        if self.source.damage:
+            self.get_logger().warning(f"{v['bag']}: {self.source.damage}")
+        self.topics = [TOPIC_MEASUREMENTS] + ([TOPIC_GROUND_TRUTH] if v["ground_truth"]
+                                              and self.source.topics.get(TOPIC_GROUND_TRUTH, ("",))[0] == JOINT_STATE
+                                              else [])
         self.rate, self.start, self.end = v["rate"], v["start"], v["end"]
         self.wait_for = v["wait_for_subscribers"]
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=v["qos_depth"], reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.pubs = {TOPIC_MEASUREMENTS: self.create_publisher(JointState, TOPIC_MEASUREMENTS, qos)}
-        if len(self.connections) > 1:
+        if len(self.topics) > 1:
             tq = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
             self.pubs[TOPIC_GROUND_TRUTH] = self.create_publisher(JointState, TOPIC_GROUND_TRUTH, tq)
@@ -101,10 +98,17 @@ class ReplayNode(Node):
             self.done = True
 
     def _replay(self) -> None:
+        try:
+            self._publish_all()
+        except StorageDamaged:  # the readable part is replayed: said at start, said again here
+            self.get_logger().warning(f"the recording breaks off after {self.published} measurement frames "
+                                      f"({self.source.damage})")
+
+    def _publish_all(self) -> None:
         first = None
         t0_wall = None
         clock = Clock()
-        for conn, t_ns, raw in self.reader.messages(connections=self.connections):
+        for topic, t_ns, raw in self.source.messages(self.topics):
             if self.stop_event.is_set():
                 return
             first = t_ns if first is None else first
@@ -120,9 +124,9 @@ class ReplayNode(Node):
                 if wait > 0 and self.stop_event.wait(wait):
                     return
             data = bytes(raw)
-            self.pubs[conn.topic].publish(data)
+            self.pubs[topic].publish(data)
             self.bag_time = rel
-            if conn.topic == TOPIC_MEASUREMENTS:
+            if topic == TOPIC_MEASUREMENTS:
                 self.published += 1
                 if self.pub_clock is not None:
                     clock.clock.sec, clock.clock.nanosec = header_stamp(data)
@@ -131,7 +135,6 @@ class ReplayNode(Node):
     def shutdown(self) -> None:
         self.stop_event.set()
         self.thread.join(timeout=5.0)
-        self.reader.close()
 
     def _publish_diagnostics(self) -> None:
         level, message = ((DiagnosticStatus.ERROR, self.error) if self.error

@@ -15,22 +15,28 @@ import sys
 
 import numpy as np
 
-from ..bag_io import BagError, read_frames, topic_counts
+from ..bag_io import BagError, StorageDamaged, open_bag, read_frames
 from ..channels import TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
 
 
 def summarize(path: str) -> dict:
-    counts = topic_counts(path)
-    out: dict = {"bag": str(path), "topics": {t: {"type": ty, "count": n} for t, (ty, n) in counts.items()}}
+    """What is in the recording at ``path`` (a damaged one: what can be read, and ``damage``)."""
+    source = open_bag(path)
+    counts = source.topics
+    out: dict = {"bag": str(path), "topics": {t: {"type": ty, "count": n} for t, (ty, n) in counts.items()},
+                 "damage": source.damage}
     if TOPIC_MEASUREMENTS in counts:
         stamps, names, lo, hi = [], None, None, None
-        for f in read_frames(path, TOPIC_MEASUREMENTS):
-            stamps.append(f.stamp_ns)
-            if names is None:
-                names, lo, hi = f.names, f.values.copy(), f.values.copy()
-            elif f.names == names:
-                np.minimum(lo, f.values, out=lo)
-                np.maximum(hi, f.values, out=hi)
+        try:
+            for f in read_frames(source, TOPIC_MEASUREMENTS):
+                stamps.append(f.stamp_ns)
+                if names is None:
+                    names, lo, hi = f.names, f.values.copy(), f.values.copy()
+                elif f.names == names:
+                    np.minimum(lo, f.values, out=lo)
+                    np.maximum(hi, f.values, out=hi)
+        except StorageDamaged:
+            pass  # the readable part (source.damage says where it breaks off)
         st = np.array(stamps, dtype=np.int64)
         d = np.diff(st)
         period = float(np.median(d)) if d.size else 0.0
@@ -46,13 +52,16 @@ def summarize(path: str) -> dict:
     if TOPIC_GROUND_TRUTH in counts:
         faults: dict[str, dict] = {}
         t0 = None
-        for f in read_frames(path, TOPIC_GROUND_TRUTH):
-            t0 = f.stamp_ns if t0 is None else t0
-            for n, v in zip(f.names, f.values.tolist()):
-                if n.startswith("fault."):
-                    e = faults.setdefault(n, {"first_s": (f.stamp_ns - t0) / 1e9})
-                    e["last_s"] = (f.stamp_ns - t0) / 1e9
-                    e["magnitude"] = v
+        try:
+            for f in read_frames(source, TOPIC_GROUND_TRUTH):
+                t0 = f.stamp_ns if t0 is None else t0
+                for n, v in zip(f.names, f.values.tolist()):
+                    if n.startswith("fault."):
+                        e = faults.setdefault(n, {"first_s": (f.stamp_ns - t0) / 1e9})
+                        e["last_s"] = (f.stamp_ns - t0) / 1e9
+                        e["magnitude"] = v
+        except StorageDamaged:
+            pass
         out["faults"] = faults
     return out
 
@@ -66,11 +75,21 @@ def main(argv: list[str] | None = None) -> int:
         s = summarize(a.bag)
     except BagError as e:
         print(f"bag_summary: error: {e}", file=sys.stderr)
-        return 1
-    if a.json:
+        return 2
+    try:
+        _print(s, a.json)
+    except BrokenPipeError:  # `bag_summary BAG | head`: the reader left, nothing to report
+        sys.stderr.close()
+    return 0
+
+
+def _print(s: dict, as_json: bool) -> None:
+    if as_json:
         print(json.dumps(s, indent=2))
-        return 0
+        return
     print(f"bag {s['bag']}")
+    if s["damage"]:
+        print(f"damaged: {s['damage']}")
     for t, info in s["topics"].items():
         print(f"  {t:<28} {info['type']:<36} {info['count']:>8} messages")
     m = s.get("measurements")
@@ -82,7 +101,6 @@ def main(argv: list[str] | None = None) -> int:
             print("faults: none")
         for n, e in sorted(s["faults"].items(), key=lambda kv: kv[1]["first_s"]):
             print(f"fault {n:<32} from {e['first_s']:7.3f} s to {e['last_s']:7.3f} s, magnitude {e['magnitude']:g}")
-    return 0
 
 
 if __name__ == "__main__":
