@@ -153,3 +153,28 @@ def test_the_first_model_is_applied_at_once(frames):
     gen.set_resistances(1.2 * warm)
     feed(gen, frames[10:20])
     assert np.allclose(gen._r_delta, warm - DESIGN.parameters[:4] + 10 * 2e-5 * DESIGN.parameters[:4])
+
+
+@pytest.mark.parametrize("implementation", ["compiled", "numpy"])
+def test_statistics_that_are_not_finite_are_restarted_not_kept(implementation):
+    """The guard behind the validated intake: a statistic poisoned by whatever got through is
+    restarted within STATISTICS_CHECK_EVERY samples and counted; the residuals come back."""
+    from actuator_parity.design_cache import nominal_design
+    from actuator_parity.generator import STATISTICS_CHECK_EVERY, GeneratorOptions, ResidualGenerator
+    from actuator_sim.channels import MEASUREMENT_CHANNELS
+    from actuator_sim.scenario import from_mapping
+    from actuator_sim.simulator import Simulator
+
+    sim = Simulator(from_mapping({"name": "guard", "duration": 3.0, "seed": 2,
+                                  "profile": {"type": "pilot", "amplitude": 0.01}}))
+    gen = ResidualGenerator(nominal_design(), {}, GeneratorOptions(implementation=implementation))
+    out = []
+    for k in range(3000):
+        s = gen.process(k * 1_000_000, MEASUREMENT_CHANNELS, sim.step())
+        if k == 500:
+            gen.stats.mean[3] = np.nan  # poisoned (e.g. by an overflow)
+        out.append(s)
+    assert gen.counters.invalid_statistics == 1
+    assert np.isfinite(gen.stats.mean).all() and np.isfinite(gen.stats.var).all()
+    assert out[STATISTICS_CHECK_EVERY - 1] is None  # the restart at the check
+    assert all(s is not None and np.isfinite(s.mean).all() for s in out[-500:])

@@ -5,7 +5,9 @@
     decision_watch.py --component coil2 --classes "coil_voltage"
                                                          until it is decided with one of these classes
                                                          (a class may be refined by later evidence)
-    decision_watch.py --seconds S                        collect for S seconds (exit 0)
+    decision_watch.py --seconds S                        collect for S seconds from the first frame
+                                                         (exit 0; at most --timeout s in all: a match
+                                                         can take seconds on a busy machine)
 
 Prints JSON: every component decided (level ERROR) with class, magnitude, detection and
 isolation time (sample time, s), and the last summary of stale inputs. The fusion core latches
@@ -40,6 +42,7 @@ def main() -> int:
     decided: dict[str, dict] = {}
     stale: list[str] = []
     frames = [0]
+    first: list[float | None] = [None]  # when the first frame came
 
     def on_msg(msg: DiagnosticArray) -> None:
         frames[0] += 1
@@ -61,10 +64,14 @@ def main() -> int:
     q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
                    durability=DurabilityPolicy.TRANSIENT_LOCAL)
     node.create_subscription(DiagnosticArray, "/fdi/decisions", on_msg, q)
-    t_end = time.monotonic() + (a.seconds if a.seconds is not None else a.timeout)
+    started = time.monotonic()
+    t_end = started + a.timeout
     ok = a.seconds is not None
     while time.monotonic() < t_end:
         rclpy.spin_once(node, timeout_sec=0.05)
+        if a.seconds is not None and frames[0] and first[0] is None:
+            first[0] = time.monotonic()
+            t_end = min(t_end, first[0] + a.seconds)
         reached = a.component in decided and (a.classes is None
                                                or decided[a.component]["class"] in a.classes.split())
         if a.component and reached and not ok:

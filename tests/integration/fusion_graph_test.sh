@@ -226,7 +226,7 @@ check "EKF restarted: inputs fresh again" probe_diag "fusion_node: decisions" "n
 # 6 s: past the restarted filters' warm-up (DDV 1 s, cylinders 3 s of excitation) and a confirmation
 python3 "$IT_DIR/decision_watch.py" --seconds 6 > "$IT_TMP/healthy.json"
 log "healthy: $(cat "$IT_TMP/healthy.json")"
-check "healthy run (with the EKF restart): no decision" json "$IT_TMP/healthy.json" "d['decided'] == {}"
+check "healthy run (with the EKF restart): no decision" json "$IT_TMP/healthy.json" "d['frames'] > 0 and d['decided'] == {}"
 graph_down healthy
 analyse_all
 left=$(pgrep -f "$IT_TMP" || true)

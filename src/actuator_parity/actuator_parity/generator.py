@@ -44,6 +44,12 @@ class Counters:
     gaps: int = 0
     redesigns: int = 0
     saturated: int = 0
+    invalid_statistics: int = 0  # restarts of the statistics found not finite (guard_statistics)
+
+
+# accepted samples between two checks that the recursive statistics are finite: a cost of some
+# 3 us per check, so 3 ns per sample; a statistic gone non-finite is restarted within 1 s at 1 kHz
+STATISTICS_CHECK_EVERY = 1000
 
 
 @dataclass(slots=True)
@@ -276,6 +282,16 @@ class ResidualGenerator:
         limit = self.options.redesign_threshold  # 0: every model is re-designed
         return limit <= 0.0 or bool(np.max(np.abs(r / r_design - 1.0)) > limit)
 
+    def guard_statistics(self) -> bool:
+        """True when every recursive statistic is finite; else restart them (counted in
+        ``counters.invalid_statistics``) and return False. The intake refuses non-finite and
+        implausible inputs, so this is the guard behind it: a statistic never stays NaN."""
+        if np.isfinite(self.stats.mean).all() and np.isfinite(self.stats.var).all():
+            return True
+        self.counters.invalid_statistics += 1
+        self.reset()
+        return False
+
     def reset(self) -> None:
         self.stats.reset()
         self._filled = 0
@@ -330,6 +346,8 @@ class ResidualGenerator:
         c.accepted += 1
         if status & SATURATED:
             c.saturated += 1
+        if c.accepted % STATISTICS_CHECK_EVERY == 0 and not self.guard_statistics():
+            return None
         if not status & READY:
             return None
         self._frame = np.empty(frame.size)
@@ -359,6 +377,8 @@ class ResidualGenerator:
         self.counters.accepted += 1
         if np.any(np.abs(raw[8:12]) > self.options.saturation):
             self.counters.saturated += 1
+        if self.counters.accepted % STATISTICS_CHECK_EVERY == 0 and not self.guard_statistics():
+            return None
         w = self.window
         pos = self._pos
         self._buf[pos, :RAW_ONE] = raw

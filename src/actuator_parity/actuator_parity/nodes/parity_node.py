@@ -98,6 +98,7 @@ class ParityNode(Node):
         self.model_input = ModelInput(self.gen, setup.design_options, setup.model_options,
                                       log=self.get_logger().warning)
         self._redesigns_logged = 0
+        self._invalid_logged = 0
         return setup
 
     def _on_set(self, params):
@@ -125,6 +126,10 @@ class ParityNode(Node):
             rs = ", ".join(f"{r:.3f}" for r in m.last_model[COIL_RESISTANCES])
             self.get_logger().info(f"first parity model: coil voltages corrected for the coil resistances {rs} ohm"
                                    + ("; re-design started" if m.redesigns_started else ""))
+        if self.gen.counters.invalid_statistics != self._invalid_logged:
+            self._invalid_logged = self.gen.counters.invalid_statistics
+            self.get_logger().error("residual statistics were not finite: restarted (the intake let something "
+                                    f"through; {self._invalid_logged} time(s) so far)")
         if self.gen.counters.redesigns != self._redesigns_logged:
             self._redesigns_logged = self.gen.counters.redesigns
             self.get_logger().info(f"re-designed in {m.last_design_seconds * 1e3:.0f} ms (installed "
@@ -181,6 +186,9 @@ class ParityNode(Node):
         ok, refused, values = self.input.status()
         if c.accepted == 0:
             level, message = DiagnosticStatus.WARN, "no measurements yet"
+        elif c.invalid_statistics:
+            level, message = DiagnosticStatus.ERROR, (f"residual statistics found not finite and restarted "
+                                                      f"{c.invalid_statistics}x")
         elif not ok:
             level, message = DiagnosticStatus.WARN, refused
         elif m.late:
@@ -190,6 +198,7 @@ class ParityNode(Node):
         ros_main.publish_diagnostics(self, self.pub_diag, [ros_main.diagnostic_status(
             f"{NODE_NAME}: residuals", "actuator_parity", level, message, {
             **values, "gaps": c.gaps, "saturated": c.saturated, "redesigns": c.redesigns,
+            "invalid_statistics": c.invalid_statistics,
             "models": m.models, "late_models": m.queue.late, "late_designs": m.late_designs,
             "failed_designs": m.failed_designs, "refused_models": self.refused_models,
             "last_refusal": self.last_refusal or m.last_error,
