@@ -82,7 +82,7 @@ def measure(procs: dict, tmp: Path, mode: str, lane: int, value: str, domain: in
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
 
-    from actuator_sim.ros_main import latched_qos
+    from actuator_sim.ros.qos import latched
 
     component, name = f"spool_sensor{lane}", f"fault.sensor_hard.lane{lane}"
     rclpy.init(domain_id=domain)
@@ -110,7 +110,7 @@ def measure(procs: dict, tmp: Path, mode: str, lane: int, value: str, domain: in
                         and not kv.get("stale") and s["fresh"] is None:
                     s["fresh"] = time.monotonic()
 
-        node.create_subscription(DiagnosticArray, "/fdi/decisions", on_decisions, latched_qos(depth=10))
+        node.create_subscription(DiagnosticArray, "/fdi/decisions", on_decisions, latched(10))
         node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 50)
         client = node.create_client(SetParameters, "/sim_node/set_parameters")
 

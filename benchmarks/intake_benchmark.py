@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Benchmark of a node's wake-ups: rclpy's executor timer against actuator_sim.intake_thread,
+"""Benchmark of a node's wake-ups: rclpy's executor timer against actuator_sim.ros.intake_thread,
 side by side in one run.
 
     source ros2_ws/env.sh && python benchmarks/intake_benchmark.py [--seconds 8] [--repeats 3]
@@ -30,11 +30,12 @@ import sys, time
 import numpy as np
 import rclpy
 from sensor_msgs.msg import JointState
-from actuator_sim import ros_main
+from actuator_sim.ros import main as ros_main
+from actuator_sim.ros import qos as ros_qos
 from actuator_sim.bag_io import FrameSerializer
 rclpy.init()
 node = rclpy.create_node("intake_benchmark_publisher")
-pub = node.create_publisher(JointState, "/intake_benchmark", ros_main.latched_qos(5000))
+pub = node.create_publisher(JointState, "/intake_benchmark", ros_qos.stream())
 serialize, values = FrameSerializer([f"channel_{k}.alarm_mean" for k in range(55)]), np.zeros(55)
 t0, k = time.monotonic(), 0
 while time.monotonic() - t0 < float(sys.argv[1]):
@@ -50,9 +51,10 @@ import sys, time
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
-from actuator_sim import ros_main
+from actuator_sim.ros import main as ros_main
+from actuator_sim.ros import qos as ros_qos
 from actuator_sim.frame_codec import FrameDecoder
-from actuator_sim.intake_thread import IntakeThread
+from actuator_sim.ros.intake_thread import IntakeThread
 mode, period, settle, seconds = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
 rclpy.init()
 node = rclpy.create_node("intake_benchmark_subscriber")
@@ -60,7 +62,7 @@ decoder, taken, wakes = FrameDecoder(), [0], [0]
 def take(cdr):
     decoder.decode(cdr)
     taken[0] += 1
-qos = ros_main.latched_qos(5000)
+qos = ros_qos.stream()
 if mode == "thread":
     flow = IntakeThread(node, period)
     flow.subscribe(JointState, "/intake_benchmark", qos, take, raw=True)

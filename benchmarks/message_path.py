@@ -9,7 +9,7 @@ decision stage reads, actuator_parity.frames), side by side in one run.
 One process, its own ROS_DOMAIN_ID, localhost only: a publisher and a raw subscription on a
 helper node (as fusion_node takes /parity/residuals), the frames of a simulated pilot run
 published three at a time and taken with
-actuator_sim.ros_main.drain after each batch. Printed per layout: the bytes of a frame, the CPU
+actuator_sim.ros.main.drain after each batch. Printed per layout: the bytes of a frame, the CPU
 time per frame (process time: both ends and the DDS threads; median over the repeats, the
 layouts alternating) and the ratio. The payload is the same values either way (checked).
 """
@@ -28,10 +28,11 @@ import rclpy
 from sensor_msgs.msg import JointState
 
 from actuator_parity.frames import ParityFrames
-from actuator_sim import ros_main
 from actuator_sim.bag_io import FrameSerializer
 from actuator_sim.channels import MEASUREMENT_CHANNELS
 from actuator_sim.frame_codec import FrameDecoder
+from actuator_sim.ros import main as ros_main
+from actuator_sim.ros import qos as ros_qos
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
 from fdi_fusion.pipeline import Pipeline
@@ -56,9 +57,9 @@ def run(node, layout: str, frames: ParityFrames, data, raw: bool) -> tuple[float
     values = frames.residual_values if layout == "residual" else frames.statistics_values
     serialize = FrameSerializer(names)
     topic = f"/bench/{layout}_{int(raw)}"
-    pub = node.create_publisher(JointState, topic, ros_main.latched_qos(5000))
+    pub = node.create_publisher(JointState, topic, ros_qos.stream())
     intake = rclpy.create_node(f"intake_{layout}_{int(raw)}")  # not spun: drained below, as fusion_node's thread
-    sub = intake.create_subscription(JointState, topic, lambda _m: None, ros_main.latched_qos(5000), raw=raw)
+    sub = intake.create_subscription(JointState, topic, lambda _m: None, ros_qos.stream(), raw=raw)
     take = (lambda cdr: got.append(decoder.decode(cdr)[2][0])) if raw else (lambda m: got.append(m.position[0]))
     decoder = FrameDecoder()
     got = []

@@ -1,5 +1,5 @@
 """A node whose teardown hangs holding the GIL still exits with its own code, and says why
-(actuator_sim.exit_watchdog, ros_main's teardown watchdog); a clean stop is not touched by it."""
+(actuator_sim.ros.exit_watchdog, ros_main's teardown watchdog); a clean stop is not touched by it."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ def _python(code: str, **kw) -> subprocess.Popen:
 @pytest.mark.parametrize("code", [0, 3])
 def test_armed_timers_exit_with_the_code_while_the_gil_is_held(code):
     p = _python(f"""
-        from actuator_sim import exit_watchdog
+        from actuator_sim.ros import exit_watchdog
         assert exit_watchdog.arm(0.3, {code}, "worker: teardown hung")
         {HANG_HOLDING_THE_GIL}
         print("not reached")
@@ -35,7 +35,7 @@ def test_armed_timers_exit_with_the_code_while_the_gil_is_held(code):
 
 def test_a_process_that_ends_first_is_not_touched():
     p = _python("""
-        from actuator_sim import exit_watchdog
+        from actuator_sim.ros import exit_watchdog
         assert exit_watchdog.arm(0.5, 7, "worker: teardown hung")
         print("done")
     """)
@@ -48,7 +48,7 @@ NODE = """
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ["ROS_DOMAIN_ID"] = str(150 + os.getpid() % 50)
     import rclpy.node
-    from actuator_sim import ros_main
+    from actuator_sim.ros import main as ros_main
 
     class Node(rclpy.node.Node):
         def __init__(self):

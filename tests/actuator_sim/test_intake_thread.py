@@ -1,4 +1,4 @@
-"""A node's data flow on its own thread (actuator_sim.intake_thread): every message in order, work
+"""A node's data flow on its own thread (actuator_sim.ros.intake_thread): every message in order, work
 handed over from other threads runs on the flow's thread, an error stops the flow and is kept."""
 
 from __future__ import annotations
@@ -13,10 +13,10 @@ rclpy = pytest.importorskip("rclpy")
 
 from sensor_msgs.msg import JointState  # noqa: E402
 
-from actuator_sim import ros_main  # noqa: E402
 from actuator_sim.bag_io import FrameSerializer  # noqa: E402
 from actuator_sim.frame_codec import FrameDecoder  # noqa: E402
-from actuator_sim.intake_thread import IntakeThread  # noqa: E402
+from actuator_sim.ros import qos as ros_qos  # noqa: E402
+from actuator_sim.ros.intake_thread import IntakeThread  # noqa: E402
 
 
 @pytest.fixture
@@ -39,7 +39,7 @@ def _until(cond, timeout: float = 20.0) -> bool:
 
 
 def _publisher(node, topic: str):
-    pub = node.create_publisher(JointState, topic, ros_main.latched_qos(5000))
+    pub = node.create_publisher(JointState, topic, ros_qos.stream())
     return pub, FrameSerializer(["a", "b"])
 
 
@@ -53,7 +53,7 @@ def test_every_frame_in_order_on_the_flow_thread_and_calls_between_batches(node)
         threads.add(threading.current_thread().name)
 
     flow = IntakeThread(node, 0.001, on_batch=lambda: batches.append(len(got)))
-    flow.subscribe(JointState, "/t", ros_main.latched_qos(5000), take, raw=True)
+    flow.subscribe(JointState, "/t", ros_qos.stream(), take, raw=True)
     flow.start()
     try:
         for k in range(1, 501):
@@ -85,7 +85,7 @@ def test_an_error_in_a_handler_stops_the_flow_and_is_kept(node):
         raise IndexError("a handler bug")
 
     flow = IntakeThread(node, 0.0)
-    flow.subscribe(JointState, "/u", ros_main.latched_qos(5000), take, raw=True)
+    flow.subscribe(JointState, "/u", ros_qos.stream(), take, raw=True)
     flow.start()
     try:
         assert _until(lambda: pub.get_subscription_count() > 0)
@@ -98,7 +98,7 @@ def test_an_error_in_a_handler_stops_the_flow_and_is_kept(node):
 
 def test_stop_during_a_wait_and_work_handed_over_last_still_runs(node):
     flow = IntakeThread(node, 0.0)
-    flow.subscribe(JointState, "/quiet", ros_main.latched_qos(), lambda m: None)
+    flow.subscribe(JointState, "/quiet", ros_qos.latched(), lambda m: None)
     flow.start()
     assert _until(lambda: flow.batches > 0)  # waiting on a topic nobody publishes
     ran = []
@@ -110,7 +110,7 @@ def test_stop_during_a_wait_and_work_handed_over_last_still_runs(node):
 def test_a_backlog_is_taken_in_rounds_so_a_coupling_frame_is_not_held_behind_it(node, monkeypatch):
     """100 measurements queued and one coupling frame: with 10 per round the frame is taken after
     at most 10 measurements, not after the whole backlog; then the rest, in order."""
-    import actuator_sim.intake_thread as it
+    import actuator_sim.ros.intake_thread as it
 
     queues = {"meas": [f"m{k}" for k in range(100)], "coupling": ["c"]}
 

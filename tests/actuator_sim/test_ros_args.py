@@ -9,9 +9,10 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-from actuator_sim import ros_args, ros_main  # noqa: E402
 from actuator_sim.param_spec import Param  # noqa: E402
-from actuator_sim.ros_params import declare  # noqa: E402
+from actuator_sim.ros import args as ros_args  # noqa: E402
+from actuator_sim.ros import main as ros_main  # noqa: E402
+from actuator_sim.ros.params import declare  # noqa: E402
 from actuator_sim.scenario import ScenarioError, from_mapping, load  # noqa: E402
 
 PARAMS = [Param("batch_period", 0.001, "s", 1e-4, 1.0), Param("filters", ["ddv", "cyl1"], "filters")]

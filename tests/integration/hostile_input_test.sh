@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Launch-free integration test of the validated intake (issue 13), live: ekf_node, parity_node
-# and fusion_node as processes take a healthy 10 s run with one seeded bad frame after every good
+# and fusion_node as processes take a healthy 5 s run with two seeded bad frames after every good
 # one (10 000 bad frames: non-finite and absurd values, duplicate names, 23 names with 10 or 22
 # positions, truncated CDR, repeated, reordered and wild stamps; hostile_publisher.py). No node
 # crashes or stalls, nothing non-finite or absurd is published, each node refuses every bad frame
@@ -14,7 +14,7 @@ start parity "$RUN" actuator_parity parity_node
 start fusion "$RUN" fdi_fusion fusion_node
 check "diagnosis nodes up" eval 'wait_log ekf "running filters" 60 && wait_log parity "families" 60 &&
   wait_log fusion "coupling scheme" 60'
-python3 "$IT_DIR/hostile_publisher.py" --seconds 10 > "$IT_TMP/hostile.json"
+python3 "$IT_DIR/hostile_publisher.py" --seconds 5 --bad-per-good 2 > "$IT_TMP/hostile.json"
 check "hostile publisher ran (exit 0)" test $? -eq 0
 log "hostile publisher: $(cat "$IT_TMP/hostile.json")"
 check "10 000 bad frames sent, every kind" json "$IT_TMP/hostile.json" \
@@ -22,7 +22,7 @@ check "10 000 bad frames sent, every kind" json "$IT_TMP/hostile.json" \
 check "nothing non-finite or absurd published (estimates, residuals)" json "$IT_TMP/hostile.json" \
   "all(not s['nonfinite'] and not s['absurd'] for s in d['seen'].values())"
 check "estimates and residual frames kept coming (every good sample)" json "$IT_TMP/hostile.json" \
-  "all(d['seen'][f'/ekf/{f}/estimates']['frames'] >= 450 for f in ('ddv', 'cyl1', 'cyl2')) and \
+  "all(d['seen'][f'/ekf/{f}/estimates']['frames'] >= 225 for f in ('ddv', 'cyl1', 'cyl2')) and \
    d['seen']['/parity/residuals']['frames'] >= d['good'] - 50"
 check "ekf_node reports the refused frames (WARN)" probe_diag "ekf_node: input" "input frames refused" 15
 check "parity_node reports the refused frames (WARN)" probe_diag "parity_node: residuals" "input frames refused" 15

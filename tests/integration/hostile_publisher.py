@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """A hostile source for hostile_input_test.sh: a healthy simulated run on /actuator/measurements
-with one seeded bad frame after every good one, while it watches what the diagnosis publishes.
+with seeded bad frames after every good one, while it watches what the diagnosis publishes.
 
-    hostile_publisher.py --seconds 10 [--seed 7]
+    hostile_publisher.py --seconds 5 [--bad-per-good 2] [--seed 7]
 
 Bad frames (issue 13): non-finite and absurd finite values, duplicate channel names, name and
 position counts that differ (23 names and 10 or 22 positions), truncated CDR bytes, repeated
@@ -25,10 +25,11 @@ import numpy as np
 import rclpy
 from sensor_msgs.msg import JointState
 
-from actuator_sim import ros_main
 from actuator_sim.bag_io import FrameSerializer
 from actuator_sim.channels import MEASUREMENT_CHANNELS, TOPIC_MEASUREMENTS, TOPIC_RESIDUALS, ekf_topic
 from actuator_sim.frame_codec import FrameDecoder
+from actuator_sim.ros import main as ros_main
+from actuator_sim.ros import qos as ros_qos
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
 
@@ -41,6 +42,7 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--seed", type=int, default=7)
+    ap.add_argument("--bad-per-good", type=int, default=2, help="bad frames after each good one")
     a = ap.parse_args()
     sc = from_mapping({"name": "hostile", "duration": a.seconds, "seed": a.seed,
                        "profile": {"type": "pilot", "amplitude": 0.01, "bandwidth": 2.0, "mean_interval": 0.6}})
@@ -55,7 +57,7 @@ def main() -> int:
 
     rclpy.init()
     node = rclpy.create_node("hostile_publisher")
-    pub = node.create_publisher(JointState, TOPIC_MEASUREMENTS, ros_main.latched_qos(5000))
+    pub = node.create_publisher(JointState, TOPIC_MEASUREMENTS, ros_qos.stream())
     seen: dict[str, dict] = {}
 
     def watch(topic: str, skip_nan: tuple[str, ...] = ()) -> None:
@@ -73,7 +75,7 @@ def main() -> int:
 
         # taken with drain() in the publishing loop: one spin_once per sample fell behind the
         # residuals (1 kHz) and the estimates, and the 5000-frame history overflowed
-        subs.append((node.create_subscription(JointState, topic, lambda _m: None, ros_main.latched_qos(5000),
+        subs.append((node.create_subscription(JointState, topic, lambda _m: None, ros_qos.stream(),
                                               raw=True), on_msg))
 
     subs: list = []
@@ -94,10 +96,33 @@ def main() -> int:
         return 1
 
     sent = dict.fromkeys(KINDS, 0)
+    publish_bad = _bad_frames(pub, serialize, serialize_dup, names, rng, sent)
     start = time.monotonic()
     for k, row in enumerate(rows):
         stamp = k * MS
         pub.publish(serialize(stamp, row))
+        for _ in range(a.bad_per_good):
+            publish_bad(k, stamp, row)
+        if k % 10 == 0:
+            take()
+        rest = start + (k + 1) * 1e-3 - time.monotonic()
+        if rest > 0:
+            time.sleep(rest)
+    pub.publish(serialize(len(rows) * MS, rows[-1]))  # a last good frame: a held wild stamp is refused by it
+    t_end = time.monotonic() + 3.0
+    while time.monotonic() < t_end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+        take()
+    print(json.dumps({"good": len(rows) + 1, "bad": sum(sent.values()), "sent": sent, "seen": seen}))
+    node.destroy_node()
+    rclpy.try_shutdown()
+    return 0
+
+
+def _bad_frames(pub, serialize, serialize_dup, names, rng, sent):
+    """publish_bad(k, stamp, row): one seeded bad frame next to the good frame ``row``."""
+
+    def publish_bad(k: int, stamp: int, row) -> None:
         kind = KINDS[int(rng.integers(len(KINDS)))]
         sent[kind] += 1
         bad = row.copy()
@@ -122,20 +147,8 @@ def main() -> int:
             pub.publish(serialize(stamp - int(rng.integers(0, 50)) * MS, bad))
         else:  # a second to a day away, either way
             pub.publish(serialize(stamp + int(rng.choice([-1, 1]) * 10.0 ** rng.uniform(9.1, 13.9)), bad))
-        if k % 10 == 0:
-            take()
-        rest = start + (k + 1) * 1e-3 - time.monotonic()
-        if rest > 0:
-            time.sleep(rest)
-    pub.publish(serialize(len(rows) * MS, rows[-1]))  # a last good frame: a held wild stamp is refused by it
-    t_end = time.monotonic() + 3.0
-    while time.monotonic() < t_end:
-        rclpy.spin_once(node, timeout_sec=0.05)
-        take()
-    print(json.dumps({"good": len(rows) + 1, "bad": sum(sent.values()), "sent": sent, "seen": seen}))
-    node.destroy_node()
-    rclpy.try_shutdown()
-    return 0
+
+    return publish_bad
 
 
 if __name__ == "__main__":

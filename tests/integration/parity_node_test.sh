@@ -22,8 +22,10 @@ YAML
 start parity "$RUN" actuator_parity parity_node --ros-args -p redesign_threshold:=0.0
 check "parity_node is up" wait_log parity "families primary, secondary, nonlinear, set_of_models" 60
 start watch python3 "$IT_DIR/parity_watch.py" --onset "$ONSET" --until 62.5 --timeout 150
+# at twice real time (a minute of sample time in 30 s of the test command's 10 minutes): the
+# checks are in sample time, and sim_node plus parity_node take some 0.4 core at 2 kHz
 start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/scenario.yaml" -p publish_clock:=true \
-  -p wait_for_subscribers:=1
+  -p wait_for_subscribers:=1 -p real_time_factor:=2.0
 check "residuals are published" probe wait /parity/residuals --timeout 30
 # the two frames (actuator_parity.frames): per sample the alarm flags, levels and lane fits only;
 # every 20th sample (statistics_every) the whole sample with the raw residuals and statistics

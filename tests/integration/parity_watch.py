@@ -20,7 +20,7 @@ import rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
-from actuator_sim.ros_main import drain
+from actuator_sim.ros.main import drain
 
 
 def main() -> int:

@@ -23,7 +23,7 @@ import rclpy
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
-from actuator_sim.ros_main import drain
+from actuator_sim.ros.main import drain
 
 
 def main() -> int:

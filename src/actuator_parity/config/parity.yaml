@@ -5,7 +5,7 @@
     families: ["primary", "secondary", "nonlinear", "set_of_models"]  # Residual families to run
     sample_rate: 1000.0  # Nominal measurement rate (Hz)
     # the data flow's thread wakes at most every batch_period (some 30 us of CPU per wake-up against
-    # 0.45 ms for an executor timer: actuator_sim.intake_thread). With fusion at the same value
+    # 0.45 ms for an executor timer: actuator_sim.ros.intake_thread). With fusion at the same value
     # (graph_benchmark, 2026-12-16): 3 ms parity 0.13 core, parity-path p99 6.6 ms; 1 ms 0.17 core,
     # p99 3.0 ms; 0.5 ms 0.21 core, p99 3.1 ms
     batch_period: 0.001  # The data flow takes its queued measurements at most every this many seconds

@@ -1,5 +1,5 @@
 """Node parameters without ROS: their specification, their values from the config YAML files,
-and the checks (shared by the nodes, :mod:`actuator_sim.ros_params`, and the offline tools).
+and the checks (shared by the nodes, :mod:`actuator_sim.ros.params`, and the offline tools).
 
 A node's parameters are a list of :class:`Param` in a ROS-free ``settings`` module of its
 package; the node declares them (``ros_params.declare``), and the offline pipeline resolves the

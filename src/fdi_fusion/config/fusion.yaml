@@ -26,7 +26,7 @@
     reorder_wait: 0.5
     parity_every: 1  # Use every N-th residual frame
     # as parity_node's: the data flow's thread wakes at most every batch_period (some 30 us of CPU
-    # per wake-up, actuator_sim.intake_thread) against up to one period of latency. Measured with
+    # per wake-up, actuator_sim.ros.intake_thread) against up to one period of latency. Measured with
     # parity at the same value (graph_benchmark --batch-period parity=S --batch-period fusion=S,
     # 2026-12-16): 3 ms fusion 0.10 core, parity-path p99 6.6 ms; 1 ms 0.15 core, p99 3.0 ms;
     # 0.5 ms 0.19 core, p99 3.1 ms. 1 ms: the latency target (p99 <= 5 ms) with margin

@@ -18,18 +18,17 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from actuator_sim import ros_main
 from actuator_sim.channels import TOPIC_DIAGNOSTICS, TOPIC_EKF_GATING, TOPIC_MEASUREMENTS, ekf_topic
-from actuator_sim.intake_thread import IntakeThread
-from actuator_sim.ros_params import config_defaults, declare
+from actuator_sim.ros import main as ros_main
+from actuator_sim.ros import qos as ros_qos
+from actuator_sim.ros.intake_thread import IntakeThread
+from actuator_sim.ros.params import config_defaults, declare
 from actuator_sim.validated_intake import FrameIntake
 
 from .. import kernels, settings
 from ..gating_input import GatingInput
 from ..schedule import EstimateSchedule
 from ..settings import CONFIG, NODE_NAME, PARAMS
-
-ESTIMATE_HISTORY = 250  # estimate frames kept for late subscribers (5 s at 50 Hz)
 
 
 class EkfNode(Node):
@@ -43,17 +42,18 @@ class EkfNode(Node):
         # every measurement frame checked once (actuator_sim.validated_intake), as offline
         self.input = FrameIntake(self.get_logger().warning, self.get_logger().info)
         # the data flow (measurements and gating in, estimates out) on its own thread, in batches
-        # at most every batch_period (actuator_sim.intake_thread: why not the executor)
+        # at most every batch_period (actuator_sim.ros.intake_thread: why not the executor)
         self.flow = IntakeThread(self, v["batch_period"])
         # measurements transient local like the publisher: a node that joins late, or while DDS
         # completes the match, starts from the publisher's recent history
         # 10 samples per round: catching up on a backlog, a coupling frame is taken within 10 samples
-        self.flow.subscribe(JointState, TOPIC_MEASUREMENTS, ros_main.latched_qos(5000), self._on_measurement,
+        self.flow.subscribe(JointState, TOPIC_MEASUREMENTS, ros_qos.stream(), self._on_measurement,
                             raw=True, per_round=10)
-        self.flow.subscribe(JointState, TOPIC_EKF_GATING, ros_main.latched_qos(), self._on_gating)
+        self.flow.subscribe(JointState, TOPIC_EKF_GATING, ros_qos.latched(), self._on_gating)
         # transient local (5 s at 50 Hz, as the residuals): a fusion node whose match completes
         # after the first frames still gets them, in order, as the offline pipeline does
-        self.pubs = {name: self.create_publisher(JointState, ekf_topic(name), ros_main.latched_qos(ESTIMATE_HISTORY))
+        self.pubs = {name: self.create_publisher(JointState, ekf_topic(name),
+                                                 ros_qos.latched(ros_qos.ESTIMATE_HISTORY))
                      for name in self.bank.filters}
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)

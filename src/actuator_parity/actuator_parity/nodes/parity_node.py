@@ -24,7 +24,6 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from actuator_sim import ros_main
 from actuator_sim.bag_io import FrameSerializer
 from actuator_sim.channels import (
     TOPIC_DIAGNOSTICS,
@@ -33,8 +32,10 @@ from actuator_sim.channels import (
     TOPIC_PARITY_STATISTICS,
     TOPIC_RESIDUALS,
 )
-from actuator_sim.intake_thread import IntakeThread
-from actuator_sim.ros_params import config_defaults, declare
+from actuator_sim.ros import main as ros_main
+from actuator_sim.ros import qos as ros_qos
+from actuator_sim.ros.intake_thread import IntakeThread
+from actuator_sim.ros.params import config_defaults, declare
 from actuator_sim.validated_intake import FrameIntake
 
 from .. import kernels, settings
@@ -62,18 +63,19 @@ class ParityNode(Node):
         # every measurement frame checked once (actuator_sim.validated_intake), as offline
         self.input = FrameIntake(self.get_logger().warning, self.get_logger().info)
         # the data flow (measurements in, parity models in, residual frames out) on its own thread,
-        # in batches at most every batch_period (actuator_sim.intake_thread: why not the executor)
+        # in batches at most every batch_period (actuator_sim.ros.intake_thread: why not the executor)
         self.flow = IntakeThread(self, v["batch_period"], on_batch=self._after_batch)
         # measurements transient local like the publisher: a node that joins late, or while DDS
         # completes the match, starts from the publisher's recent history
         # 10 samples per round: catching up on a backlog, a coupling frame is taken within 10 samples
-        self.flow.subscribe(JointState, TOPIC_MEASUREMENTS, ros_main.latched_qos(5000), self._on_measurement,
+        self.flow.subscribe(JointState, TOPIC_MEASUREMENTS, ros_qos.stream(), self._on_measurement,
                             raw=True, per_round=10)
-        self.flow.subscribe(JointState, TOPIC_PARITY_MODEL, ros_main.latched_qos(), self._on_model)
+        self.flow.subscribe(JointState, TOPIC_PARITY_MODEL, ros_qos.latched(), self._on_model)
         # transient local like the measurements: a fusion node whose match completes late (Fast DDS
         # took 0.8 s in a demo run) still gets every frame from the first on (5 s of history)
-        self.pub = self.create_publisher(JointState, TOPIC_RESIDUALS, ros_main.latched_qos(5000))
-        self.pub_statistics = self.create_publisher(JointState, TOPIC_PARITY_STATISTICS, ros_main.latched_qos(250))
+        self.pub = self.create_publisher(JointState, TOPIC_RESIDUALS, ros_qos.stream())
+        self.pub_statistics = self.create_publisher(JointState, TOPIC_PARITY_STATISTICS,
+                                                     ros_qos.latched(ros_qos.STATISTICS_HISTORY))
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_timer(1.0, lambda: self.flow.post(self._diagnostics))  # counters between batches

@@ -16,12 +16,13 @@ import sys
 import time
 
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy
 
-from .. import ros_main
 from ..bag_io import BagError, BagWriter, qos
 from ..channels import TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS, TOPIC_TYPES, TRANSIENT_LOCAL_TOPICS
-from ..ros_params import Param, config_defaults, declare
+from ..ros import main as ros_main
+from ..ros import qos as ros_qos
+from ..ros.params import Param, config_defaults, declare
 
 NODE_NAME = "bag_recorder"
 PARAMS = [
@@ -61,9 +62,7 @@ class BagRecorder(Node):
         self.get_logger().info(f"recording to {self.output} ({v['storage']})")
 
     def _subscribe(self, topic: str, msgtype: str, transient_local: bool) -> None:
-        q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.depth,
-                       reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL if transient_local else DurabilityPolicy.VOLATILE)
+        q = ros_qos.reliable(self.depth, transient_local)
         self.bag.add_topic(topic, msgtype, qos(transient_local=transient_local, depth=min(self.depth, 1000)))
         clock = self.get_clock()
 

@@ -20,14 +20,14 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from .. import ros_main
 from ..bag_io import JOINT_STATE, BagError, StorageDamaged, header_stamp, open_bag
 from ..channels import TOPIC_DIAGNOSTICS, TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
-from ..ros_params import Param, config_defaults, declare
+from ..ros import main as ros_main
+from ..ros import qos as ros_qos
+from ..ros.params import Param, config_defaults, declare
 
 NODE_NAME = "replay_node"
 PARAMS = [
@@ -64,13 +64,11 @@ class ReplayNode(Node):
                                               else [])
         self.rate, self.start, self.end = v["rate"], v["start"], v["end"]
         self.wait_for = v["wait_for_subscribers"]
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=v["qos_depth"], reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.pubs = {TOPIC_MEASUREMENTS: self.create_publisher(JointState, TOPIC_MEASUREMENTS, qos)}
+        self.pubs = {TOPIC_MEASUREMENTS: self.create_publisher(JointState, TOPIC_MEASUREMENTS,
+                                                               ros_qos.stream(v["qos_depth"]))}
         if len(self.topics) > 1:
-            tq = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
-            self.pubs[TOPIC_GROUND_TRUTH] = self.create_publisher(JointState, TOPIC_GROUND_TRUTH, tq)
+            self.pubs[TOPIC_GROUND_TRUTH] = self.create_publisher(JointState, TOPIC_GROUND_TRUTH,
+                                                                  ros_qos.latched(ros_qos.GROUND_TRUTH_HISTORY))
         self.pub_clock = self.create_publisher(Clock, "/clock", 10) if v["publish_clock"] else None
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.published = 0

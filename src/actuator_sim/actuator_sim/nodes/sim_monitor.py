@@ -18,13 +18,13 @@ import time
 
 import numpy as np
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
-from .. import ros_main
 from ..channels import EKF_FILTERS, TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS, TOPIC_RESIDUALS, ekf_topic
 from ..channels import MEASUREMENT_INDEX as M
-from ..ros_params import Param, config_defaults, declare
+from ..ros import main as ros_main
+from ..ros import qos as ros_qos
+from ..ros.params import Param, config_defaults, declare
 
 NODE_NAME = "sim_monitor"
 PARAMS = [
@@ -54,15 +54,14 @@ class SimMonitor(Node):
         v = declare(self, PARAMS, config_defaults("actuator_sim", "sim_monitor.yaml", NODE_NAME))
         self.period = v["period"]
         self.idle = v["exit_after_idle"]
-        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-        self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, qos)
+        self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, ros_qos.reliable(1000))
         self.create_subscription(JointState, TOPIC_GROUND_TRUTH, self._on_truth, 100)
         self.estimates: dict[str, dict[str, float]] = {}
         for f in EKF_FILTERS:
             self.create_subscription(JointState, ekf_topic(f),
                                      lambda m, f=f: self.estimates.__setitem__(f, dict(zip(m.name, m.position))), 10)
         if v["show_parity"]:
-            self.create_subscription(JointState, TOPIC_RESIDUALS, self._on_residuals, qos)
+            self.create_subscription(JointState, TOPIC_RESIDUALS, self._on_residuals, ros_qos.reliable(1000))
         self.alarming: tuple[str, ...] = ()
         self.last_alarm: dict[str, float] = {}
         self.hold = v["alarm_hold"]

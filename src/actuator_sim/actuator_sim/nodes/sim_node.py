@@ -18,18 +18,19 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from .. import kernels, ros_main
+from .. import kernels
 from ..bag_io import FrameSerializer
 from ..channels import MEASUREMENT_CHANNELS, TOPIC_DEMAND, TOPIC_DIAGNOSTICS, TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
 from ..fault_params import FAULT_PARAMS, HARD_FAULT_VALUES
 from ..faults import FAULT_KINDS
 from ..profiles import SEGMENT_FIELDS, make_segment
-from ..ros_params import Param, check, config_defaults, declare
+from ..ros import main as ros_main
+from ..ros import qos as ros_qos
+from ..ros.params import Param, check, config_defaults, declare
 from ..scenario import Scenario, ScenarioError, load
 from ..simulator import SimulationError, Simulator
 
@@ -102,12 +103,9 @@ class SimNode(Node):
             if v[name] != fp.default:
                 self.sim.set_runtime_fault(fp.kind, fp.lane, fp.magnitude(v[name]), self.fault_ramp)
 
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=v["qos_depth"],
-                         reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.pub_meas = self.create_publisher(JointState, TOPIC_MEASUREMENTS, qos)
-        truth_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                               durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.pub_truth = self.create_publisher(JointState, TOPIC_GROUND_TRUTH, truth_qos)
+        self.pub_meas = self.create_publisher(JointState, TOPIC_MEASUREMENTS, ros_qos.stream(v["qos_depth"]))
+        self.pub_truth = self.create_publisher(JointState, TOPIC_GROUND_TRUTH,
+                                               ros_qos.latched(ros_qos.GROUND_TRUTH_HISTORY))
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.pub_clock = self.create_publisher(Clock, "/clock", 10) if self.sim_time_stamps else None
         self.create_subscription(Float64, TOPIC_DEMAND, self._on_demand, 10)

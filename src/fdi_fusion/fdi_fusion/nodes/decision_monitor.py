@@ -14,7 +14,8 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
 
-from actuator_sim import ros_main
+from actuator_sim.ros import main as ros_main
+from actuator_sim.ros import qos as ros_qos
 
 NODE_NAME = "decision_monitor"
 LEVELS = {DiagnosticStatus.OK: "OK", DiagnosticStatus.WARN: "WARN", DiagnosticStatus.ERROR: "ERROR",
@@ -46,7 +47,7 @@ def line(st: DiagnosticStatus) -> str:
 class DecisionMonitor(Node):
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        q = ros_main.latched_qos(depth=10)
+        q = ros_qos.latched(10)
         self.create_subscription(DiagnosticArray, "/fdi/decisions", self._on_decisions, q)
         self.state: dict[str, tuple] = {}
         self.t0 = time.monotonic()

@@ -29,7 +29,6 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from actuator_sim import ros_main
 from actuator_sim.channels import (
     EKF_FILTERS,
     RESTART_DDV_CHANNEL,
@@ -41,8 +40,10 @@ from actuator_sim.channels import (
     ekf_topic,
 )
 from actuator_sim.frame_codec import FrameDecoder
-from actuator_sim.intake_thread import IntakeThread
-from actuator_sim.ros_params import config_defaults, declare
+from actuator_sim.ros import main as ros_main
+from actuator_sim.ros import qos as ros_qos
+from actuator_sim.ros.intake_thread import IntakeThread
+from actuator_sim.ros.params import config_defaults, declare
 
 from .. import settings
 from ..catalog import COMPONENTS
@@ -79,22 +80,22 @@ class FusionNode(Node):
         self.changes = DecisionChanges()
         self.sources = SourceRestarts()  # a new run of the source starts a new core (fdi_fusion.source_restart)
         # the data flow (estimates and residual frames in, coupling frames and decisions out) on
-        # its own thread, in batches at most every batch_period (actuator_sim.intake_thread: why
+        # its own thread, in batches at most every batch_period (actuator_sim.ros.intake_thread: why
         # not the executor); frames as CDR bytes (a message object of 55 channels costs tens of
         # us to build). The EKF topics are taken first in each batch: a residual frame then
         # finds the estimate frame it may wait for already fed.
         self.flow = IntakeThread(self, v["batch_period"], on_batch=self._after_batch)
         self.ekf_decoders = {f: FrameDecoder() for f in FILTERS}
         self.inputs = {ekf_topic(f): self.flow.subscribe(
-            JointState, ekf_topic(f), ros_main.latched_qos(250),  # ekf_node's 5 s of history
+            JointState, ekf_topic(f), ros_qos.latched(ros_qos.ESTIMATE_HISTORY),  # ekf_node's 5 s of history
             lambda cdr, f=f: self._on_ekf(f, cdr), raw=True) for f in FILTERS}
-        self.inputs[TOPIC_RESIDUALS] = self.flow.subscribe(JointState, TOPIC_RESIDUALS, ros_main.latched_qos(5000),
+        self.inputs[TOPIC_RESIDUALS] = self.flow.subscribe(JointState, TOPIC_RESIDUALS, ros_qos.stream(),
                                                            self._on_parity, raw=True)
         self.decoder = FrameDecoder()
         self.bad_frames = 0
         self.log_symptoms = bool(v["log_symptoms"])  # read per frame: kept here, updated on set
         self.add_on_set_parameters_callback(self._on_set)
-        latched = ros_main.latched_qos()
+        latched = ros_qos.latched()
         self.pub_model = self.create_publisher(JointState, TOPIC_PARITY_MODEL, latched)
         self.pub_gating = self.create_publisher(JointState, TOPIC_EKF_GATING, latched)
         # /fdi/decisions appears once the coupling loop is wired (_announce): fusion.yaml, wired_timeout
@@ -175,7 +176,7 @@ class FusionNode(Node):
         else:
             self.get_logger().info("coupling loop wired (estimates, residuals, gating, parity model): "
                                    f"publishing {TOPIC_DECISIONS}")
-        self.pub_decisions = self.create_publisher(DiagnosticArray, TOPIC_DECISIONS, ros_main.latched_qos())
+        self.pub_decisions = self.create_publisher(DiagnosticArray, TOPIC_DECISIONS, ros_qos.latched())
         self._publish_decisions()
 
     def _on_parity(self, cdr: bytes) -> None:

@@ -5,7 +5,7 @@ Used by every node of the project (the other packages import it): the YAML file 
 description, read-only). Values given on the command line (``--ros-args -p`` or
 ``--params-file``) override both. Out-of-range values set at run time are refused by rclpy with
 the range in the reason; :func:`check` adds the project's own checks, and a name the node does
-not declare is refused (:mod:`actuator_sim.ros_args`).
+not declare is refused (:mod:`actuator_sim.ros.args`).
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
-from . import ros_args
-from .param_spec import Param, check, config_defaults
+from ..param_spec import Param, check, config_defaults
+from . import args as ros_args
 
 __all__ = ["Param", "check", "config_defaults", "declare", "descriptor"]
 

@@ -1,10 +1,10 @@
 """The checks of a node's command line that rclpy leaves to tracebacks or to silence.
 
-:func:`actuator_sim.ros_main.run` calls them: a ``--params-file`` that cannot be read, is not
+:func:`actuator_sim.ros.main.run` calls them: a ``--params-file`` that cannot be read, is not
 UTF-8 or is not a ROS 2 parameter file, and a malformed ``--ros-args`` rule (``-p rate:=``), end
 the node with one line and exit code 2 instead of a traceback; after the node declared its
 parameters, a name given with ``-p`` or in the node's own section of a parameter file that the
-node does not have is refused the same way (:func:`actuator_sim.ros_params.declare`, before the
+node does not have is refused the same way (:func:`actuator_sim.ros.params.declare`, before the
 node starts anything) (rclpy would ignore it: a typo would silently leave
 the default). Names in a file's ``/**`` section are shared by every node, so one a node does not
 have is only warned about.

@@ -25,7 +25,8 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
-from . import exit_watchdog, ros_args
+from . import args as ros_args
+from . import exit_watchdog
 
 
 def make_executor():
@@ -42,7 +43,7 @@ def make_executor():
 def drain(subscription, handler: Callable[[object], None], limit: int = 200) -> int:
     """Take every message already queued in ``subscription`` and pass each to ``handler``.
 
-    One wake-up per batch instead of per message (:class:`actuator_sim.intake_thread.IntakeThread`,
+    One wake-up per batch instead of per message (:class:`actuator_sim.ros.intake_thread.IntakeThread`,
     the probe of the integration tests): at 1 kHz the wake-ups would otherwise cost more than the
     work. At most ``limit`` per call, so that the other subscriptions, timers and services still
     run while a subscriber catches up on a backlog. Returns the number of messages taken.
@@ -68,7 +69,7 @@ def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[B
     faulthandler.enable(all_threads=True)
     args = argv if argv is not None else sys.argv
     files = ros_args.params_files(args)
-    for f in files:  # actuator_sim.ros_args: one line and exit code 2, not a traceback
+    for f in files:  # actuator_sim.ros.args: one line and exit code 2, not a traceback
         problem = ros_args.check_params_file(f)
         if problem:
             print(f"{name}: error: {problem}", file=sys.stderr, flush=True)
@@ -161,7 +162,7 @@ def _teardown_watchdog(name: str, rc: int, seconds: float) -> None:
     Fast DDS can deadlock while a node's entities or the participant are destroyed and, at the
     same moment, remote participants leave (the whole graph stopping at once): seen as parity_node
     at 100 % CPU after ``on_stop``, and as an ekf_node that logged its last line and never exited
-    (:mod:`actuator_sim.exit_watchdog`: why the watchdog cannot be Python). Everything the node had
+    (:mod:`actuator_sim.ros.exit_watchdog`: why the watchdog cannot be Python). Everything the node had
     to flush is flushed by then, so exiting is safe. At ``seconds`` faulthandler (no GIL needed)
     writes where every thread is; half a second later the native timers write the reason and exit.
     """
@@ -207,10 +208,3 @@ def frame_message(stamp: int, names, values):
     msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(stamp), 1_000_000_000)
     return msg
 
-
-def latched_qos(depth: int = 1):
-    """Reliable, transient local, keep last ``depth``: the QoS of the coupling and decision topics
-    (a subscriber that joins late gets the current state)."""
-    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -11,7 +11,7 @@ against 0.35 (executor timer, 1 ms) and 0.17 (3 ms); ``python benchmarks/intake_
 
 So a node hands its data subscriptions (the high-rate stream and the coupling topics that belong
 to the same flow) to an :class:`IntakeThread`: the thread waits until one of them has messages,
-takes their queued messages (:func:`actuator_sim.ros_main.drain`) in rounds — at most ``per_round``
+takes their queued messages (:func:`actuator_sim.ros.main.drain`) in rounds — at most ``per_round``
 of each per round, so that while a node catches up on a backlog of measurements the coupling
 frames that arrive meanwhile are taken within a few samples of their arrival, not after the
 whole backlog — calls the node's ``on_batch``, and starts the next wait no sooner than ``period``
@@ -27,7 +27,7 @@ the executor could, for a minute: fusion_node's /diagnostics went silent in fusi
 
 An exception in a handler stops the thread, is logged with its traceback and kept in
 :attr:`IntakeThread.error`; the node passes ``done`` and ``failed`` to
-:func:`actuator_sim.ros_main.run` so that the process then stops with exit code 1, as with an
+:func:`actuator_sim.ros.main.run` so that the process then stops with exit code 1, as with an
 exception in an executor callback.
 """
 
@@ -44,7 +44,7 @@ import rclpy
 from rclpy.guard_condition import GuardCondition
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 
-from .ros_main import drain
+from .main import drain
 
 _WAIT_NS = 100_000_000  # a wait returns at least every 0.1 s, so that stop() takes effect
 
