@@ -5,11 +5,13 @@ cut off part-way has neither. :func:`salvage_messages` walks the records from th
 (MCAP spec: magic, then ``opcode u8 | length u64 | content`` records; uncompressed chunks hold
 the same records), yields every message up to the damage and then raises :class:`StorageDamaged`
 saying where the file broke off (a complete file, read this way because its bag directory lacks
-its metadata, ends without it). Why not the ``mcap`` library's stream reader: it reads a chunk
-record whole, and rosbags writes a 1 s recording as one 0.7 MB chunk — cut at 60 %, the stream
-reader recovered 0 of its 1000 measurement frames (``mcap.exceptions.EndOfFile``), this walker
-every whole message of the cut chunk. Compressed chunks are not salvaged (the writers here do not
+its metadata, ends without it). Compressed chunks are not salvaged (the writers here do not
 compress).
+
+Why not the ``mcap`` library's stream reader: it reads a chunk record whole, and rosbags writes
+chunks of 1 MiB — a recording of 1000 measurement frames is one chunk; cut at 60 %, the stream
+reader recovered none of them (``mcap.exceptions.EndOfFile``), this walker every whole message
+of the cut chunk, 623 (2026-12-19; ``tests/actuator_sim/test_bag_io.py``).
 """
 
 from __future__ import annotations
