@@ -254,11 +254,6 @@ def open_bag(path: str | Path) -> BagSource:
     return BagSource(path, topics, mcaps[0], text)
 
 
-def damaged_mcap(path: str | Path) -> Path | None:
-    """The MCAP file a recording is read from record by record (None: a complete bag)."""
-    return open_bag(path).storage
-
-
 def salvage_counts(storage: Path) -> tuple[dict[str, tuple[str, int]], str]:
     """{topic: (msgtype, readable messages)} of an MCAP file read record by record, and what is
     damaged (empty: the file is complete)."""
