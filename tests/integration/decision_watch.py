@@ -5,6 +5,8 @@
     decision_watch.py --component coil2 --classes "coil_voltage"
                                                          until it is decided with one of these classes
                                                          (a class may be refined by later evidence)
+    decision_watch.py --until-signal                     collect until SIGINT (or --timeout), saying
+                                                         "first frame" on stderr when matched
     decision_watch.py --seconds S                        collect for S seconds from the first frame
                                                          (exit 0; at most --timeout s in all: a match
                                                          can take seconds on a busy machine)
@@ -20,12 +22,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 
 def main() -> int:
@@ -34,10 +38,16 @@ def main() -> int:
     ap.add_argument("--timeout", type=float, default=60.0)
     ap.add_argument("--seconds", type=float, default=None)
     ap.add_argument("--classes", default=None, help="space-separated classes the component must reach")
+    ap.add_argument("--until-signal", action="store_true")
     ap.add_argument("--settle", type=float, default=1.5, help="keep watching this long after the decision "
                     "(a decision may be refined by later evidence)")
     a = ap.parse_args()
-    rclpy.init()
+    stop: list[int] = []
+    if a.until_signal:  # our handler: rclpy's would shut the context down under spin_once
+        rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+        signal.signal(signal.SIGINT, lambda signum, _frame: stop.append(signum))
+    else:
+        rclpy.init()
     node = rclpy.create_node("decision_watch")
     decided: dict[str, dict] = {}
     stale: list[str] = []
@@ -46,6 +56,8 @@ def main() -> int:
 
     def on_msg(msg: DiagnosticArray) -> None:
         frames[0] += 1
+        if frames[0] == 1:
+            print("decision_watch: first frame", file=sys.stderr, flush=True)
         stale.clear()
         for st in msg.status:
             kv = {k.key: k.value for k in st.values}
@@ -66,8 +78,8 @@ def main() -> int:
     node.create_subscription(DiagnosticArray, "/fdi/decisions", on_msg, q)
     started = time.monotonic()
     t_end = started + a.timeout
-    ok = a.seconds is not None
-    while time.monotonic() < t_end:
+    ok = a.seconds is not None or a.until_signal
+    while time.monotonic() < t_end and not stop:
         rclpy.spin_once(node, timeout_sec=0.05)
         if a.seconds is not None and frames[0] and first[0] is None:
             first[0] = time.monotonic()

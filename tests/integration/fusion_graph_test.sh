@@ -218,25 +218,25 @@ check "healthy: fusion reports no fault" probe_diag "fusion_node: decisions" "no
 # counted as warm-up and a false valve_friction decided from the new filter's transient
 check "healthy: the EKF has taken 5 s of samples" probe until /ekf/ddv/estimates --expr "accepted >= 5000" \
   --window 1 --timeout 60
+# the decision watcher runs from before the kill to the end of the run, matched while the graph
+# is whole: twice on 2026-12-19 (2 of 7 fresh-clone runs, the unit tests beside) a watcher
+# started after the EKF's SIGKILL got no frame of fusion_node's at all in 30-60 s (nor did a
+# diag_wait after it), a DDS match that never completed, while the graph's own matches kept working
+start watch python3 "$IT_DIR/decision_watch.py" --until-signal --timeout 150
+check "healthy: decision watcher matched before the kill" wait_log watch "first frame" 30
 stop ekf KILL
 cp "$IT_TMP/ekf.log" "$IT_TMP/healthy.killed-ekf.log"
 check "EKF killed: fusion reports its inputs stale" probe_diag "fusion_node: decisions" "inputs stale: ekf" 15
 start ekf "$RUN" actuator_ekf ekf_node
 check "EKF restarted: inputs fresh again" probe_diag "fusion_node: decisions" "no fault" 40
-# 6 s: past the restarted filters' warm-up (DDV 1 s, cylinders 3 s of excitation) and a confirmation
-python3 "$IT_DIR/decision_watch.py" --seconds 6 --timeout 30 > "$IT_TMP/healthy.json"
+# to the end of the 40 s run: well past the restarted filters' warm-up (DDV 1 s, cylinders 3 s of
+# excitation) and a confirmation (the restart comes at some 8-15 s of sample time)
+check "healthy: the run ends (40 s of sample time)" wait_log sim "stopped at t = 40" 90
+stop watch INT
+tail -n 1 "$IT_TMP/watch.log" > "$IT_TMP/healthy.json"
 log "healthy: $(cat "$IT_TMP/healthy.json")"
-# a known gap: in 1 of 3 runs on 2026-12-19 (a fresh clone, the unit tests beside) this watcher,
-# started right after the EKF's SIGKILL and restart, got no /fdi/decisions frame in 60 s although
-# fusion_node kept publishing them (its /diagnostics reached diag_wait); cause not found. The
-# decisions are then read from fusion_node's /diagnostics summary instead (the same core)
-if json "$IT_TMP/healthy.json" "d['frames'] > 0"; then
-  check "healthy run (with the EKF restart): no decision" json "$IT_TMP/healthy.json" "d['decided'] == {}"
-else
-  log "KNOWN GAP (not counted): no /fdi/decisions frame reached the watcher in 30 s (see the comment above)"
-  check "healthy run (with the EKF restart): no decision (fusion_node's /diagnostics)" \
-    probe_diag "fusion_node: decisions" "^no fault$" 15
-fi
+check "healthy run (with the EKF killed and restarted): no decision" json "$IT_TMP/healthy.json" \
+  "d['frames'] > 0 and d['decided'] == {}"
 graph_down healthy
 analyse_all
 left=$(pgrep -f "$IT_TMP" || true)
