@@ -107,12 +107,10 @@ class StampGuard:
         self.ahead_ns = round(max_ahead * 1e9)
         self.newest: int | None = None  # stamp of the newest frame accepted
         self.held: int | None = None  # stamp of a frame far from the newest, until the next one
-        self.outliers = 0  # held stamps the next frame did not confirm
-
-    def reset(self) -> None:
-        self.newest, self.held = None, None
+        self.dropped_held = False  # the last check dropped a held stamp the stream did not follow
 
     def check(self, stamp_ns: int) -> int:
+        self.dropped_held = False
         newest = self.newest
         if newest is None:
             self.newest = stamp_ns
@@ -121,7 +119,7 @@ class StampGuard:
         if 0 < d <= self.ahead_ns or -self.back_ns <= d <= 0:
             if self.held is not None:  # the stream went on from its newest stamp: the held one was wrong
                 self.held = None
-                self.outliers += 1
+                self.dropped_held = True
             if d <= 0:
                 return REORDERED
             self.newest = stamp_ns
@@ -131,8 +129,7 @@ class StampGuard:
             self.held = None
             self.newest = stamp_ns
             return RESTART if held < newest else JUMP
-        if held is not None:
-            self.outliers += 1
+        self.dropped_held = held is not None
         self.held = stamp_ns
         return HOLD
 
@@ -173,12 +170,6 @@ class MeasurementIntake:
         self._cols = np.zeros(0, dtype=np.intp)
         self._low = self._high = np.zeros(0)
         self._held: Frame | None = None
-        self._outliers = 0
-
-    def reset(self) -> None:
-        """Forget the stamps (a consumer restarted by hand): the next frame starts a new stream."""
-        self.stamps.reset()
-        self._held = None
 
     def take(self, stamp_ns: int, names: Sequence[str], values: np.ndarray) -> tuple[bool, tuple[Frame, ...]]:
         if names is not self._names:
@@ -191,8 +182,7 @@ class MeasurementIntake:
         if not ((v >= self._low) & (v <= self._high)).all():  # NaN fails both comparisons
             return self._refuse(*self._value_reason(names, v))
         verdict = self.stamps.check(stamp_ns)
-        if self.stamps.outliers != self._outliers:  # a held frame the stream did not follow
-            self._outliers = self.stamps.outliers
+        if self.stamps.dropped_held:  # a held frame the stream did not follow
             self._count_outlier()
         if verdict == ACCEPT:
             self.counters.accepted += 1

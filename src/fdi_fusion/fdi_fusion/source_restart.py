@@ -36,15 +36,13 @@ class SourceRestarts:
         self.refused = 0  # residual frames reordered, or held and not followed
         self._held: ResidualFrame | None = None
         self._early: deque[EkfFrame] = deque(maxlen=EARLY_EKF_FRAMES)
-        self._outliers = 0
 
     def residual(self, stamp_ns: int, names: Sequence[str], values: Sequence[float]
                  ) -> tuple[bool, tuple[ResidualFrame, ...]]:
         """The residual frames to feed now (0, 1 or 2), and whether a new core must take them."""
         verdict = self.guard.check(stamp_ns)
-        if self.guard.outliers != self._outliers:
-            self.refused += self.guard.outliers - self._outliers
-            self._outliers = self.guard.outliers
+        if self.guard.dropped_held:
+            self.refused += 1
             self._held = None
         if verdict == ACCEPT:
             return False, ((stamp_ns, names, values),)
