@@ -9,7 +9,7 @@ import pytest
 from actuator_sim.channels import MEASUREMENT_CHANNELS, MEASUREMENT_INDEX
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
-from actuator_sim.validated_intake import MeasurementIntake, StampGuard, measurement_ranges
+from actuator_sim.validated_intake import ChannelCheck, MeasurementIntake, StampGuard, measurement_ranges
 
 MS = 1_000_000  # ns
 
@@ -120,3 +120,32 @@ def test_stamp_guard_refuses_unusable_limits():
         StampGuard(restart_back=0.0)
     with pytest.raises(ValueError, match="max_ahead"):
         StampGuard(max_ahead=math.nan)
+
+
+@pytest.mark.parametrize("allow_nan", [False, True])
+def test_compiled_value_check_equals_its_numpy_reference(allow_nan):
+    """actuator_sim.kernels.ranges against ChannelCheck(implementation="numpy"): the same verdict
+    and reason on 20 000 seeded frames with NaN, +-inf, values at, inside and beyond the bounds,
+    and channels that are not checked."""
+    rng = np.random.default_rng(4)
+    names = tuple(f"c{k}" for k in range(30))
+    ranges = {n: (-1.0 - k, 2.0 + k) for k, n in enumerate(names) if k % 3}  # every third unchecked
+    checks = [ChannelCheck(ranges.get, allow_nan=allow_nan, implementation=i) for i in ("compiled", "numpy")]
+    specials = np.array([math.nan, math.inf, -math.inf, 1e308, -1e308, 0.0])
+    verdicts = []
+    for _ in range(20_000):
+        values = rng.uniform(-3.0, 4.0, len(names)) * rng.choice([0.5, 10.0])
+        for k in rng.integers(len(names), size=int(rng.integers(3))):
+            values[k] = rng.choice(specials)
+        for k in rng.integers(len(names), size=int(rng.integers(2))):  # exactly at a bound
+            if names[k] in ranges:
+                values[k] = ranges[names[k]][int(rng.integers(2))]
+        compiled, reference = (c.check(names, values) for c in checks)
+        assert compiled == reference, (values, compiled, reference)
+        verdicts.append(compiled is None)
+    assert 0.2 < np.mean(verdicts) < 0.8  # both verdicts were exercised
+
+
+def test_channel_check_refuses_an_unknown_implementation():
+    with pytest.raises(ValueError, match="'compiled' or 'numpy', got 'fortran'"):
+        ChannelCheck(dict().get, implementation="fortran")

@@ -124,9 +124,10 @@ def test_a_source_restart_starts_every_core_again():
 
 def test_fusion_keeps_the_new_runs_early_estimate_frames_for_its_new_core():
     s = SourceRestarts()
-    names, values = ("a",), (0.0,)
+    names, values = ("a",), np.zeros(1)
     for k in range(300):  # the old run, to 0.3 s
-        assert s.residual(k * MS, names, values) == (False, ((k * MS, names, values),))
+        restart, fed = s.residual(k * MS, names, values)
+        assert not restart and [f[0] for f in fed] == [k * MS]
     assert s.ekf(("ddv", 280 * MS, names, values)) is False  # in order: nothing kept
     early = [("ddv", 20 * MS, names, values), ("cyl1", 20 * MS, names, values)]
     for f in early:  # the new run's first estimates, before its residual frames
@@ -141,7 +142,7 @@ def test_fusion_keeps_the_new_runs_early_estimate_frames_for_its_new_core():
 def test_fusion_forgets_far_estimate_frames_once_in_order_ones_come():
     """A restarted ekf_node replays its history (stamps seconds back): fed late, not kept."""
     s = SourceRestarts()
-    names, values = ("a",), (0.0,)
+    names, values = ("a",), np.zeros(1)
     for k in range(0, 6000, 10):
         s.residual(k * MS, names, values)
     assert s.ekf(("ddv", 1000 * MS, names, values)) is True

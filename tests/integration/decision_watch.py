@@ -28,8 +28,11 @@ import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+
+from actuator_sim.channels import TOPIC_DECISIONS
+from actuator_sim.ros import qos as ros_qos
+from fdi_fusion import decision_codec
 
 
 def main() -> int:
@@ -59,23 +62,18 @@ def main() -> int:
         if frames[0] == 1:
             print("decision_watch: first frame", file=sys.stderr, flush=True)
         stale.clear()
-        for st in msg.status:
-            kv = {k.key: k.value for k in st.values}
-            if st.level == DiagnosticStatus.ERROR:
-                decided[st.hardware_id] = {
-                    "class": kv.get("fault_class"), "magnitude": float(kv.get("magnitude", "nan")),
-                    "detected_at": float(kv.get("detected_at", "nan")),
-                    "isolated_at": float(kv.get("isolated_at", "nan")), "methods": kv.get("methods", ""),
-                    # the sample time the current class was first named
-                    "named_at": float(kv.get("classified_at", "nan"))}
-            elif st.level == DiagnosticStatus.STALE:
-                stale.append(st.hardware_id)
-            elif st.level == DiagnosticStatus.OK:
-                decided.pop(st.hardware_id, None)  # cleared (see the module docstring)
+        for c in map(decision_codec.decode, msg.status):
+            if c.decided:
+                decided[c.component] = {
+                    "class": c.fault_class, "magnitude": c.magnitude, "detected_at": c.detected_at,
+                    "isolated_at": c.isolated_at, "methods": c.methods,
+                    "named_at": c.classified_at}  # the sample time the current class was first named
+            elif c.level == DiagnosticStatus.STALE:
+                stale.append(c.component)
+            elif c.level == DiagnosticStatus.OK:
+                decided.pop(c.component, None)  # cleared (see the module docstring)
 
-    q = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                   durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    node.create_subscription(DiagnosticArray, "/fdi/decisions", on_msg, q)
+    node.create_subscription(DiagnosticArray, TOPIC_DECISIONS, on_msg, ros_qos.latched(10))
     started = time.monotonic()
     t_end = started + a.timeout
     ok = a.seconds is not None or a.until_signal

@@ -11,6 +11,9 @@ import time
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 
+from actuator_sim.channels import TOPIC_DIAGNOSTICS
+from actuator_sim.ros import qos as ros_qos
+
 
 def main() -> int:
     name, pattern = sys.argv[1], re.compile(sys.argv[2])
@@ -27,7 +30,7 @@ def main() -> int:
                 if pattern.search(st.message):
                     done[0] = True
 
-    node.create_subscription(DiagnosticArray, "/diagnostics", on_msg, 50)
+    node.create_subscription(DiagnosticArray, TOPIC_DIAGNOSTICS, on_msg, ros_qos.reliable(50))
     t_end = time.monotonic() + timeout
     while time.monotonic() < t_end and not done[0]:
         rclpy.spin_once(node, timeout_sec=0.05)

@@ -5,7 +5,10 @@
 # positions, truncated CDR, repeated, reordered and wild stamps; hostile_publisher.py). No node
 # crashes or stalls, nothing non-finite or absurd is published, each node refuses every bad frame
 # with its reason counted and processes every good one, the fusion decides nothing, SIGINT
-# everywhere exits 0.
+# everywhere exits 0. Then 3000 bad residual and estimate frames straight to fusion_node (copies
+# of the nodes' last frames with one thing broken, fdi_fusion.input_check): every one refused
+# and counted, no decision, no crash (a residual frame without an alarm flag's partner killed
+# fusion_node's data flow before the check).
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 json() { python3 -c "import json,sys; d=json.load(open('$1')); sys.exit(0 if ($2) else 1)"; }
 
@@ -14,7 +17,7 @@ start parity "$RUN" actuator_parity parity_node
 start fusion "$RUN" fdi_fusion fusion_node
 check "diagnosis nodes up" eval 'wait_log ekf "running filters" 60 && wait_log parity "families" 60 &&
   wait_log fusion "coupling scheme" 60'
-python3 "$IT_DIR/hostile_publisher.py" --seconds 5 --bad-per-good 2 > "$IT_TMP/hostile.json"
+python3 "$IT_DIR/hostile_publisher.py" --seconds 5 --bad-per-good 2 --fusion-bad 3000 > "$IT_TMP/hostile.json"
 check "hostile publisher ran (exit 0)" test $? -eq 0
 log "hostile publisher: $(cat "$IT_TMP/hostile.json")"
 check "10 000 bad frames sent, every kind" json "$IT_TMP/hostile.json" \
@@ -24,6 +27,10 @@ check "nothing non-finite or absurd published (estimates, residuals)" json "$IT_
 check "estimates and residual frames kept coming (every good sample)" json "$IT_TMP/hostile.json" \
   "all(d['seen'][f'/ekf/{f}/estimates']['frames'] >= 225 for f in ('ddv', 'cyl1', 'cyl2')) and \
    d['seen']['/parity/residuals']['frames'] >= d['good'] - 50"
+check "3000 bad residual and estimate frames sent to fusion_node, every kind" json "$IT_TMP/hostile.json" \
+  "d['fusion']['bad'] == 3000 and min(d['fusion']['sent'].values()) > 100"
+check "fusion_node logs the refused frames with their reason" grep -q "input frame refused (.*fdi_fusion.input_check" \
+  "$IT_TMP/fusion.log"
 check "ekf_node reports the refused frames (WARN)" probe_diag "ekf_node: input" "input frames refused" 15
 check "parity_node reports the refused frames (WARN)" probe_diag "parity_node: residuals" "input frames refused" 15
 python3 "$IT_DIR/decision_watch.py" --seconds 2 > "$IT_TMP/decisions.json"  # the latched decisions
@@ -39,11 +46,15 @@ ekf_line=$(grep -Eo 'stopped after [0-9]+ samples; [0-9]+ measurement frames ref
 parity_line=$(grep -Eo 'stopped after [0-9]+ residual samples; [0-9]+ measurement frames refused.*' "$IT_TMP/parity.log")
 log "ekf_node: $ekf_line"
 log "parity_node: $parity_line"
+fusion_line=$(grep -Eo 'stopped after [0-9]+ residual frames.*' "$IT_TMP/fusion.log")
+log "fusion_node: $fusion_line"
 refused() { echo "$1" | grep -Eo '[0-9]+ measurement frames refused' | grep -Eo '^[0-9]+'; }
 check "ekf_node processed every good sample ($good)" test "$(echo "$ekf_line" | grep -Eo '^stopped after [0-9]+' |
   grep -Eo '[0-9]+')" = "$good"
 check "ekf_node refused every bad frame (10000)" test "$(refused "$ekf_line")" = 10000
 check "parity_node refused every bad frame (10000)" test "$(refused "$parity_line")" = 10000
+check "fusion_node refused every bad residual and estimate frame (3000)" eval \
+  'echo "$fusion_line" | grep -q "; 3000 input frames refused (.*residual.*estimate"'
 check "each refusal kind counted with its reason" eval 'echo "$ekf_line" | grep -q "malformed" &&
   echo "$ekf_line" | grep -q "non finite" && echo "$ekf_line" | grep -q "out of range" &&
   echo "$ekf_line" | grep -q "duplicate names" && echo "$ekf_line" | grep -q "reordered" &&

@@ -2,7 +2,7 @@
 """A hostile source for hostile_input_test.sh: a healthy simulated run on /actuator/measurements
 with seeded bad frames after every good one, while it watches what the diagnosis publishes.
 
-    hostile_publisher.py --seconds 5 [--bad-per-good 2] [--seed 7]
+    hostile_publisher.py --seconds 5 [--bad-per-good 2] [--seed 7] [--fusion-bad 3000]
 
 Bad frames (issue 13): non-finite and absurd finite values, duplicate channel names, name and
 position counts that differ (23 names and 10 or 22 positions), truncated CDR bytes, repeated
@@ -11,6 +11,12 @@ and parity_node subscribe, publishes at 2 kHz of wall time (1 kHz of good sample
 listening 3 s. Prints JSON: what it sent, and per output topic the frames received and any
 value that is not finite (the NIS window mean's NaN before its window has an update excepted: it
 means "not yet") or absurd (|v| > 1e10).
+
+Then, with ``--fusion-bad N``, the decision stage's input contract (fdi_fusion.input_check): N
+seeded bad frames on ``/parity/residuals`` and the three estimate topics, copies of the last
+frames the nodes published with one thing broken (a non-finite or absurd value, a flag beyond
+0..1, an alarm flag without its partner, a parameter beyond the range the EKF clamps it to,
+a duplicate name), stamped as the next samples: fusion_node must refuse every one.
 """
 
 from __future__ import annotations
@@ -43,6 +49,7 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--bad-per-good", type=int, default=2, help="bad frames after each good one")
+    ap.add_argument("--fusion-bad", type=int, default=0, help="bad residual and estimate frames for fusion_node")
     a = ap.parse_args()
     sc = from_mapping({"name": "hostile", "duration": a.seconds, "seed": a.seed,
                        "profile": {"type": "pilot", "amplitude": 0.01, "bandwidth": 2.0, "mean_interval": 0.6}})
@@ -59,6 +66,7 @@ def main() -> int:
     node = rclpy.create_node("hostile_publisher")
     pub = node.create_publisher(JointState, TOPIC_MEASUREMENTS, ros_qos.stream())
     seen: dict[str, dict] = {}
+    last: dict[str, tuple] = {}  # the newest frame of each watched topic (stamp, names, values)
 
     def watch(topic: str, skip_nan: tuple[str, ...] = ()) -> None:
         decoder, stats = FrameDecoder(), {"frames": 0, "nonfinite": [], "absurd": []}
@@ -66,6 +74,7 @@ def main() -> int:
 
         def on_msg(cdr: bytes) -> None:
             stamp, ns, values = decoder.decode(cdr)
+            last[topic] = (stamp, ns, values)
             stats["frames"] += 1
             for n, v in zip(ns, values):
                 if not math.isfinite(v) and n not in skip_nan and len(stats["nonfinite"]) < 5:
@@ -113,7 +122,13 @@ def main() -> int:
     while time.monotonic() < t_end:
         rclpy.spin_once(node, timeout_sec=0.05)
         take()
-    print(json.dumps({"good": len(rows) + 1, "bad": sum(sent.values()), "sent": sent, "seen": seen}))
+    out = {"good": len(rows) + 1, "bad": sum(sent.values()), "sent": sent, "seen": seen}
+    if a.fusion_bad:
+        out["fusion"] = _fusion_phase(node, last, a.fusion_bad, rng)
+        if "error" in out["fusion"]:
+            print(json.dumps(out))
+            return 1
+    print(json.dumps(out))
     node.destroy_node()
     rclpy.try_shutdown()
     return 0
@@ -149,6 +164,58 @@ def _bad_frames(pub, serialize, serialize_dup, names, rng, sent):
             pub.publish(serialize(stamp + int(rng.choice([-1, 1]) * 10.0 ** rng.uniform(9.1, 13.9)), bad))
 
     return publish_bad
+
+
+FUSION_KINDS = ("non_finite", "absurd", "flag_range", "unpaired_flag", "parameter_range", "duplicate_names")
+
+
+def _fusion_phase(node, last: dict, n_bad: int, rng) -> dict:
+    """Bad copies of the newest residual and estimate frames, to fusion_node (module doc)."""
+    topics = [TOPIC_RESIDUALS] + [ekf_topic(f) for f in ("ddv", "cyl1", "cyl2")]
+    if any(t not in last for t in topics):
+        return {"error": f"no frame received on {', '.join(t for t in topics if t not in last)}"}
+    pubs = {TOPIC_RESIDUALS: node.create_publisher(JointState, TOPIC_RESIDUALS, ros_qos.stream())}
+    for t in topics[1:]:  # as ekf_node offers them (fusion_node asks for transient local)
+        pubs[t] = node.create_publisher(JointState, t, ros_qos.latched(ros_qos.ESTIMATE_HISTORY))
+    t_end = time.monotonic() + 30.0
+    while any(p.get_subscription_count() < 1 for p in pubs.values()) and time.monotonic() < t_end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    if any(p.get_subscription_count() < 1 for p in pubs.values()):
+        return {"error": "fusion_node did not subscribe to the residual and estimate topics within 30 s"}
+    sent = dict.fromkeys(FUSION_KINDS, 0)
+    for k in range(n_bad):
+        topic = topics[0] if k % 2 == 0 else topics[1 + (k // 2) % 3]
+        stamp, names, values = last[topic]
+        names, values = list(names), values.copy()
+        kind = FUSION_KINDS[int(rng.integers(len(FUSION_KINDS)))]
+        j = int(rng.integers(len(names)))
+        if kind == "non_finite":  # NaN is an estimate frame's "not yet": there, an infinity
+            values[j] = math.inf if topic != TOPIC_RESIDUALS else float(rng.choice([math.nan, math.inf]))
+        elif kind == "absurd":
+            values[j] = float(rng.choice([-1.0, 1.0]) * 10.0 ** rng.uniform(12.5, 308))
+        elif kind == "flag_range":
+            j = next(i for i, n in enumerate(names) if n.endswith((".alarm_var", ".support")))
+            values[j] = 1.0 + float(rng.uniform(0.1, 10.0))
+        elif kind == "unpaired_flag" and topic == TOPIC_RESIDUALS:
+            j = next(i for i, n in enumerate(names) if n.endswith(".alarm_var"))
+            del names[j]
+            values = np.delete(values, j)
+        elif kind in ("unpaired_flag", "parameter_range"):
+            kind = "parameter_range"
+            j = names.index("coil_resistance_1" if topic == ekf_topic("ddv") else "inner_leakage")
+            values[j] = -1.0
+        else:
+            names[j] = names[(j + 1) % len(names)]
+        sent[kind] += 1
+        # the next sample's stamp: accepted by the stamp rules were its values good
+        pubs[topic].publish(FrameSerializer(names)(stamp + (k + 1) * MS, values))
+        if k % 50 == 0:
+            rclpy.spin_once(node, timeout_sec=0.0)
+        time.sleep(0.0005)
+    t_end = time.monotonic() + 2.0
+    while time.monotonic() < t_end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    return {"bad": n_bad, "sent": sent}
 
 
 if __name__ == "__main__":

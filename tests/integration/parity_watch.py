@@ -17,9 +17,10 @@ import time
 
 import numpy as np
 import rclpy
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
+from actuator_sim.channels import TOPIC_RESIDUALS
+from actuator_sim.ros import qos as ros_qos
 from actuator_sim.ros.main import drain
 
 
@@ -62,8 +63,7 @@ def main() -> int:
         on_msg(msg)  # 1 kHz on a busy machine (a CI run saw 58 413 of 62 996 frames, the rest dropped)
         drain(sub, on_msg)
 
-    sub = node.create_subscription(JointState, "/parity/residuals", on_batch,
-                                   QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE))
+    sub = node.create_subscription(JointState, TOPIC_RESIDUALS, on_batch, ros_qos.reliable(ros_qos.STREAM_HISTORY))
     deadline = time.monotonic() + a.timeout
     while time.monotonic() < deadline and state["last_stamp"] < a.until:
         rclpy.spin_once(node, timeout_sec=0.05)

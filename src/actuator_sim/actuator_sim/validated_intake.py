@@ -41,6 +41,7 @@ from .channels import (
 )
 from .electronics import ElectronicsGains
 from .faults import FAULT_KINDS
+from .kernels.ranges import first_outside
 from .parameters import DDV, RAM, SensorSpec, reference_checks
 
 Frame = tuple[int, Sequence[str], np.ndarray]  # (stamp ns, channel names, values)
@@ -90,6 +91,75 @@ def measurement_ranges(sensors: SensorSpec | None = None,
     for n in DEMAND:
         ranges[n] = (-10.0 * stroke, 10.0 * stroke)  # a demand far beyond the stroke is a broken one
     return ranges
+
+
+class ChannelCheck:
+    """``check(names, values) -> (reason kind, reason) | None``: one frame's channel names and
+    values against per-channel ranges — duplicate names, a count of values that is not the count
+    of names, a value outside ``range_of(name)`` (``None``: the channel is not checked). The
+    layout's columns and bounds are worked out once per names tuple (the frame decoders return
+    the same tuple for frames of one layout), so a frame costs two vectorised comparisons.
+    ``allow_nan``: NaN passes (a frame whose convention for "not yet" is NaN); +-inf fails any
+    finite range. ``where``: the module that states the ranges, named in the reason.
+    ``layout_rule``: a further check of the names alone (``names -> reason | None``), refused as
+    ``malformed``, worked out once per layout too. ``implementation``: ``"compiled"`` (one call
+    of :func:`actuator_sim.kernels.ranges.first_outside`) or ``"numpy"`` (the reference)."""
+
+    def __init__(self, range_of: Callable[[str], tuple[float, float] | None], allow_nan: bool = False,
+                 where: str = "actuator_sim.validated_intake",
+                 layout_rule: Callable[[Sequence[str]], str | None] | None = None,
+                 implementation: str = "compiled") -> None:
+        if implementation not in ("compiled", "numpy"):
+            raise ValueError(f"implementation must be 'compiled' or 'numpy', got {implementation!r}")
+        self.compiled = implementation == "compiled"
+        self.range_of = range_of
+        self.allow_nan = allow_nan
+        self.where = where
+        self.layout_rule = layout_rule
+        self._names: Sequence[str] | None = None
+        self._duplicate: str | None = None
+        self._malformed: str | None = None
+        self._cols = np.zeros(0, dtype=np.intp)
+        self._low = self._high = np.zeros(0)
+
+    def check(self, names: Sequence[str], values: np.ndarray) -> tuple[str, str] | None:
+        if names is not self._names:
+            self._layout(names)
+        if self._duplicate is not None:
+            return "duplicate_names", f"channel {self._duplicate!r} appears more than once"
+        if self._malformed is not None:
+            return "malformed", self._malformed
+        if values.shape != (len(names),):
+            return "malformed", f"{values.size} values for {len(names)} channel names"
+        if self.compiled:
+            k = first_outside(values, self._cols, self._low, self._high, self.allow_nan)
+            return None if k < 0 else self._reason(names, values, k)
+        v = values[self._cols]
+        if self.allow_nan:
+            bad = (v < self._low) | (v > self._high)  # NaN passes both comparisons
+        else:
+            bad = ~((v >= self._low) & (v <= self._high))  # NaN fails both comparisons
+        return self._reason(names, values, int(np.flatnonzero(bad)[0])) if bad.any() else None
+
+    def _layout(self, names: Sequence[str]) -> None:
+        seen: set[str] = set()
+        self._duplicate = next((n for n in names if n in seen or seen.add(n)), None)
+        self._malformed = None if self.layout_rule is None else self.layout_rule(names)
+        ranges = [(k, self.range_of(n)) for k, n in enumerate(names)]
+        ranges = [(k, r) for k, r in ranges if r is not None]
+        self._cols = np.asarray([k for k, _ in ranges], dtype=np.intp)
+        self._low = np.asarray([r[0] for _, r in ranges], dtype=float)
+        self._high = np.asarray([r[1] for _, r in ranges], dtype=float)
+        self._names = names
+
+    def _reason(self, names: Sequence[str], values: np.ndarray, k: int) -> tuple[str, str]:
+        """The reason for the ``k``-th checked channel, which is outside its range."""
+        col = int(self._cols[k])
+        name, value = names[col], float(values[col])
+        if not math.isfinite(value):
+            return "non_finite", f"{name} = {value}"
+        return "out_of_range", (f"{name} = {value:.6g} outside its plausible range "
+                                f"[{self._low[k]:.6g}, {self._high[k]:.6g}] ({self.where})")
 
 
 # what StampGuard.check says about a stamp
@@ -161,26 +231,17 @@ class MeasurementIntake:
     def __init__(self, ranges: dict[str, tuple[float, float]] | None = None,
                  restart_back: float = RESTART_BACK, max_ahead: float = MAX_AHEAD) -> None:
         self.ranges = measurement_ranges() if ranges is None else ranges
+        self.values = ChannelCheck(self.ranges.get)
         self.stamps = StampGuard(restart_back, max_ahead)
         self.counters = IntakeCounters()
         self.last_reason = ""
         self.last_kind = ""
-        self._names: Sequence[str] | None = None
-        self._duplicate: str | None = None
-        self._cols = np.zeros(0, dtype=np.intp)
-        self._low = self._high = np.zeros(0)
         self._held: Frame | None = None
 
     def take(self, stamp_ns: int, names: Sequence[str], values: np.ndarray) -> tuple[bool, tuple[Frame, ...]]:
-        if names is not self._names:
-            self._layout(names)
-        if self._duplicate is not None:
-            return self._refuse("duplicate_names", f"channel {self._duplicate!r} appears more than once")
-        if values.shape != (len(names),):
-            return self._refuse("malformed", f"{values.size} values for {len(names)} channel names")
-        v = values[self._cols]
-        if not ((v >= self._low) & (v <= self._high)).all():  # NaN fails both comparisons
-            return self._refuse(*self._value_reason(names, v))
+        bad = self.values.check(names, values)
+        if bad is not None:
+            return self.refuse(*bad)
         verdict = self.stamps.check(stamp_ns)
         if self.stamps.dropped_held:  # a held frame the stream did not follow
             self._count_outlier()
@@ -188,7 +249,7 @@ class MeasurementIntake:
             self.counters.accepted += 1
             return False, ((stamp_ns, names, values),)
         if verdict == REORDERED:
-            return self._refuse("reordered", f"stamp {stamp_ns * 1e-9:.6f} s is not after the newest, "
+            return self.refuse("reordered", f"stamp {stamp_ns * 1e-9:.6f} s is not after the newest, "
                                 f"{self.stamps.newest * 1e-9:.6f} s (a repeated or reordered frame)")
         if verdict == HOLD:
             self._held = (stamp_ns, names, values.copy())
@@ -214,28 +275,11 @@ class MeasurementIntake:
         self.last_reason = (f"stamp{what} far from the newest, {self.stamps.newest * 1e-9:.6f} s, and the next frame "
                             "did not follow it")
 
-    def _refuse(self, kind: str, reason: str) -> tuple[bool, tuple[Frame, ...]]:
+    def refuse(self, kind: str, reason: str) -> tuple[bool, tuple[Frame, ...]]:
+        """Count a refused frame (also one a core refused after the intake passed it)."""
         self.counters.rejected[kind] += 1
         self.last_kind, self.last_reason = kind, reason
         return False, ()
-
-    def _layout(self, names: Sequence[str]) -> None:
-        seen: set[str] = set()
-        self._duplicate = next((n for n in names if n in seen or seen.add(n)), None)
-        cols = [k for k, n in enumerate(names) if n in self.ranges]
-        self._cols = np.asarray(cols, dtype=np.intp)
-        self._low = np.asarray([self.ranges[names[k]][0] for k in cols])
-        self._high = np.asarray([self.ranges[names[k]][1] for k in cols])
-        self._names = names
-
-    def _value_reason(self, names: Sequence[str], v: np.ndarray) -> tuple[str, str]:
-        bad = ~((v >= self._low) & (v <= self._high))
-        k = int(np.flatnonzero(bad)[0])
-        name, value = names[int(self._cols[k])], float(v[k])
-        if not math.isfinite(value):
-            return "non_finite", f"{name} = {value}"
-        return "out_of_range", (f"{name} = {value:.6g} outside its plausible range "
-                                f"[{self._low[k]:.6g}, {self._high[k]:.6g}] (actuator_sim.validated_intake)")
 
 
 class FrameIntake:
@@ -268,7 +312,7 @@ class FrameIntake:
 
     def refuse(self, kind: str, reason: str) -> tuple[bool, tuple[Frame, ...]]:
         """Count a frame the node's core refused (or could not decode) with the intake's."""
-        self.intake._refuse(kind, reason)
+        self.intake.refuse(kind, reason)
         self._log_refusal()
         return False, ()
 

@@ -61,6 +61,7 @@ class BagAnalysis:
     rejected_frames: int = 0
     parity_counters: dict[str, int] = field(default_factory=dict)
     intake_counters: dict[str, int] = field(default_factory=dict)  # actuator_sim.validated_intake
+    fusion_input_counters: dict[str, int] = field(default_factory=dict)  # fdi_fusion.input_check
     source_restarts: list[tuple[float, float]] = field(default_factory=list)  # (newest s before, first s after)
     traces: Traces = field(default_factory=Traces)
 
@@ -154,6 +155,7 @@ def analyze_bag(path: str | Path, fusion: FusionOptions | None = None, graph: Gr
     out.parity_counters = {"accepted": c.accepted, "gaps": c.gaps, "saturated": c.saturated,
                            "redesigns": c.redesigns}
     out.intake_counters = ic.as_dict()
+    out.fusion_input_counters = pipe.input_check.as_dict()
     out.source_restarts = [(a * 1e-9, b * 1e-9) for a, b in pipe.restarts]
     if progress is not None:
         progress(total, total)
@@ -178,6 +180,7 @@ def summary(a: BagAnalysis) -> dict:
         "bag": a.bag, "samples": a.samples, "span_s": a.span_s, "analysis_wall_s": a.wall_s,
         "speed_x_real_time": a.speed, "damage": a.damage, "rejected_frames": a.rejected_frames,
         "parity_counters": a.parity_counters, "intake_counters": a.intake_counters,
+        "fusion_input_counters": a.fusion_input_counters,
         "source_restarts": a.source_restarts,
         "decisions": [dec(d) for d in sorted(a.decisions.values(), key=lambda d: d.isolated_at)],
         "timeline": [{"t": t, "component": c, "class": k} for t, c, k in a.timeline],
@@ -199,7 +202,9 @@ def markdown(a: BagAnalysis) -> str:
                         if k.startswith("rejected_") and v)
     lines += [f"Input: {ic.get('accepted', 0)} frames accepted; refused: {refused or 'none'} "
               f"(actuator_sim.validated_intake); {pc.get('gaps', 0)} gaps, {pc.get('saturated', 0)} saturated "
-              f"LVDT samples, {a.rejected_frames} frames without the contract's channels.", ""]
+              f"LVDT samples, {a.rejected_frames} frames without the contract's channels; "
+              f"{sum(a.fusion_input_counters.values())} residual or estimate frames refused by the coupling "
+              "core's input contract (fdi_fusion.input_check).", ""]
     if a.source_restarts:
         lines += [f"**{len(a.source_restarts)} source restart(s)** (the stamps started again: "
                   + ", ".join(f"{b:.3f} s after {x:.3f} s" for x, b in a.source_restarts)

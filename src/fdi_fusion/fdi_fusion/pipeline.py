@@ -38,6 +38,7 @@ from actuator_sim.validated_intake import MeasurementIntake
 from . import settings
 from .coupling import Outputs, time_of_stamp
 from .fusion import FusionCore, FusionOptions
+from .input_check import InputCheck
 from .settings import GraphSettings, graph_settings
 
 EstimateHook = Callable[[float, str, dict[str, float]], None]  # (sample time s, filter, estimate frame)
@@ -69,6 +70,7 @@ class Pipeline:
         self.settings = graph or default_settings()
         self._fusion = fusion
         self.intake = MeasurementIntake()  # the nodes' validated intake (actuator_sim.validated_intake)
+        self.input_check = InputCheck()  # the coupling core's input contract, across restarts as fusion_node's
         self.on_estimates, self.on_residuals = on_estimates, on_residuals
         self.samples = 0  # frames fed (before the intake)
         self.rejected = 0  # frames the EKF or the generator refused (missing channels)
@@ -129,7 +131,9 @@ class Pipeline:
             if self._frames is None:
                 self._frames = ParityFrames(self.gen)
             f = self._frames
-            self._apply(self.coupling.residual_frame(stamp_ns, f.residual_names, f.residual_values(s)))
+            residuals = f.residual_values(s)
+            if self.input_check.residual(f.residual_names, residuals):  # as fusion_node (our own cores: none refused)
+                self._apply(self.coupling.residual_frame(stamp_ns, f.residual_names, residuals))
         self.gating.before_sample(stamp_ns)
         try:
             used = self.bank.process(stamp_ns, names, values)
@@ -148,7 +152,8 @@ class Pipeline:
         for name, f in self.bank.filters.items():
             if f.initialized:
                 n, v = self.bank.estimates(name)
-                self._apply(self.coupling.ekf_frame(name, stamp_ns, n, v))
+                if self.input_check.estimate(name, n, v):
+                    self._apply(self.coupling.ekf_frame(name, stamp_ns, n, v))
                 if self.on_estimates is not None:
                     self.on_estimates(t, name, dict(zip(n, v)))
 

@@ -2,8 +2,9 @@
 
 ekf_node and parity_node see a restart in the measurements (:mod:`actuator_sim.validated_intake`)
 and start again as new nodes; fusion_node sees it in the residual stream, whose stamps jump back
-the same way: the same :class:`~actuator_sim.validated_intake.StampGuard` holds the first frame
-of the new time base until the next one confirms it, and the node then starts a new coupling core
+the same way: the measurements' own intake (:class:`~actuator_sim.validated_intake.
+MeasurementIntake`, without channel ranges: the values are :mod:`fdi_fusion.input_check`'s)
+holds the first frame of the new time base until the next one confirms it, and the node then starts a new coupling core
 and feeds it the held frame first. The EKF frames of the new run may come before that residual
 frame (the two nodes publish independently): an estimate frame stamped far before the residual
 stream's newest one is kept here as well as fed as today (a late frame: the restarted ekf_node
@@ -19,9 +20,10 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Sequence
 
-from actuator_sim.validated_intake import ACCEPT, HOLD, JUMP, MAX_AHEAD, RESTART, RESTART_BACK, StampGuard
+import numpy as np
 
-ResidualFrame = tuple[int, Sequence[str], Sequence[float]]
+from actuator_sim.validated_intake import MAX_AHEAD, RESTART_BACK, Frame, MeasurementIntake
+
 EkfFrame = tuple[str, int, Sequence[str], Sequence[float]]
 EARLY_EKF_FRAMES = 250  # 5 s of one filter's 50 Hz frames: more than a new run sends before its residuals
 
@@ -30,37 +32,29 @@ class SourceRestarts:
     """``residual(frame) -> (restart, frames)`` and ``ekf(frame, newest_residual_ns)``."""
 
     def __init__(self, restart_back: float = RESTART_BACK, max_ahead: float = MAX_AHEAD) -> None:
-        self.guard = StampGuard(restart_back, max_ahead)
-        self.back_ns = self.guard.back_ns
-        self.restarts = 0
-        self.refused = 0  # residual frames reordered, or held and not followed
-        self._held: ResidualFrame | None = None
+        # the residual stream's stamps, by the measurements' own rules and code (its values are
+        # fdi_fusion.input_check's: no channel ranges here)
+        self.stamps = MeasurementIntake(ranges={}, restart_back=restart_back, max_ahead=max_ahead)
+        self.back_ns = self.stamps.stamps.back_ns
         self._early: deque[EkfFrame] = deque(maxlen=EARLY_EKF_FRAMES)
 
-    def residual(self, stamp_ns: int, names: Sequence[str], values: Sequence[float]
-                 ) -> tuple[bool, tuple[ResidualFrame, ...]]:
+    def residual(self, stamp_ns: int, names: Sequence[str], values: np.ndarray) -> tuple[bool, tuple[Frame, ...]]:
         """The residual frames to feed now (0, 1 or 2), and whether a new core must take them."""
-        verdict = self.guard.check(stamp_ns)
-        if self.guard.dropped_held:
-            self.refused += 1
-            self._held = None
-        if verdict == ACCEPT:
-            return False, ((stamp_ns, names, values),)
-        if verdict == HOLD:
-            self._held = (stamp_ns, names, values)
-            return False, ()
-        if verdict in (RESTART, JUMP):
-            held, self._held = self._held, None
-            if verdict == RESTART:
-                self.restarts += 1
-            return verdict == RESTART, (held, (stamp_ns, names, values))
-        self.refused += 1  # reordered or repeated
-        return False, ()
+        return self.stamps.take(stamp_ns, names, values)
+
+    @property
+    def restarts(self) -> int:
+        return self.stamps.counters.restarts
+
+    @property
+    def refused(self) -> int:
+        """Residual frames reordered or repeated, or held and not followed."""
+        return self.stamps.counters.refused
 
     def ekf(self, frame: EkfFrame) -> bool:
         """Note an estimate frame (fed to the current core as well): kept while it is far before
         the residual stream's newest stamp (returns True), forgotten once an in-order one comes."""
-        newest = self.guard.newest
+        newest = self.newest_ns
         if newest is not None and frame[1] < newest - self.back_ns:
             self._early.append(frame)
             return True
@@ -75,5 +69,4 @@ class SourceRestarts:
 
     @property
     def newest_ns(self) -> int | None:
-        return self.guard.newest
-
+        return self.stamps.stamps.newest

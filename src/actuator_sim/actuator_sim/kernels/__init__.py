@@ -1,4 +1,5 @@
-"""Compiled (numba) twins of the physics: :mod:`.ddv`, :mod:`.cylinder`, :mod:`.plant`.
+"""Compiled (numba) twins of the physics: :mod:`.ddv`, :mod:`.cylinder`, :mod:`.plant`, and of
+the validated intake's value check (:mod:`.ranges`).
 
 The numpy modules :mod:`actuator_sim.ddv`, :mod:`actuator_sim.cylinder`, :mod:`actuator_sim.plant`
 stay the definition (readable, with the paper's equations); the kernels repeat them for the hot
@@ -16,7 +17,7 @@ import numpy as np
 
 from ..channels import MEASUREMENT_CHANNELS
 from ..parameters import CYLINDER, DDV
-from . import cylinder, ddv, plant, sample
+from . import cylinder, ddv, plant, ranges, sample
 
 
 def check_layout() -> None:
@@ -47,6 +48,8 @@ def warm() -> None:
                                                                 "onset": 0.0}]}))
     for _ in range(3):
         sim.step()
+    for allow_nan in (False, True):
+        ranges.first_outside(np.zeros(2), np.arange(2), -np.ones(2), np.ones(2), allow_nan)
     u = np.array([1.0, 1.0, 1.0, 1.0, 2e7])
     ddv.derivatives(x[:7], u, p.ddv)
     ddv.jacobian_state(x[:7], u, p.ddv)

@@ -11,5 +11,7 @@
 
 The topic names and channel names are :mod:`actuator_sim.channels`; the ROS-free frame codec
 is :mod:`actuator_sim.frame_codec` and the validated intake :mod:`actuator_sim.validated_intake`
-(both shared by the nodes and the offline tools).
+(both shared by the nodes and the offline tools). The ``/fdi/decisions`` codec is
+:mod:`fdi_fusion.decision_codec` (it encodes that package's decisions) and the decision stage's
+input contract :mod:`fdi_fusion.input_check`.
 """

@@ -45,37 +45,21 @@ from actuator_sim.ros import qos as ros_qos
 from actuator_sim.ros.intake_thread import IntakeThread
 from actuator_sim.ros.params import config_defaults, declare
 
-from .. import settings
+from .. import decision_codec, settings
 from ..catalog import COMPONENTS
 from ..coupling import DecisionChanges, Outputs
-from ..fusion import Decision, FusionCore
+from ..fusion import FusionCore
+from ..input_check import InputCheck
 from ..settings import CONFIG, NODE_NAME, PARAMS
 from ..source_restart import SourceRestarts
 
 FILTERS = EKF_FILTERS
 
-def decision_status(component: str, d: Decision | None, stale: list[str]) -> DiagnosticStatus:
-    """One component's status: OK (no decision), ERROR (fault decided), STALE (inputs missing)."""
-    if d is None:
-        if stale:
-            return ros_main.diagnostic_status(f"fdi: {component}", component, DiagnosticStatus.STALE,
-                                              f"inputs stale: {', '.join(stale)}", {"stale": ", ".join(stale)})
-        return ros_main.diagnostic_status(f"fdi: {component}", component, DiagnosticStatus.OK, "no fault", {})
-    return ros_main.diagnostic_status(f"fdi: {component}", component, DiagnosticStatus.ERROR,
-                                      f"{d.fault_class} ({d.magnitude:.4g} {d.unit})", {
-                                          "fault_class": d.fault_class, "magnitude": f"{d.magnitude:.6g}",
-                                          "unit": d.unit, "confidence": f"{d.confidence:.2f}",
-                                          "detected_at": f"{d.detected_at:.4f}", "isolated_at": f"{d.isolated_at:.4f}",
-                                          "refined_at": "" if math.isnan(d.refined_at) else f"{d.refined_at:.4f}",
-                                          "classified_at": f"{d.classified_at:.4f}",
-                                          "methods": d.methods, "agreement": d.agreement,
-                                          "evidence": " ".join(d.evidence)})
-
-
 class FusionNode(Node):
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
         self.values = v = declare(self, PARAMS, config_defaults(*CONFIG, NODE_NAME))
+        self.input_check = InputCheck()  # residual and estimate frames checked before anything else
         self._new_core()
         self.changes = DecisionChanges()
         self.sources = SourceRestarts()  # a new run of the source starts a new core (fdi_fusion.source_restart)
@@ -123,6 +107,9 @@ class FusionNode(Node):
             self.get_logger().warning(f"ignoring {name} estimate frame ({self.bad_frames} bad frames so far): {e}")
             return
         self.last_rx[f"ekf.{name}"] = time.monotonic()
+        if not self.input_check.estimate(name, names, values):  # before its stamp is looked at
+            self._log_refusal()
+            return
         frame = (name, stamp_ns, list(names), values.tolist())
         far_behind = self.sources.ekf(frame)
         outputs = self.coupling.ekf_frame(*frame)
@@ -188,6 +175,9 @@ class FusionNode(Node):
             if self.bad_frames == 1 or self.bad_frames % 1000 == 0:
                 self.get_logger().warning(f"ignoring residual frame ({self.bad_frames} so far): {e}")
             return
+        if not self.input_check.residual(names, values):  # before its stamp is looked at
+            self._log_refusal()
+            return
         newest = self.sources.newest_ns
         restart, frames = self.sources.residual(stamp_ns, names, values)
         if restart:
@@ -200,6 +190,14 @@ class FusionNode(Node):
             self._latency_ms.append((time.time_ns() - fed) * 1e-6)
         if self.log_symptoms:
             self._log_symptoms()
+
+    def _log_refusal(self) -> None:
+        """A frame the input contract refused: logged at the first of its kind and every 1000th."""
+        c = self.input_check
+        n = sum(kinds[c.last_kind] for kinds in c.rejected.values())
+        if n == 1 or n % 1000 == 0:
+            self.get_logger().warning(f"input frame refused ({c.last_kind}, {n} so far): {c.last_reason}; "
+                                      f"{c.refused} refused in all (fdi_fusion.input_check)")
 
     def _reorder_timeout(self) -> None:
         """After each batch (at least every 0.1 s): residual frames that waited ``reorder_wait`` s
@@ -252,7 +250,7 @@ class FusionNode(Node):
             return
         stale = self.stale() if self.last_rx else []
         ros_main.publish_diagnostics(self, self.pub_decisions,
-                                     [decision_status(c, d, stale) for c, d in self.core.status().items()])
+                                     [decision_codec.encode(c, d, stale) for c, d in self.core.status().items()])
 
     def _send(self, outputs: list[Outputs]) -> None:
         """Publish the coupling outputs, each stamped with the sample time it takes effect at."""
@@ -282,6 +280,8 @@ class FusionNode(Node):
         elif n:
             level, message = DiagnosticStatus.ERROR, f"{n} fault decision(s): " + ", ".join(
                 f"{c} {d.fault_class}" for c, d in sorted(decisions.items()))
+        elif self.input_check.refused:
+            level, message = DiagnosticStatus.WARN, f"no fault; input frames refused: {self.input_check.summary()}"
         else:
             level, message = DiagnosticStatus.OK, "no fault"
         ros_main.publish_diagnostics(self, self.pub_diag, [ros_main.diagnostic_status(
@@ -291,7 +291,8 @@ class FusionNode(Node):
         c = self.coupling
         values = {"decisions": len(self.core.decisions), "scheme": self.core.options.scheme,
                   "stale": ", ".join(stale), "residual_frames": self.frames, "bad_frames": self.bad_frames,
-                  "refused_residual_frames": self.sources.refused, "source_restarts": self.sources.restarts,
+                  "refused_residual_frames": self.sources.refused, **self.input_check.as_dict(),
+                  "last_refusal": self.input_check.last_reason, "source_restarts": self.sources.restarts,
                   "late_ekf_frames": c.late_ekf_frames, "reorder_timeouts": c.timeouts,
                   "waiting_frames": c.waiting_frames, "ekf_restarts": self.restarts,
                   "flow_batches": self.flow.batches, "decisions_published": self.pub_decisions is not None}
@@ -325,7 +326,10 @@ def main(argv: list[str] | None = None) -> int:
                         failed=lambda n: n.flow.error is not None,
                         on_stop=lambda n: n.get_logger().info(
                             f"stopped after {n.frames} residual frames, {len(n.core.decisions)} decision(s); "
-                            f"{n.coupling.late_ekf_frames} EKF frame(s) late, {n.coupling.timeouts} reorder timeout(s)"
+                            f"{n.coupling.late_ekf_frames} EKF frame(s) late, "
+                            f"{n.coupling.timeouts} reorder timeout(s); "
+                            f"{n.input_check.refused} input frames refused"
+                            + (f" ({summary})" if (summary := n.input_check.summary()) else "")
                             + (f"; parity-path latency median {lat[0]:.2f} ms, p99 {lat[1]:.2f} ms over {lat[2]} "
                                f"frames" if (lat := n.latency()) else "")))
 
