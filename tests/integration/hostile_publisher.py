@@ -196,14 +196,16 @@ def _fusion_phase(node, last: dict, n_bad: int, rng) -> dict:
         elif kind == "flag_range":
             j = next(i for i, n in enumerate(names) if n.endswith((".alarm_var", ".support")))
             values[j] = 1.0 + float(rng.uniform(0.1, 10.0))
-        elif kind == "unpaired_flag" and topic == TOPIC_RESIDUALS:
-            j = next(i for i, n in enumerate(names) if n.endswith(".alarm_var"))
-            del names[j]
-            values = np.delete(values, j)
-        elif kind in ("unpaired_flag", "parameter_range"):
-            kind = "parameter_range"
-            j = names.index("coil_resistance_1" if topic == ekf_topic("ddv") else "inner_leakage")
-            values[j] = -1.0
+        elif kind in ("unpaired_flag", "parameter_range"):  # the residual and the estimate variant
+            if topic == TOPIC_RESIDUALS:
+                kind = "unpaired_flag"
+                j = next(i for i, n in enumerate(names) if n.endswith(".alarm_var"))
+                del names[j]
+                values = np.delete(values, j)
+            else:
+                kind = "parameter_range"
+                j = names.index("coil_resistance_1" if topic == ekf_topic("ddv") else "inner_leakage")
+                values[j] = -1.0
         else:
             names[j] = names[(j + 1) % len(names)]
         sent[kind] += 1
