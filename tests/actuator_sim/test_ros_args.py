@@ -44,20 +44,16 @@ def test_a_good_parameter_file_passes_and_its_wildcard_names_are_known(tmp_path)
     assert ros_args.wildcard_names([str(path)]) == {"sample_rate", "group.x"}
 
 
-def _node(args: list[str], files: list[str] = ()):
+def _declare(args: list[str], defaults: dict | None = None):
+    """Declare PARAMS on a node started with ``--ros-args *args`` (as ros_main.run starts one)."""
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    argv = ["test", "--ros-args", *args]
     context = rclpy.Context()
-    rclpy.init(args=["test", "--ros-args", *args], context=context, domain_id=150 + os.getpid() % 50)
-    ros_args.PARAMS_FILES[:] = list(files)
-    return context, rclpy.create_node("args_test", context=context)
-
-
-def _declare(args: list[str], files: list[str] = ()):
-    context, node = _node(args, files)
+    rclpy.init(args=argv, context=context, domain_id=150 + os.getpid() % 50)
+    node = rclpy.create_node("args_test", context=context)
     try:
-        return declare(node, PARAMS, {})
+        return declare(node, PARAMS, defaults or {}, argv=argv)
     finally:
-        ros_args.PARAMS_FILES.clear()
         node.destroy_node()
         rclpy.shutdown(context=context)
 
@@ -71,7 +67,30 @@ def test_an_unknown_parameter_is_refused_naming_the_closest_one():
 def test_a_wildcard_name_a_node_does_not_have_is_not_refused(tmp_path):
     path = tmp_path / "p.yaml"
     path.write_text("/**:\n  ros__parameters: {sample_rate: 1000.0}\n")
-    assert _declare(["--params-file", str(path)], [str(path)])["filters"] == ["ddv", "cyl1"]
+    assert _declare(["--params-file", str(path)])["filters"] == ["ddv", "cyl1"]
+
+
+def test_the_command_line_is_resolved_as_rcl_does_in_order_a_later_value_winning(tmp_path):
+    path = tmp_path / "p.yaml"
+    path.write_text("/**:\n  ros__parameters: {batch_period: 0.003}\n"
+                    "args_test:\n  ros__parameters: {filters: [ddv]}\n"
+                    "other_node:\n  ros__parameters: {batch_period: 0.5}\n")
+    got = _declare(["-p", "batch_period:=0.002", "--params-file", str(path)], defaults={"batch_period": 0.01})
+    assert got == {"batch_period": 0.003, "filters": ["ddv"]}  # the file came after the rule
+    got = _declare(["--params-file", str(path), "-p", "batch_period:=0.002", "-p", "other_node:filters:=[cyl2]"])
+    assert got == {"batch_period": 0.002, "filters": ["ddv"]}  # another node's rule is not ours
+    assert _declare(["-p", "args_test:batch_period:=1e-3"])["batch_period"] == 0.001  # rcl's strtod: a double
+    assert _declare([], defaults={"batch_period": 0.05}) == {"batch_period": 0.05, "filters": ["ddv", "cyl1"]}
+
+
+def test_an_integer_for_a_double_is_a_double_and_a_wrong_type_is_refused_with_the_default():
+    assert _declare(["-p", "batch_period:=1"])["batch_period"] == 1.0
+    with pytest.raises(ValueError, match=r"batch_period: expected a double \(default 0.001\), got a string 'fast'"):
+        _declare(["-p", "batch_period:=fast"])
+    with pytest.raises(ValueError, match=r"filters: expected a list like \['ddv', 'cyl1'\], got 'ddv'"):
+        _declare(["-p", "filters:=ddv"])
+    with pytest.raises(ValueError, match=r"batch_period: .*2"):  # out of range: rclpy's reason
+        _declare(["-p", "batch_period:=2.0"])
 
 
 def test_an_empty_list_is_refused_with_the_default_shown():

@@ -14,24 +14,68 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import yaml
 
-PARAMS_FILES: list[str] = []  # the --params-file paths of the running node (set by ros_main.run)
+from ..param_spec import read_params_file
+
+COMMAND_LINE: list[str] = []  # the running node's argv (set by ros_main.run), for given_parameters
 
 
-def params_files(argv: Sequence[str]) -> list[str]:
-    """The ``--params-file`` paths of the ``--ros-args`` sections of ``argv``."""
-    files, in_ros = [], False
+def ros_rules(argv: Sequence[str]) -> list[tuple[str, str]]:
+    """The ``--params-file`` paths and ``-p``/``--param`` rules of the ``--ros-args`` sections of
+    ``argv``, in command-line order: ``("params_file", path)``, ``("param", "name:=value")``."""
+    rules, in_ros = [], False
     args = list(argv)
     for k, a in enumerate(args):
         if a == "--ros-args":
             in_ros = True
         elif a == "--":
             in_ros = False
-        elif in_ros and a == "--params-file" and k + 1 < len(args):
-            files.append(args[k + 1])
-    return files
+        elif in_ros and k + 1 < len(args) and a in ("--params-file", "-p", "--param"):
+            rules.append(("params_file" if a == "--params-file" else "param", args[k + 1]))
+    return rules
+
+
+def params_files(argv: Sequence[str]) -> list[str]:
+    """The ``--params-file`` paths of the ``--ros-args`` sections of ``argv``."""
+    return [arg for kind, arg in ros_rules(argv) if kind == "params_file"]
+
+
+def rule_value(text: str) -> Any:
+    """The value of a ``-p name:=value`` rule, typed as rcl types it: YAML (``10`` an integer,
+    ``10.0`` a double, ``true`` a bool, ``[1.0, 2.0]`` a list), and a number YAML 1.1 leaves a
+    string (``1e3``) a double, as rcl's ``strtod`` reads it."""
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            return value
+    return value
+
+
+def given_parameters(argv: Sequence[str], node_name: str) -> dict[str, Any]:
+    """The values the command line gives node ``node_name``: each ``--params-file``'s ``/**``,
+    ``<node>`` and ``/<node>`` sections and each ``-p`` rule (``name:=value``, or
+    ``<node>:name:=value`` for one node), in command-line order, a later one winning — what rcl
+    resolves, read with public means (rclpy keeps its result in a private attribute). The nodes
+    of the project run without a namespace; the offline tools read the same sections
+    (:func:`actuator_sim.param_spec.read_params_file`)."""
+    out: dict[str, Any] = {}
+    for kind, arg in ros_rules(argv):
+        if kind == "params_file":
+            out.update(read_params_file(arg, node_name))
+            continue
+        lhs, _, text = arg.partition(":=")
+        node, sep, name = lhs.rpartition(":")
+        if not sep or node.lstrip("/") == node_name:
+            out[name] = rule_value(text)
+    return out
 
 
 def check_params_file(path: str) -> str | None:
@@ -83,10 +127,9 @@ def wildcard_names(files: Sequence[str]) -> set[str]:
     return names
 
 
-def unknown_overrides(node, files: Sequence[str]) -> tuple[list[str], list[str]]:
-    """(refused, warned): the names given to ``node`` (``-p``, parameter files) it did not
+def unknown_overrides(node, given: Sequence[str], files: Sequence[str]) -> tuple[list[str], list[str]]:
+    """(refused, warned): the names ``given`` to ``node`` (``-p``, parameter files) it did not
     declare; refused unless they come only from a ``/**`` section."""
-    given = set(getattr(node, "_parameter_overrides", {}))
-    unknown = sorted(n for n in given if not node.has_parameter(n))
+    unknown = sorted(n for n in set(given) if not node.has_parameter(n))
     shared = wildcard_names(files)
     return [n for n in unknown if n not in shared], [n for n in unknown if n in shared]

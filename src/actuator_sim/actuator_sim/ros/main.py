@@ -74,7 +74,7 @@ def run(name: str, factory: Callable[[], object], *, config_errors: tuple[type[B
         if problem:
             print(f"{name}: error: {problem}", file=sys.stderr, flush=True)
             return 2
-    ros_args.PARAMS_FILES[:] = files  # for ros_params.declare's check of unknown names
+    ros_args.COMMAND_LINE[:] = args  # the values ros_params.declare gives the node, and its unknown names
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except Exception as e:  # rcl's argument parser: "Couldn't parse parameter override rule: '-p rate:='"

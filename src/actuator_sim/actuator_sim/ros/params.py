@@ -16,7 +16,6 @@ from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.parameter import Parameter
 
 from ..param_spec import Param, check, config_defaults
 from . import args as ros_args
@@ -40,37 +39,54 @@ def descriptor(p: Param, value: Any) -> ParameterDescriptor:
     return d
 
 
-def declare(node, params: list[Param], defaults: dict[str, Any]) -> dict[str, Any]:
-    """Declare all parameters (YAML value over code default) and return their current values.
+def typed(p: Param, value: Any) -> Any:
+    """``value`` in the type of ``p``'s default (an integer for a double is taken as a double);
+    ValueError naming the parameter, its type and its default when it cannot be."""
+    default = p.default
 
-    Raises ValueError naming the parameter when a start-up value (YAML or command line) has the
-    wrong type, is out of range or is not one of the choices. An integer given for a double
-    parameter (``-p duration:=10``) is taken as a double.
+    def kind(v: Any) -> str:
+        return {bool: "a bool", int: "an integer", float: "a double", str: "a string"}.get(type(v), type(v).__name__)
+
+    if isinstance(default, list):
+        if value == []:
+            # rclpy cannot type an empty list (``-p filters:=[]`` failed with a TypeError deep in the node)
+            raise ValueError(f"parameter {p.name}: an empty list was given, which ROS 2 cannot type; give at "
+                             f"least one value (default: {default})")
+        if not isinstance(value, list):
+            raise ValueError(f"parameter {p.name}: expected a list like {default}, got {value!r}")
+        if default and isinstance(default[0], float):
+            return [typed(Param(p.name, default[0], p.description), v) for v in value]
+        return value
+    if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    if default is not None and type(value) is not type(default):
+        raise ValueError(f"parameter {p.name}: expected {kind(default)} (default {default!r}), "
+                         f"got {kind(value)} {value!r}")
+    return value
+
+
+def declare(node, params: list[Param], defaults: dict[str, Any], argv: list[str] | None = None) -> dict[str, Any]:
+    """Declare all parameters and return their current values: the command line's value
+    (:func:`actuator_sim.ros.args.given_parameters` of ``argv``, default the running node's)
+    over the YAML value (``defaults``) over the code default.
+
+    Raises ValueError naming the parameter when a start-up value has the wrong type, is out of
+    range or is not one of the choices. An integer given for a double parameter (``-p
+    duration:=10``) is taken as a double.
     """
-    overrides = getattr(node, "_parameter_overrides", {})
+    argv = ros_args.COMMAND_LINE if argv is None else argv
+    given = ros_args.given_parameters(argv, node.get_name())
     values = {}
     for p in params:
-        value = defaults.get(p.name, p.default)
-        if isinstance(p.default, float) and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        if isinstance(p.default, list) and p.default and isinstance(p.default[0], float) and isinstance(value, list):
-            value = [float(x) for x in value]
-        o = overrides.get(p.name)
-        if o is not None and isinstance(p.default, list) and o.type_ == Parameter.Type.NOT_SET:
-            # ``-p filters:=[]``: rclpy cannot type an empty list and passes None, which failed
-            # with a TypeError deep in the node
-            raise ValueError(f"parameter {p.name}: an empty list was given, which ROS 2 cannot type; give at "
-                             f"least one value (default: {p.default})")
-        if isinstance(p.default, float) and o is not None and o.type_ == Parameter.Type.INTEGER:
-            overrides[p.name] = Parameter(p.name, Parameter.Type.DOUBLE, float(o.value))
-        try:
-            values[p.name] = node.declare_parameter(p.name, value, descriptor(p, value)).value
+        value = typed(p, given[p.name]) if p.name in given else typed(p, defaults.get(p.name, p.default))
+        try:  # the value resolved here, so rclpy's own (private) copy of the overrides is not used
+            values[p.name] = node.declare_parameter(p.name, value, descriptor(p, value), ignore_override=True).value
         except (InvalidParameterValueException, InvalidParameterTypeException) as e:
             raise ValueError(f"parameter {p.name}: {e}") from None
         reason = check(p, values[p.name])
         if reason:
             raise ValueError(f"parameter {reason}")
-    refused, warned = ros_args.unknown_overrides(node, ros_args.PARAMS_FILES)
+    refused, warned = ros_args.unknown_overrides(node, list(given), ros_args.params_files(argv))
     if warned:
         node.get_logger().warning(f"parameter(s) of the /** section that {node.get_name()} does not have, "
                                   f"ignored: {', '.join(warned)}")
