@@ -20,6 +20,7 @@
   <exec_depend>ament_index_python</exec_depend>
   <!-- pip only (rosbags is not in rosdep): installed by ros2_ws/setup.sh -->
   <exec_depend>python3-rosbags</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

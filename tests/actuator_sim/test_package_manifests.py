@@ -12,7 +12,8 @@ SRC = Path(__file__).resolve().parents[2] / "src"
 PACKAGES = ("actuator_sim", "actuator_ekf", "actuator_parity", "fdi_fusion")
 # import name -> the manifest's key (rosdep keys; ROS packages are their own name)
 KEYS = {"numpy": "python3-numpy", "scipy": "python3-scipy", "numba": "python3-numba", "yaml": "python3-yaml",
-        "matplotlib": "python3-matplotlib", "filterpy": "python3-filterpy", "rosbags": "python3-rosbags"}
+        "matplotlib": "python3-matplotlib", "filterpy": "python3-filterpy", "rosbags": "python3-rosbags",
+        "tqdm": "python3-tqdm", "distributed": "python3-distributed"}
 
 
 def imports(package: str) -> set[str]:

@@ -11,6 +11,7 @@ or corrupt) is analysed up to the damage, which is reported.
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable
@@ -234,6 +235,27 @@ def markdown(a: BagAnalysis) -> str:
         false = ", ".join(f"{e['component']} {e['class']} at {e['at']:.3f} s" for e in a.false_decisions)
         lines += ["", f"False decisions: {false or 'none'}."]
     return "\n".join(lines) + "\n"
+
+
+def write_outputs(a: BagAnalysis, out: Path, plots: bool = True) -> list[str]:
+    """summary.json, summary.md and (``plots``) estimates.png, residuals.png in ``out``; the
+    names written (OSError when ``out`` cannot be written)."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "summary.json").write_text(json.dumps(summary(a), indent=2, default=_json_default))
+    (out / "summary.md").write_text(markdown(a))
+    written = ["summary.json", "summary.md"]
+    if plots:
+        from .plots import plot_estimates, plot_residuals  # matplotlib only when plotting
+        plot_estimates(a, out / "estimates.png")
+        plot_residuals(a, out / "residuals.png")
+        written += ["estimates.png", "residuals.png"]
+    return written
+
+
+def _json_default(v):
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    raise TypeError(type(v))
 
 
 def estimate_series(tr: Traces, filt: str, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -22,17 +22,15 @@ A suite is a YAML mapping (docs/evaluation.md has the full format)::
       isolation_accuracy: 0.9
       false_alarms_per_hour: 0.0
 
-Runs are independent: :func:`run_suite` spreads them over worker processes.
+Runs are independent: :func:`run_suite` spreads them over the engine's workers (Dask).
 """
 
 from __future__ import annotations
 
 import math
-import os
 import time
 from collections import defaultdict
 from collections.abc import Callable, Mapping
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -192,23 +190,29 @@ def run_one(spec: RunSpec, params_file: str | None = None) -> RunOutcome:
 
 def run_suite(specs: list[RunSpec], jobs: int | None = None,
               progress: Callable[[int, int, RunOutcome], None] | None = None,
-              params_file: str | None = None) -> list[RunOutcome]:
-    jobs = jobs or os.cpu_count() or 1
+              params_file: str | None = None, scheduler: str | None = None) -> list[RunOutcome]:
+    """Every run of ``specs``, in their order: one after the other in this process for ``jobs``
+    1 (and no ``scheduler``), else as tasks on the engine (:class:`fdi_fusion.engine.Engine`: a
+    local cluster of ``jobs`` workers, default one per core, or the running cluster at
+    ``scheduler``). ``progress(done, total, outcome)`` as each run ends. EngineError when the
+    engine cannot start."""
     out: list[RunOutcome] = []
-    if jobs == 1:
+    if jobs == 1 and scheduler is None:
         for s in specs:
             out.append(run_one(s, params_file))
             if progress:
                 progress(len(out), len(specs), out[-1])
         return out
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = [pool.submit(run_one, s, params_file) for s in specs]
-        for fut in as_completed(futures):
-            out.append(fut.result())
-            if progress:
-                progress(len(out), len(specs), out[-1])
-    order = {s.label: k for k, s in enumerate(specs)}
-    return sorted(out, key=lambda o: order[o.spec.label])
+    from .engine import Engine
+    done = [0]
+
+    def on_done(_k: int, o: RunOutcome) -> None:
+        done[0] += 1
+        if progress:
+            progress(done[0], len(specs), o)
+
+    with Engine(scheduler, jobs) as engine:
+        return engine.map(run_one, specs, [s.label for s in specs], on_done, params_file=params_file)
 
 
 def _median(v: list[float]) -> float:

@@ -13,9 +13,10 @@ import argparse
 import sys
 import time
 
+from tqdm import tqdm
+
 from ..bag_io import JOINT_STATE, BagError, BagWriter, FrameSerializer, qos
 from ..channels import MEASUREMENT_CHANNELS, TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
-from ..progress import Progress
 from ..scenario import ScenarioError, load
 from ..simulator import SimulationError, Simulator
 
@@ -25,7 +26,9 @@ def run(scenario_path: str, out: str, storage: str = "mcap", ground_truth_rate: 
     sc = load(scenario_path)
     sim = Simulator(sc)
     every = max(1, int(round(sc.rate / ground_truth_rate))) if ground_truth_rate > 0 else 0
-    bar = Progress(sc.samples, f"simulate {sc.name}", enabled=progress)
+    # a bar on a terminal (progress None), always (True) or never (False)
+    bar = tqdm(total=sc.samples, desc=f"simulate {sc.name}", unit=" samples", leave=False,
+               disable=None if progress is None else not progress)
     with BagWriter(out, storage) as bag:
         bag.add_topic(TOPIC_MEASUREMENTS, JOINT_STATE, qos(depth=50))
         if every:
@@ -38,8 +41,8 @@ def run(scenario_path: str, out: str, storage: str = "mcap", ground_truth_rate: 
             if every and k % every == 0:
                 gn, gv = sim.ground_truth()
                 bag.write_frame(TOPIC_GROUND_TRUTH, stamp, gn, gv)
-            if k % 200 == 0:
-                bar.update(k)
+            if k % 200 == 199:
+                bar.update(200)
         bar.close()
         return dict(bag.counts)
 

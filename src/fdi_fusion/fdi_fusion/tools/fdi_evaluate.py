@@ -1,11 +1,14 @@
 """fdi_evaluate: run an evaluation suite (scenario matrix) offline on every core and print the
 DAMADICS-style indices per fault kind.
 
-    fdi_evaluate <suite.yaml> [--jobs N] [--out DIR] [--tables] [--params-file FILE]
+    fdi_evaluate <suite.yaml> [--jobs N | --scheduler ADDRESS] [--out DIR] [--tables] [--params-file FILE]
 
 Each run simulates its scenario and passes it through the same cores as the four-node graph
 (fdi_fusion.pipeline), with the nodes' settings (their package configs and FILE, a ROS 2 parameter
-file); decisions are scored against the scenario's faults (fdi_fusion.scoring).
+file); decisions are scored against the scenario's faults (fdi_fusion.scoring). Runs are tasks on
+Dask distributed (fdi_fusion.engine): a local cluster of N worker processes (default: one per
+core; --jobs 1 runs them one after the other in this process) or, with --scheduler, a running
+cluster (tcp://host:8786); the results are the same either way.
 Prints and writes (DIR, default bags/evaluation_<suite name>): results.json (every run), and
 indices.md: per fault kind the detection rate, isolation accuracy (component), class accuracy,
 isolation delay (median, worst), magnitude error (median), abrupt/incipient class accuracy; false
@@ -30,6 +33,7 @@ from pathlib import Path
 
 import yaml
 
+from ..engine import EngineError
 from ..settings import graph_settings
 from ..suite import SuiteError, check_thresholds, expand, indices, run_suite
 
@@ -40,10 +44,10 @@ def _f(v: float, pct: bool = False, digits: int = 3) -> str:
     return f"{100 * v:.0f} %" if pct else f"{v:.{digits}f}"
 
 
-def render(name: str, ix: dict, wall: float, jobs: int, tables: str = "") -> str:
+def render(name: str, ix: dict, wall: float, where: str, tables: str = "") -> str:
     lines = [f"# Evaluation suite `{name}`", "",
              f"{ix['overall']['runs']} fault runs and {ix['healthy_hours'] * 3600:.0f} s of healthy runs "
-             f"in {wall:.0f} s on {jobs} worker(s).", "",
+             f"in {wall:.0f} s on {where}.", "",
              "| fault kind | runs | detected | isolated (component) | class right | delay median (s) | "
              "delay worst (s) | magnitude error (median) | abrupt class | incipient class |",
              "|---|---|---|---|---|---|---|---|---|---|"]
@@ -79,7 +83,10 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="fdi_evaluate", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("suite")
-    ap.add_argument("--jobs", type=int, default=None, help="worker processes (default: every core)")
+    ap.add_argument("--jobs", type=int, default=None,
+                    help="worker processes of the local cluster (default: every core; 1: in this process)")
+    ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="a running Dask scheduler (tcp://host:8786) instead of a local cluster")
     ap.add_argument("--out", default=None)
     ap.add_argument("--tables", action="store_true", help="also regenerate the paper's Tables 1 and 2")
     ap.add_argument("--params-file", default=None, metavar="FILE",
@@ -100,8 +107,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"fdi_evaluate: error: {a.suite}: {e}", file=sys.stderr)
         return 2
     name = str(suite.get("name", Path(a.suite).stem))
+    if a.jobs is not None and a.jobs < 1:
+        print(f"fdi_evaluate: error: --jobs must be >= 1, got {a.jobs}", file=sys.stderr)
+        return 2
     jobs = a.jobs or os.cpu_count() or 1
-    print(f"fdi_evaluate: suite {name}: {len(specs)} runs on {jobs} worker(s)", flush=True)
+    where = (f"the cluster at {a.scheduler}" if a.scheduler else
+             "1 worker (this process)" if jobs == 1 else f"a local cluster of {jobs} workers")
+    print(f"fdi_evaluate: suite {name}: {len(specs)} runs on {where}", flush=True)
     t0 = time.perf_counter()
 
     def progress(done: int, total: int, o) -> None:
@@ -110,7 +122,11 @@ def main(argv: list[str] | None = None) -> int:
         false = f"; false: {', '.join(e['component'] for e in o.false_decisions)}" if o.false_decisions else ""
         print(f"  [{done:3d}/{total}] {o.spec.label}: {verdicts or 'healthy'}{false} ({o.wall_s:.0f} s)", flush=True)
 
-    outcomes = run_suite(specs, jobs, progress, a.params_file)
+    try:
+        outcomes = run_suite(specs, jobs, progress, a.params_file, a.scheduler)
+    except EngineError as e:
+        print(f"fdi_evaluate: error: {e}", file=sys.stderr)
+        return 2
     wall = time.perf_counter() - t0
     ix = indices(outcomes)
     tables = ""
@@ -120,7 +136,7 @@ def main(argv: list[str] | None = None) -> int:
         with contextlib.redirect_stdout(buf):
             parity_report.cmd_tables(argparse.Namespace(seed=21))
         tables = buf.getvalue()
-    text = render(name, ix, wall, jobs, tables)
+    text = render(name, ix, wall, where, tables)
     print(text)
     out = Path(a.out) if a.out else Path("bags") / f"evaluation_{name}"
     out.mkdir(parents=True, exist_ok=True)
