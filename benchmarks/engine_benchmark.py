@@ -16,6 +16,8 @@ a ratio >= 1.8 on 2 cores.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import shutil
 import tempfile
 import time
@@ -61,8 +63,9 @@ def main() -> None:
             for b in fleet.glob("*_analysis"):
                 shutil.rmtree(b)
             t0 = time.perf_counter()
-            rc = fdi_analyze.main([str(fleet), "--workers", str(workers), "--no-plots", "--quiet",
-                                   "--out", str(tmp / f"report{workers}")])
+            with contextlib.redirect_stdout(io.StringIO()):  # the tool's lines per bag
+                rc = fdi_analyze.main([str(fleet), "--workers", str(workers), "--no-plots", "--quiet",
+                                       "--out", str(tmp / f"report{workers}")])
             fleet_wall[workers] = time.perf_counter() - t0
             assert rc == 0, f"fdi_analyze returned {rc}"
         specs = expand(yaml.safe_load(Path(a.suite).read_text()))

@@ -191,6 +191,7 @@ def _plot(d: dict[str, Any], path: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
     rows = [(c, k, e) for c, classes in sorted(d["components"].items()) for k, e in sorted(classes.items())]
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, max(3.0, 0.4 * len(rows) + 1.5)), sharey=True)
     labels = [f"{c}: {k}" for c, k, _ in rows]
@@ -198,6 +199,7 @@ def _plot(d: dict[str, Any], path: Path) -> None:
     ax1.barh(y, [e["count"] for _, _, e in rows], color="tab:red")
     ax1.set_yticks(y, labels, fontsize=8)
     ax1.set_xlabel("bags with the decision")
+    ax1.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
     ax1.invert_yaxis()
     for k, (_, _, e) in enumerate(rows):
         ax2.scatter(e["isolated_at_s"], [k] * len(e["isolated_at_s"]), s=12, color="tab:blue")
