@@ -24,6 +24,17 @@ if [ -f "$_fdi_ws/install/setup.bash" ]; then
   source "$_fdi_ws/install/setup.bash"
 fi
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
+# One OpenBLAS kernel family for numpy's copy of OpenBLAS and scipy's (whose LAPACK the numba
+# kernels call). Symptom: in a clean environment (env -i) the EKF's kernel = reference test
+# failed for its two diverging fault cases (coil break, current sensor: 2960897.8 against
+# 2960888.6), while it passed in this machine's usual shell, which sets OPENBLAS_CORETYPE=Haswell.
+# Cause: each DYNAMIC_ARCH build picks its kernels from the CPU by itself, the two builds need
+# not pick the same, and a different summation order grows to O(1) in a diverging filter
+# (docs/kernels.md). Safe: Haswell's kernels need AVX2 only (set only when the CPU has it), a
+# value given by the user is kept, and the nodes and the references then compute alike.
+if [ -z "${OPENBLAS_CORETYPE:-}" ] && grep -qw avx2 /proc/cpuinfo 2>/dev/null; then
+  export OPENBLAS_CORETYPE=Haswell
+fi
 export FDI_WS="$_fdi_ws"
 # numba's on-disk cache of the compiled kernels (warmed by setup.sh): one place for every tree
 export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$_fdi_ws/.numba_cache}"
