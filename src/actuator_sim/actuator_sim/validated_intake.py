@@ -60,16 +60,17 @@ MARGIN = 0.1  # of each range's span beyond the sensor or driver limit: noise an
 REASONS = ("malformed", "duplicate_names", "non_finite", "out_of_range", "reordered", "stamp_jump")
 
 
+def widened(low: float, high: float) -> tuple[float, float]:
+    """``[low, high]`` with :data:`MARGIN` of its span beyond each end (noise and calibration)."""
+    m = MARGIN * (high - low)
+    return low - m, high + m
+
+
 def measurement_ranges(sensors: SensorSpec | None = None,
                        gains: ElectronicsGains | None = None) -> dict[str, tuple[float, float]]:
     """The plausible range (SI) of every channel of the topic contract: what a sensor or the
     coil driver of this actuator can report at all, with :data:`MARGIN` of the span beyond."""
     s, g = sensors or SensorSpec(), gains or ElectronicsGains()
-
-    def widened(low: float, high: float) -> tuple[float, float]:
-        m = MARGIN * (high - low)
-        return low - m, high + m
-
     r0 = DDV.as_dict(DDV.default())["coil_resistance_1"]
     short = FAULT_KINDS["coil_short"].high  # the most shorted coil of the fault model: R_C x (1 - 0.95)
     # the steady current the driver's voltage limit sends through that coil, twice (a current

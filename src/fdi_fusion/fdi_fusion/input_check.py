@@ -30,7 +30,7 @@ import numpy as np
 
 from actuator_sim.channels import EKF_FILTERS, SPOOL_SENSORS
 from actuator_sim.parameters import CYLINDER, DDV, ParameterSet, SensorSpec
-from actuator_sim.validated_intake import MARGIN, ChannelCheck
+from actuator_sim.validated_intake import ChannelCheck, widened
 
 from .symptoms import CYLINDER_FILTERS, DDV_FILTER
 
@@ -44,15 +44,10 @@ WHERE = "fdi_fusion.input_check"
 Range = tuple[float, float]
 
 
-def _widened(low: float, high: float) -> Range:
-    m = MARGIN * (high - low)
-    return low - m, high + m
-
-
 def residual_range_of(sensors: SensorSpec | None = None) -> Callable[[str], Range]:
     """The range of a residual-frame channel by its name."""
     lvdt = (sensors or SensorSpec()).spool_sensor_limit
-    offset = _widened(-2.0 * lvdt, 2.0 * lvdt)
+    offset = widened(-2.0 * lvdt, 2.0 * lvdt)
     lanes = {f"spool_offset.{j}" for j in range(1, len(SPOOL_SENSORS) + 1)}
 
     def range_of(name: str) -> Range:
