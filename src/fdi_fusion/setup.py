@@ -23,5 +23,6 @@ setup(
                                       "decision_monitor = fdi_fusion.nodes.decision_monitor:main",
                                       "fusion_report = fdi_fusion.tools.fusion_report:main",
                                       "fdi_analyze = fdi_fusion.tools.fdi_analyze:main",
-                                      "fdi_evaluate = fdi_fusion.tools.fdi_evaluate:main"]},
+                                      "fdi_evaluate = fdi_fusion.tools.fdi_evaluate:main",
+                                      "fdi_false_alarms = fdi_fusion.tools.fdi_false_alarms:main"]},
 )

@@ -61,6 +61,13 @@ class Threshold:
     variance_limit: float
 
 
+def alarm_ratio(mean: np.ndarray, var: np.ndarray, mean_limit: np.ndarray, var_limit: np.ndarray) -> np.ndarray:
+    """``max(|mean| / mean_limit, variance / variance_limit)`` per residual: above 1 where a
+    residual alarms (the statistic of the false-alarm design, fdi_fusion.false_alarms)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.maximum(np.abs(mean) / mean_limit, var / var_limit)
+
+
 def tail_threshold(samples: np.ndarray, false_alarm_probability: float, tail_fraction: float = 0.01) -> float:
     """Level exceeded with probability ``false_alarm_probability`` per sample (peaks over threshold).
 

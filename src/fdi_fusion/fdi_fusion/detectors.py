@@ -53,6 +53,19 @@ class ParameterTest:
             return True
         return self.low is not None and self.low - value > z * sd
 
+    def margin(self, value: float, sd: float, support: float = 1.0) -> float:
+        """How far the test is from holding, in standard deviations of the estimate:
+        ``evaluate(...)`` is ``margin(...) > 0``; -inf when the estimate is no evidence (not
+        finite, or too little support). The statistic of the false-alarm design
+        (:mod:`fdi_fusion.false_alarms`)."""
+        if not (math.isfinite(value) and math.isfinite(sd)) or support < self.min_support:
+            return -math.inf
+        excess = max(-math.inf if self.high is None else value - self.high,
+                     -math.inf if self.low is None else self.low - value)  # beyond the band (value units)
+        if sd > 0:
+            return (excess - self._z * sd) / sd
+        return math.inf if excess > 0 else -math.inf  # an exact estimate: the band alone decides
+
 
 def cusum_limit(k: float, arl0: float) -> float:
     """Decision limit h of a one-sided CUSUM with reference k whose in-control average run length

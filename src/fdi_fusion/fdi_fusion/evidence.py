@@ -272,7 +272,7 @@ class Evidence:
         fast = sorted(recent)[len(recent) // 2] if len(recent) == recent.maxlen else nan
         update(fast_sym, tested and bool(fast > self.nis_fast_limit[filter_name]), t, fast)
 
-    def _overlap_mean(self, d: dict[str, float]) -> None:
+    def overlap_mean(self, d: dict[str, float]) -> None:
         """The mean overlap of the edges the data supports (the pilot profile excites the four
         edges unevenly: some stay unsupported for seconds)."""
         ov = np.array([d.get(f"overlap_{k}", np.nan) for k in range(1, 5)])
@@ -287,7 +287,7 @@ class Evidence:
             d["overlap_mean"], d["overlap_mean.sd"], d["overlap_mean.support"] = float(np.mean(ov)), np.inf, 0.0
 
     def _overlap_mean_fast(self, d: dict[str, float]) -> None:
-        """:meth:`_overlap_mean` without the array set-up: ``np.mean(x)`` is ``np.add.reduce(x)``
+        """`overlap_mean` without the array set-up: ``np.mean(x)`` is ``np.add.reduce(x)``
         divided by the count, so the sums stay numpy's (its pairwise order) and the results are
         the same floats."""
         ov = [d.get(k, math.nan) for k in _OVERLAP]
@@ -306,7 +306,7 @@ class Evidence:
                               tested: bool = True) -> None:
         d = dict(zip(names, (float(v) for v in values)))
         if filter_name in CYLINDER_FILTERS:
-            self._overlap_mean(d)
+            self.overlap_mean(d)
         self.estimates[filter_name] = d
         updates = tested and d.get("parameter_updates", 1.0) >= 0.5
         for s, test in self.tests[filter_name]:

@@ -32,8 +32,11 @@ import time
 from collections import defaultdict
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
 
 import numpy as np
+import yaml
 
 from actuator_sim.faults import FAULT_KINDS
 from actuator_sim.scenario import from_mapping
@@ -82,6 +85,17 @@ def _as_list(v, where: str) -> list:
     if v is None:
         raise SuiteError(f"{where}: required")
     return [v]
+
+
+def load(path: str) -> tuple[dict, list[RunSpec]]:
+    """A suite file and its runs, or :class:`SuiteError` with the reason (the file's name in it)."""
+    try:
+        suite = yaml.safe_load(Path(path).read_text())
+        return suite, expand(suite)
+    except FileNotFoundError:
+        raise SuiteError(f"{path}: no such suite file") from None
+    except (yaml.YAMLError, SuiteError) as e:
+        raise SuiteError(f"{path}: {e}") from None
 
 
 def expand(suite: Mapping) -> list[RunSpec]:
@@ -190,16 +204,19 @@ def run_one(spec: RunSpec, params_file: str | None = None) -> RunOutcome:
 
 def run_suite(specs: list[RunSpec], jobs: int | None = None,
               progress: Callable[[int, int, RunOutcome], None] | None = None,
-              params_file: str | None = None, scheduler: str | None = None) -> list[RunOutcome]:
+              params_file: str | None = None, scheduler: str | None = None,
+              task: Callable[..., Any] | None = None) -> list[RunOutcome]:
     """Every run of ``specs``, in their order: one after the other in this process for ``jobs``
     1 (and no ``scheduler``), else as tasks on the engine (:class:`fdi_fusion.engine.Engine`: a
     local cluster of ``jobs`` workers, default one per core, or the running cluster at
     ``scheduler``). ``progress(done, total, outcome)`` as each run ends. EngineError when the
-    engine cannot start."""
+    engine cannot start. ``task(spec, params_file)``: what each run does (default
+    :func:`run_one`; ``fdi_false_alarms`` measures the symptoms instead)."""
+    task = task or run_one
     out: list[RunOutcome] = []
     if jobs == 1 and scheduler is None:
         for s in specs:
-            out.append(run_one(s, params_file))
+            out.append(task(s, params_file))
             if progress:
                 progress(len(out), len(specs), out[-1])
         return out
@@ -212,7 +229,7 @@ def run_suite(specs: list[RunSpec], jobs: int | None = None,
             progress(done[0], len(specs), o)
 
     with Engine(scheduler, jobs) as engine:
-        return engine.map(run_one, specs, [s.label for s in specs], on_done, params_file=params_file)
+        return engine.map(task, specs, [s.label for s in specs], on_done, params_file=params_file)
 
 
 def _median(v: list[float]) -> float:

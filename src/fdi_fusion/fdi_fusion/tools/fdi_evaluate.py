@@ -31,11 +31,9 @@ import sys
 import time
 from pathlib import Path
 
-import yaml
-
 from ..engine import EngineError
 from ..settings import graph_settings
-from ..suite import SuiteError, check_thresholds, expand, indices, run_suite
+from ..suite import SuiteError, check_thresholds, indices, load, run_suite
 
 
 def _f(v: float, pct: bool = False, digits: int = 3) -> str:
@@ -98,13 +96,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"fdi_evaluate: error: {e}", file=sys.stderr)
         return 2
     try:
-        suite = yaml.safe_load(Path(a.suite).read_text())
-        specs = expand(suite)
-    except FileNotFoundError:
-        print(f"fdi_evaluate: error: {a.suite}: no such suite file", file=sys.stderr)
-        return 2
-    except (yaml.YAMLError, SuiteError) as e:
-        print(f"fdi_evaluate: error: {a.suite}: {e}", file=sys.stderr)
+        suite, specs = load(a.suite)
+    except SuiteError as e:
+        print(f"fdi_evaluate: error: {e}", file=sys.stderr)
         return 2
     name = str(suite.get("name", Path(a.suite).stem))
     if a.jobs is not None and a.jobs < 1:

@@ -1,0 +1,151 @@
+"""One healthy run through the offline pipeline, with every symptom's margin recorded: the data of
+the false-alarm design (:mod:`fdi_fusion.false_alarms`, the tool ``fdi_false_alarms``).
+
+The margins are taken where the cores make them (the parity generator's sample, the EKF bank's
+estimate frame), with the tests of the evidence itself (:meth:`ParameterTest.margin`,
+:func:`actuator_parity.evaluation.alarm_ratio`, the lane-offset band); the confirmations are
+counted from the evidence (a symptom that becomes active), so the counted figure is exactly
+what the decision core saw. The first ``settle`` seconds are left out: the filters' start-up,
+which the fusion does not test (its warm-ups, docs/fusion.md).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from actuator_parity.evaluation import alarm_ratio
+from actuator_sim.channels import MEASUREMENT_CHANNELS
+from actuator_sim.scenario import from_mapping
+from actuator_sim.simulator import Simulator
+
+from . import symptoms as sym
+from .false_alarms import Tail, confirmation_frames, confirmed_margin, fit_tail
+from .pipeline import Pipeline
+from .settings import GraphSettings
+from .symptoms import CYLINDER_FILTERS, PARITY_RESIDUALS, Symptom
+
+SETTLE = 10.0  # s left out at the start of a run: the filters' start-up and the fusion's warm-ups (3 s of excitation)
+# confirmation lengths tried, in frames: 1 kHz residual frames (1 ms .. 0.2 s), 50 Hz estimate frames (0.02 .. 4 s)
+PARITY_CANDIDATES = (1, 3, 6, 11, 21, 51, 101, 201)
+EKF_CANDIDATES = (1, 3, 6, 11, 26, 51, 101, 201)
+
+
+@dataclass
+class ProbeResult:
+    """Per symptom label: its frame rate, configured confirmation (frames), the counted false
+    confirmations and the tails of its confirmed margin per confirmation length."""
+
+    label: str
+    seconds: float
+    decisions: list[str]
+    rate: dict[str, float] = field(default_factory=dict)
+    confirm_frames: dict[str, int] = field(default_factory=dict)
+    confirmations: dict[str, int] = field(default_factory=dict)
+    active_seconds: dict[str, float] = field(default_factory=dict)  # time confirmed (after the settling)
+    tails: dict[str, dict[int, Tail]] = field(default_factory=dict)
+
+
+class _Margins:
+    """Preallocated margin columns of one stream (rows: frames, columns: symptoms)."""
+
+    def __init__(self, symptoms: list[Symptom], rows: int) -> None:
+        self.symptoms = symptoms
+        self.data = np.full((rows, len(symptoms)), -np.inf, dtype=np.float64)
+        self.n = 0
+
+    def add(self, row: np.ndarray) -> None:
+        if self.n < len(self.data):
+            self.data[self.n] = row
+            self.n += 1
+
+
+def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, settle: float = SETTLE) -> ProbeResult:
+    """Run ``scenario`` (healthy: a decision in it is false) and measure every symptom's margin."""
+    sc = from_mapping(scenario)
+    sim = Simulator(sc)
+    holder: dict[str, Pipeline] = {}
+    pipe_rate = sc.rate
+    parity_syms = [sym.residual(r) for r in PARITY_RESIDUALS] + [sym.lane_offset(j) for j in range(1, 5)]
+    parity = _Margins(parity_syms, sc.samples)
+
+    def on_residuals(t: float, s) -> None:
+        if t < settle:
+            return
+        g = holder["pipe"].gen
+        ev = holder["pipe"].core.evidence
+        idx = holder.setdefault("idx", [g.names.index(r) for r in PARITY_RESIDUALS])
+        ratio = alarm_ratio(s.mean[idx], s.var[idx], g.mean_limit[idx], g.var_limit[idx]) - 1.0
+        offsets = np.abs(s.spool_offset) / ev.options.spool_offset_min - 1.0
+        parity.add(np.concatenate([ratio, offsets]))
+
+    ekf: dict[str, _Margins] = {}
+    estimate_rate = 0.0
+
+    def on_estimates(t: float, name: str, d: dict[str, float]) -> None:
+        if t < settle:
+            return
+        ev = holder["pipe"].core.evidence
+        tests = ev.tests[name]
+        if name not in ekf:
+            ekf[name] = _Margins([s for s, _ in tests] + [sym.nis(name)],
+                                 int(sc.duration * estimate_rate) + 2)
+        if name in CYLINDER_FILTERS:
+            d = dict(d)
+            ev.overlap_mean(d)
+        get = d.get
+        row = [test.margin(get(test.parameter, math.nan), get(f"{test.parameter}.sd", math.nan),
+                           get(f"{test.parameter}.support", 1.0)) if get("parameter_updates", 1.0) >= 0.5 else -math.inf
+               for _, test in tests]
+        nis = get("nis_window_mean", math.nan)
+        row.append(nis / ev.nis_limit[name] - 1.0 if math.isfinite(nis) else -math.inf)
+        ekf[name].add(np.array(row))
+
+    pipe = Pipeline(graph=graph, on_estimates=on_estimates, on_residuals=on_residuals)
+    holder["pipe"] = pipe
+    estimate_rate = float(pipe.settings.ekf["publish_rate"])
+    ev = pipe.core.evidence
+    counted = {s: 0 for s in ev.symptoms}
+    held = {s: 0.0 for s in ev.symptoms}
+    version, active, since = ev.version, set(ev.active()), settle
+
+    def hold_until(t: float) -> None:
+        nonlocal since
+        if t > since:
+            for s in active:
+                held[s] += t - since
+            since = t
+
+    for k in range(sc.samples):
+        stamp = round(k * 1e9 / sc.rate)
+        pipe.feed(stamp, MEASUREMENT_CHANNELS, sim.step())
+        if ev.version != version:
+            version = ev.version
+            now = set(ev.active())
+            t = pipe.time_of(stamp)
+            hold_until(t)
+            if t >= settle:
+                for s in now - active:
+                    counted[s] += 1
+            active = now
+    pipe.finish()
+    hold_until(sc.duration)
+    o = ev.options
+    seconds = max(sc.duration - settle, 0.0)
+    result = ProbeResult(label, seconds, sorted(f"{c} {d.fault_class}" for c, d in pipe.core.decisions.items()))
+    streams = [(parity, pipe_rate, lambda s: o.parity_confirm, PARITY_CANDIDATES)]
+    streams += [(m, estimate_rate, lambda s, f=f: o.cylinder_confirm if f in CYLINDER_FILTERS and s.condition
+                 is not sym.Condition.NIS else o.ekf_confirm, EKF_CANDIDATES) for f, m in ekf.items()]
+    for m, rate, confirm_of, candidates in streams:
+        data = m.data[:m.n]
+        for j, s in enumerate(m.symptoms):
+            k0 = confirmation_frames(confirm_of(s), rate)
+            lab = s.label
+            result.rate[lab] = rate
+            result.confirm_frames[lab] = k0
+            result.confirmations[lab] = counted.get(s, 0)
+            result.active_seconds[lab] = held.get(s, 0.0)
+            result.tails[lab] = {k: fit_tail(confirmed_margin(data[:, j], k)) for k in sorted({*candidates, k0})}
+    return result

@@ -1,0 +1,169 @@
+"""The false-alarm design of the symptoms (issue 12, item 1): how often a confirmed symptom
+rises in healthy operation, counted and extrapolated to the hours a counted figure cannot reach.
+
+A symptom's raw test holds while its *margin* is above 0 (:meth:`ParameterTest.margin` of an
+EKF parameter, in sd of the estimate; :func:`actuator_parity.evaluation.alarm_ratio` - 1 of a
+parity residual, in units of its alarm limit; a lane offset over its band - 1), and the symptom
+is confirmed when the raw test held on every frame of its confirmation (``confirm`` s at the
+frame rate: ``round(confirm * rate) + 1`` frames, :class:`~fdi_fusion.detectors.Confirmation`).
+So the confirmed test holds exactly where the running minimum of the margin over those frames
+(:func:`confirmed_margin`) is above 0, and every false confirmation starts on a frame where it
+is: the probability ``p`` per frame that the confirmed margin is above 0 bounds the rate of false
+confirmations, ``rate <= p * frame_rate``, whatever the correlation of the statistic (an
+exponentially weighted mean keeps a crossing for many frames: the bound is then pessimistic by
+the mean length of an excursion).
+
+``p`` is counted where healthy data reach 0, and extrapolated where they do not: the confirmed
+margin's exceedances over its ``1 - tail_fraction`` quantile are fitted by an exponential law
+(generalized Pareto of shape 0, :class:`Tail`), the law ``tail_threshold`` of the parity
+calibration uses. An extrapolation over many decades assumes the tail stays exponential: the
+report prints the margin's largest healthy value beside it, and the counted confirmations, which
+an extrapolation must not contradict.
+
+A decision needs at least one confirmed symptom, so the sum of the symptoms' rates (the union
+bound, :func:`union_mtbfa_hours`) bounds the rate of false decisions from above: its inverse is
+a *design* mean time between false decisions, stated without counting hours of runs.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+HOUR = 3600.0
+TAIL_FRACTION = 0.01  # the exponential tail is fitted above the 99th percentile (as the parity calibration)
+
+
+def confirmation_frames(confirm: float, rate: float) -> int:
+    """Frames a :class:`~fdi_fusion.detectors.Confirmation` of ``confirm`` s needs at ``rate`` Hz:
+    the raw test on the first and on every frame until ``confirm`` later."""
+    if confirm < 0 or rate <= 0:
+        raise ValueError(f"confirmation needs confirm >= 0 and rate > 0, got {confirm} s at {rate} Hz")
+    return int(round(confirm * rate)) + 1
+
+
+def confirmed_margin(margin: np.ndarray, frames: int) -> np.ndarray:
+    """The running minimum of ``margin`` over the last ``frames`` frames (the first ``frames - 1``
+    frames, which no confirmation can cover, are left out): above 0 exactly where the raw test
+    held on each of them."""
+    x = np.asarray(margin, dtype=float)
+    if frames < 1:
+        raise ValueError(f"a confirmation covers at least 1 frame, got {frames}")
+    if frames == 1 or x.size < frames:
+        return x[frames - 1:].copy()
+    return np.lib.stride_tricks.sliding_window_view(x, frames).min(axis=1)
+
+
+def onsets(margin: np.ndarray) -> int:
+    """Upcrossings of 0 (a frame above 0 after one that is not, or the first frame above 0)."""
+    a = np.asarray(margin) > 0
+    return int(a[0]) + int(np.count_nonzero(a[1:] & ~a[:-1])) if a.size else 0
+
+
+@dataclass(frozen=True)
+class Tail:
+    """The upper tail of a margin: ``P(x > level) = fraction * exp(-(level - u) / beta)`` above
+    the quantile ``u`` (``fraction`` of the ``frames`` values lie above it); ``above_zero`` the
+    counted fraction of frames above 0 and ``largest`` the largest value."""
+
+    frames: int
+    u: float
+    beta: float
+    fraction: float
+    above_zero: float
+    largest: float
+
+    def probability(self) -> float:
+        """Per frame, of a margin above 0: counted where the tail's quantile is above 0 (the data
+        reach 0 often enough to count), else the exponential extrapolation."""
+        if self.frames == 0:
+            return 0.0
+        if self.u >= 0.0 or self.beta <= 0.0:
+            return self.above_zero
+        return self.fraction * math.exp(self.u / self.beta)  # exp(-(0 - u) / beta)
+
+
+def fit_tail(margin: np.ndarray, tail_fraction: float = TAIL_FRACTION) -> Tail:
+    """The exponential tail of the finite values of ``margin`` (-inf: no evidence, never above 0,
+    counts as a frame); fewer than ``1 / tail_fraction`` finite values are too few for a fit."""
+    x = np.asarray(margin, dtype=float)
+    n = x.size
+    fin = x[np.isfinite(x)]
+    above = float(np.count_nonzero(x > 0)) / n if n else 0.0
+    largest = float(np.max(x)) if n else -math.inf
+    if fin.size * tail_fraction < 1.0:
+        return Tail(n, math.inf if above > 0 else -math.inf, 0.0, 0.0, above, largest)
+    # the quantile of all frames: a frame without evidence is a frame below any level
+    q = 1.0 - tail_fraction * n / fin.size
+    u = float(np.quantile(fin, max(q, 0.0)))
+    excess = fin[fin > u] - u
+    beta = float(np.mean(excess)) if excess.size else 0.0
+    return Tail(n, u, beta, excess.size / n, above, largest)
+
+
+@dataclass
+class SymptomRate:
+    """One symptom's false confirmations over healthy runs: counted, and the per-frame bound ``p``
+    of each confirmation length tried (``frames`` -> pooled tails)."""
+
+    label: str
+    rate: float  # frames per second of its statistic
+    confirm_frames: int  # the configured confirmation
+    seconds: float = 0.0  # healthy time observed
+    confirmations: int = 0  # counted false confirmations (the evidence's own, at the configured confirmation)
+    active_seconds: float = 0.0  # healthy time the symptom was confirmed
+    tails: dict[int, list[Tail]] = field(default_factory=dict)
+
+    def add(self, seconds: float, confirmations: int, tails: dict[int, Tail], active_seconds: float = 0.0) -> None:
+        self.seconds += seconds
+        self.confirmations += confirmations
+        self.active_seconds += active_seconds
+        for k, t in tails.items():
+            self.tails.setdefault(k, []).append(t)
+
+    def probability(self, frames: int | None = None) -> float:
+        """Per frame, pooled over the runs (weighted by their frames)."""
+        ts = self.tails.get(self.confirm_frames if frames is None else frames, [])
+        n = sum(t.frames for t in ts)
+        return sum(t.frames * t.probability() for t in ts) / n if n else math.nan
+
+    def bound_per_hour(self, frames: int | None = None) -> float:
+        """Upper bound of false confirmations per hour."""
+        return self.probability(frames) * self.rate * HOUR
+
+    def active_share(self) -> float:
+        """Share of the healthy time the symptom was confirmed."""
+        return self.active_seconds / self.seconds if self.seconds > 0 else math.nan
+
+    def counted_per_hour(self) -> float:
+        return self.confirmations / (self.seconds / HOUR) if self.seconds > 0 else math.nan
+
+    def largest(self, frames: int | None = None) -> float:
+        ts = self.tails.get(self.confirm_frames if frames is None else frames, [])
+        return max((t.largest for t in ts), default=-math.inf)
+
+
+def mtbfa_hours(per_hour: float) -> float:
+    return math.inf if per_hour <= 0 else 1.0 / per_hour
+
+
+def union_mtbfa_hours(rates: Iterable[SymptomRate], frames: dict[str, int] | None = None) -> float:
+    """The design mean time between false decisions: the inverse of the summed bounds (a decision
+    needs a confirmed symptom). ``frames``: a confirmation length per label other than the
+    configured one."""
+    total = 0.0
+    for r in rates:
+        total += r.bound_per_hour((frames or {}).get(r.label))
+    return mtbfa_hours(total)
+
+
+def shortest_confirmation(rate: SymptomRate, per_hour: float, candidates: Sequence[int]) -> int | None:
+    """The fewest frames among ``candidates`` whose bound is at most ``per_hour`` (None: none is)."""
+    for k in sorted(candidates):
+        p = rate.bound_per_hour(k)
+        if math.isfinite(p) and p <= per_hour:
+            return k
+    return None

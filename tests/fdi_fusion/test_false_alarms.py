@@ -1,0 +1,120 @@
+"""The false-alarm design (fdi_fusion.false_alarms, false_alarm_probe, fdi_false_alarms): the
+confirmed margin is the evidence's confirmation, the tail extrapolation recovers known rates,
+the bound holds, and the probe counts what the evidence confirms."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.signal
+
+from fdi_fusion.detectors import Confirmation, ParameterTest
+from fdi_fusion.false_alarm_probe import probe
+from fdi_fusion.false_alarms import (
+    SymptomRate,
+    confirmation_frames,
+    confirmed_margin,
+    fit_tail,
+    onsets,
+    shortest_confirmation,
+    union_mtbfa_hours,
+)
+from fdi_fusion.tools import fdi_false_alarms
+
+
+def test_the_confirmed_margin_is_above_zero_exactly_where_a_confirmation_is_on():
+    """Random raw tests at 1024 Hz (times exact in binary), a 5-frame confirmation released at
+    once: its state equals (running minimum over the confirmation's frames > 0), frame by frame."""
+    rng = np.random.default_rng(3)
+    rate, confirm = 1024.0, 5 / 1024.0
+    n = confirmation_frames(confirm, rate)
+    assert n == 6
+    margin = rng.normal(0.8, 1.0, 20_000)
+    c = Confirmation(confirm, 0.0)
+    states = np.array([c.update(bool(m > 0), k / rate) for k, m in enumerate(margin)])
+    assert np.array_equal(states[n - 1:], confirmed_margin(margin, n) > 0)
+    rises = int(np.count_nonzero(states[n:] & ~states[n - 1:-1])) + int(states[n - 1])
+    assert onsets(confirmed_margin(margin, n)) == rises
+
+
+def test_the_exponential_tail_recovers_a_known_exceedance_probability():
+    """Exponential values: P(x > 12) = exp(-12) = 6.1e-6, extrapolated from the top 1 % of 1e6
+    values (the level lies 7 tail scales above the fitted quantile)."""
+    rng = np.random.default_rng(4)
+    x = rng.exponential(1.0, 1_000_000)
+    t = fit_tail(x - 12.0)
+    assert t.u < 0
+    assert t.probability() == pytest.approx(math.exp(-12.0), rel=0.15)
+
+
+def test_on_a_correlated_statistic_the_bound_holds_and_the_confirmation_lowers_it():
+    """An exponentially weighted mean of white noise (forgetting 0.99, as the parity statistics):
+    at a level it crosses some hundred times, the extrapolated bound on onsets is at least the
+    counted onsets and within a factor of the counted exceedances; six confirmation frames lower it."""
+    rng = np.random.default_rng(5)
+    lam, n = 0.99, 2_000_000
+    m = scipy.signal.lfilter([math.sqrt(1 - lam * lam)], [1.0, -lam], rng.normal(size=n))  # AR(1), unit variance
+    level = 3.5
+    margin = np.abs(m) - level
+    for frames in (1, 6):
+        c = confirmed_margin(margin, frames)
+        p = fit_tail(c).probability()
+        counted_exceedance = np.mean(c > 0)
+        assert onsets(c) / len(c) <= p * 1.5
+        assert counted_exceedance / 2 < p < counted_exceedance * 2
+    assert fit_tail(confirmed_margin(margin, 6)).probability() < fit_tail(margin).probability()
+
+
+def test_a_parameter_test_holds_exactly_where_its_margin_is_above_zero():
+    rng = np.random.default_rng(6)
+    tests = [ParameterTest("p", 1.0, 0.8, 1.2), ParameterTest("p", 1.0, None, 1.2), ParameterTest("p", 0.0, -0.1, None)]
+    for test in tests:
+        for v, sd, sup in zip(rng.normal(1.0, 0.4, 5000), np.abs(rng.normal(0, 0.05, 5000)), rng.uniform(0, 1, 5000)):
+            assert test.evaluate(v, sd, sup) == (test.margin(v, sd, sup) > 0)
+    assert tests[0].margin(math.nan, 0.1) == -math.inf and tests[0].margin(2.0, 0.0) == math.inf
+
+
+def test_the_union_bound_and_the_shortest_confirmation():
+    a = SymptomRate("a", 1000.0, 6)
+    b = SymptomRate("b", 50.0, 11)
+    a.add(3600.0, 0, {6: fit_tail(np.full(10_000, -1.0)), 11: fit_tail(np.full(10_000, -1.0))})
+    rng = np.random.default_rng(7)
+    x = rng.exponential(1.0, 100_000)
+    b.add(3600.0, 2, {11: fit_tail(x - 6.0), 26: fit_tail(x - 9.0)})
+    assert a.bound_per_hour() == 0.0  # never near its limit: no extrapolation from a constant
+    assert union_mtbfa_hours([a, b]) == pytest.approx(1.0 / b.bound_per_hour())
+    assert b.counted_per_hour() == pytest.approx(2.0)
+    assert shortest_confirmation(b, b.bound_per_hour(26) * 1.01, [11, 26]) == 26
+    assert shortest_confirmation(b, 1e-30, [11, 26]) is None
+
+
+def test_the_probe_counts_what_the_evidence_confirms():
+    """A healthy pilot run: every parity residual, lane offset, EKF parameter test and NIS test
+    has a row; a sensor bias on LVDT 1 at 8 s: the other lanes' set-of-models residuals confirm
+    (counted), lane 1's does not (its residual does not use yS_1), and the confirmed share is
+    some of the 4 s after the onset."""
+    healthy = probe({"duration": 8.0, "seed": 2, "profile": {"type": "pilot", "amplitude": 0.008}}, "h", settle=3.0)
+    assert healthy.decisions == []
+    labels = set(healthy.tails)
+    assert {"P.u", "P.lane1", "P.f_R", "P.offset1", "E.R1.low", "E.Sb4.hard", "E.cyl2.K_Li.high", "E.ddv.nis"} <= labels
+    assert len(labels) == 14 + 26 + 2 * 2 + 3  # parity 10 + 4 offsets; DDV 24 + 2; 2 per cylinder; one NIS per filter
+    assert healthy.seconds == pytest.approx(5.0)
+    fault = probe({"duration": 12.0, "seed": 2, "profile": {"type": "pilot", "amplitude": 0.008},
+                   "faults": [{"kind": "sensor_bias", "lane": 1, "magnitude": 0.5, "onset": 8.0}]}, "f", settle=3.0)
+    assert all(fault.confirmations[f"P.lane{j}"] >= 1 for j in (2, 3, 4))
+    assert fault.confirmations["P.lane1"] == 0
+    assert 0.5 < fault.active_seconds["P.lane2"] <= 4.0
+    assert fault.tails["P.lane2"][6].above_zero > 0.1
+
+
+def test_the_tool_writes_its_report_and_fails_a_target_it_does_not_meet(tmp_path):
+    suite = tmp_path / "s.yaml"
+    suite.write_text("name: tiny\nseeds: [1]\nprofiles:\n  pilot: {type: pilot, amplitude: 0.008}\n"
+                     "faults: []\nhealthy: {duration: 14.0}\n")
+    code = fdi_false_alarms.main([str(suite), "--jobs", "1", "--out", str(tmp_path / "out"), "--target-hours", "1e12"])
+    assert code == 1  # 1e12 h cannot be met by any profile's extrapolated bound
+    text = (tmp_path / "out" / "false_alarms.md").read_text()
+    assert "Profile `pilot`" in text and "| P.lane1 |" in text
+    assert fdi_false_alarms.main([str(tmp_path / "missing.yaml")]) == 2
