@@ -261,3 +261,17 @@ def test_malformed_frames_are_refused_with_a_value_error():
     with pytest.raises(ValueError, match="one vector"):
         gen.process(1_000_000, MEASUREMENT_CHANNELS, frames[1:3])
     assert gen.process(1_000_000, MEASUREMENT_CHANNELS, frames[1]) is None and gen.counters.accepted == 2
+
+
+@pytest.mark.parametrize("kind, lane, magnitude", [("healthy", 0, 0.0), ("coil_voltage", 1, 5.0),
+                                                   ("sensor_hard", 2, 10.0)])
+def test_compiled_equals_numpy_through_fast_transients(kind, lane, magnitude):
+    """5 mm ram steps every second (each a 28 V coil voltage jump and the spool at 0.2 m/s), a 5 V
+    coil voltage jump, an LVDT jumping to +10 V: both implementations hold the statistics on the
+    same samples (the transient counter is compared with the others) and agree on every output."""
+    sc = scenario(kind, lane, magnitude, seed=76, seconds=4.0)
+    sc["profile"] = {"type": "step", "amplitude": 0.005, "period": 1.0}
+    frames, _ = simulate_frames(sc)
+    gens = pair()
+    assert_same(feed(gens, frames), gens)
+    assert gens["compiled"].counters.transient > 100

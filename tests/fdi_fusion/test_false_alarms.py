@@ -35,6 +35,9 @@ def test_the_confirmed_margin_is_above_zero_exactly_where_a_confirmation_is_on()
     c = Confirmation(confirm, 0.0)
     states = np.array([c.update(bool(m > 0), k / rate) for k, m in enumerate(margin)])
     assert np.array_equal(states[n - 1:], confirmed_margin(margin, n) > 0)
+    for k in (1, 2, 6, 51):  # the running minimum, against the plain one
+        plain = np.lib.stride_tricks.sliding_window_view(margin, k).min(axis=1)
+        assert np.array_equal(confirmed_margin(margin, k), plain)
     rises = int(np.count_nonzero(states[n:] & ~states[n - 1:-1])) + int(states[n - 1])
     assert onsets(confirmed_margin(margin, n)) == rises
 

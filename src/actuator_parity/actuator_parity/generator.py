@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from actuator_sim import ddv
 from actuator_sim.channels import COIL_CURRENTS, COIL_VOLTAGES, SPOOL_SENSORS
 from actuator_sim.parameters import COILS, DDV
 
@@ -45,6 +46,7 @@ class Counters:
     redesigns: int = 0
     saturated: int = 0
     invalid_statistics: int = 0  # restarts of the statistics found not finite (guard_statistics)
+    transient: int = 0  # samples the statistics held through (a fast transient, GeneratorOptions.transient_hold)
 
 
 # accepted samples between two checks that the recursive statistics are finite: a cost of some
@@ -120,6 +122,18 @@ class GeneratorOptions:
     sample_time: float = 1.0e-3
     gap_factor: float = 1.5  # a stamp step above gap_factor*Ts is a gap
     saturation: float = 9.95  # V: LVDT signals beyond are counted as saturated
+    # The linear parity relations hold for the slow dynamics the design linearizes; a fast transient
+    # (actuator_sim.ddv's rule, the one the simulator and the DDV filter refine: a coil voltage
+    # jump above ddv.FAST_VOLTAGE_JUMP, the spool faster than ddv.FAST_SPOOL_SPEED, here from the
+    # LVDTs' median) is outside it: under 5 mm ram steps its residuals reached 600 alarm limits
+    # and kept every parity symptom confirmed through healthy step runs (fdi_false_alarms). The
+    # statistics and the fault levels hold through such a sample and the ``transient_hold``
+    # windows after it (its samples are in the windows that follow; the electrical and 170 Hz
+    # spool modes ring for some ms): one window left the statistics at up to 1.08 limits under
+    # 3 mm steps every 0.5 s, two windows at 0.85 (docs/parity.md). 0: never held.
+    transient_hold: float = 2.0  # windows
+    transient_voltage_jump: float = ddv.FAST_VOLTAGE_JUMP  # V between two samples
+    transient_spool_speed: float = ddv.FAST_SPOOL_SPEED  # m/s, of the LVDTs' median over their scale factor
     # "compiled": the numba kernels (actuator_parity.kernels); "numpy": the reference implementation
     implementation: str = "compiled"
 
@@ -127,8 +141,9 @@ class GeneratorOptions:
         _check_implementation(self.implementation)
 
 
-# the coil resistances R_C1..R_C4 in a DDV parameter vector (Design.parameters)
+# the coil resistances R_C1..R_C4 and the LVDT scale factors in a DDV parameter vector (Design.parameters)
 COIL_RESISTANCES = slice(DDV.idx("coil_resistance_1"), DDV.idx("coil_resistance_1") + COILS)
+SENSOR_SCALES = slice(DDV.idx("sensor_scale_1"), DDV.idx("sensor_scale_1") + COILS)
 
 
 def channel_indices(names: Sequence[str]) -> np.ndarray:
@@ -191,6 +206,7 @@ class ResidualGenerator:
         self._fit_line[0] = 1.0
         self._level_num = lay.view(self._state, "level_num")
         self._level_den = lay.view(self._state, "level_den")
+        self._transient = lay.view(self._state, "transient")  # kernels.TR_* (shared by both paths)
 
     # -- design and thresholds ------------------------------------------------------------
     def _install(self, d: Design) -> None:
@@ -241,6 +257,10 @@ class ResidualGenerator:
         par[kernels.P_NODE0] = self._node0
         par[kernels.P_NODE_STEP] = self._node_step
         par[kernels.P_FRICTION_VELOCITY] = self._vf
+        par[kernels.P_TRANSIENT_VOLTAGE] = o.transient_voltage_jump
+        scale = float(np.mean(np.abs(d.parameters[SENSOR_SCALES])))  # V/m of the design's LVDTs
+        par[kernels.P_TRANSIENT_SPOOL] = o.transient_spool_speed * scale * o.sample_time  # V per sample
+        par[kernels.P_TRANSIENT_HOLD] = float(round(o.transient_hold * self.window))
 
     def set_thresholds(self, thresholds: dict[str, Threshold]) -> None:
         """Alarm limits by residual name (``family.residual``); residuals without one never alarm."""
@@ -296,6 +316,7 @@ class ResidualGenerator:
         self.stats.reset()
         self._filled = 0
         self._index[kernels.FILLED] = 0
+        self._transient[:] = 0.0
         self._last_stamp = None
         self._level_num[:] = 0.0
         self._level_den[:] = 0.0
@@ -346,6 +367,8 @@ class ResidualGenerator:
         c.accepted += 1
         if status & SATURATED:
             c.saturated += 1
+        if status & kernels.TRANSIENT:
+            c.transient += 1
         if c.accepted % STATISTICS_CHECK_EVERY == 0 and not self.guard_statistics():
             return None
         if not status & READY:
@@ -364,6 +387,7 @@ class ResidualGenerator:
         if not np.all(np.isfinite(raw)):
             self.counters.rejected_nonfinite += 1
             self._filled = 0  # a missing sample: the window restarts
+            self._transient[kernels.TR_PRIMED] = 0.0
             return None
         if self._last_stamp is not None:
             dt = stamp_ns - self._last_stamp
@@ -373,10 +397,14 @@ class ResidualGenerator:
             if dt > self.options.gap_factor * self.options.sample_time * 1e9:
                 self.counters.gaps += 1
                 self._filled = 0
+                self._transient[kernels.TR_PRIMED] = 0.0
         self._last_stamp = stamp_ns
         self.counters.accepted += 1
         if np.any(np.abs(raw[8:12]) > self.options.saturation):
             self.counters.saturated += 1
+        held = self._in_transient(raw)
+        if held:
+            self.counters.transient += 1
         if self.counters.accepted % STATISTICS_CHECK_EVERY == 0 and not self.guard_statistics():
             return None
         w = self.window
@@ -393,10 +421,30 @@ class ResidualGenerator:
         r[self._lin_pos] = lin[:self._n_lin]
         if self._nl is not None:
             r[self._nl_pos] = self._nonlinear(float(lin[-1]), z)
-        self.stats.update(r)
+        if not held:  # a transient's residuals are not the model's: the statistics hold through it
+            self.stats.update(r)
         return Sample(stamp_ns, r, self.stats.mean.copy(), self.stats.var.copy(),
                       np.abs(self.stats.mean) > self.mean_limit, self.stats.var > self.var_limit,
-                      self._levels(r, lin[self._n_lin:self._n_lin + 2]), *self._spool_lanes(raw[8:12]))
+                      self._levels(r, lin[self._n_lin:self._n_lin + 2], not held), *self._spool_lanes(raw[8:12]))
+
+    def _in_transient(self, raw: np.ndarray) -> bool:
+        """The reference of :func:`kernels.transient`: this sample or one of the hold before it
+        was fast (a coil voltage jump, the LVDTs' median moving fast)."""
+        tr, par = self._transient, self._param
+        a, b, c, d = (float(x) for x in raw[8:12])
+        med = (a + b + c + d - max(max(a, b), max(c, d)) - min(min(a, b), min(c, d))) * 0.5
+        fast = bool(tr[kernels.TR_PRIMED] != 0.0 and (
+            np.any(np.abs(raw[:COILS] - tr[:COILS]) > par[kernels.P_TRANSIENT_VOLTAGE])
+            or abs(med - tr[kernels.TR_MEDIAN]) > par[kernels.P_TRANSIENT_SPOOL]))
+        tr[:COILS] = raw[:COILS]
+        tr[kernels.TR_MEDIAN] = med
+        tr[kernels.TR_PRIMED] = 1.0
+        if fast:
+            tr[kernels.TR_LEFT] = par[kernels.P_TRANSIENT_HOLD]
+        if tr[kernels.TR_LEFT] > 0.0:
+            tr[kernels.TR_LEFT] -= 1.0
+            return True
+        return False
 
     def _spool_lanes(self, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Hardware redundancy of the four LVDTs: per lane ``yS_j - median(other lanes)`` filtered
@@ -443,16 +491,18 @@ class ResidualGenerator:
         a = q - k
         return (1.0 - a) * (self._nl[k] @ z) + a * (self._nl[k + 1] @ z)
 
-    def _levels(self, r: np.ndarray, sens: np.ndarray) -> np.ndarray:
+    def _levels(self, r: np.ndarray, sens: np.ndarray, update: bool = True) -> np.ndarray:
         """Secondary fault levels: the additive faults' from the filtered mean over the residual's
         gain; R and d (parametric: their effect is modulated by the current and the spool speed)
-        by a recursive least-squares regression of the residual on its online sensitivity."""
+        by a recursive least-squares regression of the residual on its online sensitivity
+        (``update`` False, a transient: the regression holds)."""
         if self._sec_pos.size == 0:
             return np.zeros(0)
-        rs = r[self._sec_pos[:2]]
-        lam = self.options.level_forgetting
-        self._level_num[:2] = lam * self._level_num[:2] + rs * sens
-        self._level_den[:2] = lam * self._level_den[:2] + sens * sens
+        if update:
+            rs = r[self._sec_pos[:2]]
+            lam = self.options.level_forgetting
+            self._level_num[:2] = lam * self._level_num[:2] + rs * sens
+            self._level_den[:2] = lam * self._level_den[:2] + sens * sens
         level = np.empty(len(SECONDARY))
         level[:2] = self._level_num[:2] / np.maximum(self._level_den[:2], 1e-300)
         level[2:] = self.stats.mean[self._sec_pos[2:]] / self.design.level_gain[2:]

@@ -40,14 +40,15 @@ N_NONLINEAR = len(PRIMARY)  # rows per node of the nonlinear table: the primary 
 STAMP_OK, STAMP_GAP, STAMP_BACK = 0, 1, 2
 # status returned by process_sample: negative when the sample is refused, else flags
 NONFINITE, DROPPED, SHORT_FRAME = -1, -2, -3
-READY, SATURATED = 1, 2
+READY, SATURATED, TRANSIENT = 1, 2, 4
 
 # -- index header: ring state, sizes, then the bounds of every segment ------------------------
 POS, FILLED = 0, 1  # ring state of the window buffer (the only state in ``index``)
 WINDOW, N_RES, N_LIN, N_LIN_ROWS, N_NODES, N_LEVELS = 2, 3, 4, 5, 6, 7
 INDEX_SEGMENTS = ("cols", "lin_pos", "nl_pos", "sec_pos")
 PARAM_SEGMENTS = ("r_target", "r_design", "r_step", "gain", "mean_limit", "var_limit", "level_gain")
-STATE_SEGMENTS = ("buf", "r_delta", "mean", "var", "level_num", "level_den", "offset", "fit_sums", "fit_line")
+STATE_SEGMENTS = ("buf", "r_delta", "mean", "var", "level_num", "level_den", "offset", "fit_sums", "fit_line",
+                  "transient")
 _IX = 8
 _PX = _IX + len(INDEX_SEGMENTS) + 1
 _SX = _PX + len(PARAM_SEGMENTS) + 1
@@ -56,11 +57,14 @@ IX_COLS, IX_LIN_POS, IX_NL_POS, IX_SEC_POS = (_IX + k for k in range(len(INDEX_S
 PX_R_TARGET, PX_R_DESIGN, PX_R_STEP, PX_GAIN, PX_MEAN_LIMIT, PX_VAR_LIMIT, PX_LEVEL_GAIN = (
     _PX + k for k in range(len(PARAM_SEGMENTS)))
 (SX_BUF, SX_R_DELTA, SX_MEAN, SX_VAR, SX_LEVEL_NUM, SX_LEVEL_DEN, SX_OFFSET, SX_FIT_SUMS,
- SX_FIT_LINE) = (_SX + k for k in range(len(STATE_SEGMENTS)))
+ SX_FIT_LINE, SX_TRANSIENT) = (_SX + k for k in range(len(STATE_SEGMENTS)))
+# the transient state: the previous sample's coil voltages and LVDT median, samples left to hold,
+# and whether there is a previous sample (0 after a start, a gap or a missing sample)
+TR_MEDIAN, TR_LEFT, TR_PRIMED = COILS, COILS + 1, COILS + 2
 # scalar parameters at the head of ``param``
 (P_CORRECT, P_OFFSET_FORGETTING, P_FIT_FORGETTING, P_FIT_RESTART, P_LEVEL_FORGETTING, P_SATURATION,
- P_NODE0, P_NODE_STEP, P_FRICTION_VELOCITY) = range(9)
-P_SCALARS = 9
+ P_NODE0, P_NODE_STEP, P_FRICTION_VELOCITY, P_TRANSIENT_VOLTAGE, P_TRANSIENT_SPOOL, P_TRANSIENT_HOLD) = range(12)
+P_SCALARS = 12
 
 # numpy's floating-point semantics (x/0 is inf or nan, as in the reference, not ZeroDivisionError)
 _njit = numba.njit(cache=True, error_model="numpy")
@@ -86,6 +90,7 @@ class Layout:
             "level_gain": n_levels,
             "buf": 2 * window * N_RAW, "r_delta": COILS, "mean": n, "var": n, "level_num": len(SECONDARY),
             "level_den": len(SECONDARY), "offset": COILS, "fit_sums": N_FIT * COILS, "fit_line": 2 * COILS,
+            "transient": COILS + 3,
         }
         self.slices: dict[str, slice] = {}
         for start, names in ((HEADER, INDEX_SEGMENTS), (P_SCALARS, PARAM_SEGMENTS), (0, STATE_SEGMENTS)):
@@ -211,15 +216,50 @@ def alarm_flags(mean: np.ndarray, var: np.ndarray, mean_limit: np.ndarray, var_l
 
 
 @_njit
+def median4(a: float, b: float, c: float, d: float) -> float:
+    """The median of four values: the mean of the middle two (the sum less the extremes, halved)."""
+    return (a + b + c + d - max(max(a, b), max(c, d)) - min(min(a, b), min(c, d))) * 0.5
+
+
+@_njit
+def transient(raw: np.ndarray, tr: np.ndarray, voltage_jump: float, spool_step: float, hold: float) -> bool:
+    """Whether this sample's residuals lie outside the linear model's validity domain: a fast
+    transient (actuator_sim.ddv's rule, as the simulator's and the DDV filter's) in this sample
+    or in the ``hold - 1`` before it. Fast: a coil voltage that jumped by more than
+    ``voltage_jump`` (V) since the last sample, or the LVDTs' median (robust to one faulty lane)
+    moved by more than ``spool_step`` (V per sample). ``tr``: the transient state (TR_*)."""
+    med = median4(raw[2 * COILS], raw[2 * COILS + 1], raw[2 * COILS + 2], raw[2 * COILS + 3])
+    fast = False
+    if tr[TR_PRIMED] != 0.0:
+        for j in range(COILS):
+            if abs(raw[j] - tr[j]) > voltage_jump:
+                fast = True
+        if abs(med - tr[TR_MEDIAN]) > spool_step:
+            fast = True
+    for j in range(COILS):
+        tr[j] = raw[j]
+    tr[TR_MEDIAN] = med
+    tr[TR_PRIMED] = 1.0
+    if fast:
+        tr[TR_LEFT] = hold
+    if tr[TR_LEFT] > 0.0:
+        tr[TR_LEFT] -= 1.0
+        return True
+    return False
+
+
+@_njit
 def secondary_levels(r: np.ndarray, sens: np.ndarray, sec_pos: np.ndarray, mean: np.ndarray,
                      level_gain: np.ndarray, forgetting: float, num: np.ndarray, den: np.ndarray,
-                     level: np.ndarray) -> None:
+                     level: np.ndarray, update: bool) -> None:
     """Secondary fault levels (Fig. 5): f_R and f_d by recursive least squares of the residual on
-    its online sensitivity ``sens``, the additive faults' from the filtered mean over the gain."""
+    its online sensitivity ``sens``, the additive faults' from the filtered mean over the gain.
+    ``update`` False (a transient): the regression holds, the levels are read from it."""
     for k in range(2):
-        rs = r[sec_pos[k]]
-        num[k] = forgetting * num[k] + rs * sens[k]
-        den[k] = forgetting * den[k] + sens[k] * sens[k]
+        if update:
+            rs = r[sec_pos[k]]
+            num[k] = forgetting * num[k] + rs * sens[k]
+            den[k] = forgetting * den[k] + sens[k] * sens[k]
         level[k] = num[k] / max(den[k], 1e-300)
     for k in range(2, level.size):
         level[k] = mean[sec_pos[k]] / level_gain[k]
@@ -292,17 +332,22 @@ def process_sample(values: np.ndarray, stamp_check: int, columns: np.ndarray, in
     if param[P_CORRECT] != 0.0:
         correct_voltages(raw, _seg(param, index, PX_R_TARGET), _seg(param, index, PX_R_DESIGN),
                          _seg(param, index, PX_R_STEP), _seg(state, index, SX_R_DELTA))
+    tr = _seg(state, index, SX_TRANSIENT)
     if not all_finite(raw):
         index[FILLED] = 0  # a missing sample: the window restarts
+        tr[TR_PRIMED] = 0.0
         return NONFINITE
     if stamp_check == STAMP_BACK:
         return DROPPED
     if stamp_check == STAMP_GAP:
         index[FILLED] = 0
+        tr[TR_PRIMED] = 0.0
     status = 0
     for j in range(2 * COILS, 3 * COILS):
         if abs(raw[j]) > param[P_SATURATION]:
             status = SATURATED
+    if transient(raw, tr, param[P_TRANSIENT_VOLTAGE], param[P_TRANSIENT_SPOOL], param[P_TRANSIENT_HOLD]):
+        status |= TRANSIENT
     w = index[WINDOW]
     buf = _seg(state, index, SX_BUF).reshape((2 * w, N_RAW))
     if write_window(buf[:, :RAW_ONE], raw, index) < w:
@@ -324,7 +369,9 @@ def process_sample(values: np.ndarray, stamp_check: int, columns: np.ndarray, in
         for k in range(nl_pos.size):
             r[nl_pos[k]] = nl[k]
     mean, var = _seg(state, index, SX_MEAN), _seg(state, index, SX_VAR)
-    update_statistics(r, _seg(param, index, PX_GAIN), mean, var)
+    valid = (status & TRANSIENT) == 0
+    if valid:  # a transient's residuals are not the model's: the statistics hold through it
+        update_statistics(r, _seg(param, index, PX_GAIN), mean, var)
     frame[1:5 * n:5] = mean
     frame[2:5 * n:5] = var
     alarm_flags(mean, var, _seg(param, index, PX_MEAN_LIMIT), _seg(param, index, PX_VAR_LIMIT),
@@ -334,7 +381,8 @@ def process_sample(values: np.ndarray, stamp_check: int, columns: np.ndarray, in
     if n_levels > 0:
         secondary_levels(r, lin[n_lin:n_lin + 2], _seg(index, index, IX_SEC_POS), mean,
                          _seg(param, index, PX_LEVEL_GAIN), param[P_LEVEL_FORGETTING],
-                         _seg(state, index, SX_LEVEL_NUM), _seg(state, index, SX_LEVEL_DEN), frame[k:k + n_levels])
+                         _seg(state, index, SX_LEVEL_NUM), _seg(state, index, SX_LEVEL_DEN), frame[k:k + n_levels],
+                         valid)
         k += n_levels
     offset = _seg(state, index, SX_OFFSET)
     spool_lanes(raw[2 * COILS:3 * COILS], offset, _seg(state, index, SX_FIT_SUMS).reshape((N_FIT, COILS)),
@@ -361,6 +409,7 @@ def warm() -> None:
     param[P_CORRECT] = 1.0
     param[[P_OFFSET_FORGETTING, P_FIT_FORGETTING, P_LEVEL_FORGETTING]] = 0.99
     param[[P_FIT_RESTART, P_SATURATION, P_NODE_STEP, P_FRICTION_VELOCITY]] = 1.0
+    param[[P_TRANSIENT_VOLTAGE, P_TRANSIENT_SPOOL, P_TRANSIENT_HOLD]] = 2.0, 0.2, 10.0
     lay.view(param, "r_target")[:] = lay.view(param, "r_design")[:] = 10.0
     lay.view(param, "gain")[:] = 0.01
     lay.view(param, "mean_limit")[:] = lay.view(param, "var_limit")[:] = np.inf
@@ -385,6 +434,8 @@ def warm() -> None:
     alarm_flags(out, out, np.ones(n), np.ones(n), np.empty(n), np.empty(n))
     levels = len(SECONDARY)
     secondary_levels(out, four, np.arange(levels, dtype=np.int64), out, np.ones(levels), 0.99, np.zeros(levels),
-                     np.zeros(levels), np.empty(levels))
+                     np.zeros(levels), np.empty(levels), True)
+    median4(1.0, 2.0, 3.0, 4.0)
+    transient(raw, np.zeros(COILS + 3), 2.0, 0.2, 10.0)
     spool_lanes(raw[8:], np.zeros(COILS), np.zeros((N_FIT, COILS)), np.zeros((2, COILS)), 0.99, 0.99, 0.25,
                 np.empty((FIT_QUANTITIES, COILS)))

@@ -41,6 +41,9 @@ PARAMS = [
     Param("secondary.forgetting", 0.95, "Forgetting factor (secondary)", 0.5, 0.99999, read_only=True),
     Param("nonlinear.forgetting", 0.99, "Forgetting factor (nonlinear)", 0.5, 0.99999, read_only=True),
     Param("set_of_models.forgetting", 0.99, "Forgetting factor (set of models)", 0.5, 0.99999, read_only=True),
+    Param("transient_hold", 2.0, "Windows after a fast transient (a coil voltage jump, the spool moving fast: "
+          "actuator_sim.ddv's rule) through which the residual statistics hold (0 = never)", 0.0, 20.0,
+          read_only=True),
     Param("design.primary_order", 4, "Parity window order s of the equivalent-coil relations", 2, 8,
           read_only=True),
     Param("design.set_order", 3, "Parity window order s of the set-of-models relations", 1, 6, read_only=True),
@@ -86,7 +89,7 @@ def build(v: dict[str, Any], background: bool = False, initial: Design | None = 
     gen = ResidualGenerator(initial or nominal_design(options), {}, GeneratorOptions(
         families=tuple(v["families"]), forgetting={f: v[f"{f}.forgetting"] for f in FAMILIES},
         sample_time=1.0 / v["sample_rate"], redesign_threshold=v["redesign_threshold"],
-        implementation=implementation))
+        transient_hold=v["transient_hold"], implementation=implementation))
     gen.set_thresholds(scaled(thresholds, gen.names, v["threshold_scale"]))
     return ParitySetup(gen, thresholds, path, meta, options, ModelInputOptions(
         redesign_min_interval=v["redesign_min_interval"], redesign_delay=v["redesign_delay"], background=background))

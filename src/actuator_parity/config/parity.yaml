@@ -20,6 +20,11 @@
     secondary.forgetting: 0.95
     nonlinear.forgetting: 0.99
     set_of_models.forgetting: 0.99
+    # the statistics hold through a fast transient (a coil voltage jump > 2 V, the LVDTs' median
+    # faster than 0.02 m/s: actuator_sim.ddv's rule) and this many parity windows after it: the
+    # linear relations do not hold there (healthy 5 mm steps: residuals of 600 alarm limits, every
+    # symptom confirmed without it; 1 window left 1.08 limits under 3 mm steps, 2 windows 0.85)
+    transient_hold: 2.0
     design.primary_order: 4  # Window order s of the equivalent-coil relations (s + 1 samples)
     design.set_order: 3  # Window order s of the set-of-models relations
     redesign_threshold: 0.05  # Relative coil-resistance change in /fdi/parity_model beyond which the node re-designs (below it the coil voltages are corrected; 0 = every model) [0, 1]

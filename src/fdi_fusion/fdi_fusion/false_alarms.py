@@ -54,7 +54,9 @@ def confirmed_margin(margin: np.ndarray, frames: int) -> np.ndarray:
         raise ValueError(f"a confirmation covers at least 1 frame, got {frames}")
     if frames == 1 or x.size < frames:
         return x[frames - 1:].copy()
-    return np.lib.stride_tricks.sliding_window_view(x, frames).min(axis=1)
+    import scipy.ndimage  # a running minimum in O(n) whatever the length (hours of 1 kHz frames)
+    centred = scipy.ndimage.minimum_filter1d(x, frames, origin=0)  # the window of k is k - frames//2 ..
+    return centred[frames // 2:frames // 2 + x.size - frames + 1]
 
 
 def onsets(margin: np.ndarray) -> int:

@@ -6,6 +6,7 @@
     parity_report nonlinear                   linear against nonlinear residual on the nonlinear plant
     parity_report fig5                        secondary f_R level with R 10 % faulty
     parity_report healthy [--minutes M]       alarms in a long healthy run at the default thresholds
+    parity_report transients                  ram steps: alarms with and without the transient hold
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -199,6 +201,52 @@ def cmd_healthy(args) -> int:
     return 0 if total == 0 else 1
 
 
+TRANSIENT_PROFILES = (("5 mm steps every 1 s", {"type": "step", "amplitude": 0.005, "period": 1.0}),
+                      ("3 mm steps every 0.5 s", {"type": "step", "amplitude": 0.003, "period": 0.5}))
+TRANSIENT_FAULTS = (("healthy", None), ("sensor_bias 1 0.5 V", {"kind": "sensor_bias", "lane": 1, "magnitude": 0.5}),
+                    ("coil_short 2 x0.5", {"kind": "coil_short", "lane": 2, "magnitude": 0.5}),
+                    ("coil_break 3", {"kind": "coil_break", "lane": 3, "magnitude": 1.0}),
+                    ("coil_voltage 1 +2 V", {"kind": "coil_voltage", "lane": 1, "magnitude": 2.0}),
+                    ("current_sensor 2 +0.1 A", {"kind": "current_sensor", "lane": 2, "magnitude": 0.1}))
+
+
+def cmd_transients(args) -> int:
+    """Ram steps with the fusion's residuals (the lanes, nonlinear and three secondary ones): the
+    share of samples held, the residuals that alarm before the onset (6.3 s, between two steps),
+    and the first alarm of each set-of-models lane after it; the transient hold (GeneratorOptions)
+    at its default and off."""
+    th, _ = load(default_thresholds_path())
+    evidence = [n for n in generator({}).names if n.startswith(("nonlinear.", "set_of_models."))
+                or n in ("secondary.f_R", "secondary.f_u", "secondary.f_yi")]
+    onset, default = 6.3, GeneratorOptions()
+    worst = 0
+    for pname, profile in TRANSIENT_PROFILES:
+        print(f"{pname} (seed {args.seed}), onset {onset} s:")
+        for fname, fault in TRANSIENT_FAULTS:
+            sc = {"duration": 9.0, "seed": args.seed, "profile": profile}
+            if fault:
+                sc["faults"] = [{**fault, "onset": onset}]
+            frames, dt = simulate_frames(sc)
+            cells = []
+            for hold in (default.transient_hold, 0.0):
+                gen = ResidualGenerator(nominal_design(), th, replace(default, transient_hold=hold))
+                tr = run_frames(frames, dt, gen)
+                cols = [tr.column(n) for n in evidence]
+                a = (tr.alarm_mean | tr.alarm_var)[:, cols]
+                before = int(a[(tr.t > 0.5) & (tr.t < onset)].any(axis=0).sum())
+                if hold:
+                    worst = max(worst, before)
+                firsts = []
+                for j in range(1, 5):
+                    hit = np.flatnonzero(a[:, evidence.index(f"set_of_models.lane{j}")] & (tr.t >= onset))
+                    firsts.append(f"{1000 * (tr.t[hit[0]] - onset):.0f}" if hit.size else "-")
+                held = gen.counters.transient / gen.counters.accepted
+                cells.append(f"hold {hold:g}: held {100 * held:4.1f} %, alarming before {before:2d}/{len(evidence)}, "
+                             f"lanes 1-4 first alarm (ms) {'/'.join(firsts)}")
+            print(f"  {fname:24s} " + " | ".join(cells))
+    return 0 if worst == 0 else 1
+
+
 def cmd_fig9(args) -> int:
     import matplotlib
     matplotlib.use("Agg")
@@ -244,7 +292,8 @@ def main(argv: list[str] | None = None) -> int:
     c = sub.add_parser("calibrate")
     c.add_argument("--output", default=None)
     c.add_argument("--duration", type=float, default=300.0)
-    for name, default in (("tables", 21), ("nonlinear", 31), ("fig5", 41), ("healthy", 51), ("fig9", 61)):
+    for name, default in (("tables", 21), ("nonlinear", 31), ("fig5", 41), ("healthy", 51), ("fig9", 61),
+                          ("transients", 5)):
         s = sub.add_parser(name)
         s.add_argument("--seed", type=int, default=default)
         if name == "nonlinear":
@@ -258,7 +307,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     try:
         return {"calibrate": cmd_calibrate, "tables": cmd_tables, "nonlinear": cmd_nonlinear, "fig5": cmd_fig5,
-                "healthy": cmd_healthy, "fig9": cmd_fig9}[args.cmd](args)
+                "healthy": cmd_healthy, "fig9": cmd_fig9, "transients": cmd_transients}[args.cmd](args)
     except ValueError as e:
         print(f"parity_report: {e}", file=sys.stderr)
         return 2
