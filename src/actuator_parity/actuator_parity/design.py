@@ -218,6 +218,29 @@ def _nonlinear_table(p: np.ndarray, o: DesignOptions, sensors: SensorSpec | None
     return nodes, table
 
 
+def top_direction(F: np.ndarray, metric: np.ndarray, rtol: float = 1e-6) -> np.ndarray:
+    """The unit direction ``u`` maximizing ``|F' u|^2 / u' metric u`` (the generalized eigenvector
+    of ``(F F', metric)`` with the largest eigenvalue), made unique. Where that eigenvalue is
+    repeated (within ``rtol``) the eigenvector is any of a subspace, and the one the solver returns
+    depends on rounding: the set-of-models problem of the other lanes' three spool sensors has a
+    2-dimensional top eigenspace (the combinations of the three offsets that sum to zero), and the
+    lane residuals made with one and with two OpenBLAS threads were 23 degrees apart, so a design
+    made in a Dask worker differed from the node's. There the direction is the eigenspace's
+    projection of the first column of ``F`` the eigenspace sees (for the sum-zero space of three
+    sensors: weights 2, -1, -1, the combination whose smallest sensitivity is largest), which
+    does not depend on the basis the solver picked; the sign puts the largest entry positive."""
+    vals, vecs = scipy.linalg.eigh(F @ F.T, metric)
+    top = vecs[:, vals >= vals[-1] * (1.0 - rtol)]
+    if top.shape[1] == 1:
+        u = top[:, 0]
+    else:
+        seen = top.T @ F  # each column's coordinates in the eigenspace (metric-orthonormal basis)
+        k = int(np.argmax(np.linalg.norm(seen, axis=0) > 1e-6 * np.max(np.linalg.norm(seen, axis=0))))
+        u = top @ seen[:, k]
+    u = u / np.linalg.norm(u)
+    return -u if u[np.argmax(np.abs(u))] < 0 else u
+
+
 def _set_of_models(p: np.ndarray, o: DesignOptions, sensors: SensorSpec | None) -> np.ndarray:
     """Four robust residuals (Lou, Willsky & Verghese) on the four-coil model."""
     dp, Ts, s = o.supply_pressure_difference, o.sample_time, o.set_order
@@ -270,10 +293,11 @@ def _set_of_models(p: np.ndarray, o: DesignOptions, sensors: SensorSpec | None) 
         # residual per lane that sees both (a single generalized eigenvector picks one of them)
         v = np.zeros(len(keep))
         for F in (np.hstack(coil), np.hstack(sensor)):
-            Fk = F[keep]
-            _, vecs = scipy.linalg.eigh(Fk @ Fk.T, robust)
-            u = vecs[:, -1] / np.linalg.norm(vecs[:, -1])
-            v = v + (u if u @ v >= 0 else -u)
+            u = top_direction(F[keep], robust)
+            # the two directions are orthogonal for the nominal set (|u v| ~ 1e-14): aligning on the
+            # sign of that rounding made the lane residual depend on the BLAS threads; each is
+            # sign-fixed, and only a clear overlap is aligned (no cancellation)
+            v = v + (-u if u @ v < -1e-6 else u)
         w = np.zeros(O0.shape[0])
         w[keep] = v / np.linalg.norm(v)
         if w[np.argmax(np.abs(w))] < 0:

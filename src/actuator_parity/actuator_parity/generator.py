@@ -211,7 +211,8 @@ class ResidualGenerator:
     # -- design and thresholds ------------------------------------------------------------
     def _install(self, d: Design) -> None:
         r_design = d.parameters[COIL_RESISTANCES].copy()
-        if hasattr(self, "design"):  # keep the corrected voltages continuous across the re-design
+        redesign = hasattr(self, "design")
+        if redesign:  # keep the corrected voltages continuous across the re-design
             self._r_delta -= r_design - self._r_design
         self._r_design = r_design
         self._r_step = self.options.resistance_slew * self.options.sample_time * r_design  # per sample
@@ -236,6 +237,11 @@ class ResidualGenerator:
         self._node_step = float(d.nonlinear_nodes[1] - d.nonlinear_nodes[0])
         self._vf = d.friction_velocity
         self._pack(d)
+        if redesign:
+            # the window's residuals switch from one design's relations to the other's: a step in
+            # each residual that is no fault (a healthy run under 5 mm steps and coil heating: the
+            # f_u statistics at 35 limits at the install), held through as a fast transient is
+            self._transient[kernels.TR_LEFT] = self._param[kernels.P_TRANSIENT_HOLD]
 
     def _pack(self, d: Design) -> None:
         """The installed design and the options in the kernel's ``index``, ``param`` and columns."""

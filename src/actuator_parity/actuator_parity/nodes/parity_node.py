@@ -199,7 +199,8 @@ class ParityNode(Node):
             level, message = DiagnosticStatus.OK, "generating residuals"
         ros_main.publish_diagnostics(self, self.pub_diag, [ros_main.diagnostic_status(
             f"{NODE_NAME}: residuals", "actuator_parity", level, message, {
-            **values, "gaps": c.gaps, "saturated": c.saturated, "redesigns": c.redesigns,
+            **values, "gaps": c.gaps, "saturated": c.saturated, "transient_samples": c.transient,
+            "redesigns": c.redesigns,
             "invalid_statistics": c.invalid_statistics,
             "models": m.models, "late_models": m.queue.late, "late_designs": m.late_designs,
             "failed_designs": m.failed_designs, "refused_models": self.refused_models,
