@@ -26,7 +26,6 @@ import contextlib
 import io
 import json
 import math
-import os
 import sys
 import time
 from pathlib import Path
@@ -34,6 +33,7 @@ from pathlib import Path
 from ..engine import EngineError
 from ..settings import graph_settings
 from ..suite import SuiteError, check_thresholds, indices, load, run_suite
+from .suite_cli import add_suite_arguments, jobs_and_place
 
 
 def _f(v: float, pct: bool = False, digits: int = 3) -> str:
@@ -80,15 +80,8 @@ def render(name: str, ix: dict, wall: float, where: str, tables: str = "") -> st
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="fdi_evaluate", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("suite")
-    ap.add_argument("--jobs", type=int, default=None,
-                    help="worker processes of the local cluster (default: every core; 1: in this process)")
-    ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                    help="a running Dask scheduler (tcp://host:8786) instead of a local cluster")
-    ap.add_argument("--out", default=None)
+    add_suite_arguments(ap)
     ap.add_argument("--tables", action="store_true", help="also regenerate the paper's Tables 1 and 2")
-    ap.add_argument("--params-file", default=None, metavar="FILE",
-                    help="ROS 2 parameter file for ekf_node, parity_node and fusion_node (as given to the nodes)")
     a = ap.parse_args(argv)
     try:
         graph_settings(a.params_file)  # refused here, with the reason, not in every worker
@@ -104,9 +97,7 @@ def main(argv: list[str] | None = None) -> int:
     if a.jobs is not None and a.jobs < 1:
         print(f"fdi_evaluate: error: --jobs must be >= 1, got {a.jobs}", file=sys.stderr)
         return 2
-    jobs = a.jobs or os.cpu_count() or 1
-    where = (f"the cluster at {a.scheduler}" if a.scheduler else
-             "1 worker (this process)" if jobs == 1 else f"a local cluster of {jobs} workers")
+    jobs, where = jobs_and_place(a.jobs, a.scheduler)
     print(f"fdi_evaluate: suite {name}: {len(specs)} runs on {where}", flush=True)
     t0 = time.perf_counter()
 

@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
 import time
 from pathlib import Path
@@ -31,6 +30,7 @@ from ..false_alarm_probe import ProbeResult, probe
 from ..false_alarms import SymptomRate, mtbfa_hours, shortest_confirmation, union_mtbfa_hours
 from ..settings import graph_settings
 from ..suite import RunSpec, SuiteError, load, run_suite
+from .suite_cli import add_suite_arguments, jobs_and_place
 
 
 def probe_one(spec: RunSpec, params_file: str | None = None) -> ProbeResult:
@@ -96,16 +96,9 @@ def render(name: str, by_profile: dict[str, list[ProbeResult]], target_hours: fl
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="fdi_false_alarms", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("suite")
-    ap.add_argument("--jobs", type=int, default=None,
-                    help="worker processes of the local cluster (default: every core; 1: in this process)")
-    ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                    help="a running Dask scheduler (tcp://host:8786) instead of a local cluster")
+    add_suite_arguments(ap)
     ap.add_argument("--target-hours", type=float, default=1000.0,
                     help="wanted design mean time between false decisions (h; issue 12: 1000)")
-    ap.add_argument("--params-file", default=None, metavar="FILE",
-                    help="ROS 2 parameter file for ekf_node, parity_node and fusion_node (as given to the nodes)")
-    ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
     if a.target_hours <= 0 or (a.jobs is not None and a.jobs < 1):
         print("fdi_false_alarms: error: --target-hours must be > 0 and --jobs >= 1", file=sys.stderr)
@@ -122,9 +115,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"fdi_false_alarms: error: {a.suite}: the suite has no healthy runs (its healthy section)",
               file=sys.stderr)
         return 2
-    jobs = a.jobs or os.cpu_count() or 1
-    where = (f"the cluster at {a.scheduler}" if a.scheduler else
-             "1 worker (this process)" if jobs == 1 else f"a local cluster of {jobs} workers")
+    jobs, where = jobs_and_place(a.jobs, a.scheduler)
     print(f"fdi_false_alarms: suite {name}: {len(specs)} healthy runs on {where}", flush=True)
     t0 = time.perf_counter()
 
