@@ -87,3 +87,22 @@ def test_bad_models_are_refused_with_the_reason(base_design, names, values, reas
     with pytest.raises(ValueError, match=reason):
         mi.receive(0, names, values)
     assert len(mi.queue) == 0
+
+
+def test_unequal_coils_are_designed_for_their_mean_and_corrected_per_lane(base_design):
+    """Coil 3 alone warmer: the equivalent-coil families are exact for equal coils only, so the
+    design is made for the coils' mean and each lane's difference is the voltage correction's.
+    +16 % on coil 3 moves the mean by 4 %: no re-design; +40 % moves it by 10 %: a re-design
+    for four equal coils at the mean."""
+    gen = ResidualGenerator(base_design)
+    mi = ModelInput(gen, options=ModelInputOptions(redesign_min_interval=0.0, redesign_delay=0.0))
+    warm = R0 * np.array([1.0, 1.0, 1.16, 1.0])
+    mi.receive(1 * MS, NAMES, list(warm))
+    run(mi, range(0, 5))
+    assert mi.redesigns_started == 0 and np.allclose(gen._r_target, warm)
+    hot = R0 * np.array([1.0, 1.0, 1.4, 1.0])
+    mi.receive(5 * MS, NAMES, list(hot))
+    run(mi, range(5, 8))
+    assert mi.redesigns_started == 1 and gen.counters.redesigns == 1
+    assert np.allclose(gen.design.parameters[COIL_RESISTANCES], np.mean(hot))
+    assert np.allclose(gen._r_target - gen._r_design, hot - np.mean(hot))  # each lane's difference, corrected

@@ -292,8 +292,8 @@ class ResidualGenerator:
         graph started on warm coils had the mismatch's residuals decide a coil fault while the
         slew took 12 s to get there, docs/evaluation.md "Start on a warm actuator"); the fusion
         stage sends no resistance outside the healthy band, so a coil fault is not absorbed by it
-        either. Thread safe. Returns True when R is more than ``redesign_threshold`` away from the
-        design's (a re-design is advised: the linearization then changes too)."""
+        either. Thread safe. Returns True when the coils' mean R is more than ``redesign_threshold``
+        away from the design's (a re-design is advised: the linearization then changes too)."""
         r = np.asarray(resistances, dtype=float)
         if r.shape != (4,) or not np.all(np.isfinite(r)) or np.any(r <= 0.0):
             raise ValueError(f"coil resistances must be 4 finite positive values (ohm), got {resistances!r}")
@@ -306,7 +306,9 @@ class ResidualGenerator:
             self._param[kernels.P_CORRECT] = 1.0  # after the target: a kernel call never sees a partial one
             r_design = self._r_design
         limit = self.options.redesign_threshold  # 0: every model is re-designed
-        return limit <= 0.0 or bool(np.max(np.abs(r / r_design - 1.0)) > limit)
+        # a re-design is made for the coils' mean (model_input.design_parameters: the lanes'
+        # differences are the correction's, exactly): it is advised when the mean moved
+        return limit <= 0.0 or abs(float(np.mean(r)) / float(np.mean(r_design)) - 1.0) > limit
 
     def guard_statistics(self) -> bool:
         """True when every recursive statistic is finite; else restart them (counted in

@@ -54,6 +54,19 @@ def model_parameters(base: np.ndarray, names: Sequence[str], values: Sequence[fl
     return p
 
 
+def design_parameters(p: np.ndarray) -> np.ndarray:
+    """The parameters a re-design is made for: the model's, with the four coil resistances at
+    their mean. The equivalent-coil families (primary, secondary, nonlinear) are exact for equal
+    coils only (the lane means obey the reduced model when the coils are equal, docs/parity.md),
+    and the voltage correction ``-(R_j - R_design) i_j`` (exact for eq. 1) makes each lane look
+    like the design's coil: with coil 3 alone 40 K warmer (healthy, 5 mm steps), the designs for
+    the unequal coils left the f_u statistics at 2-2.7 limits for minutes; with the mean (which
+    moved 4 %: no re-design) and the per-lane correction they stayed below 0.87."""
+    q = np.array(p, dtype=float)
+    q[COIL_RESISTANCES] = float(np.mean(q[COIL_RESISTANCES]))
+    return q
+
+
 class _Job:
     """One re-design: started at a sample, installed at ``install_ns``."""
 
@@ -138,8 +151,8 @@ class ModelInput:
             p, self._pending = self._pending, None
             self._last_start_ns = stamp_ns
             self.redesigns_started += 1
-            self._job = _Job(p, self.design_options, stamp_ns + round(self.options.redesign_delay * 1e9),
-                             self.options.background)
+            self._job = _Job(design_parameters(p), self.design_options,
+                             stamp_ns + round(self.options.redesign_delay * 1e9), self.options.background)
 
     @property
     def late(self) -> int:
