@@ -35,10 +35,20 @@ if [ "${SETUP_FORCE:-0}" != 1 ] && [ -x "$VENV/bin/python" ] \
   log "python environment up to date ($VENV, ROS 2 from $mode)"
 else
   log "creating/updating python environment in $VENV (ROS 2 from $mode)"
+  # an environment another interpreter made is made again, not updated: `venv` over it mixes the
+  # two (2026-12-20: a run under a PATH with the system's 3.11.2 first updated pyenv's 3.11.7
+  # environment, and numpy no longer imported)
+  want=$("$PYTHON" -c 'import os, sys; print(os.path.realpath(sys.executable))')
+  made_by=$(sed -n 's/^executable *= *//p' "$VENV/pyvenv.cfg" 2>/dev/null)
+  clear=()
+  if [ -n "$made_by" ] && [ "$(realpath "$made_by" 2>/dev/null)" != "$want" ]; then
+    log "the environment was made by $made_by, not $want: making it again"
+    clear=(--clear)
+  fi
   if [ "$mode" = system ]; then
-    "$PYTHON" -m venv --system-site-packages "$VENV"
+    "$PYTHON" -m venv "${clear[@]}" --system-site-packages "$VENV"
   else
-    "$PYTHON" -m venv "$VENV"
+    "$PYTHON" -m venv "${clear[@]}" "$VENV"
   fi
   reqs=(-r "$WS/requirements.txt")
   [ "$mode" = wheels ] && reqs+=(-r "$WS/requirements-ros.txt")
