@@ -47,8 +47,9 @@ PARAMS = [
     Param("design.primary_order", 4, "Parity window order s of the equivalent-coil relations", 2, 8,
           read_only=True),
     Param("design.set_order", 3, "Parity window order s of the set-of-models relations", 1, 6, read_only=True),
-    Param("redesign_threshold", 0.05, "Relative coil-resistance change in /fdi/parity_model beyond which the "
-          "node re-designs (below it the coil voltages are corrected; 0 = every model)", 0.0, 1.0, read_only=True),
+    Param("redesign_threshold", 0.05, "Relative change of the coils' mean resistance in /fdi/parity_model beyond "
+          "which the node re-designs (for the mean; each lane's difference and anything below it are corrected in "
+          "the coil voltages; 0 = every model)", 0.0, 1.0, read_only=True),
     Param("redesign_min_interval", 5.0, "Minimum sample time between the starts of two re-designs from "
           "/fdi/parity_model (s)", 0.0, 3600.0, read_only=True),
     Param("redesign_delay", 5.0, "Sample time from a re-design's start to its installation (s): longer than a "

@@ -27,7 +27,7 @@
     transient_hold: 2.0
     design.primary_order: 4  # Window order s of the equivalent-coil relations (s + 1 samples)
     design.set_order: 3  # Window order s of the set-of-models relations
-    redesign_threshold: 0.05  # Relative coil-resistance change in /fdi/parity_model beyond which the node re-designs (below it the coil voltages are corrected; 0 = every model) [0, 1]
+    redesign_threshold: 0.05  # Relative change of the coils' mean resistance in /fdi/parity_model beyond which the node re-designs (for the mean; each lane's difference and anything below it are corrected in the coil voltages; 0 = every model) [0, 1]
     redesign_min_interval: 5.0  # Minimum sample time between the starts of two re-designs from /fdi/parity_model (s)
     # a re-design is installed this long (sample time) after its start, live and offline alike: a
     # design takes 0.45 s of CPU on an idle core and took up to 7 s beside a busy graph on two cores
