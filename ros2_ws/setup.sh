@@ -39,7 +39,7 @@ else
   # two (2026-12-20: a run under a PATH with the system's 3.11.2 first updated pyenv's 3.11.7
   # environment, and numpy no longer imported)
   want=$("$PYTHON" -c 'import os, sys; print(os.path.realpath(sys.executable))')
-  made_by=$(sed -n 's/^executable *= *//p' "$VENV/pyvenv.cfg" 2>/dev/null)
+  made_by=$(sed -n 's/^executable *= *//p' "$VENV/pyvenv.cfg" 2>/dev/null || true)  # none yet: ""
   clear=()
   if [ -n "$made_by" ] && [ "$(realpath "$made_by" 2>/dev/null)" != "$want" ]; then
     log "the environment was made by $made_by, not $want: making it again"
