@@ -1,8 +1,9 @@
 """A current sensor fault is decided on its own sensor and not on the other lanes' (issue 12: the
 soak suite decided current sensors 1 and 2 after sensor 3). On the code before the fix, seed 12
 decided current sensors of other lanes 0.06-0.10 s after the right one: the DDV filter, restarted
-without the faulty sensor, moved another lane's resistance estimate in its transient, and the
-lane shift was derived from the restarted filter. (Still open, docs/fusion.md: at this low
+without the faulty sensor, moved another lane's resistance estimate in its transient, and that
+lane's shift was taken as the sensor's lane. The row now also requires the lane's set-of-models
+residual, which sees its current sensor within ms. (Still open, docs/fusion.md: at this low
 excitation seed 11 decides `coil<j> coil_resistance` 0.126 s after the onset, before the
 U-independent symptom that names the current sensor confirms at 0.25 s.)"""
 

@@ -143,7 +143,6 @@ class FusionCore:
         self._candidates: dict[str, tuple[Row, float]] = {}  # component -> (row, since)
         self._gating: tuple[float, ...] = ()
         self._ekf_blackout_until = -math.inf
-        self._ddv_no_evidence = False  # the DDV filter warming or in its blackout (set with the filtered symptoms)
         self._ekf_excited: dict[str, float] = {}  # filter -> s of excitation seen since its first frame
         self._ekf_last: dict[str, float] = {}
         self._gated_lanes: set[int] = set()
@@ -230,11 +229,7 @@ class FusionCore:
         ``E.R<j>.consistent``: R_j is out of its band and the DDV filter explains the data (fast
         NIS healthy), i.e. the EKF sees a resistance fault, not the wandering R of an f_u."""
         d = self.evidence.estimates.get(DDV_FILTER)
-        if not d or self._ddv_no_evidence:
-            # a restarted or warming DDV filter's estimates are no evidence (its own symptoms are
-            # filtered out then): the lane of a gated current sensor's fault, restarted without
-            # it, moved on to another lane's transient, which was decided as a second current
-            # sensor fault (soak suite, 2026-12-20: current sensors 1 and 2 after sensor 3)
+        if not d:
             return active
         if DDV_NIS_FAST not in active:
             active = active | {c for low, high, c in _CONSISTENT if low in active or high in active}
@@ -296,7 +291,6 @@ class FusionCore:
         warming = {f for f in self._ekf_last if self._ekf_excited.get(f, 0.0) < self.options.ekf_warmup.get(f, 0.0)}
         if warming:  # a filter that has not yet been excited long enough: its estimates are no evidence
             active = {s for s in active if s.filter not in warming}
-        self._ddv_no_evidence = DDV_FILTER in warming or t < self._ekf_blackout_until
         if t < self._ekf_blackout_until:  # the restarted DDV filter converges again
             active = {s for s in active if s.filter != DDV_FILTER}
         if self._gated_lanes:  # the EKF knows nothing of a sensor it no longer uses

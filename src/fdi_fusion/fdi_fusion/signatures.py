@@ -132,8 +132,12 @@ def signature_table() -> tuple[Row, ...]:
             Row(f"coil{j}", "coil_voltage", frozenset({YX_INDEPENDENT, YI_INDEPENDENT, F_U}) | own,
                 frozenset({U_INDEPENDENT, F_R, coil(j, Condition.CONSISTENT)}) | others,
                 magnitude_from=(SecondaryLevel("f_u"),)),
+            # lane j's set-of-models residual sees its current sensor within ms (it uses i_j): the
+            # lane the EKF's resistances name must be the lane the parity space sees (2026-12-20:
+            # without it a small fault's shift named another lane first, and a restarted filter's
+            # transient named a third after the right one)
             Row(f"current_sensor{j}", "current_sensor_fault",
-                frozenset({U_INDEPENDENT, YX_INDEPENDENT, coil(j, Condition.SHIFT)}), frozenset({YI_INDEPENDENT}),
+                frozenset({U_INDEPENDENT, YX_INDEPENDENT, coil(j, Condition.SHIFT)}) | own, frozenset({YI_INDEPENDENT}),
                 supporting=frozenset({F_YI}), magnitude_from=(SecondaryLevel("f_yi"),)),
         ]
     rows += [
