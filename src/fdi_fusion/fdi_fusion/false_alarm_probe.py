@@ -66,8 +66,7 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
     """Run ``scenario`` (healthy: a decision in it is false) and measure every symptom's margin."""
     sc = from_mapping(scenario)
     sim = Simulator(sc)
-    holder: dict[str, Pipeline] = {}
-    pipe_rate = sc.rate
+    holder: dict = {}  # the pipeline and the residual columns, set once the pipeline exists
     parity_syms = [sym.residual(r) for r in PARITY_RESIDUALS] + [sym.lane_offset(j) for j in range(1, 5)]
     parity = _Margins(parity_syms, sc.samples)
 
@@ -76,7 +75,7 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
             return
         g = holder["pipe"].gen
         ev = holder["pipe"].core.evidence
-        idx = holder.setdefault("idx", [g.names.index(r) for r in PARITY_RESIDUALS])
+        idx = holder["idx"]
         ratio = alarm_ratio(s.mean[idx], s.var[idx], g.mean_limit[idx], g.var_limit[idx]) - 1.0
         offsets = np.abs(s.spool_offset) / ev.options.spool_offset_min - 1.0
         parity.add(np.concatenate([ratio, offsets]))
@@ -105,6 +104,7 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
 
     pipe = Pipeline(graph=graph, on_estimates=on_estimates, on_residuals=on_residuals)
     holder["pipe"] = pipe
+    holder["idx"] = [pipe.gen.names.index(r) for r in PARITY_RESIDUALS]  # once, not per sample
     estimate_rate = float(pipe.settings.ekf["publish_rate"])
     ev = pipe.core.evidence
     counted = {s: 0 for s in ev.symptoms}
@@ -135,7 +135,7 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
     o = ev.options
     seconds = max(sc.duration - settle, 0.0)
     result = ProbeResult(label, seconds, sorted(f"{c} {d.fault_class}" for c, d in pipe.core.decisions.items()))
-    streams = [(parity, pipe_rate, lambda s: o.parity_confirm, PARITY_CANDIDATES)]
+    streams = [(parity, sc.rate, lambda s: o.parity_confirm, PARITY_CANDIDATES)]
     streams += [(m, estimate_rate, lambda s, f=f: o.cylinder_confirm if f in CYLINDER_FILTERS and s.condition
                  is not sym.Condition.NIS else o.ekf_confirm, EKF_CANDIDATES) for f, m in ekf.items()]
     for m, rate, confirm_of, candidates in streams:
