@@ -12,13 +12,12 @@ from actuator_parity.design_cache import nominal_design
 from actuator_parity.generator import GeneratorOptions, ResidualGenerator
 from actuator_parity.offline import run_frames, simulate_frames
 from actuator_parity.thresholds_io import default_thresholds_path, load
+from fdi_fusion.symptoms import PARITY_RESIDUALS
 
 THRESHOLDS, _ = load(default_thresholds_path())
 STEPS = {"type": "step", "amplitude": 0.005, "period": 1.0}  # 5 mm ram steps: the valve fully open for 50 ms
 FAST_STEPS = {"type": "step", "amplitude": 0.003, "period": 0.5}
-# the residuals the fusion stage reads (fdi_fusion.symptoms.PARITY_RESIDUALS)
-EVIDENCE = ("nonlinear.u_independent", "nonlinear.yx_independent", "nonlinear.yi_independent", "secondary.f_R",
-            "secondary.f_u", "secondary.f_yi", *(f"set_of_models.lane{j}" for j in range(1, 5)))
+EVIDENCE = tuple(PARITY_RESIDUALS)  # the residuals the fusion stage reads
 ONSET = 6.3  # between two steps of either profile
 
 
