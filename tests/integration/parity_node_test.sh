@@ -64,7 +64,9 @@ unset 'IT_PIDS[watch]'
 cp "$IT_TMP/watch.log" "$IT_TMP/watch.json"
 log "watch: $(cat "$IT_TMP/watch.json")"
 check "residuals watched through the fault (sim time $ONSET -> 62.5 s)" test "$rc" -eq 0
-check "no alarm in the healthy minute (redesign included)" json "$IT_TMP/watch.json" "d['false_alarms'] == {} and d['frames'] > 60000"
+check "the watcher saw the healthy minute, every frame (${ONSET%.*} s at 1 kHz)" json "$IT_TMP/watch.json" \
+  "d['frames'] > 60000 and d['missed'] == 0"
+check "no alarm in the healthy minute (redesign included)" json "$IT_TMP/watch.json" "d['false_alarms'] == {}"
 check "spool sensor fault: y_i-independent residual alarms within 50 ms" json "$IT_TMP/watch.json" \
   "d['delay_ms'].get('nonlinear.yi_independent', 1e9) <= 50 and d['delay_ms'].get('primary.yi_independent', 1e9) <= 50"
 check "spool sensor fault: U-independent residual alarms within 50 ms" json "$IT_TMP/watch.json" \

@@ -3,9 +3,15 @@
 
     parity_watch.py --onset T --until T_END [--timeout S]
 
-Stamps are sim time (sim_node publish_clock). Prints JSON: frames seen, false alarms before the
-onset (any residual, mean or variance), the delay from the onset to the first alarm of every
-residual, and the last frame's names.
+Stamps are sim time (sim_node publish_clock). Prints JSON: frames seen, the frames missed (gaps
+in the 1 ms stamps: the watcher fell behind and its history overflowed), false alarms before the
+onset (any residual, mean or variance), and the delay from the onset to the first alarm of every
+residual.
+
+The frames are taken as raw CDR and read with :class:`actuator_sim.frame_codec.FrameDecoder`:
+deserializing each 1 kHz JointState into a Python message cost enough CPU that, with one core
+kept busy, the watcher fell behind and lost some 3 500 of 62 500 frames (a run on 2026-12-20),
+which the test then read as "the healthy minute was not seen".
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ import rclpy
 from sensor_msgs.msg import JointState
 
 from actuator_sim.channels import TOPIC_RESIDUALS
+from actuator_sim.frame_codec import FrameDecoder
 from actuator_sim.ros import qos as ros_qos
 from actuator_sim.ros.main import drain
 
@@ -32,23 +39,28 @@ def main() -> int:
     a = ap.parse_args()
     rclpy.init()
     node = rclpy.create_node("parity_watch")
-    state = {"frames": 0, "false_alarms": {}, "first_alarm": {}, "last_stamp": 0.0}
+    state = {"frames": 0, "missed": 0, "false_alarms": {}, "first_alarm": {}, "last_stamp": 0.0}
     idx: dict[str, list[int]] = {}
+    decoder = FrameDecoder()
+    last_ns = [0]
 
     cols: dict[str, np.ndarray] = {}
 
-    def on_msg(msg: JointState) -> None:
-        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+    def on_msg(cdr: bytes) -> None:
+        stamp_ns, names, v = decoder.decode(cdr)
+        t = stamp_ns * 1e-9
+        if last_ns[0]:
+            state["missed"] += max(0, round((stamp_ns - last_ns[0]) / 1e6) - 1)  # 1 kHz frames
+        last_ns[0] = stamp_ns
         state["frames"] += 1
         state["last_stamp"] = t
         if not cols:
-            for k, n in enumerate(msg.name):
+            for k, n in enumerate(names):
                 if n.endswith(".alarm_mean") or n.endswith(".alarm_var"):
                     idx.setdefault(n.rsplit(".", 1)[0], []).append(k)
             cols["names"] = np.array(list(idx))
             cols["mean"] = np.array([v[0] for v in idx.values()])
             cols["var"] = np.array([v[1] for v in idx.values()])
-        v = np.asarray(msg.position)
         hit = (v[cols["mean"]] > 0.5) | (v[cols["var"]] > 0.5)
         if not hit.any():
             return
@@ -59,15 +71,16 @@ def main() -> int:
             elif res not in state["first_alarm"]:
                 state["first_alarm"][res] = round((t - a.onset) * 1e3, 1)  # ms
 
-    def on_batch(msg: JointState) -> None:  # one wake-up per batch: a wake-up per frame fell behind
-        on_msg(msg)  # 1 kHz on a busy machine (a CI run saw 58 413 of 62 996 frames, the rest dropped)
+    def on_batch(cdr: bytes) -> None:  # one wake-up per batch: a wake-up per frame fell behind
+        on_msg(cdr)  # 1 kHz on a busy machine (a CI run saw 58 413 of 62 996 frames, the rest dropped)
         drain(sub, on_msg)
 
-    sub = node.create_subscription(JointState, TOPIC_RESIDUALS, on_batch, ros_qos.reliable(ros_qos.STREAM_HISTORY))
+    sub = node.create_subscription(JointState, TOPIC_RESIDUALS, on_batch, ros_qos.reliable(ros_qos.STREAM_HISTORY),
+                                   raw=True)
     deadline = time.monotonic() + a.timeout
     while time.monotonic() < deadline and state["last_stamp"] < a.until:
         rclpy.spin_once(node, timeout_sec=0.05)
-    print(json.dumps({"frames": state["frames"], "last_stamp": state["last_stamp"],
+    print(json.dumps({"frames": state["frames"], "missed": state["missed"], "last_stamp": state["last_stamp"],
                       "false_alarms": state["false_alarms"], "delay_ms": state["first_alarm"]}))
     node.destroy_node()
     rclpy.try_shutdown()
