@@ -14,10 +14,12 @@ from fdi_fusion.detectors import Confirmation, ParameterTest
 from fdi_fusion.false_alarm_probe import probe
 from fdi_fusion.false_alarms import (
     SymptomRate,
+    block_max,
     confirmation_frames,
     confirmed_margin,
     fit_tail,
     onsets,
+    row_margin,
     shortest_confirmation,
     union_mtbfa_hours,
 )
@@ -70,6 +72,48 @@ def test_on_a_correlated_statistic_the_bound_holds_and_the_confirmation_lowers_i
     assert fit_tail(confirmed_margin(margin, 6)).probability() < fit_tail(margin).probability()
 
 
+def test_block_maxima_and_an_empty_block():
+    t = np.array([0.1, 0.5, 0.9, 2.2, 2.3])
+    v = np.array([1.0, 3.0, 2.0, -1.0, 5.0])
+    got = block_max(t, v, 0.0, 1.0, 4)
+    assert got[0] == 3.0 and got[1] == -np.inf and got[2] == 5.0 and got[3] == -np.inf
+
+
+def test_the_row_margin_is_above_zero_in_every_block_where_all_required_symptoms_become_active():
+    """Three symptoms with their own confirmation (5 ms at 1 kHz, 0.1 s at 50 Hz) and a 0.5 s
+    release, raw tests from correlated noise near their limits: every start of an episode with
+    all three active (the Confirmation states, frame by frame on the 1 kHz grid) falls in a block
+    whose row margin is above 0, and the row margin stays below 0 in most blocks."""
+    rng = np.random.default_rng(11)
+    seconds, release = 600.0, 0.5
+    streams = [(1000.0, 0.005), (1000.0, 0.005), (50.0, 0.1)]
+    levels = [1.8, 1.8, 1.2]
+    times, margins, states = [], [], []
+    grid = np.arange(int(seconds * 1000)) / 1000.0
+    for (rate, confirm), level in zip(streams, levels):
+        n = int(seconds * rate)
+        lam = 0.99 if rate > 100 else 0.8
+        x = scipy.signal.lfilter([math.sqrt(1 - lam * lam)], [1.0, -lam], rng.normal(size=n)) - level
+        t = np.arange(n) / rate
+        c = Confirmation(confirm, release)
+        on = np.array([c.update(bool(m > 0), tk) for tk, m in zip(t, x)])
+        times.append(t)
+        margins.append(x)
+        states.append(on[np.searchsorted(t, grid, side="right") - 1])  # held between its frames
+    blocks = int(seconds / release)
+    raw = [block_max(t, x, 0.0, release, blocks) for t, x in zip(times, margins)]
+    confirmed = []
+    for (rate, confirm), t, x in zip(streams, times, margins):
+        k = confirmation_frames(confirm, rate)
+        confirmed.append(block_max(t[k - 1:], confirmed_margin(x, k), 0.0, release, blocks))
+    margin = row_margin(raw, confirmed)
+    together = np.logical_and.reduce(states)
+    starts = np.flatnonzero(together[1:] & ~together[:-1]) + 1
+    assert starts.size >= 20  # the test sees episodes (53 with this seed)
+    assert np.all(margin[(grid[starts] // release).astype(int)] > 0)
+    assert np.mean(margin > 0) < 0.5  # and the bound is no "always" (0.36 of the blocks)
+
+
 def test_a_parameter_test_holds_exactly_where_its_margin_is_above_zero():
     rng = np.random.default_rng(6)
     tests = [ParameterTest("p", 1.0, 0.8, 1.2), ParameterTest("p", 1.0, None, 1.2), ParameterTest("p", 0.0, -0.1, None)]
@@ -110,14 +154,22 @@ def test_the_probe_counts_what_the_evidence_confirms():
     assert fault.confirmations["P.lane1"] == 0
     assert 0.5 < fault.active_seconds["P.lane2"] <= 4.0
     assert fault.tails["P.lane2"][6].above_zero > 0.1
+    # every row of the signature table has its row margin; a bias on LVDT 1 brings the rows of a
+    # spool sensor 1 fault above 0, and no row of another lane's sensor
+    assert set(healthy.row_tails) == set(fault.row_tails) and len(healthy.row_tails) == 54
+    assert all(t.above_zero == 0 for t in healthy.row_tails.values())
+    located = "spool_sensor1 spool_sensor_fault [P.lane2 P.lane3 P.lane4 P.offset1]"
+    assert fault.row_tails[located].above_zero > 0
+    assert all(t.above_zero == 0 for lab, t in fault.row_tails.items() if lab.startswith("spool_sensor3"))
 
 
 def test_the_tool_writes_its_report_and_fails_a_target_it_does_not_meet(tmp_path):
     suite = tmp_path / "s.yaml"
     suite.write_text("name: tiny\nseeds: [1]\nprofiles:\n  pilot: {type: pilot, amplitude: 0.008}\n"
-                     "faults: []\nhealthy: {duration: 14.0}\n")
+                     "faults: []\nhealthy: {duration: 45.0}\n")
     code = fdi_false_alarms.main([str(suite), "--jobs", "1", "--out", str(tmp_path / "out"), "--target-hours", "1e12"])
     assert code == 1  # 1e12 h cannot be met by any profile's extrapolated bound
     text = (tmp_path / "out" / "false_alarms.md").read_text()
     assert "Profile `pilot`" in text and "| P.lane1 |" in text
+    assert "| coil1 coil_resistance [P.f_R P.lane1] |" in text
     assert fdi_false_alarms.main([str(tmp_path / "missing.yaml")]) == 2

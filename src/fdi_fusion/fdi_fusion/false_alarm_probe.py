@@ -7,6 +7,11 @@ estimate frame), with the tests of the evidence itself (:meth:`ParameterTest.mar
 counted from the evidence (a symptom that becomes active), so the counted figure is exactly
 what the decision core saw. The first ``settle`` seconds are left out: the filters' start-up,
 which the fusion does not test (its warm-ups, docs/fusion.md).
+
+Beside the symptoms, every row of the signature table gets its row margin per block of the
+release time (:mod:`fdi_fusion.false_alarms`: above 0 in every block where all its required
+symptoms can become active at once). The derived lane shift ``E.R<j>.shift`` gets its margin here from the DDV
+estimates, as the fusion core derives it (without its "moved most" condition: larger).
 """
 
 from __future__ import annotations
@@ -22,11 +27,22 @@ from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
 
 from . import symptoms as sym
-from .false_alarms import Tail, confirmation_frames, confirmed_margin, fit_tail
+from .false_alarms import (
+    ROW_TAIL_FRACTION,
+    Tail,
+    block_max,
+    confirmation_frames,
+    confirmed_margin,
+    fit_tail,
+    row_margin,
+)
 from .pipeline import Pipeline
+from .rules import R0
 from .settings import GraphSettings
-from .symptoms import CYLINDER_FILTERS, PARITY_RESIDUALS, Symptom
+from .signatures import Row
+from .symptoms import CYLINDER_FILTERS, DDV_FILTER, PARITY_RESIDUALS, Condition, Symptom
 
+_SHIFT = tuple(sym.coil(j, Condition.SHIFT) for j in range(1, len(R0) + 1))
 SETTLE = 10.0  # s left out at the start of a run: the filters' start-up and the fusion's warm-ups (3 s of excitation)
 # confirmation lengths tried, in frames: 1 kHz residual frames (1 ms .. 0.2 s), 50 Hz estimate frames (0.02 .. 4 s)
 PARITY_CANDIDATES = (1, 3, 6, 11, 21, 51, 101, 201)
@@ -46,19 +62,32 @@ class ProbeResult:
     confirmations: dict[str, int] = field(default_factory=dict)
     active_seconds: dict[str, float] = field(default_factory=dict)  # time confirmed (after the settling)
     tails: dict[str, dict[int, Tail]] = field(default_factory=dict)
+    # per row of the signature table (row_label): the tail of its row margin, one value per block
+    # of row_block s (the release time)
+    row_block: float = 0.0
+    row_tails: dict[str, Tail] = field(default_factory=dict)
+
+
+def row_label(row: Row) -> str:
+    """``component fault_class [required labels]``: unique in the table (rows of one class differ
+    in what they require)."""
+    return f"{row.component} {row.fault_class} [{' '.join(sorted(s.label for s in row.required))}]"
 
 
 class _Margins:
-    """Preallocated margin columns of one stream (rows: frames, columns: symptoms)."""
+    """Preallocated margin columns of one stream (rows: frames, columns: symptoms), with the
+    frames' times."""
 
     def __init__(self, symptoms: list[Symptom], rows: int) -> None:
         self.symptoms = symptoms
         self.data = np.full((rows, len(symptoms)), -np.inf, dtype=np.float64)
+        self.times = np.zeros(rows)
         self.n = 0
 
-    def add(self, row: np.ndarray) -> None:
+    def add(self, t: float, row: np.ndarray) -> None:
         if self.n < len(self.data):
             self.data[self.n] = row
+            self.times[self.n] = t
             self.n += 1
 
 
@@ -78,7 +107,7 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
         idx = holder["idx"]
         ratio = alarm_ratio(s.mean[idx], s.var[idx], g.mean_limit[idx], g.var_limit[idx]) - 1.0
         offsets = np.abs(s.spool_offset) / ev.options.spool_offset_min - 1.0
-        parity.add(np.concatenate([ratio, offsets]))
+        parity.add(t, np.concatenate([ratio, offsets]))
 
     ekf: dict[str, _Margins] = {}
     estimate_rate = 0.0
@@ -89,7 +118,8 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
         ev = holder["pipe"].core.evidence
         tests = ev.tests[name]
         if name not in ekf:
-            ekf[name] = _Margins([s for s, _ in tests] + [sym.nis(name)],
+            derived = list(_SHIFT) if name == DDV_FILTER else []
+            ekf[name] = _Margins([s for s, _ in tests] + [sym.nis(name)] + derived,
                                  int(sc.duration * estimate_rate) + 2)
         if name in CYLINDER_FILTERS:
             d = dict(d)
@@ -100,7 +130,12 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
                for _, test in tests]
         nis = get("nis_window_mean", math.nan)
         row.append(nis / ev.nis_limit[name] - 1.0 if math.isfinite(nis) else -math.inf)
-        ekf[name].add(np.array(row))
+        if name == DDV_FILTER:  # E.R<j>.shift: |R_j / R0_j - 1| over shift_min
+            shift_min = holder["pipe"].core.options.shift_min
+            for j, s in enumerate(_SHIFT):
+                v = abs(get(s.parameter, math.nan) / R0[j] - 1.0) / shift_min - 1.0
+                row.append(v if math.isfinite(v) else -math.inf)
+        ekf[name].add(t, np.array(row))
 
     pipe = Pipeline(graph=graph, on_estimates=on_estimates, on_residuals=on_residuals)
     holder["pipe"] = pipe
@@ -141,6 +176,8 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
     for m, rate, confirm_of, candidates in streams:
         data = m.data[:m.n]
         for j, s in enumerate(m.symptoms):
+            if s.condition is Condition.SHIFT:
+                continue  # derived: no symptom of the evidence, only a row's requirement
             k0 = confirmation_frames(confirm_of(s), rate)
             lab = s.label
             result.rate[lab] = rate
@@ -148,4 +185,33 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
             result.confirmations[lab] = counted.get(s, 0)
             result.active_seconds[lab] = held.get(s, 0.0)
             result.tails[lab] = {k: fit_tail(confirmed_margin(data[:, j], k)) for k in sorted({*candidates, k0})}
+    _row_margins(result, pipe, [(m, rate, confirm_of) for m, rate, confirm_of, _ in streams], settle, sc.duration)
     return result
+
+
+def _row_margins(result: ProbeResult, pipe: Pipeline, streams: list, start: float, end: float) -> None:
+    """Every row's margin per block of the release time, and its tail (:mod:`fdi_fusion.false_alarms`)."""
+    core = pipe.core
+    width = core.evidence.options.release  # every required symptom's (the fast NIS, released sooner, is never required)
+    blocks = max(int(math.floor((end - start) / width)), 0)
+    columns = {s: (m, j, rate, confirm_of) for m, rate, confirm_of in streams for j, s in enumerate(m.symptoms)}
+    maxima: dict[Symptom, tuple[np.ndarray, np.ndarray]] = {}
+    result.row_block = width
+
+    def block_maxima(s: Symptom) -> tuple[np.ndarray, np.ndarray]:
+        if s not in maxima:
+            m, j, rate, confirm_of = columns[s]
+            times, x = m.times[:m.n], m.data[:m.n, j]
+            k = confirmation_frames(confirm_of(s), rate)  # the confirmed margin's frame i ends at frame i + k - 1
+            maxima[s] = (block_max(times, x, start, width, blocks),
+                         block_max(times[k - 1:], confirmed_margin(x, k), start, width, blocks))
+        return maxima[s]
+
+    for row in core.rows:
+        known = sorted((s for s in row.required if s in columns), key=lambda s: s.label)
+        if not known:  # nothing recorded bounds it: reported as unbounded, never dropped
+            result.row_tails[row_label(row)] = Tail(1, math.inf, 0.0, 0.0, 1.0, math.inf)
+            continue
+        pairs = [block_maxima(s) for s in known]
+        margin = row_margin([raw for raw, _ in pairs], [confirmed for _, confirmed in pairs])
+        result.row_tails[row_label(row)] = fit_tail(margin, ROW_TAIL_FRACTION)

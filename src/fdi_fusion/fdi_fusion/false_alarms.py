@@ -23,6 +23,29 @@ an extrapolation must not contradict.
 A decision needs at least one confirmed symptom, so the sum of the symptoms' rates (the union
 bound, :func:`union_mtbfa_hours`) bounds the rate of false decisions from above: its inverse is
 a *design* mean time between false decisions, stated without counting hours of runs.
+
+That bound counts symptoms that decide nothing alone (a filter's NIS test is only ever forbidden
+or a gate). The tighter bound is over the rows of the signature table
+(:func:`fdi_fusion.signatures.signature_table`), the only way to a decision. A row matches only
+while each of its required symptoms is active, and a decision is latched (one per component
+until a reset), so the false decisions of a row are at most the *episodes* in which all its
+required symptoms are active at once. An episode starts when the last of them confirms: at its
+start some required symptom's confirmed margin is above 0, and every other one is active. A
+confirmed symptom stays active until ``release`` s after its raw test last held, so each of them
+had its raw margin above 0 in the ``release`` s before. Cut the time into blocks of ``release``
+s. The block in which an episode starts then has
+
+- some required symptom's confirmed margin above 0 in the block, and
+- every required symptom's raw margin above 0 in the block or the one before.
+
+With ``M[s, k]`` the largest raw margin of symptom s in block k and ``C[s, k]`` its largest
+confirmed margin (:func:`block_max`), the **row margin** of block k (:func:`row_margin`),
+``min(max_s C[s, k], min_s max(M[s, k - 1], M[s, k]))``, is above 0 in every block where an
+episode starts. The rate of such blocks, ``p / release``, bounds the row's false decisions. One
+value per block also makes the tail fit sound: a debounced margin repeats one excursion for many
+frames, block maxima do not. The isolation delay, the forbidden symptoms and the best-match and
+single-fault rules are left out (each only removes decisions), as is a required symptom without
+a recorded margin (the lane fits): every omission makes the bound larger.
 """
 
 from __future__ import annotations
@@ -57,6 +80,36 @@ def confirmed_margin(margin: np.ndarray, frames: int) -> np.ndarray:
     import scipy.ndimage  # a running minimum in O(n) whatever the length (hours of 1 kHz frames)
     centred = scipy.ndimage.minimum_filter1d(x, frames, origin=0)  # the window of k is k - frames//2 ..
     return centred[frames // 2:frames // 2 + x.size - frames + 1]
+
+
+ROW_TAIL_FRACTION = 0.05  # of the blocks: a 600 s run has 600 blocks of 1 s, 30 in its tail
+
+
+def block_max(times: np.ndarray, values: np.ndarray, start: float, width: float, blocks: int) -> np.ndarray:
+    """The largest of ``values`` (frames at increasing ``times``) in each of ``blocks`` blocks
+    ``[start + k width, start + (k + 1) width)``; -inf in a block without frames."""
+    if width <= 0 or blocks < 0:
+        raise ValueError(f"blocks need width > 0 and a count >= 0, got {width} s x {blocks}")
+    t, v = np.asarray(times, dtype=float), np.asarray(values, dtype=float)
+    out = np.full(blocks, -np.inf)
+    k = np.floor((t - start) / width).astype(np.int64)
+    inside = (k >= 0) & (k < blocks)
+    np.maximum.at(out, k[inside], v[inside])
+    return out
+
+
+def row_margin(raw_maxima: Sequence[np.ndarray], confirmed_maxima: Sequence[np.ndarray]) -> np.ndarray:
+    """Per block, of a row's required symptoms (the same order in both): the largest of their
+    confirmed maxima, capped by the smallest of their raw maxima over this block and the one before
+    (module docstring). Above 0 in every block where an episode of the row starts."""
+    if not raw_maxima or len(raw_maxima) != len(confirmed_maxima):
+        raise ValueError(f"a row margin needs each required symptom's raw and confirmed maxima, got "
+                         f"{len(raw_maxima)} and {len(confirmed_maxima)}")
+    active = None
+    for m in raw_maxima:
+        held = np.maximum(m, np.concatenate(([-np.inf], m[:-1]))) if m.size else m
+        active = held if active is None else np.minimum(active, held)
+    return np.minimum(active, np.max(np.vstack(confirmed_maxima), axis=0))
 
 
 def onsets(margin: np.ndarray) -> int:
@@ -109,7 +162,9 @@ def fit_tail(margin: np.ndarray, tail_fraction: float = TAIL_FRACTION) -> Tail:
 @dataclass
 class SymptomRate:
     """One symptom's false confirmations over healthy runs: counted, and the per-frame bound ``p``
-    of each confirmation length tried (``frames`` -> pooled tails)."""
+    of each confirmation length tried (``frames`` -> pooled tails). The same for a row of the
+    signature table: its frames are those of its fastest required symptom's stream, its
+    confirmation the isolation delay's."""
 
     label: str
     rate: float  # frames per second of its statistic

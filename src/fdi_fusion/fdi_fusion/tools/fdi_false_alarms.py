@@ -8,12 +8,14 @@ the offline pipeline with each symptom's margin recorded (fdi_fusion.false_alarm
 profile and symptom it prints the false confirmations counted, the share of the healthy time the
 symptom was confirmed, and the bound on false confirmations per hour at the configured
 confirmation (counted where the data reach the limit, else extrapolated from the exponential
-tail of the confirmed margin, fdi_fusion.false_alarms); then the design mean time between false
-decisions (the union bound over every symptom) and, per symptom, the shortest confirmation
-that meets an equal share of ``--target-hours`` (or that none of those tried does). Writes
-false_alarms.md and false_alarms.json to DIR (default bags/false_alarms_<suite name>). Exit 0
-when the design mean time meets the target on every profile, 1 when not, 2 for a suite that
-cannot be run.
+tail of the confirmed margin, fdi_fusion.false_alarms) and, per symptom, the shortest
+confirmation that meets an equal share of ``--target-hours`` (or that none of those tried does).
+Then per row of the signature table the bound on its false decisions (its row margin:
+fdi_fusion.false_alarms). The design mean time between false decisions is the inverse of the
+rows' summed bounds (the rows are the only way to a decision); the union bound over every
+symptom, looser, is printed beside it. Writes false_alarms.md and false_alarms.json to DIR
+(default bags/false_alarms_<suite name>). Exit 0 when the design mean time meets the target on
+every profile, 1 when not, 2 for a suite that cannot be run.
 """
 
 from __future__ import annotations
@@ -48,6 +50,16 @@ def pool(results: list[ProbeResult]) -> dict[str, SymptomRate]:
     return rates
 
 
+def pool_rows(results: list[ProbeResult]) -> dict[str, SymptomRate]:
+    """The rows' tails pooled over the runs (one value per block of the release time: the rate
+    is one block per release time)."""
+    rates: dict[str, SymptomRate] = {}
+    for r in results:
+        for lab, tail in r.row_tails.items():
+            rates.setdefault(lab, SymptomRate(lab, 1.0 / r.row_block, 1)).add(r.seconds, 0, {1: tail})
+    return rates
+
+
 def _h(v: float) -> str:
     if not math.isfinite(v):
         return "inf" if v > 0 else "-"
@@ -61,19 +73,26 @@ def render(name: str, by_profile: dict[str, list[ProbeResult]], target_hours: fl
              "the healthy time confirmed, and the bound on false confirmations per hour at the configured "
              "confirmation (counted where the confirmed margin reaches 0, else the exponential tail of the "
              "confirmed margin extrapolated to 0; `largest`: the largest confirmed margin seen, in sd of the "
-             "estimate for EKF parameters, in alarm limits for parity statistics). The design mean time "
-             "between false decisions is the inverse of the bounds' sum (a decision needs a confirmed "
-             f"symptom). Target: {target_hours:g} h.", ""]
+             "estimate for EKF parameters, in alarm limits for parity statistics). Per row of the "
+             "signature table: the bound on its false decisions, from its row margin (per block of the "
+             "release time, the minimum over its required symptoms of their largest raw margin in the block "
+             "or the one before: above 0 wherever the row can match). The design mean time between false "
+             "decisions is the inverse of the rows' summed bounds (a decision is a row that matched); the union bound "
+             f"over every symptom (a decision needs a confirmed symptom) is looser. Target: {target_hours:g} h.",
+             ""]
     summary: dict = {"target_hours": target_hours, "profiles": {}}
     for profile, results in sorted(by_profile.items()):
         rates = pool(results)
         hours = sum(r.seconds for r in results) / 3600.0
         decisions = [f"{r.label}: {d}" for r in results for d in r.decisions]
-        design = union_mtbfa_hours(rates.values())
+        row_rates = pool_rows(results)
+        design = union_mtbfa_hours(row_rates.values())
+        by_symptom = union_mtbfa_hours(rates.values())
         budget = 1.0 / (target_hours * len(rates))
         lines += [f"## Profile `{profile}`: {hours:.3f} h, {len(decisions)} false decisions", "",
-                  f"Design mean time between false decisions: **{_h(design)} h** (target {target_hours:g} h: "
-                  f"{'met' if design >= target_hours else 'not met'}).", "",
+                  f"Design mean time between false decisions: **{_h(design)} h** over the rows (target "
+                  f"{target_hours:g} h: {'met' if design >= target_hours else 'not met'}); {_h(by_symptom)} h "
+                  "by the union over the symptoms.", "",
                   "| symptom | confirmation (frames) | counted | confirmed share | bound per hour | MTBFA (h) | "
                   "largest | shortest confirmation meeting 1/N of the target (frames) |",
                   "|---|---|---|---|---|---|---|---|"]
@@ -87,9 +106,19 @@ def render(name: str, by_profile: dict[str, list[ProbeResult]], target_hours: fl
             lines.append(f"| {lab} | {sr.confirm_frames} | {sr.confirmations} | {100 * sr.active_share():.1f} % | "
                          f"{per_h:.3g} | {_h(mtbfa_hours(per_h))} | {sr.largest():.3g} | "
                          f"{k if k is not None else 'none tried (' + str(max(sr.tails)) + ')'} |")
+        lines += ["", "| row (component, class, required symptoms) | blocks with a margin above 0 | bound per hour | "
+                  "MTBFA (h) | largest row margin |", "|---|---|---|---|---|"]
+        row_summary = {}
+        for lab, rr in sorted(row_rates.items(), key=lambda kv: -kv[1].bound_per_hour()):
+            per_h = rr.bound_per_hour()
+            above = sum(round(t.above_zero * t.frames) for t in rr.tails.get(1, []))
+            row_summary[lab] = {"block_s": 1.0 / rr.rate, "blocks_above_zero": above, "bound_per_hour": per_h,
+                                "mtbfa_hours": mtbfa_hours(per_h), "largest": rr.largest()}
+            lines.append(f"| {lab} | {above} | {per_h:.3g} | {_h(mtbfa_hours(per_h))} | {rr.largest():.3g} |")
         lines += [""] + ([f"- false decision {d}" for d in decisions] + [""] if decisions else [])
         summary["profiles"][profile] = {"hours": hours, "false_decisions": decisions,
-                                        "design_mtbfd_hours": design, "symptoms": rows}
+                                        "design_mtbfd_hours": design, "symptom_union_mtbfd_hours": by_symptom,
+                                        "symptoms": rows, "rows": row_summary}
     return "\n".join(lines) + "\n", summary
 
 
