@@ -156,17 +156,17 @@ def test_the_probe_counts_what_the_evidence_confirms():
     assert fault.tails["P.lane2"][6].above_zero > 0.1
     # every row of the signature table has its row margin; a bias on LVDT 1 brings the rows of a
     # spool sensor 1 fault above 0, and no row of another lane's sensor
-    assert set(healthy.row_tails) == set(fault.row_tails) and len(healthy.row_tails) == 54
-    assert all(t.above_zero == 0 for t in healthy.row_tails.values())
+    assert set(healthy.row_margins) == set(fault.row_margins) and len(healthy.row_margins) == 54
+    assert all(len(m) == 5 and np.all(m < 0) for m in healthy.row_margins.values())  # 5 blocks of 1 s
     located = "spool_sensor1 spool_sensor_fault [P.lane2 P.lane3 P.lane4 P.offset1]"
-    assert fault.row_tails[located].above_zero > 0
-    assert all(t.above_zero == 0 for lab, t in fault.row_tails.items() if lab.startswith("spool_sensor3"))
+    assert np.any(fault.row_margins[located][5:] > 0)  # the blocks after the onset at 8 s
+    assert all(np.all(m < 0) for lab, m in fault.row_margins.items() if lab.startswith("spool_sensor3"))
 
 
 def test_the_tool_writes_its_report_and_fails_a_target_it_does_not_meet(tmp_path):
     suite = tmp_path / "s.yaml"
     suite.write_text("name: tiny\nseeds: [1]\nprofiles:\n  pilot: {type: pilot, amplitude: 0.008}\n"
-                     "faults: []\nhealthy: {duration: 45.0}\n")
+                     "faults: []\nhealthy: {duration: 115.0}\n")
     code = fdi_false_alarms.main([str(suite), "--jobs", "1", "--out", str(tmp_path / "out"), "--target-hours", "1e12"])
     assert code == 1  # 1e12 h cannot be met by any profile's extrapolated bound
     text = (tmp_path / "out" / "false_alarms.md").read_text()

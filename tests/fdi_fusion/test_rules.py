@@ -11,7 +11,7 @@ import sys
 import pytest
 
 from fdi_fusion.fusion import Decision, FusionOptions
-from fdi_fusion.rules import fault_class, isolation_delay, refines
+from fdi_fusion.rules import explained, fault_class, isolation_delay, pulls_ddv_filter, refines
 from fdi_fusion.signatures import Row, signature_table
 from fdi_fusion.symptoms import (
     DDV_NIS_FAST,
@@ -23,6 +23,7 @@ from fdi_fusion.symptoms import (
     Condition,
     coil,
     cylinder,
+    lane_offset,
     lane_residual,
     lvdt_bias,
     valve,
@@ -145,6 +146,57 @@ def test_an_ekf_only_second_ddv_fault_waits_for_the_parity_space():
         == OPTIONS.ekf_isolation_delay
     # a refinement of the component's own decision is not a second fault
     assert isolation_delay(OPTIONS, ROWS, "coil2", short, False, True, ekf_alone) == OPTIONS.ekf_isolation_delay
+
+
+def test_after_a_removed_sensor_fault_the_ekf_names_a_second_fault_its_own_parity_symptom_confirms():
+    """An LVDT 1 fault decided, its sensor gated and the DDV filter restarted without it (no longer
+    pulled): a coil 2 short from the EKF alone is decided when f_R (no symptom of an LVDT fault)
+    confirms it; an LVDT 3 bias from the EKF alone waits for lane 3's offset against the others;
+    while the first fault still pulls the filter, neither is decided."""
+    short, bias3 = row("coil2", "coil_short", ekf=True), row("spool_sensor3", "sensor_bias", ekf=True)
+    first = {lane_residual(2), lane_residual(3), lane_residual(4), lane_offset(1), U_INDEPENDENT}
+    now = first | {coil(2, Condition.LOW), lvdt_bias(3), F_R}
+    assert isolation_delay(OPTIONS, ROWS, "coil2", short, True, True, now, first, ddv_pulled=False) \
+        == OPTIONS.ekf_isolation_delay
+    assert isolation_delay(OPTIONS, ROWS, "coil2", short, True, True, now - {F_R}, first, ddv_pulled=False) is None
+    assert isolation_delay(OPTIONS, ROWS, "spool_sensor3", bias3, True, True, now, first, ddv_pulled=False) is None
+    assert isolation_delay(OPTIONS, ROWS, "spool_sensor3", bias3, True, True, now | {lane_offset(3)}, first,
+                           ddv_pulled=False) == OPTIONS.ekf_isolation_delay
+    assert isolation_delay(OPTIONS, ROWS, "coil2", short, True, True, now, first, ddv_pulled=True) is None
+
+
+def test_which_decided_faults_still_pull_the_ddv_filter():
+    """A sensor fault until its sensor is removed from the filter and the filter explains the
+    data again; every other DDV fault always; the cylinders never."""
+    assert pulls_ddv_filter("spool_sensor1", sensor_removed=False, filter_explains=True)
+    assert not pulls_ddv_filter("spool_sensor1", sensor_removed=True, filter_explains=True)
+    assert pulls_ddv_filter("spool_sensor1", sensor_removed=True, filter_explains=False)
+    assert pulls_ddv_filter("current_sensor3", False, True) and not pulls_ddv_filter("current_sensor3", True, True)
+    assert all(pulls_ddv_filter(c, True, True) for c in ("coil2", "coil3", "valve"))
+    assert not pulls_ddv_filter("cylinder1", False, False)
+
+
+def test_a_decision_explains_what_its_row_requires_and_is_supported_by():
+    """An LVDT 1 fault located by the lane pattern explains the U-independent residual (a
+    supporting symptom), which a coil short's row forbids: for coil 2 it no longer forbids."""
+    located = row("spool_sensor1", "spool_sensor_fault", ekf=False)
+    pattern = {lane_residual(2), lane_residual(3), lane_residual(4), lane_offset(1), U_INDEPENDENT, YI_INDEPENDENT}
+    d = decided(located, pattern)
+    now = pattern | {coil(2, Condition.LOW), F_R}
+    assert explained(d, ROWS, now) == frozenset(pattern)  # f_R is no symptom of a spool sensor fault
+    short = row("coil2", "coil_short", ekf=True)
+    assert not short.matches(now) and short.matches(now, explained(d, ROWS, now))
+    # a row whose required symptoms are residue is not let through: coil 3's parity row of a
+    # resistance fault (lane 3 and f_R) with lanes 2 and 4 forbidding it
+    parity_coil = row("coil3", "coil_resistance", ekf=False)
+    residue = pattern | {F_R}
+    assert not parity_coil.matches(residue, explained(d, ROWS, residue))
+    # an open coil first decided as a resistance fault explains every symptom of a coil fault
+    # (f_R, y_x-independent), not only those of the row that named it
+    open_coil = decided(row("coil3", "coil_resistance", ekf=True), {coil(3, Condition.HIGH)})
+    seen = now | {YX_INDEPENDENT, lane_residual(3)}
+    assert {F_R, YX_INDEPENDENT, lane_residual(3)} <= explained(open_coil, ROWS, seen)
+    assert explained(Decision("coil2", "coil_short", 1.0, "", 0.8, 3.0, 3.05, "", "", ()), ROWS, now) == frozenset()
 
 
 # -- the class -------------------------------------------------------------------------------

@@ -26,6 +26,61 @@ def test_expansion_multiplies_lanes_magnitudes_ramps_profiles_and_seeds():
     assert ramped and all(s.scenario["faults"][0]["ramp"] == 1.0 for s in ramped)
 
 
+def test_onsets_expand_with_the_same_time_after_each_onset():
+    suite = dict(TINY, healthy=None, faults=[{"kind": "sensor_bias", "magnitudes": [0.5], "onsets": [1.5, 4.0]}])
+    early, late = expand(suite)
+    assert early.label == "sensor_bias lane 1 0.5 at 1.5 s pilot seed 9" and late.label.endswith("at 4 s pilot seed 9")
+    assert late.scenario["faults"][0]["onset"] == 4.0
+    assert late.scenario["duration"] - 4.0 == early.scenario["duration"] - 1.5 == 1.5
+
+
+MULTI = [{"name": "bias then short", "faults": [{"kind": "sensor_bias", "lane": 1, "magnitude": 0.5, "onset": 1.5},
+                                                 {"kind": "coil_short", "lane": 2, "magnitude": 0.5, "onset": 3.0}]}]
+
+
+def test_multi_fault_entries_expand_to_one_run_per_profile_and_seed():
+    specs = expand(dict(TINY, seeds=[1, 2], faults=[], healthy=None, multi_faults=MULTI))
+    assert [s.label for s in specs] == ["multi bias then short pilot seed 1", "multi bias then short pilot seed 2"]
+    assert all(s.multi and not s.healthy and len(s.scenario["faults"]) == 2 for s in specs)
+    assert specs[0].scenario["duration"] == 3.0 + 1.5  # the last onset and the suite's time after an onset
+
+
+@pytest.mark.parametrize("multi,message", [
+    ([{"faults": [{"kind": "coil_short", "lane": 2, "onset": 2.0}]}], "two faults or more"),
+    ([{"faults": [{"kind": "coil_short", "lane": 2, "onset": 2.0},
+                  {"kind": "coil_resistance", "lane": 2, "magnitude": 0.5, "onset": 3.0}]}],
+     "two faults of one component"),
+    ([{"faults": [{"kind": "coil_short", "lane": 2, "onset": 2.0}, {"kind": "sensor_bias", "lane": 1}]}],
+     r"multi_faults\[0\].faults\[1\]: must be a mapping with a kind and an onset"),
+    ([{"faults": MULTI[0]["faults"], "seeds": [1]}], "unknown key"),
+    ([{"faults": [{"kind": "coil_short", "lane": 2, "onset": 2.0, "magnitude": 1.5},
+                  {"kind": "sensor_bias", "lane": 1, "onset": 1.0, "magnitude": 0.5}]}], "magnitude"),
+])
+def test_bad_multi_fault_entries_are_refused_with_the_entry_named(multi, message):
+    with pytest.raises(SuiteError, match=message):
+        expand(dict(TINY, multi_faults=multi))
+
+
+def test_a_multi_fault_run_scores_each_fault_from_its_own_onset():
+    """An LVDT 1 bias at 1.5 s, then a coil 2 short at 3 s: both decided, each delay from its own
+    onset, the short beside the delay of a short alone; no decision on another component. Before
+    the residue rule (fdi_fusion.rules.explained) the short was never decided: the bias's
+    U-independent residual forbade its row. Its delay (2.05 s, alone 0.17 s) is the DDV filter's
+    settling after the restart without LVDT 1 (ekf_settle 3 s from the bias's decision)."""
+    suite = dict(TINY, duration=5.0, healthy=None, multi_faults=MULTI)
+    ix = indices(run_suite(expand(suite), jobs=1))
+    m = ix["multi"]
+    assert m["runs"] == 1 and m["wrong_decisions"] == 0
+    first, second = m["faults"]
+    assert (first["component"], first["order"], second["component"], second["order"]) == (
+        "spool_sensor1", 1, "coil2", 2)
+    assert first["classified"] and second["classified"] and m["later_class_accuracy"] == 1.0
+    assert 0.0 < first["isolation_delay"] < 0.1 and 0.0 < second["isolation_delay"] < 3.0
+    assert second["alone_delay_median_s"] == ix["per_kind"]["coil_short"]["delay_median_s"]
+    assert ix["per_kind"]["coil_short"]["runs"] == 1  # the multi run stays out of the single-fault indices
+    assert check_thresholds(ix, {"multi_class_accuracy": 1.0}) == []
+
+
 @pytest.mark.parametrize("change,message", [
     ({"faults": [{"kind": "coil_melt", "magnitudes": [1]}]}, "unknown fault kind 'coil_melt'"),
     ({"faults": [{"kind": "coil_short", "magnitude": [1]}]}, "unknown key"),

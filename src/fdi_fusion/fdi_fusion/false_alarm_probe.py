@@ -28,7 +28,6 @@ from actuator_sim.simulator import Simulator
 
 from . import symptoms as sym
 from .false_alarms import (
-    ROW_TAIL_FRACTION,
     Tail,
     block_max,
     confirmation_frames,
@@ -62,10 +61,10 @@ class ProbeResult:
     confirmations: dict[str, int] = field(default_factory=dict)
     active_seconds: dict[str, float] = field(default_factory=dict)  # time confirmed (after the settling)
     tails: dict[str, dict[int, Tail]] = field(default_factory=dict)
-    # per row of the signature table (row_label): the tail of its row margin, one value per block
-    # of row_block s (the release time)
+    # per row of the signature table (row_label): its row margin, one value per block of
+    # row_block s (the release time); the tool fits the tail over the pooled runs of a profile
     row_block: float = 0.0
-    row_tails: dict[str, Tail] = field(default_factory=dict)
+    row_margins: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 def row_label(row: Row) -> str:
@@ -190,7 +189,7 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
 
 
 def _row_margins(result: ProbeResult, pipe: Pipeline, streams: list, start: float, end: float) -> None:
-    """Every row's margin per block of the release time, and its tail (:mod:`fdi_fusion.false_alarms`)."""
+    """Every row's margin per block of the release time (:mod:`fdi_fusion.false_alarms`)."""
     core = pipe.core
     width = core.evidence.options.release  # every required symptom's (the fast NIS, released sooner, is never required)
     blocks = max(int(math.floor((end - start) / width)), 0)
@@ -209,9 +208,8 @@ def _row_margins(result: ProbeResult, pipe: Pipeline, streams: list, start: floa
 
     for row in core.rows:
         known = sorted((s for s in row.required if s in columns), key=lambda s: s.label)
-        if not known:  # nothing recorded bounds it: reported as unbounded, never dropped
-            result.row_tails[row_label(row)] = Tail(1, math.inf, 0.0, 0.0, 1.0, math.inf)
+        if not known:  # nothing recorded bounds it: always above 0 (unbounded), never dropped
+            result.row_margins[row_label(row)] = np.full(blocks, np.inf)
             continue
         pairs = [block_maxima(s) for s in known]
-        margin = row_margin([raw for raw, _ in pairs], [confirmed for _, confirmed in pairs])
-        result.row_tails[row_label(row)] = fit_tail(margin, ROW_TAIL_FRACTION)
+        result.row_margins[row_label(row)] = row_margin([raw for raw, _ in pairs], [c for _, c in pairs])

@@ -82,7 +82,9 @@ def confirmed_margin(margin: np.ndarray, frames: int) -> np.ndarray:
     return centred[frames // 2:frames // 2 + x.size - frames + 1]
 
 
-ROW_TAIL_FRACTION = 0.05  # of the blocks: a 600 s run has 600 blocks of 1 s, 30 in its tail
+# of the blocks pooled over a profile's runs: the healthy_2h suite's six 600 s runs of a profile
+# have 3 600 blocks of 1 s, 36 in the tail
+ROW_TAIL_FRACTION = 0.01
 
 
 def block_max(times: np.ndarray, values: np.ndarray, start: float, width: float, blocks: int) -> np.ndarray:

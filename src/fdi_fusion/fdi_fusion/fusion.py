@@ -41,7 +41,7 @@ from actuator_sim.parameters import COILS, CYLINDER, DDV
 from .catalog import COMPONENTS, FAULT_CLASSES, component_family, lane_of
 from .decision_config import default, option
 from .evidence import Evidence, EvidenceOptions
-from .rules import DDV_FAMILIES, F_R_LEVEL, R0, fault_class, isolation_delay, refines
+from .rules import DDV_FAMILIES, F_R_LEVEL, R0, explained, fault_class, isolation_delay, pulls_ddv_filter, refines
 from .signatures import Row, isolate, signature_table
 from .symptoms import DDV_FILTER, DDV_NIS, DDV_NIS_FAST, Condition, Method, SecondaryLevel, SpoolOffset, Symptom, coil
 
@@ -360,7 +360,8 @@ class FusionCore:
             self._candidates.clear()
             return
         scheme = self.options.scheme
-        joint = isolate(self.rows, active)
+        views = self._views(active)
+        joint = self._isolate(active, views)
         per_method: dict[str, dict[str, tuple[Row, float]]] = {}  # filled only when a decision is made
         for comp in list(self._candidates):
             if comp not in joint or joint[comp][0] is not self._candidates[comp][0]:
@@ -371,13 +372,16 @@ class FusionCore:
                     following.append((d, self._magnitude_plan(d.row), _follows(d.row),
                                       _nominal(d.fault_class, d.component)))
                 self._follow(d)
+        explains = DDV_NIS_FAST not in active and DDV_NIS not in active
         ddv_decided = any(component_family(c) in DDV_FAMILIES for c in self.decisions)
+        ddv_pulled = any(pulls_ddv_filter(c, self._sensor_removed(c, t), explains) for c in self.decisions)
         for comp, (row, conf) in joint.items():
             score = row.score(active)[0]
             old = self.decisions.get(comp)
             if old is not None and not refines(old, row, score, active):
                 continue  # latched until reset, unless the rules of refinement say otherwise
-            delay = isolation_delay(self.options, self.rows, comp, row, old is None, ddv_decided, active)
+            delay = isolation_delay(self.options, self.rows, comp, row, old is None, ddv_decided, active,
+                                    views.get(comp, views[None]), ddv_pulled)
             if delay is None:
                 continue  # the single-fault rule
             since = self._candidates.setdefault(comp, (row, t))[1]
@@ -404,6 +408,38 @@ class FusionCore:
                     d.magnitude = old.magnitude
             self.decisions[comp] = d
             self._changed = True  # the next step sees it (single-fault rule, latching, refinements)
+
+    def _views(self, active: frozenset[Symptom]) -> dict[str | None, frozenset[Symptom]]:
+        """What other decisions explain, per component (:func:`fdi_fusion.rules.explained`):
+        ``None`` -> all decisions (the undecided components); a decided component -> the *other*
+        decisions (its own symptoms refine it)."""
+        if not self.decisions:
+            return {None: frozenset()}
+        by = {c: explained(d, self.rows, active) for c, d in self.decisions.items()}
+        views: dict[str | None, frozenset[Symptom]] = {None: frozenset().union(*by.values())}
+        for c in by:
+            views[c] = frozenset().union(*(e for k, e in by.items() if k != c))
+        return views
+
+    def _isolate(self, active: frozenset[Symptom],
+                 views: dict[str | None, frozenset[Symptom]]) -> dict[str, tuple[Row, float]]:
+        """:func:`isolate` per component with what the other decisions explain (one call while
+        nothing is decided)."""
+        if len(views) == 1:
+            return isolate(self.rows, active)
+        out = {c: v for c, v in isolate(self.rows, active, views[None]).items() if c not in views}
+        for c, others in views.items():
+            if c is not None and (got := isolate(self.rows, active, others).get(c)) is not None:
+                out[c] = got
+        return out
+
+    def _sensor_removed(self, component: str, t: float) -> bool:
+        """A decided sensor fault's sensor is gated out of the DDV filter, which restarted without
+        it and settled (its blackout is over)."""
+        if t < self._ekf_blackout_until or component_family(component) not in ("spool_sensor", "current_sensor"):
+            return False
+        k = lane_of(component) - 1 + (COILS if component_family(component) == "spool_sensor" else 0)
+        return len(self._gating) > k and self._gating[k] < 0.5
 
     @staticmethod
     def _agreement(comp: str, row: Row, per_method: dict[str, dict[str, tuple[Row, float]]]) -> str:

@@ -5,8 +5,11 @@ functions of a row, the active symptoms and what is decided, each testable on it
 - :func:`refines`: when a matching row changes a latched decision (its class, its magnitude's
   source): better support, an escalation, an EKF estimate, or new evidence for a persisting fault;
 - :func:`isolation_delay`: how long a candidate must stay the best match before it is decided,
-  and the single-fault rule that holds an EKF-only candidate back while another DDV fault is
-  decided;
+  and the single-fault rule that holds an EKF-only candidate back while a decided DDV fault
+  still pulls the DDV filter (:func:`pulls_ddv_filter`);
+- :func:`explained`: the symptoms a latched decision explains, which do not forbid another
+  component's row resting on fresh evidence (the residue of a first fault does not block the
+  next one);
 - :func:`fault_class`: the class a row names, given its magnitude (a parity-only resistance
   fault with a negative level is a short).
 """
@@ -20,7 +23,20 @@ from actuator_sim.parameters import COILS, DDV
 
 from .catalog import component_family, lane_of
 from .signatures import Row, isolate
-from .symptoms import CYLINDER_FILTERS, DDV_NIS_FAST, Method, SecondaryLevel, Symptom, nis
+from .symptoms import (
+    CYLINDER_FILTERS,
+    DDV_NIS_FAST,
+    F_R,
+    F_YI,
+    Condition,
+    Method,
+    SecondaryLevel,
+    Symptom,
+    lane_fit,
+    lane_offset,
+    lane_residual,
+    nis,
+)
 
 if TYPE_CHECKING:  # (fusion imports this module)
     from .fusion import Decision, FusionOptions
@@ -60,19 +76,97 @@ def refines(old: Decision, row: Row, score: int, active: AbstractSet[Symptom]) -
     return score > old.score or row.priority > old.row.priority or quantified or revised
 
 
+# sensor faults the DDV filter stops seeing once their sensor is gated and the filter restarted
+_REMOVED_BY_GATING = frozenset({"spool_sensor", "current_sensor"})
+
+
+def pulls_ddv_filter(component: str, sensor_removed: bool, filter_explains: bool) -> bool:
+    """Whether a decided fault of ``component`` may still pull the DDV filter's estimates, so that
+    an EKF-only candidate of another DDV component is taken as the filter pulled, not as a second
+    fault. ``filter_explains``: the filter's NIS tests (the window and the fast one) are healthy.
+
+    - a spool or current sensor fault does until ``sensor_removed`` (its sensor gated and the
+      filter restarted and settled without it: the coupling's gating, ``ekf_settle``) and the
+      filter explains the data: a clean restart without the faulty sensor;
+    - every other DDV fault does. Tried and measured (2026-12-20): taking a decided coil short or
+      resistance as followed by the filter once its NIS was healthy let a wrong first decision
+      cascade. A 0.1 A current-sensor fault first decided as `coil2 coil_resistance` (the known
+      coil-first gap) was followed by four LVDT biases and a friction from the pulled filter (full
+      suite: current sensor 100 -> 50 %, 8 -> 30 wrong-component decisions).
+
+    Not a DDV component: never."""
+    family = component_family(component)
+    if family not in DDV_FAMILIES:
+        return False
+    if family in _REMOVED_BY_GATING:
+        return not (sensor_removed and filter_explains)
+    return True
+
+
+def explained(decision: Decision, rows: tuple[Row, ...], active: AbstractSet[Symptom]) -> frozenset[Symptom]:
+    """The active symptoms the latched ``decision`` explains: those any row of its component
+    requires or is supported by (whatever the class: an open coil first decided as a resistance
+    fault causes the f_R residual its break row does not name). They do not forbid another
+    component's row whose required symptoms are all fresh (none explained,
+    :meth:`fdi_fusion.signatures.Row.matches`): a first fault's residue (the U-independent
+    residual of an LVDT bias) does not hold back a second fault's row (the coil short it forbids,
+    required: the EKF's low R_2). Measured on the full and multi suites (2026-12-20), the wider
+    versions tried:
+
+    - explained symptoms left out of the other rows altogether (required too): a current-sensor
+      fault first decided as its lane's coil (the coil-first gap) lost its own row, whose lane
+      residual and shift the coil's decision explains (current sensor 100 -> 50 %);
+    - explained symptoms forbidding nothing for any row: the lanes of a stuck LVDT 4, masked,
+      made coils 1-3's parity rows (12 wrong-component decisions);
+    - only the symptoms of the decision's own row: an open coil 3's f_R residual then made a
+      parity-only coil 2 resistance row after an LVDT 2 bias (4 wrong-component decisions)."""
+    if decision.row is None:
+        return frozenset()
+    caused = frozenset().union(*(r.required | r.supporting for r in rows if r.component == decision.component))
+    return frozenset(caused & active)
+
+
+def _specific(component: str) -> frozenset[Symptom]:
+    """The parity symptoms that name ``component`` itself, not a structured pattern many faults
+    share: a spool sensor's lane offset and line fits (the hardware redundancy of the four
+    LVDTs), a coil's own lane residual and f_R, a current sensor's own lane residual and f_yi."""
+    family, j = component_family(component), lane_of(component)
+    if family == "spool_sensor":
+        return frozenset({lane_offset(j), lane_fit(j, Condition.STUCK), lane_fit(j, Condition.FIT_SCALE)})
+    if family == "coil":
+        return frozenset({lane_residual(j), F_R})
+    if family == "current_sensor":
+        return frozenset({lane_residual(j), F_YI})
+    return frozenset()
+
+
 def isolation_delay(options: FusionOptions, rows: tuple[Row, ...], component: str, row: Row, first: bool,
-                    ddv_decided: bool, active: AbstractSet[Symptom]) -> float | None:
+                    ddv_decided: bool, active: AbstractSet[Symptom], others_explain: AbstractSet[Symptom] = frozenset(),
+                    ddv_pulled: bool | None = None) -> float | None:
     """Seconds the candidate ``row`` of ``component`` must stay the best match before it is
     decided; None: not now (the single-fault rule). ``first``: the component has no decision
-    yet; ``ddv_decided``: some component of the DDV has one."""
+    yet; ``ddv_decided``: a DDV component has one; ``ddv_pulled``: such a decision still pulls
+    the DDV filter (:func:`pulls_ddv_filter`; default: ``ddv_decided``); ``others_explain``: the
+    active symptoms other decisions explain (:func:`explained`)."""
     family = component_family(component)
     if row.ekf_only and family in DDV_FAMILIES:
         # single fault: the EKF is pulled by the fault already decided, not a second one, unless
         # the parity space alone isolates this component too (two methods agree: the demo's coil
         # 2 short after the LVDT 1 bias, whose R_2 estimate now comes before the parity-named
         # coil_resistance it used to refine)
-        if ddv_decided and first and component not in isolate(rows, {s for s in active if s.method is Method.PARITY}):
-            return None
+        parity = {s for s in active if s.method is Method.PARITY}
+        if ddv_decided and first and component not in isolate(rows, parity, others_explain & parity):
+            if ddv_pulled is None or ddv_pulled:
+                return None
+            # the decided fault no longer pulls the filter (its sensor gated, the filter restarted
+            # without it): the EKF names a second fault that a parity symptom of the component
+            # itself, not explained by the first, confirms. Without this check an undecided coil
+            # voltage offset, which the restarted filter explains with LVDT biases, was decided as
+            # two LVDT faults after a current-sensor fault (multi suite, 2026-12-20). The valve has
+            # no such symptom (the parity space is robust to friction and damping by design)
+            specific = _specific(component)
+            if specific and not (specific & (frozenset(active) - others_explain)):
+                return None
         return options.ekf_isolation_delay
     if family == "coil" and not row.ekf_backed:
         return options.coil_isolation_delay

@@ -62,8 +62,14 @@ class Row:
     magnitude_from: tuple[MagnitudeSource, ...] = ()  # giving the magnitude, first finite wins
     priority: int = 0  # a matching row of higher priority (an escalation: break, hard fault) refines a decision
 
-    def matches(self, active: AbstractSet[Symptom]) -> bool:
-        return self.required <= active and not (self.forbidden & active)
+    def matches(self, active: AbstractSet[Symptom], explained: AbstractSet[Symptom] = frozenset()) -> bool:
+        """All required symptoms active and none of the forbidden. ``explained``: active symptoms
+        other decisions explain (:func:`fdi_fusion.rules.explained`); they forbid nothing when the
+        row rests on fresh evidence alone (none of its required symptoms is explained)."""
+        if not self.required <= active:
+            return False
+        forbidding = active - explained if explained and not (self.required & explained) else active
+        return not (self.forbidden & forbidding)
 
     def score(self, active: AbstractSet[Symptom]) -> tuple[int, float]:
         sup = len(self.supporting & active)
@@ -161,12 +167,13 @@ def signature_table() -> tuple[Row, ...]:
     return tuple(rows)
 
 
-def isolate(rows: tuple[Row, ...], active: AbstractSet[Symptom]) -> dict[str, tuple[Row, float]]:
+def isolate(rows: tuple[Row, ...], active: AbstractSet[Symptom],
+            explained: AbstractSet[Symptom] = frozenset()) -> dict[str, tuple[Row, float]]:
     """Per component the best matching row and its confidence (0.5..1: the share of supporting
-    symptoms present, plus agreement of the two methods)."""
+    symptoms present, plus agreement of the two methods). ``explained``: :meth:`Row.matches`."""
     best: dict[str, tuple[Row, tuple[int, float]]] = {}
     for r in rows:
-        if not r.matches(active):
+        if not r.matches(active, explained):
             continue
         s = r.score(active)
         if r.component not in best or s > best[r.component][1]:

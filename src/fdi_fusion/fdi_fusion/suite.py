@@ -10,8 +10,13 @@ A suite is a YAML mapping (docs/evaluation.md has the full format)::
     scheme: adaptive         # coupling scheme of the fusion core
     profiles:                # name -> actuator_sim profile (a segment or a list of segments)
       pilot: {type: pilot, amplitude: 0.01}
-    faults:                  # each entry: kind x lanes x magnitudes x ramps x profiles x seeds
-      - {kind: sensor_bias, lanes: [1], magnitudes: [0.5], ramps: [0.0, 1.0]}
+    faults:                  # each entry: kind x lanes x magnitudes x ramps x onsets x profiles x seeds
+      - {kind: sensor_bias, lanes: [1], magnitudes: [0.5], ramps: [0.0, 1.0], onsets: [2.0, 5.0]}
+    multi_faults:            # each entry: one run per profile and seed with all its faults
+      - name: bias then short
+        faults: [{kind: sensor_bias, lane: 1, magnitude: 0.5, onset: 2.0},
+                 {kind: coil_short, lane: 2, magnitude: 0.5, onset: 6.0}]
+        duration: 10.0       # optional: s (default: the last onset and ramp + the suite's run after onset)
     healthy:                 # one healthy run per profile and seed (false alarms per hour) ...
       duration: 30.0
       drifts:                # ... and per named drift (actuator_sim's scenario format), if given
@@ -43,15 +48,18 @@ from actuator_sim.scenario import from_mapping
 
 from .fusion import SCHEMES
 from .offline import run_scenario
-from .scoring import faults_from_scenario, score
+from .scoring import expected_component, faults_from_scenario, score
 from .settings import graph_settings
 
 PLANT_KINDS = ("coil_short", "coil_break", "coil_resistance", "valve_friction", "damping", "inner_leakage",
                "edge_wear")  # the paper's Table 3: plant (component) faults; the rest are instrument faults
-SUITE_KEYS = {"name", "duration", "durations", "onset", "seeds", "scheme", "profiles", "faults", "healthy",
-              "thresholds"}
-FAULT_KEYS = {"kind", "lanes", "magnitudes", "ramps", "profiles"}
-THRESHOLD_KEYS = {"detection_rate", "isolation_accuracy", "class_accuracy", "false_alarms_per_hour"}
+SUITE_KEYS = {"name", "duration", "durations", "onset", "seeds", "scheme", "profiles", "faults", "multi_faults",
+              "healthy", "thresholds"}
+FAULT_KEYS = {"kind", "lanes", "magnitudes", "ramps", "onsets", "profiles"}
+MULTI_KEYS = {"name", "faults", "profiles", "duration"}
+MULTI_FAULT_KEYS = {"kind", "lane", "magnitude", "onset", "ramp"}
+THRESHOLD_KEYS = {"detection_rate", "isolation_accuracy", "class_accuracy", "false_alarms_per_hour",
+                  "multi_class_accuracy"}
 HEALTHY_KEYS = {"duration", "drifts"}
 
 
@@ -67,6 +75,7 @@ class RunSpec:
     scenario: dict
     scheme: str
     healthy: bool
+    multi: bool = False  # a run of the multi_faults section: several faults, scored apart
 
 
 @dataclass
@@ -128,23 +137,27 @@ def expand(suite: Mapping) -> list[RunSpec]:
         lanes = [int(x) for x in _as_list(entry.get("lanes", [1 if FAULT_KINDS[kind].lanes else 0]), f"{where}.lanes")]
         mags = [float(x) for x in _as_list(entry.get("magnitudes"), f"{where}.magnitudes")]
         ramps = [float(x) for x in _as_list(entry.get("ramps", [0.0]), f"{where}.ramps")]
-        names = _as_list(entry.get("profiles", list(profiles)), f"{where}.profiles")
-        for name in names:
-            if name not in profiles:
-                raise SuiteError(f"{where}.profiles: no profile {name!r}; defined: {', '.join(profiles)}")
+        # an onset later than the suite's moves the run's end with it: every run has the same
+        # time after its onset (duration - onset), so delays are comparable across onsets
+        onsets = [float(x) for x in _as_list(entry.get("onsets", [onset]), f"{where}.onsets")]
+        names = _profile_names(entry, profiles, where)
         for lane in lanes:
             for mag in mags:
                 for ramp in ramps:
-                    for name in names:
-                        for seed in seeds:
-                            fault = {"kind": kind, "lane": lane, "magnitude": mag, "onset": onset}
-                            if ramp > 0:
-                                fault["ramp"] = ramp
-                            sc = {"duration": max(duration, float(durations.get(kind, 0.0)), onset + ramp + 1.0),
-                                  "seed": seed, "profile": profiles[name], "faults": [fault]}
-                            shape = f" ramp {ramp:g} s" if ramp else ""
-                            label = f"{kind} lane {lane} {mag:g}{shape} {name} seed {seed}"
-                            specs.append(RunSpec(label, name, seed, sc, scheme, False))
+                    for at in onsets:
+                        for name in names:
+                            for seed in seeds:
+                                fault = {"kind": kind, "lane": lane, "magnitude": mag, "onset": at}
+                                if ramp > 0:
+                                    fault["ramp"] = ramp
+                                run = max(duration, float(durations.get(kind, 0.0))) - onset
+                                sc = {"duration": max(at + run, at + ramp + 1.0),
+                                      "seed": seed, "profile": profiles[name], "faults": [fault]}
+                                shape = f" ramp {ramp:g} s" if ramp else ""
+                                when = f" at {at:g} s" if len(onsets) > 1 or at != onset else ""
+                                label = f"{kind} lane {lane} {mag:g}{shape}{when} {name} seed {seed}"
+                                specs.append(RunSpec(label, name, seed, sc, scheme, False))
+    specs += _multi_runs(suite.get("multi_faults"), profiles, seeds, scheme, duration - onset)
     specs += _healthy_runs(suite.get("healthy"), profiles, seeds, scheme)
     if not specs:
         raise SuiteError("the suite has no runs (no faults and no healthy runs)")
@@ -158,6 +171,57 @@ def expand(suite: Mapping) -> list[RunSpec]:
     extra = set(thresholds) - THRESHOLD_KEYS
     if extra:
         raise SuiteError(f"thresholds: unknown key(s) {sorted(extra)}; allowed: {', '.join(sorted(THRESHOLD_KEYS))}")
+    return specs
+
+
+def _profile_names(entry: Mapping, profiles: Mapping, where: str) -> list:
+    names = _as_list(entry.get("profiles", list(profiles)), f"{where}.profiles")
+    for name in names:
+        if name not in profiles:
+            raise SuiteError(f"{where}.profiles: no profile {name!r}; defined: {', '.join(profiles)}")
+    return names
+
+
+def _multi_runs(entries, profiles: Mapping, seeds: list[int], scheme: str, after: float) -> list[RunSpec]:
+    """One run per entry of ``multi_faults``, profile and seed, with all of the entry's faults
+    (each scored against its own onset). ``after``: the run's time after the last onset and
+    ramp, unless the entry gives its ``duration``."""
+    if entries is None:
+        return []
+    if not isinstance(entries, list):
+        raise SuiteError("multi_faults: must be a list of entries (name, faults, profiles, duration)")
+    specs = []
+    for k, entry in enumerate(entries):
+        where = f"multi_faults[{k}]"
+        if not isinstance(entry, Mapping) or not isinstance(entry.get("faults"), list) or len(entry["faults"]) < 2:
+            raise SuiteError(f"{where}: must be a mapping whose faults list two faults or more")
+        extra = set(entry) - MULTI_KEYS
+        if extra:
+            raise SuiteError(f"{where}: unknown key(s) {sorted(extra)}; allowed: {', '.join(sorted(MULTI_KEYS))}")
+        faults = []
+        for i, f in enumerate(entry["faults"]):
+            at = f"{where}.faults[{i}]"
+            if not isinstance(f, Mapping) or not {"kind", "onset"} <= set(f):
+                raise SuiteError(f"{at}: must be a mapping with a kind and an onset")
+            extra = set(f) - MULTI_FAULT_KEYS
+            if extra:
+                raise SuiteError(f"{at}: unknown key(s) {sorted(extra)}; "
+                                 f"allowed: {', '.join(sorted(MULTI_FAULT_KEYS))}")
+            if f["kind"] not in FAULT_KINDS:
+                raise SuiteError(f"{at}.kind: unknown fault kind {f['kind']!r}; known: {', '.join(FAULT_KINDS)}")
+            faults.append(dict(f))
+        components = [expected_component(f["kind"], int(f.get("lane", 0))) for f in faults]
+        if len(set(components)) != len(components):
+            raise SuiteError(f"{where}: two faults of one component ({', '.join(components)}): each fault is scored "
+                             "by the decision on its component")
+        end = max(float(f["onset"]) + float(f.get("ramp", 0.0)) for f in faults)
+        duration = float(entry.get("duration", end + after))
+        name = str(entry.get("name") or " + ".join(f"{f['kind']} lane {f.get('lane', 0)}" for f in faults))
+        for profile in _profile_names(entry, profiles, where):
+            for seed in seeds:
+                sc = {"duration": duration, "seed": seed, "profile": profiles[profile],
+                      "faults": [dict(f) for f in faults]}
+                specs.append(RunSpec(f"multi {name} {profile} seed {seed}", profile, seed, sc, scheme, False, True))
     return specs
 
 
@@ -250,10 +314,14 @@ def indices(outcomes: list[RunOutcome]) -> dict:
     hold: dict[str, list[dict]] = defaultdict(list)
     healthy_hours, healthy_false = 0.0, 0
     wrong_in_fault_runs = 0
+    multi_runs = []
     for o in outcomes:
         if o.spec.healthy:
             healthy_hours += o.duration / 3600.0
             healthy_false += len(o.false_decisions)
+            continue
+        if o.spec.multi:  # scored apart: the single-fault indices stay those of one fault alone
+            multi_runs.append(o)
             continue
         wrong_in_fault_runs += len(o.false_decisions)
         for r in o.results:
@@ -287,13 +355,34 @@ def indices(outcomes: list[RunOutcome]) -> dict:
               for kind in per_kind}
     all_rs = [r for rs in per_kind.values() for r in rs]
     return {
-        "per_kind": table, "table3": table3,
+        "per_kind": table, "table3": table3, "multi": _multi_indices(multi_runs, table),
         "healthy_hours": healthy_hours, "healthy_false_decisions": healthy_false,
         "false_alarms_per_hour": healthy_false / healthy_hours if healthy_hours else math.nan,
         "wrong_decisions_in_fault_runs": wrong_in_fault_runs,
         "overall": _overall(all_rs),
         "overall_excited": _overall(excited),  # the runs with input excitation (profiles not named hold*)
     }
+
+
+def _multi_indices(runs: list[RunOutcome], alone: Mapping[str, dict]) -> dict:
+    """The multi-fault runs: per run and fault (in onset order) the decision on its component and
+    the delay from its own onset, beside the median delay of its kind alone (the suite's
+    single-fault runs of that kind, if any); class accuracy over all their faults and over the
+    faults after the first; the decisions on components no fault explains."""
+    rows, later = [], []
+    for o in runs:
+        for order, r in enumerate(sorted(o.results, key=lambda r: r["onset"]), start=1):
+            row = {"run": o.spec.label, "order": order, "kind": r["kind"], "lane": r["lane"], "onset": r["onset"],
+                   "component": r["component"], "decided_class": r["decided_class"], "isolated": r["isolated"],
+                   "classified": r["classified"], "isolation_delay": r["isolation_delay"],
+                   "alone_delay_median_s": alone.get(r["kind"], {}).get("delay_median_s", math.nan)}
+            rows.append(row)
+            if order > 1:
+                later.append(row)
+    return {"runs": len(runs), "faults": rows, "class_accuracy": _rate(rows), "later_class_accuracy": _rate(later),
+            "later_delay_median_s": _median([r["isolation_delay"] for r in later]),
+            "wrong_decisions": sum(len(o.false_decisions) for o in runs),
+            "false_decisions": [{"run": o.spec.label, **e} for o in runs for e in o.false_decisions]}
 
 
 def _overall(rs: list[dict]) -> dict:
@@ -322,6 +411,9 @@ def check_thresholds(ix: dict, thresholds: Mapping[str, float]) -> list[str]:
     for key in ("detection_rate", "isolation_accuracy", "class_accuracy"):
         if key in thresholds and not ov[key] >= float(thresholds[key]):
             missed.append(f"{key} {ov[key]:.3f} < {float(thresholds[key]):.3f}")
+    mc = ix.get("multi", {}).get("class_accuracy", math.nan)
+    if "multi_class_accuracy" in thresholds and not mc >= float(thresholds["multi_class_accuracy"]):
+        missed.append(f"multi_class_accuracy {mc:.3f} < {float(thresholds['multi_class_accuracy']):.3f}")
     if "false_alarms_per_hour" in thresholds:
         fa = ix["false_alarms_per_hour"]
         if not (math.isfinite(fa) and fa <= float(thresholds["false_alarms_per_hour"])):

@@ -63,6 +63,7 @@ def render(name: str, ix: dict, wall: float, where: str, tables: str = "") -> st
               f"{ix['wrong_decisions_in_fault_runs']}.",
               f"False decisions in healthy runs: {ix['healthy_false_decisions']} in {ix['healthy_hours']:.3f} h "
               f"({_f(ix['false_alarms_per_hour'], digits=1)} per hour).", "",
+              *_multi_lines(ix.get("multi") or {}),
               "## Table 3, measured: EKF against parity space", "",
               "| fault kind | category | EKF first symptom (s) | EKF saw it | parity first symptom (s) | "
               "parity saw it | class right without excitation |",
@@ -75,6 +76,25 @@ def render(name: str, ix: dict, wall: float, where: str, tables: str = "") -> st
         lines += ["", "## Tables 1 and 2, regenerated (actuator_parity parity_report tables)", "", "```",
                   tables.rstrip(), "```"]
     return "\n".join(lines) + "\n"
+
+
+def _multi_lines(m: dict) -> list[str]:
+    if not m.get("runs"):
+        return []
+    lines = ["## Multiple faults", "",
+             f"{m['runs']} runs: class right {_f(m['class_accuracy'], True)} of all their faults, "
+             f"{_f(m['later_class_accuracy'], True)} of the faults after the first (delay median "
+             f"{_f(m['later_delay_median_s'])} s); decisions on components no fault explains: {m['wrong_decisions']}"
+             + (f" ({', '.join(e['run'] + ': ' + e['component'] + ' ' + e['class'] for e in m['false_decisions'])})"
+                if m["false_decisions"] else "") + ".", "",
+             "| run | fault | onset (s) | decided | delay (s) | its kind alone, median delay (s) |",
+             "|---|---|---|---|---|---|"]
+    for r in m["faults"]:
+        decided = (f"{r['component']} {r['decided_class']}" if r["isolated"] else "not isolated") + (
+            "" if r["classified"] else " (MISSED)")
+        lines.append(f"| {r['run']} | {r['order']}: {r['kind']} lane {r['lane']} | {r['onset']:g} | {decided} | "
+                     f"{_f(r['isolation_delay'])} | {_f(r['alone_delay_median_s'])} |")
+    return lines + [""]
 
 
 def main(argv: list[str] | None = None) -> int:

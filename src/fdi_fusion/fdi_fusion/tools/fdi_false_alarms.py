@@ -27,9 +27,18 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from ..engine import EngineError
 from ..false_alarm_probe import ProbeResult, probe
-from ..false_alarms import SymptomRate, mtbfa_hours, shortest_confirmation, union_mtbfa_hours
+from ..false_alarms import (
+    ROW_TAIL_FRACTION,
+    SymptomRate,
+    fit_tail,
+    mtbfa_hours,
+    shortest_confirmation,
+    union_mtbfa_hours,
+)
 from ..settings import graph_settings
 from ..suite import RunSpec, SuiteError, load, run_suite
 from .suite_cli import add_suite_arguments, jobs_and_place
@@ -51,12 +60,18 @@ def pool(results: list[ProbeResult]) -> dict[str, SymptomRate]:
 
 
 def pool_rows(results: list[ProbeResult]) -> dict[str, SymptomRate]:
-    """The rows' tails pooled over the runs (one value per block of the release time: the rate
-    is one block per release time)."""
+    """Per row one tail fitted over the blocks of all ``results`` together (the rate: one block
+    per release time). Pooled before the fit, not after: a run has some 600 blocks, a profile's
+    runs together thousands, and the top 1 % of thousands is the tail of the extremes."""
     rates: dict[str, SymptomRate] = {}
-    for r in results:
-        for lab, tail in r.row_tails.items():
-            rates.setdefault(lab, SymptomRate(lab, 1.0 / r.row_block, 1)).add(r.seconds, 0, {1: tail})
+    if not results:
+        return rates
+    seconds = sum(r.seconds for r in results)
+    for lab in results[0].row_margins:
+        blocks = np.concatenate([r.row_margins[lab] for r in results])
+        rr = SymptomRate(lab, 1.0 / results[0].row_block, 1)
+        rr.add(seconds, 0, {1: fit_tail(blocks, ROW_TAIL_FRACTION)})
+        rates[lab] = rr
     return rates
 
 
