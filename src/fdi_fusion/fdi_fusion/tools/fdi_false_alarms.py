@@ -25,6 +25,7 @@ import json
 import math
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -59,20 +60,48 @@ def pool(results: list[ProbeResult]) -> dict[str, SymptomRate]:
     return rates
 
 
-def pool_rows(results: list[ProbeResult]) -> dict[str, SymptomRate]:
-    """Per row one tail fitted over the blocks of all ``results`` together (the rate: one block
-    per release time). Pooled before the fit, not after: a run has some 600 blocks, a profile's
-    runs together thousands, and the top 1 % of thousands is the tail of the extremes."""
-    rates: dict[str, SymptomRate] = {}
+ALL = "all profiles"
+
+
+@dataclass(frozen=True)
+class RowBound:
+    """One row's bound on false decisions per hour, its largest row margin and the blocks whose
+    margin was above 0."""
+
+    per_hour: float
+    largest: float
+    above: int
+
+
+def pool_rows(results: list[ProbeResult]) -> dict[str, RowBound]:
+    """Per row, over the runs of one profile: one tail fitted over all their blocks together (one
+    block per release time). Pooled before the fit: a run has some 600 blocks, a profile's runs
+    together thousands, and the top 1 % of thousands is the tail of the extremes."""
+    out: dict[str, RowBound] = {}
     if not results:
-        return rates
-    seconds = sum(r.seconds for r in results)
+        return out
+    rate_per_hour = 3600.0 / results[0].row_block
     for lab in results[0].row_margins:
         blocks = np.concatenate([r.row_margins[lab] for r in results])
-        rr = SymptomRate(lab, 1.0 / results[0].row_block, 1)
-        rr.add(seconds, 0, {1: fit_tail(blocks, ROW_TAIL_FRACTION)})
-        rates[lab] = rr
-    return rates
+        tail = fit_tail(blocks, ROW_TAIL_FRACTION)
+        out[lab] = RowBound(tail.probability() * rate_per_hour, tail.largest, int(np.count_nonzero(blocks > 0)))
+    return out
+
+
+def combine_rows(parts: list[tuple[float, dict[str, RowBound]]]) -> dict[str, RowBound]:
+    """Several profiles' row bounds as one, weighted by their healthy ``seconds``: each profile
+    is fitted on its own (a tail fitted over a mixture of profiles is the widest one's, not a
+    bound of the mixture)."""
+    total = sum(sec for sec, _ in parts)
+    out: dict[str, RowBound] = {}
+    for lab in parts[0][1] if parts else {}:
+        out[lab] = RowBound(sum(sec * rows[lab].per_hour for sec, rows in parts) / total if total else math.nan,
+                            max(rows[lab].largest for _, rows in parts), sum(rows[lab].above for _, rows in parts))
+    return out
+
+
+def rows_mtbfa_hours(rows: dict[str, RowBound]) -> float:
+    return mtbfa_hours(sum(r.per_hour for r in rows.values()))
 
 
 def _h(v: float) -> str:
@@ -96,12 +125,15 @@ def render(name: str, by_profile: dict[str, list[ProbeResult]], target_hours: fl
              f"over every symptom (a decision needs a confirmed symptom) is looser. Target: {target_hours:g} h.",
              ""]
     summary: dict = {"target_hours": target_hours, "profiles": {}}
+    row_bounds = {p: pool_rows(rs) for p, rs in by_profile.items() if p != ALL}
+    if ALL in by_profile:
+        row_bounds[ALL] = combine_rows([(sum(r.seconds for r in by_profile[p]), b) for p, b in row_bounds.items()])
     for profile, results in sorted(by_profile.items()):
         rates = pool(results)
         hours = sum(r.seconds for r in results) / 3600.0
         decisions = [f"{r.label}: {d}" for r in results for d in r.decisions]
-        row_rates = pool_rows(results)
-        design = union_mtbfa_hours(row_rates.values())
+        row_rates = row_bounds[profile]
+        design = rows_mtbfa_hours(row_rates)
         by_symptom = union_mtbfa_hours(rates.values())
         budget = 1.0 / (target_hours * len(rates))
         lines += [f"## Profile `{profile}`: {hours:.3f} h, {len(decisions)} false decisions", "",
@@ -124,12 +156,12 @@ def render(name: str, by_profile: dict[str, list[ProbeResult]], target_hours: fl
         lines += ["", "| row (component, class, required symptoms) | blocks with a margin above 0 | bound per hour | "
                   "MTBFA (h) | largest row margin |", "|---|---|---|---|---|"]
         row_summary = {}
-        for lab, rr in sorted(row_rates.items(), key=lambda kv: -kv[1].bound_per_hour()):
-            per_h = rr.bound_per_hour()
-            above = sum(round(t.above_zero * t.frames) for t in rr.tails.get(1, []))
-            row_summary[lab] = {"block_s": 1.0 / rr.rate, "blocks_above_zero": above, "bound_per_hour": per_h,
-                                "mtbfa_hours": mtbfa_hours(per_h), "largest": rr.largest()}
-            lines.append(f"| {lab} | {above} | {per_h:.3g} | {_h(mtbfa_hours(per_h))} | {rr.largest():.3g} |")
+        for lab, rr in sorted(row_rates.items(), key=lambda kv: -kv[1].per_hour):
+            row_summary[lab] = {"block_s": results[0].row_block, "blocks_above_zero": rr.above,
+                                "bound_per_hour": rr.per_hour, "mtbfa_hours": mtbfa_hours(rr.per_hour),
+                                "largest": rr.largest}
+            lines.append(f"| {lab} | {rr.above} | {rr.per_hour:.3g} | {_h(mtbfa_hours(rr.per_hour))} | "
+                         f"{rr.largest:.3g} |")
         lines += [""] + ([f"- false decision {d}" for d in decisions] + [""] if decisions else [])
         summary["profiles"][profile] = {"hours": hours, "false_decisions": decisions,
                                         "design_mtbfd_hours": design, "symptom_union_mtbfd_hours": by_symptom,
@@ -174,7 +206,7 @@ def main(argv: list[str] | None = None) -> int:
     by_profile: dict[str, list[ProbeResult]] = {}
     for spec, r in zip(specs, results):
         by_profile.setdefault(spec.profile, []).append(r)
-    by_profile["all profiles"] = list(results)
+    by_profile[ALL] = list(results)
     text, summary = render(name, by_profile, a.target_hours, time.perf_counter() - t0, where)
     print(text)
     out = Path(a.out) if a.out else Path("bags") / f"false_alarms_{name}"
