@@ -14,6 +14,7 @@ from fdi_fusion.fusion import Decision, FusionOptions
 from fdi_fusion.rules import explained, fault_class, isolation_delay, pulls_ddv_filter, refines
 from fdi_fusion.signatures import Row, signature_table
 from fdi_fusion.symptoms import (
+    DDV_NIS,
     DDV_NIS_FAST,
     F_R,
     F_U,
@@ -163,6 +164,13 @@ def test_after_a_removed_sensor_fault_the_ekf_names_a_second_fault_its_own_parit
     assert isolation_delay(OPTIONS, ROWS, "spool_sensor3", bias3, True, True, now | {lane_offset(3)}, first,
                            ddv_pulled=False) == OPTIONS.ekf_isolation_delay
     assert isolation_delay(OPTIONS, ROWS, "coil2", short, True, True, now, first, ddv_pulled=True) is None
+    # the valve has no parity symptom of its own: the filter's window NIS must be healthy too
+    friction = row("valve", "valve_friction", ekf=True)
+    rubbing = now | {valve("coulomb_friction")}
+    assert isolation_delay(OPTIONS, ROWS, "valve", friction, True, True, rubbing, first, ddv_pulled=False) \
+        == OPTIONS.ekf_isolation_delay
+    assert isolation_delay(OPTIONS, ROWS, "valve", friction, True, True, rubbing | {DDV_NIS}, first,
+                           ddv_pulled=False) is None
 
 
 def test_which_decided_faults_still_pull_the_ddv_filter():

@@ -372,7 +372,7 @@ class FusionCore:
                     following.append((d, self._magnitude_plan(d.row), _follows(d.row),
                                       _nominal(d.fault_class, d.component)))
                 self._follow(d)
-        explains = DDV_NIS_FAST not in active and DDV_NIS not in active
+        explains = DDV_NIS_FAST not in active  # rules.pulls_ddv_filter: the fast test, not the window
         ddv_decided = any(component_family(c) in DDV_FAMILIES for c in self.decisions)
         ddv_pulled = any(pulls_ddv_filter(c, self._sensor_removed(c, t), explains) for c in self.decisions)
         for comp, (row, conf) in joint.items():

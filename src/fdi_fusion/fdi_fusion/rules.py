@@ -25,6 +25,7 @@ from .catalog import component_family, lane_of
 from .signatures import Row, isolate
 from .symptoms import (
     CYLINDER_FILTERS,
+    DDV_NIS,
     DDV_NIS_FAST,
     F_R,
     F_YI,
@@ -83,7 +84,9 @@ _REMOVED_BY_GATING = frozenset({"spool_sensor", "current_sensor"})
 def pulls_ddv_filter(component: str, sensor_removed: bool, filter_explains: bool) -> bool:
     """Whether a decided fault of ``component`` may still pull the DDV filter's estimates, so that
     an EKF-only candidate of another DDV component is taken as the filter pulled, not as a second
-    fault. ``filter_explains``: the filter's NIS tests (the window and the fast one) are healthy.
+    fault. ``filter_explains``: the filter's fast NIS test is healthy (not its 500-update window:
+    a second fault's own onset keeps the window mean high for a second or more, and requiring it
+    delayed second coil shorts by 1.3-2.2 s in the multi suite).
 
     - a spool or current sensor fault does until ``sensor_removed`` (its sensor gated and the
       filter restarted and settled without it: the coupling's gating, ``ekf_settle``) and the
@@ -163,9 +166,13 @@ def isolation_delay(options: FusionOptions, rows: tuple[Row, ...], component: st
             # itself, not explained by the first, confirms. Without this check an undecided coil
             # voltage offset, which the restarted filter explains with LVDT biases, was decided as
             # two LVDT faults after a current-sensor fault (multi suite, 2026-12-20). The valve has
-            # no such symptom (the parity space is robust to friction and damping by design)
+            # no such symptom (the parity space is robust to friction and damping by design): it
+            # needs the filter's 500-update NIS healthy too, not only the fast one (an undecided
+            # current-sensor fault made the restarted filter decide friction and damping)
             specific = _specific(component)
             if specific and not (specific & (frozenset(active) - others_explain)):
+                return None
+            if not specific and DDV_NIS in active:
                 return None
         return options.ekf_isolation_delay
     if family == "coil" and not row.ekf_backed:
