@@ -95,7 +95,7 @@ def pulls_ddv_filter(component: str, sensor_removed: bool, filter_explains: bool
       resistance as followed by the filter once its NIS was healthy let a wrong first decision
       cascade. A 0.1 A current-sensor fault first decided as `coil2 coil_resistance` (the known
       coil-first gap) was followed by four LVDT biases and a friction from the pulled filter (full
-      suite: current sensor 100 -> 50 %, 8 -> 30 wrong-component decisions).
+      suite: 8 -> 30 wrong-component decisions).
 
     Not a DDV component: never."""
     family = component_family(component)
