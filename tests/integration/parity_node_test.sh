@@ -22,6 +22,7 @@ YAML
 start parity "$RUN" actuator_parity parity_node --ros-args -p redesign_threshold:=0.0
 check "parity_node is up" wait_log parity "families primary, secondary, nonlinear, set_of_models" 60
 start watch python3 "$IT_DIR/parity_watch.py" --onset "$ONSET" --until 62.5 --timeout 150
+check "the watcher sees parity_node's residuals before the simulator starts" wait_log watch "^matched" 60
 # at twice real time (a minute of sample time in 30 s of the test command's 10 minutes): the
 # checks are in sample time, and sim_node plus parity_node take some 0.4 core at 2 kHz
 start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/scenario.yaml" -p publish_clock:=true \
@@ -61,11 +62,11 @@ check "out-of-range model refused with the reason" wait_log parity "parity model
 
 wait "${IT_PIDS[watch]}"; rc=$?
 unset 'IT_PIDS[watch]'
-cp "$IT_TMP/watch.log" "$IT_TMP/watch.json"
+tail -1 "$IT_TMP/watch.log" > "$IT_TMP/watch.json"
 log "watch: $(cat "$IT_TMP/watch.json")"
 check "residuals watched through the fault (sim time $ONSET -> 62.5 s)" test "$rc" -eq 0
 check "the watcher saw the healthy minute, every frame (${ONSET%.*} s at 1 kHz)" json "$IT_TMP/watch.json" \
-  "d['frames'] > 60000 and d['missed'] == 0"
+  "d['frames'] > 60000 and d['missed'] == 0 and d['first_stamp'] < 0.01"
 check "no alarm in the healthy minute (redesign included)" json "$IT_TMP/watch.json" "d['false_alarms'] == {}"
 check "spool sensor fault: y_i-independent residual alarms within 50 ms" json "$IT_TMP/watch.json" \
   "d['delay_ms'].get('nonlinear.yi_independent', 1e9) <= 50 and d['delay_ms'].get('primary.yi_independent', 1e9) <= 50"

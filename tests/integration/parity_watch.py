@@ -3,8 +3,9 @@
 
     parity_watch.py --onset T --until T_END [--timeout S]
 
-Stamps are sim time (sim_node publish_clock). Prints JSON: frames seen, the frames missed (gaps
-in the 1 ms stamps: the watcher fell behind and its history overflowed), false alarms before the
+Stamps are sim time (sim_node publish_clock). Prints "matched" once the residual publisher is
+seen, then at the end one line of JSON: frames seen, the first stamp, the frames missed (gaps in
+the 1 ms stamps: the watcher fell behind and its history overflowed), false alarms before the
 onset (any residual, mean or variance), and the delay from the onset to the first alarm of every
 residual.
 
@@ -39,7 +40,7 @@ def main() -> int:
     a = ap.parse_args()
     rclpy.init()
     node = rclpy.create_node("parity_watch")
-    state = {"frames": 0, "missed": 0, "false_alarms": {}, "first_alarm": {}, "last_stamp": 0.0}
+    state = {"frames": 0, "missed": 0, "false_alarms": {}, "first_alarm": {}, "first_stamp": None, "last_stamp": 0.0}
     idx: dict[str, list[int]] = {}
     decoder = FrameDecoder()
     last_ns = [0]
@@ -52,6 +53,8 @@ def main() -> int:
         if last_ns[0]:
             state["missed"] += max(0, round((stamp_ns - last_ns[0]) / 1e6) - 1)  # 1 kHz frames
         last_ns[0] = stamp_ns
+        if state["first_stamp"] is None:
+            state["first_stamp"] = t
         state["frames"] += 1
         state["last_stamp"] = t
         if not cols:
@@ -75,12 +78,18 @@ def main() -> int:
         on_msg(cdr)  # 1 kHz on a busy machine (a CI run saw 58 413 of 62 996 frames, the rest dropped)
         drain(sub, on_msg)
 
-    sub = node.create_subscription(JointState, TOPIC_RESIDUALS, on_batch, ros_qos.reliable(ros_qos.STREAM_HISTORY),
-                                   raw=True)
+    # transient local like the publisher (5 s of history), and "matched" printed once the parity
+    # node's publisher is seen: the test starts the simulator only then. A watcher that joined
+    # late (volatile, a fresh-clone CI run beside pytest, 2026-12-20) began 4.5 s into the minute
+    sub = node.create_subscription(JointState, TOPIC_RESIDUALS, on_batch, ros_qos.stream(), raw=True)
     deadline = time.monotonic() + a.timeout
+    while time.monotonic() < deadline and node.count_publishers(TOPIC_RESIDUALS) == 0:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    print("matched", flush=True)
     while time.monotonic() < deadline and state["last_stamp"] < a.until:
         rclpy.spin_once(node, timeout_sec=0.05)
-    print(json.dumps({"frames": state["frames"], "missed": state["missed"], "last_stamp": state["last_stamp"],
+    print(json.dumps({"frames": state["frames"], "missed": state["missed"], "first_stamp": state["first_stamp"],
+                      "last_stamp": state["last_stamp"],
                       "false_alarms": state["false_alarms"], "delay_ms": state["first_alarm"]}))
     node.destroy_node()
     rclpy.try_shutdown()
