@@ -15,11 +15,14 @@ from fdi_fusion.false_alarm_probe import probe
 from fdi_fusion.false_alarms import (
     SymptomRate,
     block_max,
+    combine_rows,
     confirmation_frames,
     confirmed_margin,
     fit_tail,
     onsets,
+    row_bound,
     row_margin,
+    rows_mtbfa_hours,
     shortest_confirmation,
     union_mtbfa_hours,
 )
@@ -112,6 +115,21 @@ def test_the_row_margin_is_above_zero_in_every_block_where_all_required_symptoms
     assert starts.size >= 20  # the test sees episodes (53 with this seed)
     assert np.all(margin[(grid[starts] // release).astype(int)] > 0)
     assert np.mean(margin > 0) < 0.5  # and the bound is no "always" (0.36 of the blocks)
+
+
+def test_profiles_are_fitted_apart_and_summed_by_their_hours():
+    """Two profiles' row bounds: the combined bound per hour is their mean weighted by the hours,
+    the largest margin the larger one, the blocks above 0 their sum; the design time the inverse
+    of the rows' sum."""
+    rng = np.random.default_rng(8)
+    quiet = {"r": row_bound(rng.exponential(1.0, 36_000) - 12.0, 1.0)}
+    busy = {"r": row_bound(rng.exponential(1.0, 36_000) - 8.0, 1.0)}
+    assert busy["r"].per_hour > 10 * quiet["r"].per_hour > 0
+    both = combine_rows([(3 * 3600.0, quiet), (3600.0, busy)])["r"]
+    assert both.per_hour == pytest.approx((3 * quiet["r"].per_hour + busy["r"].per_hour) / 4)
+    assert both.largest == max(quiet["r"].largest, busy["r"].largest)
+    assert both.above == quiet["r"].above + busy["r"].above
+    assert rows_mtbfa_hours({"a": both, "b": both}) == pytest.approx(1.0 / (2 * both.per_hour))
 
 
 def test_a_parameter_test_holds_exactly_where_its_margin_is_above_zero():

@@ -12,7 +12,7 @@ import pytest
 
 from fdi_fusion.fusion import Decision, FusionOptions
 from fdi_fusion.rules import explained, fault_class, isolation_delay, pulls_ddv_filter, refines
-from fdi_fusion.signatures import Row, signature_table
+from fdi_fusion.signatures import Row, component_symptoms, signature_table
 from fdi_fusion.symptoms import (
     DDV_NIS,
     DDV_NIS_FAST,
@@ -31,6 +31,7 @@ from fdi_fusion.symptoms import (
 )
 
 ROWS = signature_table()
+CAUSED = component_symptoms(ROWS)
 OPTIONS = FusionOptions()
 
 
@@ -191,20 +192,20 @@ def test_a_decision_explains_what_its_row_requires_and_is_supported_by():
     pattern = {lane_residual(2), lane_residual(3), lane_residual(4), lane_offset(1), U_INDEPENDENT, YI_INDEPENDENT}
     d = decided(located, pattern)
     now = pattern | {coil(2, Condition.LOW), F_R}
-    assert explained(d, ROWS, now) == frozenset(pattern)  # f_R is no symptom of a spool sensor fault
+    assert explained(d, CAUSED, now) == frozenset(pattern)  # f_R is no symptom of a spool sensor fault
     short = row("coil2", "coil_short", ekf=True)
-    assert not short.matches(now) and short.matches(now, explained(d, ROWS, now))
+    assert not short.matches(now) and short.matches(now, explained(d, CAUSED, now))
     # a row whose required symptoms are residue is not let through: coil 3's parity row of a
     # resistance fault (lane 3 and f_R) with lanes 2 and 4 forbidding it
     parity_coil = row("coil3", "coil_resistance", ekf=False)
     residue = pattern | {F_R}
-    assert not parity_coil.matches(residue, explained(d, ROWS, residue))
+    assert not parity_coil.matches(residue, explained(d, CAUSED, residue))
     # an open coil first decided as a resistance fault explains every symptom of a coil fault
     # (f_R, y_x-independent), not only those of the row that named it
     open_coil = decided(row("coil3", "coil_resistance", ekf=True), {coil(3, Condition.HIGH)})
     seen = now | {YX_INDEPENDENT, lane_residual(3)}
-    assert {F_R, YX_INDEPENDENT, lane_residual(3)} <= explained(open_coil, ROWS, seen)
-    assert explained(Decision("coil2", "coil_short", 1.0, "", 0.8, 3.0, 3.05, "", "", ()), ROWS, now) == frozenset()
+    assert {F_R, YX_INDEPENDENT, lane_residual(3)} <= explained(open_coil, CAUSED, seen)
+    assert explained(Decision("coil2", "coil_short", 1.0, "", 0.8, 3.0, 3.05, "", "", ()), CAUSED, now) == frozenset()
 
 
 # -- the class -------------------------------------------------------------------------------

@@ -36,7 +36,7 @@ from .false_alarms import (
     row_margin,
 )
 from .pipeline import Pipeline
-from .rules import R0
+from .rules import R0, resistance_shift
 from .settings import GraphSettings
 from .signatures import Row
 from .symptoms import CYLINDER_FILTERS, DDV_FILTER, PARITY_RESIDUALS, Condition, Symptom
@@ -129,10 +129,10 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
                for _, test in tests]
         nis = get("nis_window_mean", math.nan)
         row.append(nis / ev.nis_limit[name] - 1.0 if math.isfinite(nis) else -math.inf)
-        if name == DDV_FILTER:  # E.R<j>.shift: |R_j / R0_j - 1| over shift_min
+        if name == DDV_FILTER:  # E.R<j>.shift: the lane's resistance shift over shift_min
             shift_min = holder["pipe"].core.options.shift_min
-            for j, s in enumerate(_SHIFT):
-                v = abs(get(s.parameter, math.nan) / R0[j] - 1.0) / shift_min - 1.0
+            for j in range(1, len(_SHIFT) + 1):
+                v = resistance_shift(d, j) / shift_min - 1.0
                 row.append(v if math.isfinite(v) else -math.inf)
         ekf[name].add(t, np.array(row))
 

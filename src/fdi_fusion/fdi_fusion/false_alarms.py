@@ -114,6 +114,41 @@ def row_margin(raw_maxima: Sequence[np.ndarray], confirmed_maxima: Sequence[np.n
     return np.minimum(active, np.max(np.vstack(confirmed_maxima), axis=0))
 
 
+@dataclass(frozen=True)
+class RowBound:
+    """One row's bound on false decisions per hour, its largest row margin and the blocks whose
+    margin was above 0."""
+
+    per_hour: float
+    largest: float
+    above: int
+
+
+def row_bound(blocks: np.ndarray, block_seconds: float) -> RowBound:
+    """A row's bound from its row margins (one per block of ``block_seconds``): the probability
+    per block that the margin is above 0 (:class:`Tail`, the top :data:`ROW_TAIL_FRACTION`),
+    times the blocks per hour."""
+    tail = fit_tail(blocks, ROW_TAIL_FRACTION)
+    return RowBound(tail.probability() * HOUR / block_seconds, tail.largest, int(np.count_nonzero(blocks > 0)))
+
+
+def combine_rows(parts: list[tuple[float, dict[str, RowBound]]]) -> dict[str, RowBound]:
+    """Several profiles' row bounds as one, weighted by their healthy ``seconds``: each profile
+    is fitted on its own (a tail fitted over a mixture of profiles is the widest one's, not a
+    bound of the mixture)."""
+    total = sum(sec for sec, _ in parts)
+    out: dict[str, RowBound] = {}
+    for lab in parts[0][1] if parts else {}:
+        out[lab] = RowBound(sum(sec * rows[lab].per_hour for sec, rows in parts) / total if total else math.nan,
+                            max(rows[lab].largest for _, rows in parts), sum(rows[lab].above for _, rows in parts))
+    return out
+
+
+def rows_mtbfa_hours(rows: dict[str, RowBound]) -> float:
+    """The design mean time between false decisions: the inverse of the rows' summed bounds."""
+    return mtbfa_hours(sum(r.per_hour for r in rows.values()))
+
+
 def onsets(margin: np.ndarray) -> int:
     """Upcrossings of 0 (a frame above 0 after one that is not, or the first frame above 0)."""
     a = np.asarray(margin) > 0
@@ -164,9 +199,7 @@ def fit_tail(margin: np.ndarray, tail_fraction: float = TAIL_FRACTION) -> Tail:
 @dataclass
 class SymptomRate:
     """One symptom's false confirmations over healthy runs: counted, and the per-frame bound ``p``
-    of each confirmation length tried (``frames`` -> pooled tails). The same for a row of the
-    signature table: its frames are those of its fastest required symptom's stream, its
-    confirmation the isolation delay's."""
+    of each confirmation length tried (``frames`` -> pooled tails)."""
 
     label: str
     rate: float  # frames per second of its statistic

@@ -41,8 +41,18 @@ from actuator_sim.parameters import COILS, CYLINDER, DDV
 from .catalog import COMPONENTS, FAULT_CLASSES, component_family, lane_of
 from .decision_config import default, option
 from .evidence import Evidence, EvidenceOptions
-from .rules import DDV_FAMILIES, F_R_LEVEL, R0, explained, fault_class, isolation_delay, pulls_ddv_filter, refines
-from .signatures import Row, isolate, signature_table
+from .rules import (
+    DDV_FAMILIES,
+    F_R_LEVEL,
+    R0,
+    explained,
+    fault_class,
+    isolation_delay,
+    pulls_ddv_filter,
+    refines,
+    resistance_shift,
+)
+from .signatures import Row, component_symptoms, isolate, signature_table
 from .symptoms import DDV_FILTER, DDV_NIS, DDV_NIS_FAST, Condition, Method, SecondaryLevel, SpoolOffset, Symptom, coil
 
 SCHEMES = ("none", "comparison", "adaptive")
@@ -101,8 +111,7 @@ _CLASS_NOMINAL = {"valve_friction": float(_DDV0[DDV.idx("coulomb_friction")]),
                   "inner_leakage": float(_CYL0[CYLINDER.idx("inner_leakage")]),
                   "edge_wear": float(_CYL0[CYLINDER.idx("overlap_1")])}
 _SCALE0 = float(_DDV0[DDV.idx("sensor_scale_1")])
-# the derived symptoms, once: (lane, R estimate, R0), (low, high, consistent), shift
-_R_LANES = tuple((j, f"coil_resistance_{j}", float(R0[j - 1])) for j in range(1, COILS + 1))
+# the derived symptoms, once: (low, high, consistent), shift
 _CONSISTENT = tuple((coil(j, Condition.LOW), coil(j, Condition.HIGH), coil(j, Condition.CONSISTENT))
                     for j in range(1, COILS + 1))
 _SHIFT = tuple(coil(j, Condition.SHIFT) for j in range(1, COILS + 1))
@@ -135,6 +144,7 @@ class FusionCore:
         if o.scheme not in SCHEMES:
             raise ValueError(f"unknown coupling scheme {o.scheme!r}; known: {', '.join(SCHEMES)}")
         self.rows = signature_table()
+        self._caused = component_symptoms(self.rows)  # what each component's faults explain (rules.explained)
         self.evidence = Evidence(o.evidence, reference=not o.event_driven)
         self.decisions: dict[str, Decision] = {}
         self.last_input: dict[str, float] = {}
@@ -234,8 +244,8 @@ class FusionCore:
         if DDV_NIS_FAST not in active:
             active = active | {c for low, high, c in _CONSISTENT if low in active or high in active}
         finite = []
-        for j, key, r0 in _R_LANES:
-            v = abs(d.get(key, math.nan) / r0 - 1.0)
+        for j in range(1, COILS + 1):
+            v = resistance_shift(d, j)
             if math.isfinite(v):
                 finite.append((v, j))
         if finite:
@@ -415,7 +425,7 @@ class FusionCore:
         decisions (its own symptoms refine it)."""
         if not self.decisions:
             return {None: frozenset()}
-        by = {c: explained(d, self.rows, active) for c, d in self.decisions.items()}
+        by = {c: explained(d, self._caused, active) for c, d in self.decisions.items()}
         views: dict[str | None, frozenset[Symptom]] = {None: frozenset().union(*by.values())}
         for c in by:
             views[c] = frozenset().union(*(e for k, e in by.items() if k != c))

@@ -16,6 +16,8 @@ functions of a row, the active symptoms and what is decided, each testable on it
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping
 from collections.abc import Set as AbstractSet
 from typing import TYPE_CHECKING
 
@@ -45,6 +47,15 @@ if TYPE_CHECKING:  # (fusion imports this module)
 DDV_FAMILIES = frozenset({"coil", "spool_sensor", "current_sensor", "valve"})  # what the DDV filter estimates
 F_R_LEVEL = SecondaryLevel("f_R")
 R0 = DDV.default()[:COILS].copy()  # the nominal coil resistances (ohm)
+
+
+_R_KEYS = tuple(f"coil_resistance_{j}" for j in range(1, COILS + 1))
+
+
+def resistance_shift(estimates: Mapping[str, float], j: int) -> float:
+    """|R_j / R0_j - 1| of the DDV filter's coil j estimate (NaN without one): what the lane shift
+    ``E.R<j>.shift`` is derived from (a current offset biases R_j = U / i_j)."""
+    return abs(estimates.get(_R_KEYS[j - 1], math.nan) / R0[j - 1] - 1.0)
 
 
 def filter_nis(component: str) -> Symptom:
@@ -91,11 +102,11 @@ def pulls_ddv_filter(component: str, sensor_removed: bool, filter_explains: bool
     - a spool or current sensor fault does until ``sensor_removed`` (its sensor gated and the
       filter restarted and settled without it: the coupling's gating, ``ekf_settle``) and the
       filter explains the data: a clean restart without the faulty sensor;
-    - every other DDV fault does. Tried and measured (2026-12-20): taking a decided coil short or
-      resistance as followed by the filter once its NIS was healthy let a wrong first decision
-      cascade. A 0.1 A current-sensor fault first decided as `coil2 coil_resistance` (the known
-      coil-first gap) was followed by four LVDT biases and a friction from the pulled filter (full
-      suite: 8 -> 30 wrong-component decisions).
+    - every other DDV fault does. Tried and measured (2026-12-20, ad hoc, on reverted code):
+      taking a decided coil short or resistance as followed by the filter once its NIS was
+      healthy let a wrong first decision cascade. A 0.1 A current-sensor fault first decided as
+      `coil2 coil_resistance` (the known coil-first gap) was followed by four LVDT biases and a
+      friction from the pulled filter (full suite: 8 -> 30 wrong-component decisions).
 
     Not a DDV component: never."""
     family = component_family(component)
@@ -106,15 +117,17 @@ def pulls_ddv_filter(component: str, sensor_removed: bool, filter_explains: bool
     return True
 
 
-def explained(decision: Decision, rows: tuple[Row, ...], active: AbstractSet[Symptom]) -> frozenset[Symptom]:
+def explained(decision: Decision, caused: Mapping[str, frozenset[Symptom]],
+              active: AbstractSet[Symptom]) -> frozenset[Symptom]:
     """The active symptoms the latched ``decision`` explains: those any row of its component
-    requires or is supported by (whatever the class: an open coil first decided as a resistance
-    fault causes the f_R residual its break row does not name). They do not forbid another
+    requires or is supported by (``caused``: :func:`fdi_fusion.signatures.component_symptoms`;
+    whatever the class: an open coil first decided as a resistance fault causes the f_R residual
+    its break row does not name). They do not forbid another
     component's row whose required symptoms are all fresh (none explained,
     :meth:`fdi_fusion.signatures.Row.matches`): a first fault's residue (the U-independent
     residual of an LVDT bias) does not hold back a second fault's row (the coil short it forbids,
-    required: the EKF's low R_2). Measured on the full and multi suites (2026-12-20), the wider
-    versions tried:
+    required: the EKF's low R_2). Measured on the full and multi suites (2026-12-20, ad hoc, on
+    the reverted code: no command reproduces these), the wider versions tried:
 
     - explained symptoms left out of the other rows altogether (required too): a current-sensor
       fault first decided as its lane's coil (the coil-first gap) lost its own row, whose lane
@@ -125,8 +138,7 @@ def explained(decision: Decision, rows: tuple[Row, ...], active: AbstractSet[Sym
       parity-only coil 2 resistance row after an LVDT 2 bias (4 wrong-component decisions)."""
     if decision.row is None:
         return frozenset()
-    caused = frozenset().union(*(r.required | r.supporting for r in rows if r.component == decision.component))
-    return frozenset(caused & active)
+    return frozenset(caused.get(decision.component, frozenset()) & active)
 
 
 def _specific(component: str) -> frozenset[Symptom]:
@@ -163,12 +175,13 @@ def isolation_delay(options: FusionOptions, rows: tuple[Row, ...], component: st
                 return None
             # the decided fault no longer pulls the filter (its sensor gated, the filter restarted
             # without it): the EKF names a second fault that a parity symptom of the component
-            # itself, not explained by the first, confirms. Without this check an undecided coil
-            # voltage offset, which the restarted filter explains with LVDT biases, was decided as
-            # two LVDT faults after a current-sensor fault (multi suite, 2026-12-20). The valve has
-            # no such symptom (the parity space is robust to friction and damping by design): it
-            # needs the filter's 500-update NIS healthy too, not only the fast one (an undecided
-            # current-sensor fault made the restarted filter decide friction and damping)
+            # itself, not explained by the first, confirms. Without this check (multi suite,
+            # 2026-12-20, ad hoc) an undecided coil voltage offset, which the restarted filter
+            # explains with LVDT biases, was decided as two LVDT faults after a current-sensor
+            # fault. The valve has no such symptom (the parity space is robust to friction and
+            # damping by design): it needs the filter's 500-update NIS healthy too, not only the
+            # fast one (an undecided current-sensor fault made the restarted filter decide
+            # friction and damping)
             specific = _specific(component)
             if specific and not (specific & (frozenset(active) - others_explain)):
                 return None

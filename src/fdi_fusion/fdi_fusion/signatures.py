@@ -167,6 +167,15 @@ def signature_table() -> tuple[Row, ...]:
     return tuple(rows)
 
 
+def component_symptoms(rows: tuple[Row, ...]) -> dict[str, frozenset[Symptom]]:
+    """Per component, every symptom one of its rows requires or is supported by: what a fault of
+    it can cause (:func:`fdi_fusion.rules.explained`)."""
+    out: dict[str, frozenset[Symptom]] = {}
+    for r in rows:
+        out[r.component] = out.get(r.component, frozenset()) | r.required | r.supporting
+    return out
+
+
 def isolate(rows: tuple[Row, ...], active: AbstractSet[Symptom],
             explained: AbstractSet[Symptom] = frozenset()) -> dict[str, tuple[Row, float]]:
     """Per component the best matching row and its confidence (0.5..1: the share of supporting

@@ -88,6 +88,14 @@ class RunOutcome:
     wall_s: float = 0.0
 
 
+def _check_keys(entry: Mapping, allowed: set[str], where: str) -> None:
+    """:class:`SuiteError` naming ``where`` and the allowed keys when ``entry`` has others."""
+    extra = set(entry) - allowed
+    if extra:
+        raise SuiteError(f"{where + ': ' if where else ''}unknown key(s) {sorted(extra)}; "
+                         f"allowed: {', '.join(sorted(allowed))}")
+
+
 def _as_list(v, where: str) -> list:
     if isinstance(v, list):
         return v
@@ -111,9 +119,7 @@ def expand(suite: Mapping) -> list[RunSpec]:
     """The suite's runs, or :class:`SuiteError` saying which entry is wrong."""
     if not isinstance(suite, Mapping):
         raise SuiteError("a suite must be a mapping")
-    extra = set(suite) - SUITE_KEYS
-    if extra:
-        raise SuiteError(f"unknown key(s) {sorted(extra)}; allowed: {', '.join(sorted(SUITE_KEYS))}")
+    _check_keys(suite, SUITE_KEYS, "")
     scheme = suite.get("scheme", "adaptive")
     if scheme not in SCHEMES:
         raise SuiteError(f"scheme: {scheme!r} is not one of {', '.join(SCHEMES)}")
@@ -128,9 +134,7 @@ def expand(suite: Mapping) -> list[RunSpec]:
         where = f"faults[{k}]"
         if not isinstance(entry, Mapping) or "kind" not in entry:
             raise SuiteError(f"{where}: must be a mapping with a kind")
-        extra = set(entry) - FAULT_KEYS
-        if extra:
-            raise SuiteError(f"{where}: unknown key(s) {sorted(extra)}; allowed: {', '.join(sorted(FAULT_KEYS))}")
+        _check_keys(entry, FAULT_KEYS, where)
         kind = entry["kind"]
         if kind not in FAULT_KINDS:
             raise SuiteError(f"{where}.kind: unknown fault kind {kind!r}; known: {', '.join(FAULT_KINDS)}")
@@ -168,9 +172,7 @@ def expand(suite: Mapping) -> list[RunSpec]:
         except ValueError as e:
             raise SuiteError(f"{s.label}: {e}") from None
     thresholds = suite.get("thresholds") or {}
-    extra = set(thresholds) - THRESHOLD_KEYS
-    if extra:
-        raise SuiteError(f"thresholds: unknown key(s) {sorted(extra)}; allowed: {', '.join(sorted(THRESHOLD_KEYS))}")
+    _check_keys(thresholds, THRESHOLD_KEYS, "thresholds")
     return specs
 
 
@@ -195,18 +197,13 @@ def _multi_runs(entries, profiles: Mapping, seeds: list[int], scheme: str, after
         where = f"multi_faults[{k}]"
         if not isinstance(entry, Mapping) or not isinstance(entry.get("faults"), list) or len(entry["faults"]) < 2:
             raise SuiteError(f"{where}: must be a mapping whose faults list two faults or more")
-        extra = set(entry) - MULTI_KEYS
-        if extra:
-            raise SuiteError(f"{where}: unknown key(s) {sorted(extra)}; allowed: {', '.join(sorted(MULTI_KEYS))}")
+        _check_keys(entry, MULTI_KEYS, where)
         faults = []
         for i, f in enumerate(entry["faults"]):
             at = f"{where}.faults[{i}]"
             if not isinstance(f, Mapping) or not {"kind", "onset"} <= set(f):
                 raise SuiteError(f"{at}: must be a mapping with a kind and an onset")
-            extra = set(f) - MULTI_FAULT_KEYS
-            if extra:
-                raise SuiteError(f"{at}: unknown key(s) {sorted(extra)}; "
-                                 f"allowed: {', '.join(sorted(MULTI_FAULT_KEYS))}")
+            _check_keys(f, MULTI_FAULT_KEYS, at)
             if f["kind"] not in FAULT_KINDS:
                 raise SuiteError(f"{at}.kind: unknown fault kind {f['kind']!r}; known: {', '.join(FAULT_KINDS)}")
             faults.append(dict(f))
@@ -234,9 +231,7 @@ def _healthy_runs(healthy, profiles: Mapping, seeds: list[int], scheme: str) -> 
         healthy = {}
     if not isinstance(healthy, Mapping):
         raise SuiteError("healthy: must be a mapping (duration, drifts) or true")
-    extra = set(healthy) - HEALTHY_KEYS
-    if extra:
-        raise SuiteError(f"healthy: unknown key(s) {sorted(extra)}; allowed: {', '.join(sorted(HEALTHY_KEYS))}")
+    _check_keys(healthy, HEALTHY_KEYS, "healthy")
     duration = float(healthy.get("duration", 30.0))
     drifts = healthy.get("drifts")
     if drifts is not None and not (isinstance(drifts, Mapping) and drifts):

@@ -25,7 +25,6 @@ import json
 import math
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -33,10 +32,12 @@ import numpy as np
 from ..engine import EngineError
 from ..false_alarm_probe import ProbeResult, probe
 from ..false_alarms import (
-    ROW_TAIL_FRACTION,
+    RowBound,
     SymptomRate,
-    fit_tail,
+    combine_rows,
     mtbfa_hours,
+    row_bound,
+    rows_mtbfa_hours,
     shortest_confirmation,
     union_mtbfa_hours,
 )
@@ -63,45 +64,15 @@ def pool(results: list[ProbeResult]) -> dict[str, SymptomRate]:
 ALL = "all profiles"
 
 
-@dataclass(frozen=True)
-class RowBound:
-    """One row's bound on false decisions per hour, its largest row margin and the blocks whose
-    margin was above 0."""
-
-    per_hour: float
-    largest: float
-    above: int
-
-
 def pool_rows(results: list[ProbeResult]) -> dict[str, RowBound]:
-    """Per row, over the runs of one profile: one tail fitted over all their blocks together (one
-    block per release time). Pooled before the fit: a run has some 600 blocks, a profile's runs
-    together thousands, and the top 1 % of thousands is the tail of the extremes."""
-    out: dict[str, RowBound] = {}
+    """Per row, over the runs of one profile: one tail fitted over all their blocks together
+    (:func:`fdi_fusion.false_alarms.row_bound`). Pooled before the fit: a run has some 600
+    blocks, a profile's runs together thousands, and the top 1 % of thousands is the tail of the
+    extremes."""
     if not results:
-        return out
-    rate_per_hour = 3600.0 / results[0].row_block
-    for lab in results[0].row_margins:
-        blocks = np.concatenate([r.row_margins[lab] for r in results])
-        tail = fit_tail(blocks, ROW_TAIL_FRACTION)
-        out[lab] = RowBound(tail.probability() * rate_per_hour, tail.largest, int(np.count_nonzero(blocks > 0)))
-    return out
-
-
-def combine_rows(parts: list[tuple[float, dict[str, RowBound]]]) -> dict[str, RowBound]:
-    """Several profiles' row bounds as one, weighted by their healthy ``seconds``: each profile
-    is fitted on its own (a tail fitted over a mixture of profiles is the widest one's, not a
-    bound of the mixture)."""
-    total = sum(sec for sec, _ in parts)
-    out: dict[str, RowBound] = {}
-    for lab in parts[0][1] if parts else {}:
-        out[lab] = RowBound(sum(sec * rows[lab].per_hour for sec, rows in parts) / total if total else math.nan,
-                            max(rows[lab].largest for _, rows in parts), sum(rows[lab].above for _, rows in parts))
-    return out
-
-
-def rows_mtbfa_hours(rows: dict[str, RowBound]) -> float:
-    return mtbfa_hours(sum(r.per_hour for r in rows.values()))
+        return {}
+    return {lab: row_bound(np.concatenate([r.row_margins[lab] for r in results]), results[0].row_block)
+            for lab in results[0].row_margins}
 
 
 def _h(v: float) -> str:
@@ -118,11 +89,12 @@ def render(name: str, by_profile: dict[str, list[ProbeResult]], target_hours: fl
              "confirmation (counted where the confirmed margin reaches 0, else the exponential tail of the "
              "confirmed margin extrapolated to 0; `largest`: the largest confirmed margin seen, in sd of the "
              "estimate for EKF parameters, in alarm limits for parity statistics). Per row of the "
-             "signature table: the bound on its false decisions, from its row margin (per block of the "
-             "release time, the minimum over its required symptoms of their largest raw margin in the block "
-             "or the one before: above 0 wherever the row can match). The design mean time between false "
-             "decisions is the inverse of the rows' summed bounds (a decision is a row that matched); the union bound "
-             f"over every symptom (a decision needs a confirmed symptom) is looser. Target: {target_hours:g} h.",
+             "signature table: the bound on its false decisions, from its row margin per block of the "
+             "release time (above 0 in every block where all its required symptoms can become active at "
+             "once: fdi_fusion.false_alarms), fitted per profile; `all profiles` is the profiles' sum "
+             "weighted by their hours. The design mean time between false decisions is the inverse of the "
+             "rows' summed bounds (a decision is a row that matched); the union bound over every symptom "
+             f"(a decision needs a confirmed symptom) is looser. Target: {target_hours:g} h.",
              ""]
     summary: dict = {"target_hours": target_hours, "profiles": {}}
     row_bounds = {p: pool_rows(rs) for p, rs in by_profile.items() if p != ALL}
