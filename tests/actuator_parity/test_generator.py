@@ -132,6 +132,38 @@ def test_coil_resistance_correction_removes_the_alarms_of_a_resistance_mismatch(
         corrected.set_resistances([10.0, 10.0, math.nan, 10.0])
 
 
+UNEVEN = {"duration": 12.0, "seed": 1, "parameters": {"ddv": {"coil_resistance_3": 11.6}},
+          "profile": {"type": "sweep", "duration": 12.0, "amplitude": 0.002, "f0": 5.0, "f1": 10.0}}
+
+
+@pytest.mark.parametrize("implementation", ["compiled", "numpy"])
+def test_one_warm_coil_under_a_fast_sweep_looks_like_the_design_once_corrected(implementation):
+    """Uneven coil heating (coil 3 alone 40 K warmer: R_3 +16 %) under a 5-10 Hz sweep, the
+    plant's resistances given: coil 3's lane residual stays well below its limit and f_u no
+    closer to its limit than with four equal coils. With the voltage held over a sample interval
+    corrected by the current at the interval's start (the code before), lane 3 reached 1.00 and
+    f_u 1.34 limits here, against 0.65 and 0.86 now (equal coils: 0.74 and 1.00; this sweep
+    takes f_u to its limit by itself)."""
+    from actuator_parity.evaluation import alarm_ratio
+    from actuator_parity.thresholds_io import default_thresholds_path, load
+
+    th, _ = load(default_thresholds_path())
+    watched = ("set_of_models.lane3", "secondary.f_u")
+
+    def peak(scenario, resistances):
+        gen = ResidualGenerator(DESIGN, th, GeneratorOptions(implementation=implementation))
+        gen.set_resistances(resistances)
+        idx = [gen.names.index(n) for n in watched]
+        out = [s for s in feed(gen, simulate_frames(scenario)[0])[2000:] if s is not None]
+        return np.max([alarm_ratio(s.mean[idx], s.var[idx], gen.mean_limit[idx], gen.var_limit[idx])
+                       for s in out], axis=0)
+
+    uneven = peak(UNEVEN, [10.0, 10.0, 11.6, 10.0])
+    equal = peak({**UNEVEN, "parameters": {}}, [10.0] * 4)
+    assert uneven[0] < 0.8, dict(zip(watched, uneven))
+    assert uneven[1] < equal[1] + 0.05, (dict(zip(watched, uneven)), dict(zip(watched, equal)))
+
+
 def test_resistance_correction_is_slew_limited_so_an_abrupt_fault_is_not_absorbed(frames):
     gen = ResidualGenerator(DESIGN)  # default slew: 2 % of R per second
     gen.set_resistances(DESIGN.parameters[:4])  # the first model (applied at once: the next test)

@@ -210,6 +210,11 @@ class ResidualGenerator:
 
     # -- design and thresholds ------------------------------------------------------------
     def _install(self, d: Design) -> None:
+        newest = slice((d.window - 1) * N_RAW, (d.window - 1) * N_RAW + COILS)
+        if np.any(d.linear[:, newest]) or np.any(d.nonlinear_table[..., newest]):
+            # the voltage correction completes a sample's voltages at the next sample
+            raise ValueError("design: a relation uses the newest sample's coil voltages (direct feed-through); "
+                             "the resistance correction needs them unused")
         r_design = d.parameters[COIL_RESISTANCES].copy()
         redesign = hasattr(self, "design")
         if redesign:  # keep the corrected voltages continuous across the re-design
@@ -287,7 +292,15 @@ class ResidualGenerator:
         """Plant coil resistances (ohm, coils 1..4) for the adaptive coupling (paper section 5):
         until the next re-design the coil voltages are corrected by ``-(R - R_design) * i``, the
         exact first-order change of the electrical equation ``U = R i + dPsi/dt`` (eq. 1), slewed
-        at ``resistance_slew`` so that an abrupt coil fault cannot be absorbed. The first model
+        at ``resistance_slew`` so that an abrupt coil fault cannot be absorbed. The voltage held
+        over [t_k, t_k+1) is corrected with the current at t_k+1, once that sample is in (no
+        relation uses the newest sample's voltages: ``_install`` checks it). The coil's leakage
+        time constant ``L_sigma / R`` (0.5 ms) is half the sample time: the current of the
+        interval's end is the one the discrete model's fast mode weights most. With the current
+        at t_k, coil 3 alone 16 % warmer (given exactly) under a 5-10 Hz sweep took
+        ``set_of_models.lane3`` and ``secondary.f_u`` to 1.00 and 1.34 alarm limits; with the
+        current at t_k+1 to 0.65 and 0.86, equal coils 0.74 and 1.00
+        (``tests/actuator_parity/test_generator.py``, docs/parity.md). The first model
         since the start is applied at once: it aligns the cold design with the plant as it is (a
         graph started on warm coils had the mismatch's residuals decide a coil fault while the
         slew took 12 s to get there, docs/evaluation.md "Start on a warm actuator"); the fusion
@@ -389,9 +402,9 @@ class ResidualGenerator:
     def _process_numpy(self, stamp_ns: int, values: np.ndarray) -> Sample | None:
         """The reference implementation of :meth:`process` after the re-design and the frame names."""
         raw = np.asarray(values, dtype=float)[self._cols]
-        if self._r_target is not None:
+        correct = self._r_target is not None
+        if correct:
             self._r_delta += np.clip(self._r_target - self._r_design - self._r_delta, -self._r_step, self._r_step)
-            raw[:4] -= self._r_delta * raw[4:8]
         if not np.all(np.isfinite(raw)):
             self.counters.rejected_nonfinite += 1
             self._filled = 0  # a missing sample: the window restarts
@@ -417,6 +430,10 @@ class ResidualGenerator:
             return None
         w = self.window
         pos = self._pos
+        if correct and self._filled > 0:  # the previous voltages, held until now (set_resistances)
+            prev, c = (pos - 1) % w, self._r_delta * raw[4:8]
+            self._buf[prev, :4] -= c
+            self._buf[prev + w, :4] -= c
         self._buf[pos, :RAW_ONE] = raw
         self._buf[pos + w, :RAW_ONE] = raw
         self._pos = pos = (pos + 1) % w

@@ -9,8 +9,8 @@ offsets and fit, which need no product, are bit for bit equal).
 
 What the Python class keeps: counters, the stamp and gap checks (it passes their outcome in),
 locks, the design installation and the :class:`~actuator_parity.generator.Sample`. Everything
-else of a sample is :func:`process_sample`: voltage correction, finiteness check, window write,
-linear and nonlinear rows, recursive statistics, alarm flags, secondary levels, spool lanes,
+else of a sample is :func:`process_sample`: resistance slew, finiteness check, voltage correction,
+window write, linear and nonlinear rows, recursive statistics, alarm flags, secondary levels, spool lanes,
 and the residual frame in :func:`~actuator_parity.generator.frame_names` order.
 
 A numba call costs about 0.1 us per argument, so the parameters and the state travel in three
@@ -130,14 +130,26 @@ def design_columns(linear: np.ndarray, table: np.ndarray | None) -> np.ndarray:
 
 # -- the pieces ---------------------------------------------------------------------------------
 @_njit
-def correct_voltages(raw: np.ndarray, r_target: np.ndarray, r_design: np.ndarray, r_step: np.ndarray,
-                     r_delta: np.ndarray) -> None:
-    """Adaptive coupling: ``R - R_design`` approached by at most ``r_step`` per sample, and the
-    coil voltages corrected by ``-(R - R_design) * i`` (first-order change of eq. 1)."""
+def slew_resistances(r_target: np.ndarray, r_design: np.ndarray, r_step: np.ndarray, r_delta: np.ndarray) -> None:
+    """Adaptive coupling: ``R - R_design`` approached by at most ``r_step`` per sample."""
     for j in range(COILS):
         r_delta[j] += min(max(r_target[j] - r_design[j] - r_delta[j], -r_step[j]), r_step[j])
+
+
+@_njit
+def correct_previous_voltages(buf: np.ndarray, ring: np.ndarray, raw: np.ndarray, r_delta: np.ndarray) -> None:
+    """The voltages of the previous sample in the window, held over the interval that ends now,
+    corrected by ``-(R - R_design) * i`` with the currents of this sample ``raw`` (the first-order
+    change of eq. 1; why the interval's end: ResidualGenerator.set_resistances). Nothing to
+    correct after a restart of the window."""
+    if ring[FILLED] == 0:
+        return
+    w = buf.shape[0] // 2
+    prev = (ring[POS] + w - 1) % w
     for j in range(COILS):
-        raw[j] -= r_delta[j] * raw[COILS + j]
+        c = r_delta[j] * raw[COILS + j]
+        buf[prev, j] -= c
+        buf[prev + w, j] -= c
 
 
 @_njit
@@ -329,8 +341,9 @@ def process_sample(values: np.ndarray, stamp_check: int, columns: np.ndarray, in
         if cols[c] >= values.size:
             return SHORT_FRAME
         raw[c] = values[cols[c]]
-    if param[P_CORRECT] != 0.0:
-        correct_voltages(raw, _seg(param, index, PX_R_TARGET), _seg(param, index, PX_R_DESIGN),
+    correct = param[P_CORRECT] != 0.0
+    if correct:
+        slew_resistances(_seg(param, index, PX_R_TARGET), _seg(param, index, PX_R_DESIGN),
                          _seg(param, index, PX_R_STEP), _seg(state, index, SX_R_DELTA))
     tr = _seg(state, index, SX_TRANSIENT)
     if not all_finite(raw):
@@ -350,6 +363,8 @@ def process_sample(values: np.ndarray, stamp_check: int, columns: np.ndarray, in
         status |= TRANSIENT
     w = index[WINDOW]
     buf = _seg(state, index, SX_BUF).reshape((2 * w, N_RAW))
+    if correct:
+        correct_previous_voltages(buf, index, raw, _seg(state, index, SX_R_DELTA))
     if write_window(buf[:, :RAW_ONE], raw, index) < w:
         return status
     pos = index[POS]
@@ -424,7 +439,8 @@ def warm() -> None:
         process_sample(values, check, columns, index, param, state, frame)
     # the pieces, called on their own (their cache entries; process_sample has its own copies)
     raw, four, out = values[:3 * COILS].copy(), np.ones(COILS), np.empty(n)
-    correct_voltages(raw, four, four, four, np.zeros(COILS))
+    slew_resistances(four, four, four, np.zeros(COILS))
+    correct_previous_voltages(np.zeros((2 * window, N_RAW)), np.ones(2, dtype=np.int64), raw, np.zeros(COILS))
     all_finite(raw)
     write_window(np.zeros((2 * window, 3 * COILS)), raw, np.zeros(2, dtype=np.int64))
     z = rng.normal(size=window * N_RAW)
