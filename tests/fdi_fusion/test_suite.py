@@ -65,8 +65,9 @@ def test_a_multi_fault_run_scores_each_fault_from_its_own_onset():
     """An LVDT 1 bias at 1.5 s, then a coil 2 short at 3 s: both decided, each delay from its own
     onset, the short beside the delay of a short alone; no decision on another component. Before
     the residue rule (fdi_fusion.rules.explained) the short was never decided: the bias's
-    U-independent residual forbade its row. Its delay (2.05 s, alone 0.17 s) is the DDV filter's
-    settling after the restart without LVDT 1 (ekf_settle 3 s from the bias's decision)."""
+    U-independent residual forbade its row. Its delay (0.54 s, alone 0.17 s) is the DDV filter's
+    settling after the restart without LVDT 1 (ekf_settle 1 s from the bias's decision; 2.05 s
+    when it was 3 s)."""
     suite = dict(TINY, duration=5.0, healthy=None, multi_faults=MULTI)
     ix = indices(run_suite(expand(suite), jobs=1))
     m = ix["multi"]

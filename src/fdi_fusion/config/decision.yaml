@@ -70,7 +70,12 @@ fusion:  # fdi_fusion.fusion.FusionOptions: from symptoms to decisions
   # s for parity-only coil candidates: a current sensor fault first looks like a coil fault in
   # lane j's residual, its U-independent symptom confirms some 70 ms later
   coil_isolation_delay: 0.12
-  ekf_settle: 3.0  # s after a gating restart of the DDV filter during which its symptoms are not used
+  # s after a gating restart of the DDV filter during which its symptoms are not used. 1 s, the
+  # DDV filter's warm-up: at the first value, 3 s (never measured), a second fault in those 3 s
+  # waited for their end; at 1 s the multi suite's second faults 1.5 s after the first went from
+  # 15 to 18 of 24 right (2026-12-23); the full, CI, steps and soak suites and the 3 s and 6 s
+  # multi runs decided the same as at 3 s, one friction 0.43 s sooner (docs/evaluation.md)
+  ekf_settle: 1.0
   # s of input excitation (excitation_threshold) a filter must have seen before its symptoms are
   # used: a cylinder filter started in a quiet hold converges onto a far too high leakage with a
   # small sd (the null flow of the valve and the leakage are not separable without spool motion)
