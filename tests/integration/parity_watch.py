@@ -40,7 +40,8 @@ def main() -> int:
     a = ap.parse_args()
     rclpy.init()
     node = rclpy.create_node("parity_watch")
-    state = {"frames": 0, "missed": 0, "false_alarms": {}, "first_alarm": {}, "first_stamp": None, "last_stamp": 0.0}
+    state = {"frames": 0, "missed": 0, "false_alarms": {}, "false_alarm_at": {}, "first_alarm": {},
+             "first_stamp": None, "last_stamp": 0.0}
     idx: dict[str, list[int]] = {}
     decoder = FrameDecoder()
     last_ns = [0]
@@ -71,6 +72,9 @@ def main() -> int:
             res = str(res)
             if t < a.onset:
                 state["false_alarms"][res] = state["false_alarms"].get(res, 0) + 1
+                # when, and which flag: one busy run (2026-12-23) had one frame of
+                # primary.yx_independent alarming that the same data offline do not raise
+                state["false_alarm_at"].setdefault(res, (round(t, 3), "mean" if v[idx[res][0]] > 0.5 else "var"))
             elif res not in state["first_alarm"]:
                 state["first_alarm"][res] = round((t - a.onset) * 1e3, 1)  # ms
 
@@ -90,7 +94,8 @@ def main() -> int:
         rclpy.spin_once(node, timeout_sec=0.05)
     print(json.dumps({"frames": state["frames"], "missed": state["missed"], "first_stamp": state["first_stamp"],
                       "last_stamp": state["last_stamp"],
-                      "false_alarms": state["false_alarms"], "delay_ms": state["first_alarm"]}))
+                      "false_alarms": state["false_alarms"], "false_alarm_at": state["false_alarm_at"],
+                      "delay_ms": state["first_alarm"]}))
     node.destroy_node()
     rclpy.try_shutdown()
     return 0 if state["last_stamp"] >= a.until else 1

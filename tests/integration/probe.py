@@ -42,8 +42,15 @@ def main() -> int:
         from std_msgs.msg import Float64
         pub = node.create_publisher(Float64, a.topic, 10)
         t_end = time.monotonic() + a.seconds
-        while time.monotonic() < t_end:
-            pub.publish(Float64(data=a.value))
+        # SIGINT (how the tests stop it) shuts the context down; a publish racing with that
+        # raised "publisher's context is invalid" and the probe exited 1 with a traceback
+        while time.monotonic() < t_end and rclpy.ok():
+            try:
+                pub.publish(Float64(data=a.value))
+            except Exception:
+                if rclpy.ok():
+                    raise
+                break
             time.sleep(0.02)
         node.destroy_node()
         rclpy.try_shutdown()
