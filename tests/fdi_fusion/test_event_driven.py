@@ -218,11 +218,14 @@ def _ddv_frame(bias_1: float) -> tuple[list[str], np.ndarray]:
 
 
 def test_a_gated_sensor_leaves_the_set_at_once():
-    """An EKF-only LVDT 1 bias is decided, then gated out of the EKF with no blackout (ekf_settle
-    0): its symptom leaves the active set at the gating, not at the next symptom change."""
-    rec = Recording()
+    """An LVDT 1 bias from the EKF and lane 1's offset against the others is decided, then gated
+    out of the EKF with no blackout (ekf_settle 0): its EKF symptom leaves the active set at the
+    gating, not at the next symptom change."""
+    rec = Recording(parity_names=[f"spool_offset.{j}" for j in range(1, 5)])
     for k in range(150):  # 3 s of 50 Hz estimate frames, the gating after each (as the pipeline)
-        rec.calls += [("e", "ddv", 0.02 * k, *_ddv_frame(0.5 + 1e-3 * k)), ("g", 0.02 * k)]
+        offsets = np.array([0.5 + 1e-3 * k, 0.0, 0.0, 0.0])
+        rec.calls += [("p", 0.02 * k, offsets), ("e", "ddv", 0.02 * k, *_ddv_frame(0.5 + 1e-3 * k)),
+                      ("g", 0.02 * k)]
     fast, _ = replay(rec, ekf_settle=0.0)
     assert "spool_sensor1" in fast.decisions and fast._gated_lanes == {1}
     assert lvdt_bias(1) in fast.evidence.active() and lvdt_bias(1) not in fast._active

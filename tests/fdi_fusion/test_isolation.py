@@ -44,6 +44,16 @@ def test_an_ekf_sensor_symptom_contradicted_by_the_parity_lanes_is_not_a_sensor_
     assert "spool_sensor2" not in got and "spool_sensor1" in got
 
 
+def test_an_ekf_bias_the_direct_lvdt_comparison_does_not_see_is_not_a_sensor_bias():
+    """A bias beyond the EKF's band is five times the offset band of the comparison with the other
+    LVDTs: an EKF bias without the lane's offset is the filter pulled by another fault (a ramped
+    current-sensor fault made it name three LVDTs), with it the sensor is biased."""
+    pulled = {lvdt_bias(j) for j in (1, 3, 4)} | {lane_residual(2), YI_INDEPENDENT}
+    assert not {"spool_sensor1", "spool_sensor3", "spool_sensor4"} & set(isolate(ROWS, pulled))
+    biased = isolate(ROWS, {lvdt_bias(3), lane_offset(3)})
+    assert set(biased) == {"spool_sensor3"} and biased["spool_sensor3"][0].fault_class == "sensor_bias"
+
+
 def test_decisions_latch_until_reset_and_unknown_scheme_is_refused():
     core = FusionCore(FusionOptions(scheme="comparison"))
     names = ["nonlinear.u_independent.alarm_mean", "nonlinear.u_independent.alarm_var"]

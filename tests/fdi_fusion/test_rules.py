@@ -27,6 +27,7 @@ from fdi_fusion.symptoms import (
     lane_offset,
     lane_residual,
     lvdt_bias,
+    lvdt_scale,
     valve,
 )
 
@@ -127,9 +128,14 @@ def test_a_voltage_fault_revises_a_resistance_decision_only_while_the_ekf_cannot
 
 # -- isolation delays and the single-fault rule -------------------------------------------------
 def test_delays_follow_the_evidence_each_candidate_rests_on():
-    sensor = row("spool_sensor1", "sensor_bias", ekf=True)  # EKF only
-    assert isolation_delay(OPTIONS, ROWS, "spool_sensor1", sensor, True, False, {lvdt_bias(1)}) \
+    sensor = row("spool_sensor1", "sensor_scale", ekf=True)  # EKF only
+    assert sensor.ekf_only
+    assert isolation_delay(OPTIONS, ROWS, "spool_sensor1", sensor, True, False, {lvdt_scale(1)}) \
         == OPTIONS.ekf_isolation_delay
+    # a bias rests on lane 1's offset against the other LVDTs too: the parity evidence's delay
+    bias = row("spool_sensor1", "sensor_bias", ekf=True)
+    assert isolation_delay(OPTIONS, ROWS, "spool_sensor1", bias, True, False, {lvdt_bias(1), lane_offset(1)}) \
+        == OPTIONS.isolation_delay
     parity_coil = row("coil2", "coil_resistance", ekf=False)
     assert isolation_delay(OPTIONS, ROWS, "coil2", parity_coil, True, False, PARITY_F_R) \
         == OPTIONS.coil_isolation_delay
@@ -153,7 +159,7 @@ def test_an_ekf_only_second_ddv_fault_waits_for_the_parity_space():
 def test_after_a_removed_sensor_fault_the_ekf_names_a_second_fault_its_own_parity_symptom_confirms():
     """An LVDT 1 fault decided, its sensor gated and the DDV filter restarted without it (no longer
     pulled): a coil 2 short from the EKF alone is decided when f_R (no symptom of an LVDT fault)
-    confirms it; an LVDT 3 bias from the EKF alone waits for lane 3's offset against the others;
+    confirms it; an LVDT 3 bias needs lane 3's offset against the others;
     while the first fault still pulls the filter, neither is decided."""
     short, bias3 = row("coil2", "coil_short", ekf=True), row("spool_sensor3", "sensor_bias", ekf=True)
     first = {lane_residual(2), lane_residual(3), lane_residual(4), lane_offset(1), U_INDEPENDENT}
@@ -161,9 +167,8 @@ def test_after_a_removed_sensor_fault_the_ekf_names_a_second_fault_its_own_parit
     assert isolation_delay(OPTIONS, ROWS, "coil2", short, True, True, now, first, ddv_pulled=False) \
         == OPTIONS.ekf_isolation_delay
     assert isolation_delay(OPTIONS, ROWS, "coil2", short, True, True, now - {F_R}, first, ddv_pulled=False) is None
-    assert isolation_delay(OPTIONS, ROWS, "spool_sensor3", bias3, True, True, now, first, ddv_pulled=False) is None
-    assert isolation_delay(OPTIONS, ROWS, "spool_sensor3", bias3, True, True, now | {lane_offset(3)}, first,
-                           ddv_pulled=False) == OPTIONS.ekf_isolation_delay
+    # the bias row itself requires lane 3's offset (not explained by the first decision)
+    assert not bias3.matches(now, first) and bias3.matches(now | {lane_offset(3)}, first)
     assert isolation_delay(OPTIONS, ROWS, "coil2", short, True, True, now, first, ddv_pulled=True) is None
     # the valve has no parity symptom of its own: the filter's window NIS must be healthy too
     friction = row("valve", "valve_friction", ekf=True)

@@ -107,9 +107,14 @@ def signature_table() -> tuple[Row, ...]:
             Row(f"spool_sensor{j}", "sensor_hard", frozenset({hard}), own, supporting=sensor,
                 magnitude_from=(hard, SpoolOffset(j)), priority=1),
             # once the sensor is gated out of the EKF its bias estimate freezes: the size comes
-            # from the lane's offset against the median of the other lanes (parity node)
-            Row(f"spool_sensor{j}", "sensor_bias", frozenset({bias}), own | {hard},
-                supporting=sensor, magnitude_from=(SpoolOffset(j), bias)),
+            # from the lane's offset against the median of the other lanes (parity node). That
+            # offset is required: a bias beyond the EKF's band (50 mV) is five times the offset
+            # band (10 mV, 20 sd of the filtered offset) in the direct comparison with the three
+            # other LVDTs, so an EKF bias that comparison does not see is the filter pulled by
+            # another fault (full suite, 2026-12-23: a ramped current-sensor fault made the DDV
+            # filter decide LVDTs 1, 3 and 4 biased, with offsets of 0.2-0.7 mV)
+            Row(f"spool_sensor{j}", "sensor_bias", frozenset({bias}) | offset, own | {hard},
+                supporting=sensor - offset, magnitude_from=(SpoolOffset(j), bias)),
             Row(f"spool_sensor{j}", "sensor_scale", frozenset({scale}), own | {bias},
                 supporting=others | offset, magnitude_from=(scale,)),
             # once located, the kind of an LVDT fault from the lane's line fit against the others
