@@ -47,6 +47,7 @@ class FilterBank:
                 self.filters[name] = ParameterEKF(CylinderFilterModel(), tunings.get(name, cylinder_tuning()), dt,
                                                   implementation=implementation)
         self.compiled = implementation == "compiled"
+        self._estimate_names: dict[str, tuple[str, ...]] = {}  # estimates(): one names tuple per filter
         # the compiled process's state (kernels.B_*): the filters' slots, the bank's stamp, the
         # frame's channel indices, the excitations
         self._bi = np.zeros(kernels.B_INTS, dtype=np.int64)
@@ -147,16 +148,22 @@ class FilterBank:
         for f in self.filters.values():
             f.reset(reason)
 
-    def estimates(self, name: str) -> tuple[list[str], list[float]]:
-        """Named estimate frame of one filter: states, their sd, parameter support, NIS, health."""
+    def estimates(self, name: str) -> tuple[tuple[str, ...], list[float]]:
+        """Named estimate frame of one filter: states, their sd, parameter support, NIS, health.
+        The names are one tuple per filter, the same object every frame: the consumers' layout
+        caches (``ChannelCheck``, the frame serializers) key on it. A new list per frame made the
+        fusion's input check work out the layout of every estimate frame again (0.21 ms each in a
+        profile of the offline pipeline, 2026-12-23: 10 % of its time)."""
         f = self.filters[name]
-        names = list(f.model.state_names)
-        x, sd = f.x, f.sd
-        out_n = names + [f"{n}.sd" for n in names] + [f"{n}.support" for n in names[f.nd:]]
-        out_v = list(x) + list(sd) + list(f.support())
         h = f.health
-        extra = {"nis": f.nis, "nis_window_mean": h.nis_window_mean, "excitation": self.excitation[name].value,
-                 "parameter_updates": float(f.parameters_enabled), "accepted": h.accepted,
-                 "rejected_nonfinite": h.rejected_nonfinite, "dropped_stamps": h.dropped_stamps, "gaps": h.gaps,
-                 "resets": h.resets}
-        return out_n + list(extra), [float(v) for v in out_v + list(extra.values())]
+        extra = (f.nis, h.nis_window_mean, self.excitation[name].value, float(f.parameters_enabled), h.accepted,
+                 h.rejected_nonfinite, h.dropped_stamps, h.gaps, h.resets)
+        names = self._estimate_names.get(name)
+        if names is None:
+            states = list(f.model.state_names)
+            names = self._estimate_names[name] = tuple(
+                states + [f"{n}.sd" for n in states] + [f"{n}.support" for n in states[f.nd:]]
+                + ["nis", "nis_window_mean", "excitation", "parameter_updates", "accepted", "rejected_nonfinite",
+                   "dropped_stamps", "gaps", "resets"])
+        values = np.concatenate((f.x, f.sd, f.support(), np.asarray(extra, dtype=float))).tolist()
+        return names, values
