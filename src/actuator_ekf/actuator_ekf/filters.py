@@ -152,8 +152,10 @@ class FilterBank:
         """Named estimate frame of one filter: states, their sd, parameter support, NIS, health.
         The names are one tuple per filter, the same object every frame: the consumers' layout
         caches (``ChannelCheck``, the frame serializers) key on it. A new list per frame made the
-        fusion's input check work out the layout of every estimate frame again (0.21 ms each in a
-        profile of the offline pipeline, 2026-12-23: 10 % of its time)."""
+        fusion's input check work out the layout of every estimate frame again (10 % of the offline
+        pipeline's time under cProfile, 2026-12-23; in `benchmarks/graph_benchmark.py
+        --skip-live` the gain is within the noise: fdi_analyze 7.45x against 7.30x real time,
+        medians of 6 runs alternated with the code before it)."""
         f = self.filters[name]
         h = f.health
         extra = (f.nis, h.nis_window_mean, self.excitation[name].value, float(f.parameters_enabled), h.accepted,
