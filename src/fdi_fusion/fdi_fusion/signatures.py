@@ -68,6 +68,12 @@ class Row:
         row rests on fresh evidence alone (none of its required symptoms is explained)."""
         if not self.required <= active:
             return False
+        if explained and self.required <= explained:
+            # every symptom it needs is one other decisions explain: no evidence of a fault of
+            # its own (multi suite, 2026-12-23: an open coil 3's lane residual, y_x-independent
+            # residual and R_3 shift with an LVDT 2 bias's U-independent one made a current
+            # sensor 3 decision 3.4 s after the bias)
+            return False
         forbidding = active - explained if explained and not (self.required & explained) else active
         return not (self.forbidden & forbidding)
 
@@ -100,6 +106,7 @@ def signature_table() -> tuple[Row, ...]:
         bias, hard, scale = lvdt_bias(j), lvdt_bias(j, hard=True), lvdt_scale(j)
         stuck, fit_scale = lane_fit(j, Condition.STUCK), lane_fit(j, Condition.FIT_SCALE)
         low, high, open_ = coil(j, Condition.LOW), coil(j, Condition.HIGH), coil(j, Condition.BREAK)
+        shift = coil(j, Condition.SHIFT)  # R_j the resistance that moved most: a coil j fault moves it too
         # a faulty spool sensor j leaves the lane-j set-of-models residual (which does not use
         # yS_j) quiet: an EKF sensor symptom with that residual alarming is the EKF being pulled
         # by another lane's fault, not this sensor
@@ -133,9 +140,9 @@ def signature_table() -> tuple[Row, ...]:
             # stay large (a rising R is not held back: an open coil's estimate climbs with large
             # innovations too)
             Row(f"coil{j}", "coil_short", frozenset({low}), frozenset({U_INDEPENDENT, DDV_NIS_FAST}),
-                supporting=own | {YX_INDEPENDENT, F_R}, magnitude_from=(low,)),
+                supporting=own | {YX_INDEPENDENT, F_R, shift}, magnitude_from=(low,)),
             Row(f"coil{j}", "coil_resistance", frozenset({high}), frozenset({open_}),
-                supporting=own | {YX_INDEPENDENT, F_R}, magnitude_from=(high,)),
+                supporting=own | {YX_INDEPENDENT, F_R, shift}, magnitude_from=(high,)),
             Row(f"coil{j}", "coil_resistance", own | {F_R}, others | {low, high, U_INDEPENDENT},
                 supporting=frozenset({YX_INDEPENDENT, YI_INDEPENDENT}), magnitude_from=(SecondaryLevel("f_R"),)),
             # f_u and f_R share their structured column (Table 1); the secondary f_R residual
@@ -148,7 +155,7 @@ def signature_table() -> tuple[Row, ...]:
             # without it a small fault's shift named another lane first, and a restarted filter's
             # transient named a third after the right one)
             Row(f"current_sensor{j}", "current_sensor_fault",
-                frozenset({U_INDEPENDENT, YX_INDEPENDENT, coil(j, Condition.SHIFT)}) | own, frozenset({YI_INDEPENDENT}),
+                frozenset({U_INDEPENDENT, YX_INDEPENDENT, shift}) | own, frozenset({YI_INDEPENDENT}),
                 supporting=frozenset({F_YI}), magnitude_from=(SecondaryLevel("f_yi"),)),
         ]
     rows += [
