@@ -24,9 +24,15 @@ check "10 000 bad frames sent, every kind" json "$IT_TMP/hostile.json" \
   "d['bad'] == 10000 and min(d['sent'].values()) > 1000"
 check "nothing non-finite or absurd published (estimates, residuals)" json "$IT_TMP/hostile.json" \
   "all(not s['nonfinite'] and not s['absurd'] for s in d['seen'].values())"
-check "estimates and residual frames kept coming (every good sample)" json "$IT_TMP/hostile.json" \
+# The watcher's count says the outputs kept coming; that parity_node made a residual sample of
+# every good frame is checked on its own count at the end. Symptom: a fresh-clone CI run
+# (2026-12-23, unit tests beside, fusion_node 211 EKF frames late) failed "every good sample"
+# with 4947 residual frames seen of the 4991 parity_node made (good 5001). Cause: the watcher, a
+# Python process that publishes 3 kHz itself, missed 0.9 % of them under load; the node had
+# processed them all. The watcher keeps a 5 % tolerance; the node's own count keeps the old 50.
+check "estimates and residual frames kept coming (the watcher saw 95 % or more)" json "$IT_TMP/hostile.json" \
   "all(d['seen'][f'/ekf/{f}/estimates']['frames'] >= 225 for f in ('ddv', 'cyl1', 'cyl2')) and \
-   d['seen']['/parity/residuals']['frames'] >= d['good'] - 50"
+   d['seen']['/parity/residuals']['frames'] >= 0.95 * d['good']"
 check "3000 bad residual and estimate frames sent to fusion_node, every kind" json "$IT_TMP/hostile.json" \
   "d['fusion']['bad'] == 3000 and min(d['fusion']['sent'].values()) > 100"
 check "fusion_node logs the refused frames with their reason" grep -q "input frame refused (.*fdi_fusion.input_check" \
@@ -53,6 +59,9 @@ check "ekf_node processed every good sample ($good)" test "$(echo "$ekf_line" | 
   grep -Eo '[0-9]+')" = "$good"
 check "ekf_node refused every bad frame (10000)" test "$(refused "$ekf_line")" = 10000
 check "parity_node refused every bad frame (10000)" test "$(refused "$parity_line")" = 10000
+# at least good - 50, the tolerance the watcher's check had (2026-12-23: 4991 of 5001)
+check "parity_node made a residual sample of every good one (at least $good - 50)" test \
+  "$(echo "$parity_line" | grep -Eo '^stopped after [0-9]+' | grep -Eo '[0-9]+')" -ge "$(( good - 50 ))"
 check "fusion_node refused every bad residual and estimate frame (3000)" eval \
   'echo "$fusion_line" | grep -q "; 3000 input frames refused (.*residual.*estimate"'
 check "each refusal kind counted with its reason" eval 'echo "$ekf_line" | grep -q "malformed" &&
