@@ -27,8 +27,10 @@ check "nothing non-finite or absurd published (estimates, residuals)" json "$IT_
 # The watcher's count says the outputs kept coming; that parity_node made a residual sample of
 # every good frame is checked on its own count at the end. Symptom: a fresh-clone CI run
 # (2026-12-23, unit tests beside, fusion_node 211 EKF frames late) failed "every good sample"
-# with 4947 residual frames seen of the 4991 parity_node made (good 5001). Cause: the watcher, a
-# Python process that publishes 3 kHz itself, missed 0.9 % of them under load; the node had
+# with 4947 residual frames seen of the 4991 parity_node made (good 5001). Causes: the watcher
+# matched /parity/residuals late (a quiet run saw 4800: it now waits for the match,
+# hostile_publisher.py), and under load the watcher, a Python process that publishes 3 kHz
+# itself, misses some (with one core busy 4925 and 4990 of 4991 after that fix); the node had
 # processed them all. The watcher keeps a 5 % tolerance; the node's own count keeps the old 50.
 check "estimates and residual frames kept coming (the watcher saw 95 % or more)" json "$IT_TMP/hostile.json" \
   "all(d['seen'][f'/ekf/{f}/estimates']['frames'] >= 225 for f in ('ddv', 'cyl1', 'cyl2')) and \
