@@ -57,13 +57,13 @@ log "parity_node: $parity_line"
 fusion_line=$(grep -Eo 'stopped after [0-9]+ residual frames.*' "$IT_TMP/fusion.log")
 log "fusion_node: $fusion_line"
 refused() { echo "$1" | grep -Eo '[0-9]+ measurement frames refused' | grep -Eo '^[0-9]+'; }
-check "ekf_node processed every good sample ($good)" test "$(echo "$ekf_line" | grep -Eo '^stopped after [0-9]+' |
-  grep -Eo '[0-9]+')" = "$good"
+processed() { echo "$1" | grep -Eo '^stopped after [0-9]+' | grep -Eo '[0-9]+'; }
+check "ekf_node processed every good sample ($good)" test "$(processed "$ekf_line")" = "$good"
 check "ekf_node refused every bad frame (10000)" test "$(refused "$ekf_line")" = 10000
 check "parity_node refused every bad frame (10000)" test "$(refused "$parity_line")" = 10000
 # at least good - 50, the tolerance the watcher's check had (2026-12-23: 4991 of 5001)
 check "parity_node made a residual sample of every good one (at least $good - 50)" test \
-  "$(echo "$parity_line" | grep -Eo '^stopped after [0-9]+' | grep -Eo '[0-9]+')" -ge "$(( good - 50 ))"
+  "$(processed "$parity_line")" -ge "$(( good - 50 ))"
 check "fusion_node refused every bad residual and estimate frame (3000)" eval \
   'echo "$fusion_line" | grep -q "; 3000 input frames refused (.*residual.*estimate"'
 check "each refusal kind counted with its reason" eval 'echo "$ekf_line" | grep -q "malformed" &&

@@ -99,15 +99,18 @@ def main() -> int:
 
     # the watcher matched to every output too before the first frame: a quiet run that matched
     # /parity/residuals late saw 4800 of the 4991 frames (2026-12-23), 0.2 s of the run missed
+    def unmatched() -> str | None:
+        if pub.get_subscription_count() < 2:
+            return "ekf_node and parity_node did not subscribe within 60 s"
+        if any(sub.get_publisher_count() < 1 for sub, _ in subs):
+            return "the watcher matched no publisher of an output within 60 s"
+        return None
+
     t_end = time.monotonic() + 60.0
-    while (pub.get_subscription_count() < 2 or any(sub.get_publisher_count() < 1 for sub, _ in subs)) \
-            and time.monotonic() < t_end:
+    while unmatched() and time.monotonic() < t_end:
         rclpy.spin_once(node, timeout_sec=0.05)
-    if pub.get_subscription_count() < 2:
-        print(json.dumps({"error": "ekf_node and parity_node did not subscribe within 60 s"}))
-        return 1
-    if any(sub.get_publisher_count() < 1 for sub, _ in subs):
-        print(json.dumps({"error": "the watcher matched no publisher of an output within 60 s"}))
+    if (why := unmatched()) is not None:
+        print(json.dumps({"error": why}))
         return 1
 
     sent = dict.fromkeys(KINDS, 0)

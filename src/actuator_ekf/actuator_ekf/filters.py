@@ -158,14 +158,14 @@ class FilterBank:
         medians of 6 runs alternated with the code before it)."""
         f = self.filters[name]
         h = f.health
-        extra = (f.nis, h.nis_window_mean, self.excitation[name].value, float(f.parameters_enabled), h.accepted,
-                 h.rejected_nonfinite, h.dropped_stamps, h.gaps, h.resets)
+        extra = {"nis": f.nis, "nis_window_mean": h.nis_window_mean, "excitation": self.excitation[name].value,
+                 "parameter_updates": float(f.parameters_enabled), "accepted": h.accepted,
+                 "rejected_nonfinite": h.rejected_nonfinite, "dropped_stamps": h.dropped_stamps, "gaps": h.gaps,
+                 "resets": h.resets}
         names = self._estimate_names.get(name)
         if names is None:
             states = list(f.model.state_names)
             names = self._estimate_names[name] = tuple(
-                states + [f"{n}.sd" for n in states] + [f"{n}.support" for n in states[f.nd:]]
-                + ["nis", "nis_window_mean", "excitation", "parameter_updates", "accepted", "rejected_nonfinite",
-                   "dropped_stamps", "gaps", "resets"])
-        values = np.concatenate((f.x, f.sd, f.support(), np.asarray(extra, dtype=float))).tolist()
+                states + [f"{n}.sd" for n in states] + [f"{n}.support" for n in states[f.nd:]] + list(extra))
+        values = np.concatenate((f.x, f.sd, f.support(), np.fromiter(extra.values(), dtype=float))).tolist()
         return names, values
