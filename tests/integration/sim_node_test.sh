@@ -16,8 +16,11 @@ check "measurements arrive" probe wait /actuator/measurements --timeout 30
 # 2. rate and channel names
 probe rate /actuator/measurements --seconds 3 > "$IT_TMP/rate.json"
 log "rate: $(cut -c1-200 "$IT_TMP/rate.json")"
-check "1 kHz: stamps within 0.5 %, arrivals within 10 %" json "$IT_TMP/rate.json" \
-  "995 <= d['stamp_rate_hz'] <= 1005 and 900 <= d['rate_hz'] <= 1100"
+# 1 kHz in sample time; the arrival rate (wall clock, in the log line above) is not checked:
+# it depends on the machine's load, and graph_benchmark measures it (ekf_node_test's 2-s arrival
+# window failed a fresh-clone CI run on 2026-12-23 with every stamp right)
+check "1 kHz in sample time: 995-1005 frames per second of stamps" json "$IT_TMP/rate.json" \
+  "995 <= d['stamp_rate_hz'] <= 1005 and d['count'] >= 100"
 check "stamps 1 ms apart, none reordered" json "$IT_TMP/rate.json" "d['stamp_steps_ns'] == [1000000] and d['reordered'] == 0"
 EXPECTED="['U1','U2','U3','U4','i1','i2','i3','i4','yS1','yS2','yS3','yS4','pA1','pB1','pA2','pB2','pS1','pR1','pS2','pR2','x_ram','v_ram','x_cmd']"
 check "channel names of the contract" json "$IT_TMP/rate.json" "d['names'] == $EXPECTED"
