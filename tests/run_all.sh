@@ -41,7 +41,9 @@ else status=1; echo "ruff: findings above"; echo "ruff: findings (see above)" >>
 echo "== unit tests (pytest, one process), then the evaluation suite (one worker), beside the integration tests"
 xml=$(mktemp); unit_log=$(mktemp); unit_rc=$(mktemp); eval_log=$(mktemp); eval_rc=$(mktemp)
 (
-  python -m pytest tests -q -p no:cacheprovider -p no:xdist --junitxml="$xml" > "$unit_log" 2>&1
+  # --durations: the log shows where the lane's time goes (it is the command's critical path:
+  # 2026-12-23, fresh clone, 599 s of unit tests against 7.9 min of integration tests)
+  python -m pytest tests -q -p no:cacheprovider -p no:xdist --durations=12 --junitxml="$xml" > "$unit_log" 2>&1
   echo $? > "$unit_rc"
   "$ROOT/ros2_ws/run" fdi_fusion fdi_evaluate "$ROOT/src/fdi_fusion/suites/ci.yaml" --jobs 1 \
     --out "$(mktemp -d)" > "$eval_log" 2>&1

@@ -7,11 +7,18 @@ numpy filter bank side by side: states (scaled units, order one) and covariances
 relative at every estimate frame (50 Hz), and the NIS and health counters are the same. Gating
 changes (a sensor taken out, parameter updates paused) and a non-finite sample are part of the
 run, so every branch of the kernel is exercised.
+
+The 3 s before the onset are the same data in every case (asserted sample by sample): the
+numpy reference goes through them once, and each case continues from a copy of it, compared
+with the compiled bank over the whole 10 s (the prefix against the reference's recorded frames).
+The reference was 70 % of the module's 205 s in a fresh-clone run of the test command.
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import functools
 
 import numpy as np
 import pytest
@@ -38,7 +45,7 @@ def _fault(kind: str) -> dict:
                  "coil_break": 1.0, "valve_friction": 4.0, "inner_leakage": 30.0, "edge_wear": 1.5e-5,
                  "coil_voltage": 2.0, "current_sensor": 0.05, "spool_sensor": 1e-4, "coil_resistance": 0.5,
                  "damping": 2.0}[kind]
-    return {"kind": kind, "lane": lane, "magnitude": magnitude, "onset": 3.0}
+    return {"kind": kind, "lane": lane, "magnitude": magnitude, "onset": ONSET_SAMPLE / 1000}
 
 
 CASES = ["healthy", *sorted(FAULT_KINDS)]
@@ -57,38 +64,74 @@ def _close(a: np.ndarray, b: np.ndarray, floor: np.ndarray | float) -> float:
     return float(np.max(np.abs(a - b) / np.maximum(np.abs(b), floor)))
 
 
+ONSET_SAMPLE = 3000  # every fault's onset (_fault): the data before it are the healthy case's
+NAN_SAMPLE, GATE_OFF, GATE_ON = 4000, 5000, 7000
+
+
+def _step(bank: FilterBank, k: int, m: np.ndarray) -> None:
+    """Sample k into a bank, with the gating changes of the run."""
+    if k == GATE_OFF:  # the fusion stage takes LVDT 4 out and pauses the cylinders' parameters
+        bank.set_gating(["sensor_valid.yS4", "parameter_update.cyl1"], [0.0, 0.0])
+    if k == GATE_ON:
+        bank.set_gating(["sensor_valid.yS4", "parameter_update.cyl1"], [1.0, 1.0])
+    bank.process(k * 1_000_000, list(MEASUREMENT_CHANNELS), m)
+
+
+def _frame(bank: FilterBank) -> dict:
+    """What is compared at an estimate frame, per filter: initialized, x, P, NIS (copies)."""
+    return {f: (bank.filters[f].initialized, bank.filters[f].ekf.x.copy(), bank.filters[f].ekf.P.copy(),
+                bank.filters[f].nis) for f in FILTERS}
+
+
+@functools.lru_cache(maxsize=1)
+def _reference_prefix() -> tuple[np.ndarray, FilterBank, list[dict]]:
+    """The healthy data before the onset, the numpy bank after them and its frames (every 20th)."""
+    sim = Simulator(from_mapping(_scenario("healthy")))
+    data = np.array([sim.step().copy() for _ in range(ONSET_SAMPLE)])
+    bank = FilterBank(FILTERS, 1e-3, default_tunings(), implementation="numpy")
+    frames = []
+    for k in range(ONSET_SAMPLE):
+        _step(bank, k, data[k])
+        if k % 20 == 19:
+            frames.append(_frame(bank))
+    return data, bank, frames
+
+
 @pytest.mark.parametrize("case", CASES)
 def test_compiled_filters_equal_numpy_reference(case):
-    tunings = default_tunings()
     sim = Simulator(from_mapping(_scenario(case)))
-    banks = [FilterBank(FILTERS, 1e-3, tunings, implementation=impl) for impl in ("compiled", "numpy")]
+    prefix, reference_bank, reference_frames = _reference_prefix()
+    compiled = FilterBank(FILTERS, 1e-3, default_tunings(), implementation="compiled")
+    reference = copy.deepcopy(reference_bank)  # the numpy bank copies whole (the compiled one shares views)
     names = list(MEASUREMENT_CHANNELS)
     worst_x = worst_p = 0.0
     for k in range(int(SECONDS * 1000)):
         m = sim.step().copy()
-        if k == 4000:  # a non-finite sample: rejected and counted by both DDV filters
+        if k == NAN_SAMPLE:  # a non-finite sample: rejected and counted by both DDV filters
             m[names.index("i3")] = np.nan
-        for bank in banks:
-            if k == 5000:  # the fusion stage takes LVDT 4 out and pauses the cylinders' parameters
-                bank.set_gating(["sensor_valid.yS4", "parameter_update.cyl1"], [0.0, 0.0])
-            if k == 7000:
-                bank.set_gating(["sensor_valid.yS4", "parameter_update.cyl1"], [1.0, 1.0])
-            bank.process(k * 1_000_000, names, m)
+        if k < ONSET_SAMPLE:
+            assert np.array_equal(m, prefix[k]), f"sample {k} is not the healthy prefix's"
+            _step(compiled, k, m)
+        else:
+            _step(compiled, k, m)
+            _step(reference, k, m)
         if k % 20 == 19:
+            ref = reference_frames[k // 20] if k < ONSET_SAMPLE else _frame(reference)
             for f in FILTERS:
-                c, r = banks[0].filters[f], banks[1].filters[f]
-                assert c.initialized == r.initialized
-                worst_x = max(worst_x, _close(c.ekf.x, r.ekf.x, STATE_FLOOR))
-                d = np.sqrt(np.outer(np.diag(r.ekf.P), np.diag(r.ekf.P)))  # covariance scale of each entry
-                worst_p = max(worst_p, float(np.max(np.abs(c.ekf.P - r.ekf.P) / d)))
-                assert c.nis == pytest.approx(r.nis, rel=1e-7, nan_ok=True)
+                c = compiled.filters[f]
+                r_init, r_x, r_p, r_nis = ref[f]
+                assert c.initialized == r_init
+                worst_x = max(worst_x, _close(c.ekf.x, r_x, STATE_FLOOR))
+                d = np.sqrt(np.outer(np.diag(r_p), np.diag(r_p)))  # covariance scale of each entry
+                worst_p = max(worst_p, float(np.max(np.abs(c.ekf.P - r_p) / d)))
+                assert c.nis == pytest.approx(r_nis, rel=1e-7, nan_ok=True)
     assert worst_x <= RTOL, f"states differ by {worst_x:.2e} relative"
     assert worst_p <= RTOL, f"covariances differ by {worst_p:.2e} relative"
     for f in FILTERS:
-        hc, hr = banks[0].filters[f].health, banks[1].filters[f].health
+        hc, hr = compiled.filters[f].health, reference.filters[f].health
         assert dataclasses.astuple(hc)[:5] == dataclasses.astuple(hr)[:5]  # accepted .. resets
-    assert banks[0].filters["ddv"].health.rejected_nonfinite == 1  # i3 is a DDV output only
-    assert banks[0].estimates("ddv")[0] == banks[1].estimates("ddv")[0]
+    assert compiled.filters["ddv"].health.rejected_nonfinite == 1  # i3 is a DDV output only
+    assert compiled.estimates("ddv")[0] == reference.estimates("ddv")[0]
 
 
 def test_compiled_filter_converges_like_the_reference():
