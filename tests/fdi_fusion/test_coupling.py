@@ -269,6 +269,37 @@ def test_residual_frames_wait_for_a_due_ekf_frame_then_give_up_after_reorder_wai
     assert c.late_ekf_frames == 1 and seen[-1] == ("e", "ddv", 59)
 
 
+def test_ekf_frames_flow_without_the_residual_stream_after_parity_wait():
+    """parity_node gone: the EKF frames it would have ordered reach the core after parity_wait
+    s of the clock, then as they come; the first residual frame restores the order."""
+    now = [0.0]
+    seen = []
+    c = recording_coupling(seen, lambda t: round(t * 1e3), reorder_wait=0.5, parity_wait=2.0, clock=lambda: now[0])
+    for k in range(100):
+        c.residual_frame(k * MS, [], [])
+    for k in range(119, 400, 20):  # the residual stream stopped at 99 ms
+        c.ekf_frame("ddv", k * MS, [], [])
+    assert seen[-1] == ("p", 99) and ("e", "ddv", 119) not in seen
+    now[0] = 1.9
+    c.waiting()
+    assert c.parity_timeouts == 0 and ("e", "ddv", 119) not in seen
+    now[0] = 2.1
+    c.waiting()
+    assert c.parity_timeouts == 1 and seen[-1] == ("e", "ddv", 399)
+    c.ekf_frame("ddv", 419 * MS, [], [])  # fed as it comes
+    assert seen[-1] == ("e", "ddv", 419) and c.late_ekf_frames == 0
+    c.residual_frame(420 * MS, [], [])  # parity_node is back: frames are ordered again
+    c.ekf_frame("ddv", 439 * MS, [], [])
+    assert seen[-1] == ("p", 420)
+    for k in range(421, 491):
+        c.residual_frame(k * MS, [], [])
+    assert seen.index(("e", "ddv", 439)) == seen.index(("p", 490)) - 1  # before the first after 439 + 50
+    now[0] = 4.0
+    c.residual_frame(491 * MS, [], [])
+    c.waiting()  # residual frames flow: no timeout
+    assert c.parity_timeouts == 1
+
+
 def test_stamped_queue_releases_in_stamp_order_and_counts_late_items():
     q: StampedQueue[str] = StampedQueue()
     q.push(5, "b")

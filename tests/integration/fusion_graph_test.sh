@@ -238,6 +238,29 @@ log "healthy: $(cat "$IT_TMP/healthy.json")"
 check "healthy run (with the EKF killed and restarted): no decision" json "$IT_TMP/healthy.json" \
   "d['frames'] > 0 and d['decided'] == {}"
 graph_down healthy
+
+# parity_node killed mid-run: the EKF frames flow without the residual stream (after
+# reorder_wait), the fusion takes the parity space as out once stale and decides with the EKF
+# alone; an LVDT bias injected after the kill is decided from the DDV filter's S_b (methods ekf)
+scenario "$IT_TMP/parity_out.yaml" 40.0
+check "parity out: graph up" graph_up
+python3 "$IT_DIR/decision_watch.py" --component spool_sensor2 --classes sensor_bias --timeout 120 --settle 1 \
+  > "$IT_TMP/parity_out.json" 2> "$IT_TMP/watch_parity.log" &
+watch=$!  # exits once spool_sensor2 is decided as a bias (and 1 s more), or after 120 s
+start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/parity_out.yaml" -p publish_clock:=true \
+  -p wait_for_subscribers:=2 -p "$WIRED"
+check "parity out: decision watcher matched before the kill" wait_log watch_parity "first frame" 30
+check "parity out: the EKF has taken 5 s of samples" probe until /ekf/ddv/estimates --expr "accepted >= 5000" \
+  --window 1 --timeout 60
+stop parity KILL
+check "parity killed: fusion reports its inputs stale" probe_diag "fusion_node: decisions" "inputs stale: parity" 15
+check "parity killed: fusion says the EKF frames go on without it" wait_log fusion "EKF frames go on without the parity space" 15
+check "parity out: inject an LVDT 2 bias of 0.3 V" "$RUN" actuator_sim sim_param set /sim_node fault.sensor_bias.lane2 0.3
+wait "$watch"
+log "parity out: $(cat "$IT_TMP/parity_out.json")"
+check "parity out: the EKF alone decides spool_sensor2 sensor_bias (0.3 V within 20 %), nothing else" \
+  json "$IT_TMP/parity_out.json" "list(d['decided']) == ['spool_sensor2'] and d['decided']['spool_sensor2']['class'] == 'sensor_bias' and d['decided']['spool_sensor2']['methods'] == 'ekf' and abs(d['decided']['spool_sensor2']['magnitude'] - 0.3) <= 0.06"
+graph_down parity_out
 analyse_all
 left=$(pgrep -f "$IT_TMP" || true)
 check "no leftover processes" test -z "$left"

@@ -24,6 +24,11 @@
     ekf_join: 0.05
     # a residual frame waits at most this long (wall) for an EKF frame that is due (ekf_node stopped)
     reorder_wait: 0.5
+    # EKF frames wait at most this long (wall) for the residual stream (parity_node stopped), then
+    # flow without it and the EKF alone decides once the parity space is stale (stale_after). Longer
+    # than reorder_wait: a held EKF frame only delays, while a flow started during a mere stall of
+    # parity_node orders the frames unlike the offline pipeline would
+    parity_wait: 2.0
     parity_every: 1  # Use every N-th residual frame
     # as parity_node's: the data flow's thread wakes at most every batch_period (some 30 us of CPU
     # per wake-up, actuator_sim.ros.intake_thread) against up to one period of latency. Measured with

@@ -10,7 +10,10 @@ the two methods' frames (paper section 5), with the clock injected.
   plus ``ekf_join``) waits for it, at most ``reorder_wait`` s of the injected clock (wall time
   live: ekf_node may be gone, then the frames flow without waiting until it is back; offline the
   frames come in order and nothing waits). EKF frames that come after their place was passed are
-  fed at once and counted (``late_ekf_frames``).
+  fed at once and counted (``late_ekf_frames``). The other way round, EKF frames wait for the
+  residual stream to pass them, at most ``parity_wait`` s of the clock without any residual
+  frame: parity_node may be gone, then the EKF frames flow without it (``parity_timeouts``) until
+  a residual frame comes again, and the fusion core goes on with the EKF alone.
 - **Outputs.** Right after the EKF frames of a sample the gating frame (when it changed) and the
   parity model (adaptive scheme, rate-limited) are computed and stamped with the sample time
   they take effect at: that sample plus ``delay`` s (:mod:`actuator_sim.stamped_commands`).
@@ -55,14 +58,16 @@ class Outputs:
 
 class Coupling:
     def __init__(self, core: FusionCore, delay: float = DEFAULT_DELAY, ekf_join: float = DEFAULT_EKF_JOIN,
-                 parity_every: int = 1, reorder_wait: float = 0.5, clock: Callable[[], float] = time.monotonic,
+                 parity_every: int = 1, reorder_wait: float = 0.5, parity_wait: float = 2.0,
+                 clock: Callable[[], float] = time.monotonic,
                  time_of: Callable[[int], float] = time_of_stamp) -> None:
         """``delay``: s of sample time between computing an output and its taking effect (longer
         than the graph's lag behind the actuator, see fusion.yaml); ``ekf_join``: s of sample time
         after its stamp an EKF frame joins the residual stream; ``parity_every``: use every N-th
-        residual frame; ``clock``: the clock of ``reorder_wait`` (s); ``time_of``: stamp (ns) to
-        the core's sample time (s)."""
-        for name, value in (("coupling delay", delay), ("ekf_join", ekf_join), ("reorder_wait", reorder_wait)):
+        residual frame; ``clock``: the clock of ``reorder_wait`` and ``parity_wait`` (s);
+        ``time_of``: stamp (ns) to the core's sample time (s)."""
+        for name, value in (("coupling delay", delay), ("ekf_join", ekf_join), ("reorder_wait", reorder_wait),
+                            ("parity_wait", parity_wait)):
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"{name} must be finite and >= 0 s, got {value}")
         if parity_every < 1:
@@ -72,11 +77,17 @@ class Coupling:
         self.join_ns = round(ekf_join * 1e9)
         self.parity_every = parity_every
         self.reorder_wait = reorder_wait
+        self.parity_wait = parity_wait
         self.clock = clock
         self.time_of = time_of
         self.residual_frames = 0  # residual frames fed (before parity_every)
         self.late_ekf_frames = 0  # EKF frames that came after their place in the order was passed
         self.timeouts = 0  # waits for an EKF frame given up after reorder_wait
+        self.parity_timeouts = 0  # waits for the residual stream given up after reorder_wait
+        # clock of the last residual frame's arrival (before the first: of the first EKF frame's):
+        # EKF frames queued parity_wait s after it flow without the residual stream
+        self._residual_clock: float | None = None
+        self._without_parity = False  # EKF frames are fed as they come until a residual frame does
         self._res: deque[tuple[int, Sequence[str], Sequence[float], float]] = deque()
         self._ekf: deque[tuple[int, str, Sequence[str], Sequence[float]]] = deque()
         self._last_ekf_ns: int | None = None
@@ -88,6 +99,8 @@ class Coupling:
     def ekf_frame(self, filter_name: str, stamp_ns: int, names: Sequence[str],
                   values: Sequence[float]) -> list[Outputs]:
         """One estimate frame; returns the coupling outputs of what could be fed."""
+        if self._residual_clock is None:
+            self._residual_clock = self.clock()
         last = self._last_ekf_ns
         if last is None or stamp_ns > last:
             if last is not None:
@@ -96,8 +109,9 @@ class Coupling:
             self._last_ekf_ns = stamp_ns
             if self._period_ns is not None:
                 self._expected_ns = stamp_ns + self._period_ns
-        if self.fed_ns is not None and stamp_ns + self.join_ns < self.fed_ns:
-            self.late_ekf_frames += 1  # its place in the order is gone: feed it now
+        late = not self._without_parity and self.fed_ns is not None and stamp_ns + self.join_ns < self.fed_ns
+        if self._without_parity or late:  # parity_node gone, or its place in the order passed: fed now
+            self.late_ekf_frames += late
             self._feed_ekf_frame(stamp_ns, filter_name, names, values)
             self._sample_outputs(stamp_ns)
         else:
@@ -108,16 +122,31 @@ class Coupling:
 
     def residual_frame(self, stamp_ns: int, names: Sequence[str], values: Sequence[float]) -> list[Outputs]:
         """One residual frame; returns the coupling outputs of what could be fed."""
-        self._res.append((stamp_ns, names, values, self.clock()))
+        now = self.clock()
+        self._residual_clock, self._without_parity = now, False
+        self._res.append((stamp_ns, names, values, now))
         return self._pump()
 
     def waiting(self) -> list[Outputs]:
-        """Give up waiting for an EKF frame after ``reorder_wait`` s of the clock (call
-        periodically); returns the outputs of what could then be fed."""
-        if self._res and self.clock() - self._res[0][3] >= self.reorder_wait and self._blocked(self._res[0][0]):
+        """Give up waiting for an EKF frame after ``reorder_wait`` s of the clock, or for the
+        residual stream after ``parity_wait`` s (call periodically); returns the outputs of what
+        could then be fed."""
+        now = self.clock()
+        if self._res and now - self._res[0][3] >= self.reorder_wait and self._blocked(self._res[0][0]):
             self.timeouts += 1
             self._expected_ns = None  # flow without waiting until the next EKF frame
-        return self._pump()
+        out = self._pump()
+        if (self._ekf and not self._res and self._residual_clock is not None
+                and now - self._residual_clock >= self.parity_wait):
+            # no residual frame for parity_wait s: parity_node is gone (killed, or never started).
+            # Held, the EKF frames never reached the core (which then saw nothing at all) and
+            # piled up here, 150 a second; fed, the EKF alone goes on deciding
+            self.parity_timeouts += 1
+            self._without_parity = True
+            while self._ekf:
+                self._feed_ekf_group()
+            out += self._take()
+        return out
 
     def finish(self) -> list[Outputs]:
         """Feed everything queued (end of an offline run)."""

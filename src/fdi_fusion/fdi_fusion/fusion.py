@@ -52,7 +52,7 @@ from .rules import (
     refines,
     resistance_shift,
 )
-from .signatures import Row, component_symptoms, isolate, signature_table
+from .signatures import Row, component_symptoms, isolate, signature_table, without_parity
 from .symptoms import DDV_FILTER, DDV_NIS, DDV_NIS_FAST, Condition, Method, SecondaryLevel, SpoolOffset, Symptom, coil
 
 SCHEMES = ("none", "comparison", "adaptive")
@@ -143,8 +143,10 @@ class FusionCore:
         self.options = o = options or FusionOptions()
         if o.scheme not in SCHEMES:
             raise ValueError(f"unknown coupling scheme {o.scheme!r}; known: {', '.join(SCHEMES)}")
-        self.rows = signature_table()
-        self._caused = component_symptoms(self.rows)  # what each component's faults explain (rules.explained)
+        self._table = signature_table()
+        self._table_without_parity = without_parity(self._table)  # while the parity space is out
+        self.rows = self._table  # the table of the last decision step
+        self._caused = component_symptoms(self._table)  # what each component's faults explain (rules.explained)
         self.evidence = Evidence(o.evidence, reference=not o.event_driven)
         self.decisions: dict[str, Decision] = {}
         self.last_input: dict[str, float] = {}
@@ -162,6 +164,7 @@ class FusionCore:
         self._active: frozenset[str] | None = None  # filtered active set of the last step
         self._seen_version = -1  # evidence.version the set was built from
         self._seen_blackout = False
+        self._seen_parity_out = False
         self._filters_changed = True  # warm-up or gated lanes changed since
         self._estimates_changed = True  # the DDV estimates (derived symptoms) changed since
         self._base: frozenset[str] = frozenset()  # the filtered set before the derived symptoms
@@ -227,6 +230,13 @@ class FusionCore:
         t = self.t if t is None else t
         return sorted(s for s, ts in self.last_input.items() if t - ts > self.options.stale_after)
 
+    def parity_out(self, t: float | None = None) -> bool:
+        """The parity space is out: no residual frame for ``stale_after`` s of sample time (or none
+        yet). Its symptoms are then no evidence (they would stay as the last frame left them) and
+        the isolation uses :func:`~fdi_fusion.signatures.without_parity`'s table: the EKF alone."""
+        t = self.t if t is None else t
+        return t - self.last_input.get("parity", -math.inf) > self.options.stale_after
+
     def reset(self) -> None:
         self.decisions.clear()
         self.evidence.reset()
@@ -274,12 +284,16 @@ class FusionCore:
 
     def _step(self, t: float) -> None:
         self.t = max(self.t, t)
+        out = self.parity_out(t)
+        self.rows = self._table_without_parity if out else self._table
         if not self.options.event_driven:
             self._decide(t, self._derived(self._filtered(t)))
             return
         blackout = t < self._ekf_blackout_until
-        if self._filters_changed or self.evidence.version != self._seen_version or blackout != self._seen_blackout:
+        if (self._filters_changed or self.evidence.version != self._seen_version or blackout != self._seen_blackout
+                or out != self._seen_parity_out):
             self._filters_changed, self._seen_version, self._seen_blackout = False, self.evidence.version, blackout
+            self._seen_parity_out = out
             self._base = frozenset(self._filtered(t))
             self._estimates_changed = True
         if self._estimates_changed:
@@ -296,8 +310,11 @@ class FusionCore:
 
     def _filtered(self, t: float) -> AbstractSet[Symptom]:
         """The active symptoms the isolation uses (before :meth:`_derived`): without a warming
-        filter's, without the DDV filter's during its blackout and those of gated sensors."""
+        filter's, without the DDV filter's during its blackout and those of gated sensors; without
+        the parity space's while it is out (:meth:`parity_out`)."""
         active = self.evidence.active()
+        if self.parity_out(t):
+            active = {s for s in active if s.method is not Method.PARITY}
         warming = {f for f in self._ekf_last if self._ekf_excited.get(f, 0.0) < self.options.ekf_warmup.get(f, 0.0)}
         if warming:  # a filter that has not yet been excited long enough: its estimates are no evidence
             active = {s for s in active if s.filter not in warming}

@@ -41,6 +41,9 @@ PARAMS = [
           0.0, 1.0, read_only=True),
     Param("reorder_wait", 0.5, "Wall seconds a residual frame waits at most for an EKF frame before it is used "
           "anyway (ekf_node stopped or is far behind)", 0.01, 10.0, read_only=True),
+    Param("parity_wait", 2.0, "Wall seconds EKF frames wait at most for the residual stream before they go on "
+          "without it (parity_node stopped: the EKF alone decides once the parity space is stale)",
+          0.1, 60.0, read_only=True),
     Param("parity_every", 1, "Use every N-th residual frame", 1, 100, read_only=True),
     Param("batch_period", 0.001, "The data flow takes its queued frames at most every this many seconds "
           "(0 = at each arrival): each wake-up costs some 30 us of CPU, each period adds up to its length to "
@@ -98,7 +101,7 @@ def coupling(core: FusionCore, v: dict[str, Any], clock: Callable[[], float] | N
     """The coupling core of fusion_node for parameter values ``v``."""
     kwargs = {} if clock is None else {"clock": clock}
     return Coupling(core, delay=v["coupling_delay"], ekf_join=v["ekf_join"], parity_every=v["parity_every"],
-                    reorder_wait=v["reorder_wait"], time_of=time_of, **kwargs)
+                    reorder_wait=v["reorder_wait"], parity_wait=v["parity_wait"], time_of=time_of, **kwargs)
 
 
 @dataclass

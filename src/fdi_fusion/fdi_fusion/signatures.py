@@ -21,7 +21,7 @@ symptoms alone select exactly that row for its component.
 from __future__ import annotations
 
 from collections.abc import Set as AbstractSet
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from actuator_sim.parameters import COILS, HYDRAULIC_SYSTEMS
 
@@ -61,6 +61,9 @@ class Row:
     supporting: frozenset[Symptom] = frozenset()
     magnitude_from: tuple[MagnitudeSource, ...] = ()  # giving the magnitude, first finite wins
     priority: int = 0  # a matching row of higher priority (an escalation: break, hard fault) refines a decision
+    # required parity symptoms that only confirm the row's EKF test: dropped while the parity
+    # space is out (:func:`without_parity`), so that the EKF alone still names the fault
+    parity_confirms: frozenset[Symptom] = frozenset()
 
     def matches(self, active: AbstractSet[Symptom], explained: AbstractSet[Symptom] = frozenset()) -> bool:
         """All required symptoms active and none of the forbidden. ``explained``: active symptoms
@@ -121,7 +124,7 @@ def signature_table() -> tuple[Row, ...]:
             # another fault (full suite, 2026-12-23: a ramped current-sensor fault made the DDV
             # filter decide LVDTs 1, 3 and 4 biased, with offsets of 0.2-0.7 mV)
             Row(f"spool_sensor{j}", "sensor_bias", frozenset({bias}) | offset, own | {hard},
-                supporting=sensor - offset, magnitude_from=(SpoolOffset(j), bias)),
+                supporting=sensor - offset, magnitude_from=(SpoolOffset(j), bias), parity_confirms=offset),
             Row(f"spool_sensor{j}", "sensor_scale", frozenset({scale}), own | {bias},
                 supporting=others | offset, magnitude_from=(scale,)),
             # once located, the kind of an LVDT fault from the lane's line fit against the others
@@ -177,6 +180,18 @@ def signature_table() -> tuple[Row, ...]:
     for r in rows:
         assert r.component in COMPONENTS and r.fault_class in FAULT_CLASSES, r
     return tuple(rows)
+
+
+def without_parity(rows: tuple[Row, ...]) -> tuple[Row, ...]:
+    """The table while the parity space is out (parity_node stale: the fusion core then drops
+    every parity symptom): the rows that require a parity symptom only to confirm an EKF test
+    (``parity_confirms``: the LVDT bias's lane offset) without it, and sized by the EKF alone (the
+    parity levels keep the last frame's values); every other row the same object. The EKF alone
+    then names what it names alone in the paper, with no parity check."""
+    return tuple(replace(r, required=r.required - r.parity_confirms, parity_confirms=frozenset(),
+                         magnitude_from=tuple(m for m in r.magnitude_from
+                                              if isinstance(m, Symptom) and m.method is Method.EKF))
+                 if r.parity_confirms else r for r in rows)
 
 
 def component_symptoms(rows: tuple[Row, ...]) -> dict[str, frozenset[Symptom]]:

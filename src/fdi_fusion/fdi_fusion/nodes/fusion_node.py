@@ -202,11 +202,15 @@ class FusionNode(Node):
     def _reorder_timeout(self) -> None:
         """After each batch (at least every 0.1 s): residual frames that waited ``reorder_wait`` s
         for an EKF frame go on without it; new decisions go out."""
-        timeouts = self.coupling.timeouts
+        timeouts, parity_timeouts = self.coupling.timeouts, self.coupling.parity_timeouts
         self._send(self.coupling.waiting())
         if self.coupling.timeouts != timeouts:
             self.get_logger().warning(f"no EKF frame for {self.coupling.reorder_wait} s: residual frames go on "
                                       "without waiting for it (until the EKF is back)")
+        if self.coupling.parity_timeouts != parity_timeouts:
+            self.get_logger().warning(f"no residual frame for {self.coupling.parity_wait} s: EKF frames go on "
+                                      "without the parity space, which is out once stale (the EKF alone decides, "
+                                      "until a residual frame comes again)")
         self._maybe_publish()
 
     def latency(self) -> tuple[float, float, int] | None:
@@ -294,7 +298,8 @@ class FusionNode(Node):
                   "refused_residual_frames": self.sources.refused, **self.input_check.as_dict(),
                   "last_refusal": self.input_check.last_reason, "source_restarts": self.sources.restarts,
                   "late_ekf_frames": c.late_ekf_frames, "reorder_timeouts": c.timeouts,
-                  "waiting_frames": c.waiting_frames, "ekf_restarts": self.restarts,
+                  "parity_timeouts": c.parity_timeouts, "waiting_frames": c.waiting_frames,
+                  "ekf_restarts": self.restarts,
                   "flow_batches": self.flow.batches, "decisions_published": self.pub_decisions is not None}
         lat = self.latency()
         if lat is not None:
