@@ -83,7 +83,7 @@ class Coupling:
         self.residual_frames = 0  # residual frames fed (before parity_every)
         self.late_ekf_frames = 0  # EKF frames that came after their place in the order was passed
         self.timeouts = 0  # waits for an EKF frame given up after reorder_wait
-        self.parity_timeouts = 0  # waits for the residual stream given up after reorder_wait
+        self.parity_timeouts = 0  # waits for the residual stream given up after parity_wait
         # clock of the last residual frame's arrival (before the first: of the first EKF frame's):
         # EKF frames queued parity_wait s after it flow without the residual stream
         self._residual_clock: float | None = None
