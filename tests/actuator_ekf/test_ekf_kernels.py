@@ -66,6 +66,7 @@ def _close(a: np.ndarray, b: np.ndarray, floor: np.ndarray | float) -> float:
 
 ONSET_SAMPLE = 3000  # every fault's onset (_fault): the data before it are the healthy case's
 NAN_SAMPLE, GATE_OFF, GATE_ON = 4000, 5000, 7000
+NAMES = list(MEASUREMENT_CHANNELS)
 
 
 def _step(bank: FilterBank, k: int, m: np.ndarray) -> None:
@@ -74,7 +75,7 @@ def _step(bank: FilterBank, k: int, m: np.ndarray) -> None:
         bank.set_gating(["sensor_valid.yS4", "parameter_update.cyl1"], [0.0, 0.0])
     if k == GATE_ON:
         bank.set_gating(["sensor_valid.yS4", "parameter_update.cyl1"], [1.0, 1.0])
-    bank.process(k * 1_000_000, list(MEASUREMENT_CHANNELS), m)
+    bank.process(k * 1_000_000, NAMES, m)
 
 
 def _frame(bank: FilterBank) -> dict:
@@ -103,12 +104,11 @@ def test_compiled_filters_equal_numpy_reference(case):
     prefix, reference_bank, reference_frames = _reference_prefix()
     compiled = FilterBank(FILTERS, 1e-3, default_tunings(), implementation="compiled")
     reference = copy.deepcopy(reference_bank)  # the numpy bank copies whole (the compiled one shares views)
-    names = list(MEASUREMENT_CHANNELS)
     worst_x = worst_p = 0.0
     for k in range(int(SECONDS * 1000)):
         m = sim.step().copy()
         if k == NAN_SAMPLE:  # a non-finite sample: rejected and counted by both DDV filters
-            m[names.index("i3")] = np.nan
+            m[NAMES.index("i3")] = np.nan
         if k < ONSET_SAMPLE:
             assert np.array_equal(m, prefix[k]), f"sample {k} is not the healthy prefix's"
             _step(compiled, k, m)

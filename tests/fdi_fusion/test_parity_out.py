@@ -18,6 +18,7 @@ from actuator_sim.channels import MEASUREMENT_CHANNELS
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
 from fdi_fusion import settings
+from fdi_fusion.catalog import lane_of
 from fdi_fusion.pipeline import Pipeline, default_settings
 from fdi_fusion.signatures import check_table, signature_table, without_parity
 from fdi_fusion.symptoms import Method, lane_offset, lvdt_bias
@@ -76,6 +77,6 @@ def test_the_table_without_parity_drops_only_the_confirmations_of_ekf_tests():
     changed = [(a, b) for a, b in zip(rows, out) if a is not b]
     assert [b.fault_class for _, b in changed] == ["sensor_bias"] * 4
     for a, b in changed:
-        j = int(a.component[-1])
+        j = lane_of(a.component)
         assert a.required - b.required == {lane_offset(j)} and lvdt_bias(j) in b.required
         assert all(s.method is Method.EKF for s in b.required)
