@@ -18,7 +18,10 @@ if [ "${1:-}" = "--busy" ]; then
 elif [ -n "${1:-}" ]; then
   echo "usage: bash tests/run_all.sh [--busy]" >&2; exit 2
 fi
+T0=$SECONDS
+at() { printf '%d:%02d' $(((SECONDS - T0) / 60)) $(((SECONDS - T0) % 60)); }  # time since the start
 "$ROOT/ros2_ws/setup.sh" || { echo "setup failed"; exit 1; }
+echo "== set-up done at $(at)"
 # shellcheck disable=SC1091
 source "$ROOT/ros2_ws/env.sh"
 status=0
@@ -35,19 +38,27 @@ else status=1; echo "ruff: findings above"; echo "ruff: findings (see above)" >>
 # filter's numpy reference every sample in the kernel = reference tests), and the live tests, which assert in sample
 # time, run on a busy machine every time (as a node graph on board shares its computer). Their
 # output follows the integration tests'.
-# The evaluation suite follows the unit tests in the same lane, on one worker: the lane (7.0 min
-# of unit tests beside the integration tests, 2026-12-19) then still ends before the integration
-# tests (8.4 min), and the command no longer waits 0.8 min for the suite after them.
-echo "== unit tests (pytest, one process), then the evaluation suite (one worker), beside the integration tests"
-xml=$(mktemp); unit_log=$(mktemp); unit_rc=$(mktemp); eval_log=$(mktemp); eval_rc=$(mktemp)
+# The evaluation suite (one worker, 0.5 min) runs in whichever lane ends first: which one that
+# is differs from machine to machine (2026-12-23: the unit tests 9.2 min against 7.9 min of
+# integration tests here, the project's CI both some 9.5 min), and the suite after the longer
+# lane made the command 0.5 min longer.
+echo "== unit tests (pytest, one process) beside the integration tests; the evaluation suite (one worker) in the lane that ends first"
+xml=$(mktemp); lane_times=$(mktemp); unit_log=$(mktemp); unit_rc=$(mktemp); eval_log=$(mktemp); eval_rc=$(mktemp)
+claimed=$(mktemp -u)  # made by the first lane that takes the evaluation suite (mkdir: atomic)
+evaluation() {  # evaluation LANE: the CI-sized suite, unless the other lane took it
+  mkdir "$claimed" 2>/dev/null || return 0
+  "$ROOT/ros2_ws/run" fdi_fusion fdi_evaluate "$ROOT/src/fdi_fusion/suites/ci.yaml" --jobs 1 \
+    --out "$(mktemp -d)" > "$eval_log" 2>&1
+  echo $? > "$eval_rc"
+  echo "evaluation suite (in the $1 lane) ended at $(at)" >> "$lane_times"
+}
 (
   # --durations: the log shows where the lane's time goes (it is the command's critical path:
   # 2026-12-23, fresh clone, 599 s of unit tests against 7.9 min of integration tests)
   python -m pytest tests -q -p no:cacheprovider -p no:xdist --durations=12 --junitxml="$xml" > "$unit_log" 2>&1
   echo $? > "$unit_rc"
-  "$ROOT/ros2_ws/run" fdi_fusion fdi_evaluate "$ROOT/src/fdi_fusion/suites/ci.yaml" --jobs 1 \
-    --out "$(mktemp -d)" > "$eval_log" 2>&1
-  echo $? > "$eval_rc"
+  echo "unit tests ended at $(at)" >> "$lane_times"
+  evaluation "unit tests'"
 ) &
 lane_pid=$!
 trap 'kill ${burner:-} 2>/dev/null; pkill -P "$lane_pid" 2>/dev/null; kill "$lane_pid" 2>/dev/null' EXIT
@@ -60,13 +71,17 @@ for t in "$ROOT"/tests/integration/*_test.sh; do
   line=$(grep -E '^[^ ]+: [0-9]+ passed, [0-9]+ failed$' "$out" | tail -n 1)
   p=$(echo "$line" | grep -Eo '[0-9]+ passed' | grep -Eo '[0-9]+'); f=$(echo "$line" | grep -Eo '[0-9]+ failed' | grep -Eo '[0-9]+')
   if [ -z "$line" ]; then f=1; p=0; echo "$(basename "$t"): no result line"; fi
-  grep -E '\] FAIL ' "$out" | sed "s/^/$(basename "$t"): /" >> "$failures"
+  # each FAIL line with the three lines before it (what the test logged just before: a CI log's
+  # tail, often all that is kept of a run, then says what the check saw)
+  grep -B3 -E '\] FAIL ' "$out" | sed "s/^/$(basename "$t"): /" >> "$failures"
   [ "$rc" -ne 0 ] && ! grep -qE '\] FAIL ' "$out" && echo "$(basename "$t"): exit code $rc" >> "$failures"
   [ "$rc" -ne 0 ] && { status=1; [ "${f:-0}" -eq 0 ] && f=1; }
   passed=$((passed + ${p:-0})); failed=$((failed + ${f:-0}))
   rm -f "$out"
 done
 
+echo "== integration tests ended at $(at)"
+evaluation "integration tests'"
 echo "== unit tests (pytest)"
 wait "$lane_pid"
 rc=$(cat "$unit_rc"); rc=${rc:-1}
@@ -88,7 +103,7 @@ PY
 rm -f "$xml"
 passed=$((passed + up)); failed=$((failed + uf))
 
-echo "== evaluation suite (CI-sized, offline, one worker; ran after the unit tests)"
+echo "== evaluation suite (CI-sized, offline, one worker)"
 cat "$eval_log"
 if [ "$(cat "$eval_rc")" = 0 ]; then
   passed=$((passed + 1))
@@ -97,8 +112,9 @@ else
   echo "evaluation suite: thresholds missed or suite failed" >> "$failures"
 fi
 
-rm -f "$eval_log" "$eval_rc"
-echo "== done"
+rm -rf "$eval_log" "$eval_rc" "$claimed"
+echo "== done at $(at) ($(paste -sd ';' "$lane_times" | sed 's/;/; /g'))"
+rm -f "$lane_times"
 if [ -s "$failures" ]; then echo "failed:"; sed 's/^/  /' "$failures"; fi
 rm -f "$failures"
 echo "all: $passed passed, $failed failed"

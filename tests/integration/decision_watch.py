@@ -11,11 +11,11 @@
                                                          (exit 0; at most --timeout s in all: a match
                                                          can take seconds on a busy machine)
 
-Prints JSON: every component decided (level ERROR) with class, magnitude, detection and
-isolation time (sample time, s), and the last summary of stale inputs. The fusion core latches
-its decisions: a component reported OK after a decision was cleared (``~/reset``, or a source
-restart: a new sim_node while the graph runs) and is dropped, so that a watcher started before a
-new run does not count the latched decision of the run before.
+Prints JSON (and writes it to ``--out FILE`` if given): every component decided (level ERROR)
+with class, magnitude, detection and isolation time (sample time, s), and the last summary of
+stale inputs. The fusion core latches its decisions: a component reported OK after a decision
+was cleared (``~/reset``, or a source restart: a new sim_node while the graph runs) is dropped,
+so that a watcher started before a new run does not count the latched decision of the run before.
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=None)
     ap.add_argument("--classes", default=None, help="space-separated classes the component must reach")
     ap.add_argument("--until-signal", action="store_true")
+    ap.add_argument("--out", default=None, help="also write the JSON result to this file")
     ap.add_argument("--settle", type=float, default=1.5, help="keep watching this long after the decision "
                     "(a decision may be refined by later evidence)")
     a = ap.parse_args()
@@ -87,7 +88,11 @@ def main() -> int:
         if a.component and reached and not ok:
             ok = True
             t_end = min(t_end, time.monotonic() + a.settle)
-    print(json.dumps({"frames": frames[0], "decided": decided, "stale": stale}))
+    result = json.dumps({"frames": frames[0], "decided": decided, "stale": stale})
+    print(result, flush=True)
+    if a.out:  # apart from the log: whatever rclpy's shutdown writes after it cannot follow it there
+        with open(a.out, "w") as f:
+            f.write(result + "\n")
     node.destroy_node()
     rclpy.try_shutdown()
     return 0 if ok else 1

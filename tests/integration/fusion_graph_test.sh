@@ -222,7 +222,7 @@ check "healthy: the EKF has taken 5 s of samples" probe until /ekf/ddv/estimates
 # is whole: twice on 2026-12-19 (2 of 7 fresh-clone runs, the unit tests beside) a watcher
 # started after the EKF's SIGKILL got no frame of fusion_node's at all in 30-60 s (nor did a
 # diag_wait after it), a DDS match that never completed, while the graph's own matches kept working
-start watch python3 "$IT_DIR/decision_watch.py" --until-signal --timeout 150
+start watch python3 "$IT_DIR/decision_watch.py" --until-signal --timeout 150 --out "$IT_TMP/healthy.json"
 check "healthy: decision watcher matched before the kill" wait_log watch "first frame" 30
 stop ekf KILL
 cp "$IT_TMP/ekf.log" "$IT_TMP/healthy.killed-ekf.log"
@@ -233,10 +233,17 @@ check "EKF restarted: inputs fresh again" probe_diag "fusion_node: decisions" "n
 # excitation) and a confirmation (the restart comes at some 8-15 s of sample time)
 check "healthy: the run ends (40 s of sample time)" wait_log sim "stopped at t = 40" 90
 stop watch INT
-tail -n 1 "$IT_TMP/watch.log" > "$IT_TMP/healthy.json"
+# the watcher's result from its own file, no longer the log's last line: a line written to the
+# log after the result (rclpy's shutdown, a DDS warning) failed the check whatever the graph had
+# decided. A CI run failed this check on 2026-12-23 with no log kept; that was one possible cause.
+[ -s "$IT_TMP/healthy.json" ] || echo "watcher wrote no result (exit code $IT_RC): $(tail -n 2 "$IT_TMP/watch.log" | tr '\n' ' ')" > "$IT_TMP/healthy.json"
 log "healthy: $(cat "$IT_TMP/healthy.json")"
-check "healthy run (with the EKF killed and restarted): no decision" json "$IT_TMP/healthy.json" \
-  "d['frames'] > 0 and d['decided'] == {}"
+# the test command's end (all a CI log's tail shows) repeats FAIL lines only: this one carries
+# fusion_node's decision lines (class, times, methods, evidence) so that a failure can be read there
+said=$(grep -o "decision: .*" "$IT_TMP/fusion.log" | tail -n 3 | tr '\n' ';')
+got=$(head -c 300 "$IT_TMP/healthy.json")
+check "healthy run (with the EKF killed and restarted): no decision (watcher: $got)${said:+ (fusion_node: $said)}" \
+  json "$IT_TMP/healthy.json" "d['frames'] > 0 and d['decided'] == {}"
 graph_down healthy
 
 # parity_node killed mid-run: the EKF frames flow without the residual stream (after
