@@ -78,12 +78,21 @@ export AMENT_PREFIX_PATH="$VENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
 src_hash=$(cd "$ROOT" && find src -type f ! -path '*/__pycache__/*' ! -name '*.pyc' -print0 \
            | sort -z | xargs -0 sha256sum | sha256sum | cut -d' ' -f1)
 if [ "${SETUP_FORCE:-0}" != 1 ] && [ -f "$WS/install/setup.bash" ] \
-   && [ "$(cat "$STAMPS/build" 2>/dev/null)" = "$src_hash" ]; then
+   && [ "$(cat "$STAMPS/build" 2>/dev/null)" = "$src_hash" ] && [ "$(cat "$STAMPS/layout" 2>/dev/null)" = symlink ]; then
   log "colcon build up to date ($WS/install)"
 else
   log "colcon build of $ROOT/src"
   mkdir -p "$WS/log"
-  (cd "$WS" && colcon --log-base "$WS/log" build --base-paths "$ROOT/src" \
+  # --symlink-install: the installed packages are the source files (build/<pkg>/<pkg> links to
+  # src/<pkg>/<pkg>), so the nodes, the offline tools and the unit tests (tests/conftest.py)
+  # import the same paths and share one numba cache (numba keys it on a kernel's file path).
+  # A workspace built by copies before is built again from scratch (colcon does not turn the
+  # copies into links)
+  if [ "$(cat "$STAMPS/layout" 2>/dev/null)" != symlink ] && [ -e "$WS/build" ]; then
+    log "the workspace was built by copies: building it again with links"
+    rm -rf "$WS/build" "$WS/install"
+  fi
+  (cd "$WS" && colcon --log-base "$WS/log" build --symlink-install --base-paths "$ROOT/src" \
       --build-base "$WS/build" --install-base "$WS/install" \
       --event-handlers console_cohesion- summary+ status- >"$WS/log/last_build.txt" 2>&1) \
     || { cat "$WS/log/last_build.txt" >&2; log "colcon build failed"; exit 1; }
@@ -96,6 +105,7 @@ else
     exit 1
   fi
   echo "$src_hash" > "$STAMPS/build"
+  echo symlink > "$STAMPS/layout"
   log "built: $(cd "$WS" && colcon list --base-paths "$ROOT/src" --names-only | tr '\n' ' ')"
 fi
 
@@ -105,24 +115,28 @@ fi
 export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$WS/.numba_cache}"
 export FDI_CACHE_DIR="${FDI_CACHE_DIR:-$WS/.design_cache}"
 if [ "${SETUP_FORCE:-0}" != 1 ] && [ -d "$NUMBA_CACHE_DIR" ] \
-   && [ "$(cat "$STAMPS/kernels" 2>/dev/null)" = "$src_hash" ]; then
+   && [ "$(cat "$STAMPS/kernels" 2>/dev/null)" = "$src_hash symlink" ]; then  # the paths numba keys on
   log "compiled kernels up to date ($NUMBA_CACHE_DIR)"
 else
-  log "compiling kernels into $NUMBA_CACHE_DIR (installed tree and source tree side by side)"
-  # Two trees, two caches: numba keys its cache on the path of each kernel's source file, so the
-  # nodes' kernels (ros2_ws/install) do not serve the unit tests, which import src/<pkg>
-  # (tests/conftest.py). Without the second warm-up the unit tests compiled every kernel again
-  # inside their first test (76 s of a 378 s unit run, 2026-12-19); the two compilations are
-  # single-threaded and run here on the two cores at once, so the set-up takes no longer.
-  src_path=$(for d in "$ROOT"/src/*/; do [ -f "$d/package.xml" ] && printf '%s:' "${d%/}"; done)
+  log "compiling kernels into $NUMBA_CACHE_DIR (two processes, then a check that every kernel loads)"
+  # One tree (the links of --symlink-install: the nodes and the unit tests import the same
+  # files), compiled by two single-threaded processes on the two cores: the EKF's kernels (the
+  # longest) in one, the plant's and the parity space's in the other. The EKF's kernels call
+  # the plant's, so both may compile some of those; numba writes each cache file whole, and the
+  # last pass loads every kernel and compiles whatever a concurrent write left out of an index,
+  # so that no node compiles at its start. Before (2026-12-23): the installed and the source
+  # tree each compiled everything, side by side, 78-96 s.
   # shellcheck disable=SC1091
-  (set +u; source "$WS/install/setup.bash"; python "$WS/warm_kernels.py") & installed=$!
+  (set +u; source "$WS/install/setup.bash"; python "$WS/warm_kernels.py" --packages actuator_ekf) & ekf=$!
   # shellcheck disable=SC1091
-  (set +u; source "$WS/install/setup.bash"; PYTHONPATH="$src_path${PYTHONPATH:-}" \
-     python "$WS/warm_kernels.py" --kernels-only --tree "source tree") & source_tree=$!
+  (set +u; source "$WS/install/setup.bash"; python "$WS/warm_kernels.py" --packages actuator_sim actuator_parity \
+     --design) & rest=$!
   ok=1
-  wait "$installed" || ok=0
-  wait "$source_tree" || ok=0
+  wait "$ekf" || ok=0
+  wait "$rest" || ok=0
   [ "$ok" = 1 ] || { log "kernel compilation failed"; exit 1; }
-  echo "$src_hash" > "$STAMPS/kernels"
+  # shellcheck disable=SC1091
+  (set +u; source "$WS/install/setup.bash"; python "$WS/warm_kernels.py" --tree "whole tree (check)") \
+    || { log "kernel compilation failed"; exit 1; }
+  echo "$src_hash symlink" > "$STAMPS/kernels"
 fi

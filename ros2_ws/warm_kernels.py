@@ -19,14 +19,15 @@ PACKAGES = ("actuator_sim", "actuator_ekf", "actuator_parity", "fdi_fusion")
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--kernels-only", action="store_true",
-                    help="compile the kernels, not the parity design (the design cache is keyed by the "
-                         "source's content, so one tree's warm-up serves both)")
+    ap.add_argument("--packages", nargs="+", choices=PACKAGES, default=None,
+                    help="compile these packages' kernels only (default: every package's, and the parity design)")
+    ap.add_argument("--design", action="store_true",
+                    help="with --packages: make the nominal parity design too (always without --packages)")
     ap.add_argument("--tree", default="installed tree", help="what to call the imported tree in the log line")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     warmed = []
-    for pkg in PACKAGES:
+    for pkg in args.packages or PACKAGES:
         try:
             module = importlib.import_module(f"{pkg}.kernels")
         except ModuleNotFoundError as e:
@@ -35,7 +36,7 @@ def main(argv: list[str] | None = None) -> int:
             continue
         module.warm()
         warmed.append(pkg)
-    if not args.kernels_only:
+    if args.packages is None or args.design:
         # the nominal parity design of the nodes' configuration (actuator_parity.design_cache): made
         # once per code version, so that no parity_node or fdi_analyze spends 1.5 s on it at its start
         from actuator_parity.design_cache import nominal_design
