@@ -33,16 +33,19 @@ echo "== ruff"
 if ruff check --quiet src tests benchmarks; then echo "ruff: clean"
 else status=1; echo "ruff: findings above"; echo "ruff: findings (see above)" >> "$failures"; fi
 
-# The unit tests (one process) run beside the integration tests: the command took 10.5-11.4 min
-# on a fresh clone instead of 12.6-13.8 (2026-12-16; 14.2-15.9 min on 2026-12-17, with the DDV
-# filter's numpy reference every sample in the kernel = reference tests), and the live tests, which assert in sample
-# time, run on a busy machine every time (as a node graph on board shares its computer). Their
-# output follows the integration tests'.
+# The unit tests run beside the integration tests: the command took 10.5-11.4 min on a fresh
+# clone instead of 12.6-13.8 (2026-12-16), and the live tests, which assert in sample time, run
+# on a busy machine every time (as a node graph on board shares its computer). Their output
+# follows the integration tests'. Two pytest workers, a test file each at a time (--dist
+# loadfile: a module's fixtures are made once): the graph of the integration tests leaves part
+# of a core idle, and the unit lane was the command's critical path (2026-12-24, fresh clone:
+# 580 s of pytest in one process beside the integration tests' 485 s; on a quiet machine 474 s
+# in one process, 293 s in two).
 # The evaluation suite (one worker, 0.5 min) runs in whichever lane ends first: which one that
 # is differs from machine to machine (2026-12-23: the unit tests 9.2 min against 7.9 min of
 # integration tests here, the project's CI both some 9.5 min), and the suite after the longer
 # lane made the command 0.5 min longer.
-echo "== unit tests (pytest, one process) beside the integration tests; the evaluation suite (one worker) in the lane that ends first"
+echo "== unit tests (pytest, two workers) beside the integration tests; the evaluation suite (one worker) in the lane that ends first"
 xml=$(mktemp); lane_times=$(mktemp); unit_log=$(mktemp); unit_rc=$(mktemp); eval_log=$(mktemp); eval_rc=$(mktemp)
 claimed=$(mktemp -u)  # made by the first lane that takes the evaluation suite (mkdir: atomic)
 evaluation() {  # evaluation LANE: the CI-sized suite, unless the other lane took it
@@ -55,7 +58,7 @@ evaluation() {  # evaluation LANE: the CI-sized suite, unless the other lane too
 (
   # --durations: the log shows where the lane's time goes (it is the command's critical path:
   # 2026-12-23, fresh clone, 599 s of unit tests against 7.9 min of integration tests)
-  python -m pytest tests -q -p no:cacheprovider -p no:xdist --durations=12 --junitxml="$xml" > "$unit_log" 2>&1
+  python -m pytest tests -q -p no:cacheprovider -n 2 --dist loadfile --durations=12 --junitxml="$xml" > "$unit_log" 2>&1
   echo $? > "$unit_rc"
   echo "unit tests ended at $(at)" >> "$lane_times"
   evaluation "unit tests'"
