@@ -127,8 +127,17 @@ def main() -> int:
         if rest > 0:
             time.sleep(rest)
     pub.publish(serialize(len(rows) * MS, rows[-1]))  # a last good frame: a held wild stamp is refused by it
-    t_end = time.monotonic() + 3.0
-    while time.monotonic() < t_end:
+    # until every output has reached the run's end in sample time (its newest frame stamped 20 ms,
+    # one estimate period, or less before the last regular sample; each topic comes in order), at
+    # most 60 s. Symptom: it waited 3 s of wall time, and a fresh-clone run with --busy (two
+    # pytest workers and a spinning process beside, 2026-12-24) counted 216 of the DDV filter's
+    # 250 estimate frames while ekf_node, which lagged behind, processed all 5001 good samples
+    end_ns = (len(rows) - 21) * MS
+    t_end = time.monotonic() + 60.0
+    while time.monotonic() < t_end and any(last.get(t, (-1,))[0] < end_ns for t in seen):
+        rclpy.spin_once(node, timeout_sec=0.05)
+        take()
+    for _ in range(10):  # and what is still on its way within 0.5 s
         rclpy.spin_once(node, timeout_sec=0.05)
         take()
     out = {"good": len(rows) + 1, "bad": sum(sent.values()), "sent": sent, "seen": seen}
