@@ -253,6 +253,9 @@ known_gap "healthy run (with the EKF killed and restarted): no decision (watcher
   "a restarted DDV filter under load can decide a false valve damping (docs/fusion.md, A source restart)" \
   json "$IT_TMP/healthy.json" "d['frames'] > 0 and d['decided'] == {}"
 graph_down healthy
+# the case's logs kept apart (the next case's nodes write theirs anew): the restarted ekf_node's
+# log is where a gap in its replayed history would show
+for n in sim ekf parity fusion; do cp "$IT_TMP/$n.log" "$IT_TMP/healthy.$n.log" 2>/dev/null; done
 
 # parity_node killed mid-run: the EKF frames flow without the residual stream (after
 # reorder_wait), the fusion takes the parity space as out once stale and decides with the EKF
