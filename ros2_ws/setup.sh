@@ -4,9 +4,11 @@
 #   1. a Python environment in ros2_ws/.venv with the pinned requirements, installed with uv
 #      (pip when uv fails) (ROS 2 Jazzy from /opt/ros/jazzy when it exists, else from the pinned
 #      PyPI wheels);
-#   2. `colcon build` of src/* into ros2_ws/install (skipped when no source file changed).
+#   2. `colcon build --symlink-install` of src/* into ros2_ws/install (skipped when no source
+#      file changed);
+#   3. numba's cache of the compiled kernels and the nominal parity design (ros2_ws/warm_kernels.py).
 #
-# Environment: PYTHON (interpreter for the venv, default python3), SETUP_FORCE=1 (redo both steps).
+# Environment: PYTHON (interpreter for the venv, default python3), SETUP_FORCE=1 (redo every step).
 set -euo pipefail
 
 WS="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -16,6 +18,7 @@ STAMPS="$WS/.stamps"
 JAZZY=/opt/ros/jazzy
 PYTHON="${PYTHON:-python3}"
 UV_VERSION=0.13.8  # the installer of the requirements (pip when it fails), pinned like them
+LAYOUT=symlink  # how colcon installs the packages (step 2); numba's cache paths depend on it
 mkdir -p "$STAMPS"
 log() { printf '[setup] %s\n' "$*" >&2; }
 
@@ -78,7 +81,7 @@ export AMENT_PREFIX_PATH="$VENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
 src_hash=$(cd "$ROOT" && find src -type f ! -path '*/__pycache__/*' ! -name '*.pyc' -print0 \
            | sort -z | xargs -0 sha256sum | sha256sum | cut -d' ' -f1)
 if [ "${SETUP_FORCE:-0}" != 1 ] && [ -f "$WS/install/setup.bash" ] \
-   && [ "$(cat "$STAMPS/build" 2>/dev/null)" = "$src_hash" ] && [ "$(cat "$STAMPS/layout" 2>/dev/null)" = symlink ]; then
+   && [ "$(cat "$STAMPS/build" 2>/dev/null)" = "$src_hash" ] && [ "$(cat "$STAMPS/layout" 2>/dev/null)" = "$LAYOUT" ]; then
   log "colcon build up to date ($WS/install)"
 else
   log "colcon build of $ROOT/src"
@@ -88,7 +91,7 @@ else
   # import the same paths and share one numba cache (numba keys it on a kernel's file path).
   # A workspace built by copies before is built again from scratch (colcon does not turn the
   # copies into links)
-  if [ "$(cat "$STAMPS/layout" 2>/dev/null)" != symlink ] && [ -e "$WS/build" ]; then
+  if [ "$(cat "$STAMPS/layout" 2>/dev/null)" != "$LAYOUT" ] && [ -e "$WS/build" ]; then
     log "the workspace was built by copies: building it again with links"
     rm -rf "$WS/build" "$WS/install"
   fi
@@ -105,7 +108,7 @@ else
     exit 1
   fi
   echo "$src_hash" > "$STAMPS/build"
-  echo symlink > "$STAMPS/layout"
+  echo "$LAYOUT" > "$STAMPS/layout"
   log "built: $(cd "$WS" && colcon list --base-paths "$ROOT/src" --names-only | tr '\n' ' ')"
 fi
 
@@ -115,7 +118,7 @@ fi
 export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$WS/.numba_cache}"
 export FDI_CACHE_DIR="${FDI_CACHE_DIR:-$WS/.design_cache}"
 if [ "${SETUP_FORCE:-0}" != 1 ] && [ -d "$NUMBA_CACHE_DIR" ] \
-   && [ "$(cat "$STAMPS/kernels" 2>/dev/null)" = "$src_hash symlink" ]; then  # the paths numba keys on
+   && [ "$(cat "$STAMPS/kernels" 2>/dev/null)" = "$src_hash $LAYOUT" ]; then  # the paths numba keys on
   log "compiled kernels up to date ($NUMBA_CACHE_DIR)"
 else
   log "compiling kernels into $NUMBA_CACHE_DIR (two processes, then a check that every kernel loads)"
@@ -138,5 +141,5 @@ else
   # shellcheck disable=SC1091
   (set +u; source "$WS/install/setup.bash"; python "$WS/warm_kernels.py" --tree "whole tree (check)") \
     || { log "kernel compilation failed"; exit 1; }
-  echo "$src_hash symlink" > "$STAMPS/kernels"
+  echo "$src_hash $LAYOUT" > "$STAMPS/kernels"
 fi

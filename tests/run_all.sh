@@ -56,8 +56,8 @@ evaluation() {  # evaluation LANE: the CI-sized suite, unless the other lane too
   echo "evaluation suite (in the $1 lane) ended at $(at)" >> "$lane_times"
 }
 (
-  # --durations: the log shows where the lane's time goes (it is the command's critical path:
-  # 2026-12-23, fresh clone, 599 s of unit tests against 7.9 min of integration tests)
+  # --durations: the log shows where the lane's time goes (the lanes end within a minute of
+  # each other since the unit tests run on two workers, 2026-12-24)
   python -m pytest tests -q -p no:cacheprovider -n 2 --dist loadfile --durations=12 --junitxml="$xml" > "$unit_log" 2>&1
   echo $? > "$unit_rc"
   echo "unit tests ended at $(at)" >> "$lane_times"

@@ -235,17 +235,18 @@ check "healthy: the run ends (40 s of sample time)" wait_log sim "stopped at t =
 stop watch INT
 # the watcher's result from its own file, no longer the log's last line: a line written to the
 # log after the result (rclpy's shutdown, a DDS warning) failed the check whatever the graph had
-# decided. A CI run failed this check on 2026-12-23 with no log kept; that was one possible cause.
+# decided (suspected for the CI failure of 2026-12-23; the --busy failure of 2026-12-24 was a
+# real decision, see the known gap below).
 [ -s "$IT_TMP/healthy.json" ] || echo "watcher wrote no result (exit code $IT_RC): $(tail -n 2 "$IT_TMP/watch.log" | tr '\n' ' ')" > "$IT_TMP/healthy.json"
 log "healthy: $(cat "$IT_TMP/healthy.json")"
-# the test command's end (all a CI log's tail shows) repeats FAIL lines only: this one carries
-# fusion_node's decision lines (class, times, methods, evidence) so that a failure can be read there
+# the check's line carries fusion_node's decision lines (class, times, methods, evidence), so that
+# the log line of a failure, or of the known gap below, says what was decided
 said=$(grep -o "decision: .*" "$IT_TMP/fusion.log" | tail -n 3 | tr '\n' ';')
 got=$(head -c 300 "$IT_TMP/healthy.json")
 # A known gap, not a passing check: under load the restarted ekf_node's DDV filter can decide a
 # false `valve damping` after its warm-up (2026-12-24, fresh clone with --busy: E.D_vis.high
 # from 18.4 s, decided 22.8 s, 229 N*s/m; the restart came at some 18 s of sample time, ekf_node
-# 10 s to start under the load). The project's CI failed this check once (stop 24). 84 offline
+# 10 s to start under the load). The project's CI failed this check once (stop 24). 88 offline
 # emulations of the kill and the replayed restart, without the load, decide nothing: what the
 # live node sees that the emulation does not (a gap in its replayed history?) is not known yet.
 # Every other check of the case stays a check.
