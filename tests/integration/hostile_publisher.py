@@ -127,12 +127,17 @@ def main() -> int:
         if rest > 0:
             time.sleep(rest)
     pub.publish(serialize(len(rows) * MS, rows[-1]))  # a last good frame: a held wild stamp is refused by it
-    # until every output has reached the run's end in sample time (its newest frame stamped 20 ms,
-    # one estimate period, or less before the last regular sample; each topic comes in order), at
-    # most 60 s. Symptom: it waited 3 s of wall time, and a fresh-clone run with --busy (two
-    # pytest workers and a spinning process beside, 2026-12-24) counted 216 of the DDV filter's
-    # 250 estimate frames while ekf_node, which lagged behind, processed all 5001 good samples
-    end_ns = (len(rows) - 21) * MS
+    # until every output has reached the run's end in sample time (its newest frame stamped 0.1 s
+    # or less before the last regular sample; each topic comes in order), at most 60 s. Symptom:
+    # it waited 3 s of wall time, and a fresh-clone run with --busy (two pytest workers and a
+    # spinning process beside, 2026-12-24) counted 216 of the DDV filter's 250 estimate frames
+    # while ekf_node, which lagged behind, processed all 5001 good samples. 0.1 s, not one
+    # estimate period: the filters' last frames came at 4.955 s (DDV) and 4.975 s (cylinders) of a
+    # run whose last regular sample is at 4.999 s, and an end at 4.979 s made every run wait 60 s.
+    # Under three spinning processes the DDV's newest frame seen stayed at 4.835 s for the whole
+    # 60 s (236 of 250 seen, the check passes); ending after 2 s without a frame instead saw only
+    # 189 there: the frames come in late bursts under such load, so the cap, not silence, ends it
+    end_ns = (len(rows) - 101) * MS
     t_end = time.monotonic() + 60.0
     while time.monotonic() < t_end and any(last.get(t, (-1,))[0] < end_ns for t in seen):
         rclpy.spin_once(node, timeout_sec=0.05)
