@@ -29,9 +29,11 @@ check "nothing non-finite or absurd published (estimates, residuals)" json "$IT_
 # (2026-12-23, unit tests beside, fusion_node 211 EKF frames late) failed "every good sample"
 # with 4947 residual frames seen of the 4991 parity_node made (good 5001). Causes: the watcher
 # matched /parity/residuals late (a quiet run saw 4800: it now waits for the match,
-# hostile_publisher.py), and under load the watcher, a Python process that publishes 3 kHz
-# itself, misses some (with one core busy 4925 and 4990 of 4991 after that fix); the node had
-# processed them all. The watcher keeps a 5 % tolerance; the node's own count keeps the old 50.
+# hostile_publisher.py), and the frames its waits' spin_once took went to a no-op callback,
+# uncounted: more of them under load, most at the end, where the lagging filters' last frames
+# come (CI stop 25: 192, 214, 232 of 250 estimate frames; fixed, the same load of three spinning
+# processes then 249, 249, 248 and 4991 of 4991 residual frames, before 225, 234, 238 and 4962).
+# The watcher keeps a 5 % tolerance; the node's own count keeps the old 50.
 check "estimates and residual frames kept coming (the watcher saw 95 % or more)" json "$IT_TMP/hostile.json" \
   "all(d['seen'][f'/ekf/{f}/estimates']['frames'] >= 225 for f in ('ddv', 'cyl1', 'cyl2')) and \
    d['seen']['/parity/residuals']['frames'] >= 0.95 * d['good']"

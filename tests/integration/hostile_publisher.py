@@ -7,8 +7,9 @@ with seeded bad frames after every good one, while it watches what the diagnosis
 Bad frames (issue 13): non-finite and absurd finite values, duplicate channel names, name and
 position counts that differ (23 names and 10 or 22 positions), truncated CDR bytes, repeated
 and reordered stamps, wild stamps (a day ahead, a second back and more). It waits until ekf_node
-and parity_node subscribe, publishes at 2 kHz of wall time (1 kHz of good samples), then keeps
-listening 3 s. Prints JSON: what it sent, and per output topic the frames received and any
+and parity_node subscribe, publishes 1 kHz of good samples in wall time (the bad frames beside
+them), then listens until every output has reached the run's end in sample time (at most 60 s).
+Prints JSON: what it sent, and per output topic the frames received and any
 value that is not finite (the NIS window mean's NaN before its window has an update excepted: it
 means "not yet") or absurd (|v| > 1e10).
 
@@ -83,9 +84,12 @@ def main() -> int:
                     stats["absurd"].append(f"{n}={v:.3g} at {stamp * 1e-9:.3f} s")
 
         # taken with drain() in the publishing loop: one spin_once per sample fell behind the
-        # residuals (1 kHz) and the estimates, and the 5000-frame history overflowed
-        subs.append((node.create_subscription(JointState, topic, lambda _m: None, ros_qos.stream(),
-                                              raw=True), on_msg))
+        # residuals (1 kHz) and the estimates, and the 5000-frame history overflowed. The
+        # subscription's own callback counts too: the spin_once of the waits takes a frame when
+        # one is ready. Symptom: with a no-op callback there, every frame spin_once took was lost
+        # uncounted, most of them at the end, when the lagging filters' last frames come in
+        # (CI stop 25: 192, 214 and 232 of 250 estimate frames seen; ekf_node had published all)
+        subs.append((node.create_subscription(JointState, topic, on_msg, ros_qos.stream(), raw=True), on_msg))
 
     subs: list = []
 
@@ -145,6 +149,8 @@ def main() -> int:
     for _ in range(10):  # and what is still on its way within 0.5 s
         rclpy.spin_once(node, timeout_sec=0.05)
         take()
+    for sub, _ in subs:  # the counts end here: the fusion phase publishes its own bad frames there
+        node.destroy_subscription(sub)
     out = {"good": len(rows) + 1, "bad": sum(sent.values()), "sent": sent, "seen": seen}
     if a.fusion_bad:
         out["fusion"] = _fusion_phase(node, last, a.fusion_bad, rng)
