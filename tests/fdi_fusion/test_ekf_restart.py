@@ -14,6 +14,8 @@ PERIOD = 0.02  # s: ekf_node's estimate frames at 50 Hz
 def _frame(base: dict[str, float], accepted: int, friction_factor: float = 1.0) -> tuple[list[str], list[float]]:
     d = dict(base)
     d["accepted"] = float(accepted)
+    d["resets"] = float(base.get("resets", 0.0))
+    d["gaps"] = float(base.get("gaps", 0.0))
     d["coulomb_friction"] *= friction_factor
     d["coulomb_friction.sd"] = 0.01 * d["coulomb_friction"]
     d["coulomb_friction.support"] = 1.0
@@ -57,3 +59,28 @@ def test_a_fault_the_restarted_filter_still_sees_after_its_warm_up_is_decided(dd
     d = core.decisions["valve"]
     assert d.fault_class == "valve_friction"
     assert d.detected_at >= 2.0 + core.options.ekf_warmup["ddv"]  # its transient left nothing behind
+
+
+def _after_a_reset(core: FusionCore, base: dict[str, float], over_a_gap: bool) -> dict:
+    """2 s of a converged filter, then the same filter restarted from its initial state within
+    the run (``resets`` up; ``gaps`` up too when a measurement gap made it): its transient (friction
+    4x for 0.8 s) after 0.3 s without frames, then 3 s of healthy frames."""
+    n = _feed(core, base, 0.0, 2.0, 0, 1.0)
+    restarted = dict(base, resets=base.get("resets", 0.0) + 1, gaps=base.get("gaps", 0.0) + float(over_a_gap))
+    n = _feed(core, restarted, 2.3, 0.8, n, 4.0)
+    _feed(core, restarted, 3.1, 3.0, n, 1.0)
+    return {c: d.fault_class for c, d in core.decisions.items()}
+
+
+def test_a_filter_restarted_over_a_short_gap_warms_up_again(ddv_frame):
+    """A gap of 50 ms to stale_after (1 s) restarts the filter in ekf_node (max_gap): its frames
+    keep their order and their accepted count grows, so only its resets and gaps counts say so.
+    A restarted ekf_node starved under load lost 331-725 ms of its replayed history that way
+    (tests/integration/restart_stall_probe.sh, 2026-12-24)."""
+    assert _after_a_reset(FusionCore(), ddv_frame, over_a_gap=True) == {}
+
+
+def test_a_restart_without_a_gap_is_no_new_warm_up(ddv_frame):
+    """A gating restart (the fusion's own, its ekf_settle applies) or a diverged filter: the
+    warm-up does not start again, and what the filter then sees for 0.8 s is decided."""
+    assert _after_a_reset(FusionCore(), ddv_frame, over_a_gap=False) == {"valve": "valve_friction"}

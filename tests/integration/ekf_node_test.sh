@@ -58,6 +58,8 @@ PY
 check "~/reset answers success" call_reset
 check "filters restarted (resets counted) and estimating again" probe until /ekf/ddv/estimates \
   --expr "resets >= 1 and abs(coil_resistance_1 - 10.0) < 0.5" --window 5 --timeout 20
+check "ekf_node logs the restart with its reason" wait_log ekf \
+  "filters restarted at [0-9.]+ s: ddv \(restart 1 of this run\): reset requested through ~/reset" 10
 
 stop sim INT; check "sim exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
 stop ekf INT; check "ekf_node exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0

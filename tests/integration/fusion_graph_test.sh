@@ -243,6 +243,9 @@ log "healthy: $(cat "$IT_TMP/healthy.json")"
 # the log line of a failure, or of the known gap below, says what was decided
 said=$(grep -o "decision: .*" "$IT_TMP/fusion.log" | tail -n 3 | tr '\n' ';')
 got=$(head -c 300 "$IT_TMP/healthy.json")
+# and the restarted ekf_node's filter restarts within its run (a gap in its replayed history
+# would show here as "gap of ... ms in the measurements")
+restarts=$(grep -o "filters restarted.*" "$IT_TMP/ekf.log" | head -n 3 | cut -c1-300 | tr '\n' ';')
 # A known gap, not a passing check: under load the restarted ekf_node's DDV filter can decide a
 # false `valve damping` after its warm-up (2026-12-24, fresh clone with --busy: E.D_vis.high
 # from 18.4 s, decided 22.8 s, 229 N*s/m; the restart came at some 18 s of sample time, ekf_node
@@ -250,7 +253,7 @@ got=$(head -c 300 "$IT_TMP/healthy.json")
 # emulations of the kill and the replayed restart, without the load, decide nothing: what the
 # live node sees that the emulation does not (a gap in its replayed history?) is not known yet.
 # Every other check of the case stays a check.
-known_gap "healthy run (with the EKF killed and restarted): no decision (watcher: $got)${said:+ (fusion_node: $said)}" \
+known_gap "healthy run (with the EKF killed and restarted): no decision (watcher: $got)${said:+ (fusion_node: $said)}${restarts:+ (ekf_node: $restarts)}" \
   "a restarted DDV filter under load can decide a false valve damping (docs/fusion.md, A source restart)" \
   json "$IT_TMP/healthy.json" "d['frames'] > 0 and d['decided'] == {}"
 graph_down healthy

@@ -70,7 +70,7 @@ check() {  # check "what" cmd args...
 IT_GAPS=0
 known_gap() {
   local what=$1 why=$2; shift 2
-  if "$@"; then IT_PASS=$((IT_PASS + 1)); log "PASS $what (a known gap closed: make it a check)"
+  if "$@"; then IT_PASS=$((IT_PASS + 1)); log "PASS $what (a known gap: it held this time)"
   else IT_GAPS=$((IT_GAPS + 1)); log "KNOWN GAP (not counted) $what: $why"; fi
 }
 
@@ -82,7 +82,7 @@ it_cleanup() {
     kill -KILL "${IT_PIDS[$name]}" 2>/dev/null
   done
   python3 "$IT_DIR/shm_clean.py" --since "$IT_START" || true
-  if [ "$IT_FAIL" -gt 0 ] || [ "${IT_KEEP:-0}" = 1 ]; then
+  if [ "$IT_FAIL" -gt 0 ] || [ "$IT_GAPS" -gt 0 ] || [ "${IT_KEEP:-0}" = 1 ]; then  # a known gap's too
     log "logs kept in $IT_TMP"; for f in "$IT_TMP"/*.log; do [ -f "$f" ] && { echo "--- $f"; tail -n 30 "$f"; } >&2; done
   else
     rm -rf "$IT_TMP"

@@ -325,6 +325,12 @@ class ParameterEKF:
         self._kf[kernels.F_NIS] = v
 
     @property
+    def resets(self) -> int:
+        """Restarts so far (gaps, divergence, gating, requests): :attr:`health`'s count, without
+        its copy of the kernel's counters (read per sample by ekf_node)."""
+        return self._health.resets
+
+    @property
     def health(self) -> Health:
         """Counters and reset reasons (compiled: the kernel's counters copied in when read)."""
         h = self._health

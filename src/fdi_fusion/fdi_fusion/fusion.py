@@ -209,17 +209,26 @@ class FusionCore:
                    values: Sequence[float]) -> bool:
         """The frame is not the next one of the filter that sent the previous frame: its stamp is
         not after that frame's, more than ``stale_after`` s after it, or its count of accepted
-        samples (``accepted``, which only grows within one ekf_node) went down."""
+        samples (``accepted``, which only grows within one ekf_node) went down; or the filter
+        restarted from its initial state over a gap in the measurements since (its ``resets``
+        and ``gaps`` counts both went up: a gap longer than the EKF's ``max_gap``, 50 ms, and
+        shorter than ``stale_after``). Symptom of the last: a restarted ekf_node stopped for
+        5.3-5.7 s (SIGSTOP, as a starved process under load) lost 331-725 ms of measurements
+        from its 5 s history, restarted its filters, and their transient counted as evidence
+        (tests/integration/restart_stall_probe.sh; docs/fusion.md, "A source restart")."""
         if not 0.0 < t - last <= self.options.stale_after:
             return True
-        previous = self.evidence.estimates.get(filter_name, {}).get("accepted")
-        if previous is None:
+        previous = self.evidence.estimates.get(filter_name, {})
+        if previous.get("accepted") is None:
             return False
-        try:
-            accepted = float(values[names.index("accepted")])
-        except ValueError:
-            return False
-        return accepted < previous
+        now = {}
+        for n in ("accepted", "resets", "gaps"):
+            try:
+                now[n] = float(values[names.index(n)])
+            except ValueError:
+                now[n] = math.nan  # (compares false)
+        return now["accepted"] < previous["accepted"] or (now["resets"] > previous.get("resets", math.inf)
+                                                          and now["gaps"] > previous.get("gaps", math.inf))
 
     def _warming(self, filter_name: str) -> bool:
         """The filter has not yet been excited long enough: its estimates are no evidence."""

@@ -71,6 +71,7 @@ class EkfNode(Node):
         self.bank = settings.build(v)
         self.gating = GatingInput(self.bank)
         self.schedule = EstimateSchedule(v["publish_rate"], v["sample_rate"])  # in sample time, as offline
+        self._resets: dict[str, int] = {}  # each filter's restarts logged so far (_log_restarts)
 
     def destroy_node(self) -> None:
         self.flow.stop()
@@ -91,6 +92,25 @@ class EkfNode(Node):
                 self.processed += 1
                 if self.schedule.due(stamp):
                     self._publish()
+        self._log_restarts()
+
+    def _log_restarts(self) -> None:
+        """Each restart of a filter within the run (a gap in the measurements, divergence, a
+        gating restart, a request), logged with its reason: the estimates start again from the
+        model's initial state, and a log that did not say so left a restarted filter's transient
+        unexplained (docs/fusion.md, "Open")."""
+        restarted = []
+        for name, f in self.bank.filters.items():
+            n = f.resets
+            if n > self._resets.get(name, 0):
+                restarted.append(f"{name} (restart {n} of this run): {f.health.last_reset_reason}")
+                self._resets[name] = n
+        if restarted:
+            stamp = self.bank.stamp_ns
+            at = f" at {stamp * 1e-9:.3f} s" if stamp is not None else ""
+            # at most one line a second (a diverging filter restarts every window): the counts
+            # say how many there were
+            self.get_logger().warning(f"filters restarted{at}: {'; '.join(restarted)}", throttle_duration_sec=1.0)
 
     def _on_gating(self, msg: JointState) -> None:
         """Applied at the sample it is stamped with (``actuator_ekf.gating_input``; stamp 0: at once)."""
