@@ -735,7 +735,6 @@ def bank_process(bf: np.ndarray, bi: np.ndarray, sensor_valid: np.ndarray, stamp
 def warm() -> None:
     """Compile (or load from numba's cache) the kernels with the types the filters use: run the
     three filters of a FilterBank over a few simulated samples, and each filter alone."""
-    from actuator_sim import kernels as physics
     from actuator_sim.channels import MEASUREMENT_CHANNELS
     from actuator_sim.scenario import from_mapping
     from actuator_sim.simulator import Simulator
@@ -744,8 +743,12 @@ def warm() -> None:
     from .frames import FrameMap
     from .tuning import default_tunings
 
-    physics.warm()
-    sim = Simulator(from_mapping({"duration": 0.02, "profile": {"type": "sine", "amplitude": 0.002}}))
+    # the samples from the numpy simulator, and no actuator_sim.kernels.warm(): the EKF's kernels
+    # carry the physics kernels they call in their own cache entries, and the plant's own kernels
+    # are actuator_sim's warm() to compile. Before (2026-12-24), setup.sh's EKF process compiled
+    # the plant's kernels too, beside the process that compiles them: 76 s against the other's 41 s
+    sim = Simulator(from_mapping({"duration": 0.02, "profile": {"type": "sine", "amplitude": 0.002}}),
+                    implementation="numpy")
     bank = FilterBank(tunings=default_tunings())
     fm = FrameMap(MEASUREMENT_CHANNELS)
     for k in range(12):
