@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Launch-free integration test of the validated intake (issue 13), live: ekf_node, parity_node
 # and fusion_node as processes take a healthy 5 s run with two seeded bad frames after every good
-# one (10 000 bad frames: non-finite and absurd values, duplicate names, 23 names with 10 or 22
+# one, 1 kHz of frames in all, 15 s (10 000 bad frames: non-finite and absurd values, duplicate names, 23 names with 10 or 22
 # positions, truncated CDR, repeated, reordered and wild stamps; hostile_publisher.py). No node
 # crashes or stalls, nothing non-finite or absurd is published, each node refuses every bad frame
 # with its reason counted and processes every good one, the fusion decides nothing, SIGINT

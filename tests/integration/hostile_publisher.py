@@ -7,8 +7,8 @@ with seeded bad frames after every good one, while it watches what the diagnosis
 Bad frames (issue 13): non-finite and absurd finite values, duplicate channel names, name and
 position counts that differ (23 names and 10 or 22 positions), truncated CDR bytes, repeated
 and reordered stamps, wild stamps (a day ahead, a second back and more). It waits until ekf_node
-and parity_node subscribe, publishes 1 kHz of good samples in wall time (the bad frames beside
-them), then listens until every output has reached the run's end in sample time (at most 60 s).
+and parity_node subscribe, publishes 1 kHz of frames in wall time, good and bad alike (a third
+of them good with --bad-per-good 2: 15 s for a 5 s run), then listens until every output has reached the run's end in sample time (at most 60 s).
 Prints JSON: what it sent, and per output topic the frames received and any
 value that is not finite (the NIS window mean's NaN before its window has an update excepted: it
 means "not yet") or absurd (|v| > 1e10).
@@ -127,7 +127,13 @@ def main() -> int:
             publish_bad(k, stamp, row)
         if k % 10 == 0:
             take()
-        rest = start + (k + 1) * 1e-3 - time.monotonic()
+        # 1 kHz of frames, the contract's rate, so that a node that lags has the 5 s its
+        # measurement history holds. Symptom: at 1 kHz of good samples (3 kHz of frames) ekf_node
+        # and parity_node took 0.5 core each and the publisher 1; with the unit tests beside
+        # (a fresh clone, 2026-12-24) ekf_node fell more than the history's 1.7 s of that stream
+        # behind, lost 2008 frames, and two wild stamps that the loss had put next to each
+        # other passed as a new time base: 4354 of 5001 good samples processed
+        rest = start + (k + 1) * (1 + a.bad_per_good) * 1e-3 - time.monotonic()
         if rest > 0:
             time.sleep(rest)
     pub.publish(serialize(len(rows) * MS, rows[-1]))  # a last good frame: a held wild stamp is refused by it
