@@ -8,10 +8,10 @@ Bad frames (issue 13): non-finite and absurd finite values, duplicate channel na
 position counts that differ (23 names and 10 or 22 positions), truncated CDR bytes, repeated
 and reordered stamps, wild stamps (a day ahead, a second back and more). It waits until ekf_node
 and parity_node subscribe, publishes 1 kHz of frames in wall time, good and bad alike (a third
-of them good with --bad-per-good 2: 15 s for a 5 s run), then listens until every output has reached the run's end in sample time (at most 60 s).
-Prints JSON: what it sent, and per output topic the frames received and any
-value that is not finite (the NIS window mean's NaN before its window has an update excepted: it
-means "not yet") or absurd (|v| > 1e10).
+of them good with --bad-per-good 2: 15 s for a 5 s run), then listens until every output has
+reached the run's end in sample time (at most 60 s). Prints JSON: what it sent, and per output
+topic the frames received and any value that is not finite (the NIS window mean's NaN before
+its window has an update excepted: it means "not yet") or absurd (|v| > 1e10).
 
 Then, with ``--fusion-bad N``, the decision stage's input contract (fdi_fusion.input_check): N
 seeded bad frames on ``/parity/residuals`` and the three estimate topics, copies of the last
