@@ -325,3 +325,62 @@ def test_coupling_rejects_invalid_delays():
         Coupling(FusionCore(), delay=float("nan"))
     with pytest.raises(ValueError, match="parity_every"):
         Coupling(FusionCore(), parity_every=0)
+
+
+def test_residual_frames_wait_for_the_first_ekf_frames_of_a_run():
+    """At a run's start ekf_node may lag more than ekf_join (a fresh clone's test run, the unit
+    tests beside): its first frames still reach the core in the offline order, not late."""
+    now = [0.0]
+    seen = []
+    c = recording_coupling(seen, lambda t: round(t * 1e3), reorder_wait=0.5, clock=lambda: now[0])
+    for k in range(4, 150):  # the residual stream first, the EKF's first frames 100 ms behind it
+        c.residual_frame(k * MS, [], [])
+    assert seen[-1] == ("p", 54) and c.waiting_frames == 95  # 55 ms > 4 + 50: waits for the EKF
+    for k in (19, 39, 59, 79):
+        c.ekf_frame("ddv", k * MS, [], [])
+    assert c.late_ekf_frames == 0 and c.timeouts == 0
+    assert seen.index(("e", "ddv", 19)) == seen.index(("p", 70)) - 1  # its offline place: before 19 + 50 < 70
+    assert seen[-1] == ("p", 149)
+
+
+def test_without_any_ekf_frame_the_residual_frames_flow_after_reorder_wait_once():
+    """No ekf_node at all: the wait for the first EKF frame ends after reorder_wait, once."""
+    now = [0.0]
+    seen = []
+    c = recording_coupling(seen, lambda t: round(t * 1e3), reorder_wait=0.5, clock=lambda: now[0])
+    for k in range(100):
+        c.residual_frame(k * MS, [], [])
+    assert seen[-1] == ("p", 50)
+    now[0] = 0.6
+    c.waiting()
+    assert seen[-1] == ("p", 99) and c.timeouts == 1
+    for k in range(100, 300):
+        c.residual_frame(k * MS, [], [])
+        now[0] += 0.01
+        c.waiting()
+    assert seen[-1] == ("p", 299) and c.timeouts == 1
+
+
+def test_an_ekf_stream_behind_by_more_than_ekf_join_keeps_the_offline_order():
+    """ekf_node 80 ms behind the residual stream (a busy machine), its three frames of a stamp
+    arriving one by one with residual frames between them: the core gets the call sequence of
+    frames in stamp order, none late. Before, the DDV frame of a stamp moved the expectation on
+    and both cylinder frames came late, 39 of 60 here; a fresh clone's fusion_graph_test decided
+    the leak 20 ms later live than offline (offline with this lag: 695 late frames, 4.13 s
+    against 4.11 s)."""
+    calls: dict[str, list] = {"sorted": [], "behind": []}
+    residuals = [(k * MS, "r") for k in range(4, 420)]
+    ekf = [(k * MS, f) for k in range(19, 400, 20) for f in ("ddv", "cyl1", "cyl2")]
+    c = recording_coupling(calls["sorted"], lambda t: t, clock=lambda: 0.0)
+    for stamp, kind in sorted(residuals + ekf, key=lambda e: (e[0], e[1] != "r")):
+        c.residual_frame(stamp, [], []) if kind == "r" else c.ekf_frame(kind, stamp, [], [])
+    c.finish()
+    # arrival: residual frames at their stamp, EKF frames 80 ms later, 1 ms apart per filter
+    order = {"ddv": 0, "cyl1": 1, "cyl2": 2}
+    arrivals = [(s, 0, s, k) for s, k in residuals] + [(s + 80 * MS + order[k] * MS, 1, s, k) for s, k in ekf]
+    c = recording_coupling(calls["behind"], lambda t: t, clock=lambda: 0.0)
+    for _, _, stamp, kind in sorted(arrivals):
+        c.residual_frame(stamp, [], []) if kind == "r" else c.ekf_frame(kind, stamp, [], [])
+    c.finish()
+    assert c.late_ekf_frames == 0
+    assert calls["behind"] == calls["sorted"]

@@ -93,6 +93,22 @@ class Coupling:
         self._last_ekf_ns: int | None = None
         self._period_ns: int | None = None  # smallest spacing of two EKF stamps seen
         self._expected_ns: int | None = None  # no EKF frame before this stamp is still to come
+        # until the run's first EKF frame (or a reorder timeout), the first residual frame's stamp
+        # stands in for the next expected EKF stamp: the residual frames wait for the first EKF
+        # frames as for every later one. Symptom: they flowed until two EKF frames had given the
+        # period, and an ekf_node that lagged more than ekf_join at a run's start had its first
+        # frames fed late, out of the offline order (a fresh clone's fusion_graph_test at cb1d30f:
+        # leak isolated 4.13 s live, 4.11 s offline; offline with the first 0.1 s of EKF frames
+        # 80 ms late: 15 late frames, isolated 4.19 s; tests/fdi_fusion/test_coupling.py)
+        self._first_ekf_due = True
+        # the filters of the newest EKF stamp received so far, and of the stamp before it: until
+        # every filter of the stamp before has come for the newest too, its other frames are still
+        # due, and the residual frames wait for them. Symptom: the DDV frame of a stamp moved the
+        # expectation on by a period, the residual frames flowed past the stamp's place, and its
+        # two cylinder frames, taken a moment later, were fed late (offline, the EKF 80 ms behind
+        # the residual stream: 10 late frames in the first second, all cylinder frames)
+        self._group: set[str] = set()
+        self._group_before: frozenset[str] | None = None
         self.fed_ns: int | None = None  # stamp of the last residual frame fed to the core
         self._outputs: list[Outputs] = []
 
@@ -101,14 +117,22 @@ class Coupling:
         """One estimate frame; returns the coupling outputs of what could be fed."""
         if self._residual_clock is None:
             self._residual_clock = self.clock()
+        self._first_ekf_due = False
         last = self._last_ekf_ns
+        newest = last is None or stamp_ns >= last
         if last is None or stamp_ns > last:
             if last is not None:
                 gap = stamp_ns - last
                 self._period_ns = gap if self._period_ns is None else min(self._period_ns, gap)
+                self._group_before = frozenset(self._group)
             self._last_ekf_ns = stamp_ns
-            if self._period_ns is not None:
-                self._expected_ns = stamp_ns + self._period_ns
+            self._group = {filter_name}
+        elif stamp_ns == last:
+            self._group.add(filter_name)
+        if newest and self._period_ns is not None:
+            complete = self._group_before is None or self._group >= self._group_before
+            # the next stamp once this one's filters have all come; until then this one
+            self._expected_ns = stamp_ns + self._period_ns if complete else stamp_ns
         late = not self._without_parity and self.fed_ns is not None and stamp_ns + self.join_ns < self.fed_ns
         if self._without_parity or late:  # parity_node gone, or its place in the order passed: fed now
             self.late_ekf_frames += late
@@ -124,6 +148,8 @@ class Coupling:
         """One residual frame; returns the coupling outputs of what could be fed."""
         now = self.clock()
         self._residual_clock, self._without_parity = now, False
+        if self._first_ekf_due and self._expected_ns is None:
+            self._expected_ns = stamp_ns
         self._res.append((stamp_ns, names, values, now))
         return self._pump()
 
@@ -135,6 +161,7 @@ class Coupling:
         if self._res and now - self._res[0][3] >= self.reorder_wait and self._blocked(self._res[0][0]):
             self.timeouts += 1
             self._expected_ns = None  # flow without waiting until the next EKF frame
+            self._first_ekf_due = False
         out = self._pump()
         if (self._ekf and not self._res and self._residual_clock is not None
                 and now - self._residual_clock >= self.parity_wait):
@@ -151,6 +178,7 @@ class Coupling:
     def finish(self) -> list[Outputs]:
         """Feed everything queued (end of an offline run)."""
         self._expected_ns = None
+        self._first_ekf_due = False
         out = self._pump()
         while self._ekf:
             self._feed_ekf_group()
