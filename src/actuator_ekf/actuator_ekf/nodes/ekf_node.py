@@ -49,7 +49,7 @@ class EkfNode(Node):
         # 10 samples per round: catching up on a backlog, a coupling frame is taken within 10 samples
         self.flow.subscribe(JointState, TOPIC_MEASUREMENTS, ros_qos.stream(), self._on_measurement,
                             raw=True, per_round=10)
-        self.flow.subscribe(JointState, TOPIC_EKF_GATING, ros_qos.latched(), self._on_gating)
+        self.flow.subscribe(JointState, TOPIC_EKF_GATING, ros_qos.commands(), self._on_gating)
         # transient local (5 s at 50 Hz, as the residuals): a fusion node whose match completes
         # after the first frames still gets them, in order, as the offline pipeline does
         self.pubs = {name: self.create_publisher(JointState, ekf_topic(name),

@@ -70,7 +70,7 @@ class ParityNode(Node):
         # 10 samples per round: catching up on a backlog, a coupling frame is taken within 10 samples
         self.flow.subscribe(JointState, TOPIC_MEASUREMENTS, ros_qos.stream(), self._on_measurement,
                             raw=True, per_round=10)
-        self.flow.subscribe(JointState, TOPIC_PARITY_MODEL, ros_qos.latched(), self._on_model)
+        self.flow.subscribe(JointState, TOPIC_PARITY_MODEL, ros_qos.commands(), self._on_model)
         # transient local like the measurements: a fusion node whose match completes late (Fast DDS
         # took 0.8 s in a demo run) still gets every frame from the first on (5 s of history)
         self.pub = self.create_publisher(JointState, TOPIC_RESIDUALS, ros_qos.stream())

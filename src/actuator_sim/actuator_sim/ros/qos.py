@@ -14,6 +14,13 @@ STREAM_HISTORY = 5000  # frames of the 1 kHz streams (measurements, residuals): 
 ESTIMATE_HISTORY = 250  # frames of ekf_node's 50 Hz estimate topics: 5 s
 GROUND_TRUTH_HISTORY = 1000  # frames of /actuator/ground_truth (100 Hz): 10 s
 STATISTICS_HISTORY = 250  # frames of /parity/statistics (50 Hz): 5 s
+# frames of the coupling commands (/fdi/ekf_gating, /fdi/parity_model; at most one per 50 Hz EKF
+# frame): 5 s. Each is an event stamped with the sample it takes effect at, not a state: with a
+# history of 1 a gating frame that carried restart.ddv = 1 was overwritten by the next one 20 ms
+# later whenever ekf_node took it later than that, and the DDV filter never restarted (a
+# fresh-clone --busy run at c55e705: fusion_node logged the restart at 3.239 s, ekf_node none;
+# the restarted-in-fusion, not-restarted-in-ekf_node filter then decided a false valve damping)
+COMMAND_HISTORY = 250
 
 
 def latched(depth: int = 1) -> QoSProfile:
@@ -21,6 +28,11 @@ def latched(depth: int = 1) -> QoSProfile:
     ``depth`` frames (depth 1, the coupling and decision topics: the current state)."""
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def commands() -> QoSProfile:
+    """The coupling commands' topics: latched, every command of the last 5 s (COMMAND_HISTORY)."""
+    return latched(COMMAND_HISTORY)
 
 
 def stream(depth: int = STREAM_HISTORY) -> QoSProfile:

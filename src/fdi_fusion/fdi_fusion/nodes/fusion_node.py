@@ -79,9 +79,9 @@ class FusionNode(Node):
         self.bad_frames = 0
         self.log_symptoms = bool(v["log_symptoms"])  # read per frame: kept here, updated on set
         self.add_on_set_parameters_callback(self._on_set)
-        latched = ros_qos.latched()
-        self.pub_model = self.create_publisher(JointState, TOPIC_PARITY_MODEL, latched)
-        self.pub_gating = self.create_publisher(JointState, TOPIC_EKF_GATING, latched)
+        commands = ros_qos.commands()  # every command reaches a lagging node (ros_qos.COMMAND_HISTORY)
+        self.pub_model = self.create_publisher(JointState, TOPIC_PARITY_MODEL, commands)
+        self.pub_gating = self.create_publisher(JointState, TOPIC_EKF_GATING, commands)
         # /fdi/decisions appears once the coupling loop is wired (_announce): fusion.yaml, wired_timeout
         self.pub_decisions = None
         self.wired_by = time.monotonic() + v["wired_timeout"]
