@@ -366,7 +366,7 @@ def test_an_ekf_stream_behind_by_more_than_ekf_join_keeps_the_offline_order():
     arriving one by one with residual frames between them: the core gets the call sequence of
     frames in stamp order, none late. Before, the DDV frame of a stamp moved the expectation on
     and both cylinder frames came late, 39 of 60 here; a fresh clone's fusion_graph_test decided
-    the leak 20 ms later live than offline (offline with this lag: 695 late frames, 4.13 s
+    the leak 20 ms later live than offline (offline with this lag: 697 late frames, 4.13 s
     against 4.11 s)."""
     calls: dict[str, list] = {"sorted": [], "behind": []}
     residuals = [(k * MS, "r") for k in range(4, 420)]

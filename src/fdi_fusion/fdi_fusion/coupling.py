@@ -97,16 +97,16 @@ class Coupling:
         # stands in for the next expected EKF stamp: the residual frames wait for the first EKF
         # frames as for every later one. Symptom: they flowed until two EKF frames had given the
         # period, and an ekf_node that lagged more than ekf_join at a run's start had its first
-        # frames fed late, out of the offline order (a fresh clone's fusion_graph_test at cb1d30f:
-        # leak isolated 4.13 s live, 4.11 s offline; offline with the first 0.1 s of EKF frames
-        # 80 ms late: 15 late frames, isolated 4.19 s; tests/fdi_fusion/test_coupling.py)
+        # frames fed late, out of the offline order (tests/fdi_fusion/test_coupling.py)
         self._first_ekf_due = True
         # the filters of the newest EKF stamp received so far, and of the stamp before it: until
         # every filter of the stamp before has come for the newest too, its other frames are still
         # due, and the residual frames wait for them. Symptom: the DDV frame of a stamp moved the
         # expectation on by a period, the residual frames flowed past the stamp's place, and its
-        # two cylinder frames, taken a moment later, were fed late (offline, the EKF 80 ms behind
-        # the residual stream: 10 late frames in the first second, all cylinder frames)
+        # two cylinder frames, taken a moment later, were fed late: a fresh clone's
+        # fusion_graph_test at cb1d30f isolated the leak at 4.13 s live, 4.11 s offline; offline
+        # with every EKF frame 80 ms behind, 697 frames late and 4.13 s, now none and 4.11 s
+        # (benchmarks/lagging_ekf.py)
         self._group: set[str] = set()
         self._group_before: frozenset[str] | None = None
         self.fed_ns: int | None = None  # stamp of the last residual frame fed to the core

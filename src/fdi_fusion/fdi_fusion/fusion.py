@@ -221,14 +221,11 @@ class FusionCore:
         previous = self.evidence.estimates.get(filter_name, {})
         if previous.get("accepted") is None:
             return False
-        now = {}
-        for n in ("accepted", "resets", "gaps"):
-            try:
-                now[n] = float(values[names.index(n)])
-            except ValueError:
-                now[n] = math.nan  # (compares false)
-        return now["accepted"] < previous["accepted"] or (now["resets"] > previous.get("resets", math.inf)
-                                                          and now["gaps"] > previous.get("gaps", math.inf))
+        def now(n: str) -> float:  # NaN (compares false) for a frame without the counter
+            return float(values[names.index(n)]) if n in names else math.nan
+
+        return now("accepted") < previous["accepted"] or (now("resets") > previous.get("resets", math.inf)
+                                                          and now("gaps") > previous.get("gaps", math.inf))
 
     def _warming(self, filter_name: str) -> bool:
         """The filter has not yet been excited long enough: its estimates are no evidence."""
