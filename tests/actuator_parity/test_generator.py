@@ -76,16 +76,19 @@ def test_missing_channel_and_unknown_settings_are_refused_with_the_name(frames):
         ResidualGenerator(DESIGN, options=GeneratorOptions(families=("primary", "nope")))
 
 
-def test_redesign_is_installed_between_samples_without_a_gap(frames):
-    gen = ResidualGenerator(DESIGN)
+def test_redesign_warms_up_beside_then_takes_over_between_samples_without_a_gap(frames):
+    gen = ResidualGenerator(DESIGN, options=GeneratorOptions(redesign_warmup=1.0))
+    assert gen.warmup_samples == 100  # one time constant of the slowest forgetting factor, 0.99
     feed(gen, frames[:100])
     p = DDV.default()
     p[DDV.idx("coil_resistance_1")] *= 1.2
     new = design(p)
     gen.request_redesign(new)
     out = feed(gen, frames[100:200], start=100)
+    assert gen.design is DESIGN and gen.changing_over and gen.counters.redesigns == 0  # warming up beside
+    out += feed(gen, frames[200:300], start=200)
     assert all(s is not None for s in out)  # no gap in the residual stream
-    assert gen.design is new and gen.counters.redesigns == 1
+    assert gen.design is new and not gen.changing_over and gen.counters.redesigns == 1
 
 
 def test_recursive_statistics_block_equals_per_sample():

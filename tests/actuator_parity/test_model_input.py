@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from actuator_parity.design import design
-from actuator_parity.generator import COIL_RESISTANCES, ResidualGenerator
+from actuator_parity.generator import COIL_RESISTANCES, GeneratorOptions, ResidualGenerator
 from actuator_parity.model_input import ModelInput, ModelInputOptions
 from actuator_sim.channels import MEASUREMENT_CHANNELS
 from actuator_sim.parameters import DDV
@@ -16,6 +16,7 @@ from actuator_sim.parameters import DDV
 MS = 1_000_000
 R0 = DDV.default()[COIL_RESISTANCES]
 NAMES = [f"ddv.coil_resistance_{j}" for j in range(1, 5)]
+QUICK = GeneratorOptions(redesign_warmup=0.01)  # a re-design warms up for one sample (0.01 time constants)
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +32,7 @@ def run(model_input: ModelInput, samples: range) -> None:
 
 
 def test_a_far_model_is_redesigned_and_installed_redesign_delay_after_its_start(base_design):
-    gen = ResidualGenerator(base_design)
+    gen = ResidualGenerator(base_design, options=GeneratorOptions(redesign_warmup=0.5))  # 50 samples
     mi = ModelInput(gen, options=ModelInputOptions(redesign_min_interval=1.0, redesign_delay=0.5))
     assert not mi.receive(100 * MS, NAMES, list(R0 * 1.1))  # 10 % off: far (threshold 5 %)
     run(mi, range(0, 100))
@@ -39,8 +40,10 @@ def test_a_far_model_is_redesigned_and_installed_redesign_delay_after_its_start(
     run(mi, range(100, 101))
     assert mi.models == 1 and mi.redesigns_started == 1 and gen.design is base_design  # computed, not yet installed
     run(mi, range(101, 600))
-    assert gen.design is base_design and gen.counters.redesigns == 0
-    run(mi, range(600, 601))  # 100 ms + 0.5 s
+    assert gen.design is base_design and not gen.changing_over
+    run(mi, range(600, 650))  # installed 100 ms + 0.5 s: warming up beside the old design for 50 samples
+    assert gen.design is base_design and gen.changing_over and gen.counters.redesigns == 0
+    run(mi, range(650, 651))
     assert gen.counters.redesigns == 1 and np.allclose(gen.design.parameters[COIL_RESISTANCES], R0 * 1.1)
     # a second far model within redesign_min_interval of the first start waits for it
     mi.receive(700 * MS, NAMES, list(R0 * 1.2))
@@ -59,7 +62,7 @@ def test_a_near_model_only_corrects_the_voltages(base_design):
 
 
 def test_a_design_not_ready_in_time_is_installed_when_ready_and_counted_late(base_design):
-    gen = ResidualGenerator(base_design)
+    gen = ResidualGenerator(base_design, options=QUICK)
     mi = ModelInput(gen, options=ModelInputOptions(redesign_delay=0.0, background=True))
     mi.receive(1 * MS, NAMES, list(R0 * 1.1))
     run(mi, range(0, 3))  # the design (some 0.5 s) cannot be ready 1 ms after its start
@@ -94,7 +97,7 @@ def test_unequal_coils_are_designed_for_their_mean_and_corrected_per_lane(base_d
     design is made for the coils' mean and each lane's difference is the voltage correction's.
     +16 % on coil 3 moves the mean by 4 %: no re-design; +40 % moves it by 10 %: a re-design
     for four equal coils at the mean."""
-    gen = ResidualGenerator(base_design)
+    gen = ResidualGenerator(base_design, options=QUICK)
     mi = ModelInput(gen, options=ModelInputOptions(redesign_min_interval=0.0, redesign_delay=0.0))
     warm = R0 * np.array([1.0, 1.0, 1.16, 1.0])
     mi.receive(1 * MS, NAMES, list(warm))

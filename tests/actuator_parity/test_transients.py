@@ -55,28 +55,3 @@ def test_faults_under_steps_alarm_at_once_on_their_lanes(kind, lane, magnitude, 
         col = EVIDENCE.index(f"set_of_models.lane{j}")
         hit = np.flatnonzero(a[:, col] & (t >= ONSET))
         assert hit.size and t[hit[0]] - ONSET <= within, (kind, j, t[hit[0]] - ONSET if hit.size else None)
-
-
-def test_a_redesign_install_holds_the_statistics_for_the_hold():
-    """The window's residuals switch from one design's relations to the other's at the install:
-    the statistics hold through the next 2 windows (10 samples), then move again."""
-    from actuator_parity.design import design
-    from actuator_sim.channels import MEASUREMENT_CHANNELS
-    from actuator_sim.parameters import DDV
-    frames, _ = simulate_frames({"duration": 1.0, "seed": 6, "profile": {"type": "pilot", "amplitude": 0.01}})
-    gen = ResidualGenerator(nominal_design(), THRESHOLDS, GeneratorOptions())
-    p = DDV.default()
-    p[:4] *= 1.1  # a design for coils 10 % warmer
-    means = []
-    for k, f in enumerate(frames):
-        if k == 600:
-            gen.request_redesign(design(p))
-        s = gen.process(k * 1_000_000, MEASUREMENT_CHANNELS, f)
-        if s is not None:
-            means.append((k, s.mean.copy()))
-    held = gen.counters.transient
-    assert held == 2 * gen.window  # no fast sample in the pilot: exactly the install's hold
-    m = dict(means)
-    for k in range(600, 600 + held):
-        assert np.array_equal(m[k], m[599])
-    assert not np.array_equal(m[600 + held], m[599])

@@ -134,6 +134,18 @@ class GeneratorOptions:
     transient_hold: float = 2.0  # windows
     transient_voltage_jump: float = ddv.FAST_VOLTAGE_JUMP  # V between two samples
     transient_spool_speed: float = ddv.FAST_SPOOL_SPEED  # m/s, of the LVDTs' median over their scale factor
+    # A re-design changes the relations, so the statistics of the old design's residuals do not
+    # continue into the new one's. The new design first runs beside the old one (a shadow
+    # generator on the same samples) for this many time constants 1/(1 - forgetting) of the
+    # slowest statistic, then its window, voltage correction and statistics take over: what
+    # remains of its start is forgetting**(warm-up) = exp(-5) = 0.7 % of the start's value. The
+    # hold this replaced froze the statistics through 2 windows and spliced them onto the new
+    # residuals: a re-design to the very same design, at each sample of a healthy pilot minute
+    # (seed 77), took primary.yx_independent to 1.75 limits and secondary.f_R to 1.32 at the worst
+    # sample (0.75 and 0.66 without a re-design); a restart of the statistics at the install to
+    # 1.20 and 1.09, because a window relation's mean has a boundary term a start does not cancel
+    # (docs/parity.md "Re-design").
+    redesign_warmup: float = 5.0  # time constants of the slowest statistic
     # "compiled": the numba kernels (actuator_parity.kernels); "numpy": the reference implementation
     implementation: str = "compiled"
 
@@ -170,9 +182,12 @@ class ResidualGenerator:
         self.family_of = np.array([f for f in self.families for _ in design.names[f]])
         lam = np.array([o.forgetting[f] for f in self.family_of])
         self.stats = RecursiveStatistics(lam)
+        self.warmup_samples = math.ceil(o.redesign_warmup / (1.0 - float(np.max(lam))))
         self.counters = Counters()
         self._lock = threading.Lock()
         self._pending: Design | None = None
+        self._shadow: ResidualGenerator | None = None  # a re-design warming up (request_redesign)
+        self._shadow_fed = 0
         self.window = design.window
         # parameters and state in the kernel's flat arrays; the attributes below are views of them
         n_nonlinear = len(design.names["nonlinear"]) if "nonlinear" in self.families else 0
@@ -215,12 +230,8 @@ class ResidualGenerator:
             # the voltage correction completes a sample's voltages at the next sample
             raise ValueError("design: a relation uses the newest sample's coil voltages (direct feed-through); "
                              "the resistance correction needs them unused")
-        r_design = d.parameters[COIL_RESISTANCES].copy()
-        redesign = hasattr(self, "design")
-        if redesign:  # keep the corrected voltages continuous across the re-design
-            self._r_delta -= r_design - self._r_design
-        self._r_design = r_design
-        self._r_step = self.options.resistance_slew * self.options.sample_time * r_design  # per sample
+        self._r_design = d.parameters[COIL_RESISTANCES].copy()
+        self._r_step = self.options.resistance_slew * self.options.sample_time * self._r_design  # per sample
         rows = [np.arange(d.linear.shape[0])[d.linear_slices[f]] for f in self.families if f != "nonlinear"]
         self.design = d
         self._lin_rows = np.concatenate(rows + [np.arange(d.sensitivity_rows.start, d.sensitivity_rows.stop),
@@ -242,11 +253,6 @@ class ResidualGenerator:
         self._node_step = float(d.nonlinear_nodes[1] - d.nonlinear_nodes[0])
         self._vf = d.friction_velocity
         self._pack(d)
-        if redesign:
-            # the window's residuals switch from one design's relations to the other's: a step in
-            # each residual that is no fault (a healthy run under 5 mm steps and coil heating: the
-            # f_u statistics at 35 limits at the install), held through as a fast transient is
-            self._transient[kernels.TR_LEFT] = self._param[kernels.P_TRANSIENT_HOLD]
 
     def _pack(self, d: Design) -> None:
         """The installed design and the options in the kernel's ``index``, ``param`` and columns."""
@@ -282,11 +288,50 @@ class ResidualGenerator:
         self.var_limit[:] = [thresholds[n].variance_limit if n in thresholds else math.inf for n in self.names]
 
     def request_redesign(self, design: Design) -> None:
-        """Install ``design`` at the next sample boundary (thread safe; the window is kept)."""
+        """Change over to ``design`` (thread safe): from the next sample it runs beside the
+        installed one for :attr:`warmup_samples`, then takes over between two samples with the
+        window, voltage correction and statistics it built on the same samples
+        (``GeneratorOptions.redesign_warmup``); counted in ``counters.redesigns`` then. A newer
+        request restarts the change-over with its design."""
         if design.window != self.design.window:
             raise ValueError(f"a redesign must keep the window length {self.design.window}, got {design.window}")
         with self._lock:
             self._pending = design
+
+    @property
+    def changing_over(self) -> bool:
+        """True while a re-design warms up beside the installed design."""
+        return self._shadow is not None or self._pending is not None
+
+    def _start_shadow(self, d: Design) -> ResidualGenerator:
+        """A generator of ``d`` that corrects the coil voltages as this one does (the same plant
+        resistances, relative to its design's): its residuals are the new design's from its first
+        full window."""
+        shadow = ResidualGenerator(d, None, self.options)
+        if shadow.names != self.names:
+            raise ValueError("a redesign must keep the residuals")
+        shadow._r_delta[:] = self._r_delta - (shadow._r_design - self._r_design)
+        shadow._aligned = self._aligned
+        if self._r_target is not None:
+            shadow._r_target = self._r_target.copy()
+            shadow._layout.view(shadow._param, "r_target")[:] = self._r_target
+            shadow._param[kernels.P_CORRECT] = self._param[kernels.P_CORRECT]
+        return shadow
+
+    def _take_over(self, shadow: ResidualGenerator) -> None:
+        """The warmed-up design replaces the installed one: its design, window (ring and
+        corrected voltages), voltage correction and statistics. The secondary fault levels (in
+        physical units), the spool lanes' fits and the transient state are not the design's and
+        go on."""
+        self._install(shadow.design)
+        lay = self._layout
+        for name in ("buf", "r_delta", "mean", "var"):
+            lay.view(self._state, name)[:] = lay.view(shadow._state, name)
+        ring = [kernels.POS, kernels.FILLED]
+        self._index[ring] = shadow._index[ring]
+        self._pos, self._filled = shadow._pos, shadow._filled
+        self._shadow = None
+        self.counters.redesigns += 1
 
     def set_resistances(self, resistances: Sequence[float]) -> bool:
         """Plant coil resistances (ohm, coils 1..4) for the adaptive coupling (paper section 5):
@@ -318,6 +363,9 @@ class ResidualGenerator:
                 self._aligned = True
             self._param[kernels.P_CORRECT] = 1.0  # after the target: a kernel call never sees a partial one
             r_design = self._r_design
+            shadow = self._shadow
+        if shadow is not None:  # a re-design warming up corrects its voltages for the same plant
+            shadow.set_resistances(r)
         limit = self.options.redesign_threshold  # 0: every model is re-designed
         # a re-design is made for the coils' mean (model_input.design_parameters: the lanes'
         # differences are the correction's, exactly): it is advised when the mean moved
@@ -334,6 +382,8 @@ class ResidualGenerator:
         return False
 
     def reset(self) -> None:
+        if self._shadow is not None:
+            self._shadow.reset()
         self.stats.reset()
         self._filled = 0
         self._index[kernels.FILLED] = 0
@@ -350,9 +400,14 @@ class ResidualGenerator:
         """Feed one measurement frame; returns the residuals once the window is full, else None."""
         if self._pending is not None:
             with self._lock:
-                self._install(self._pending)
+                self._shadow, self._shadow_fed = self._start_shadow(self._pending), 0
                 self._pending = None
-            self.counters.redesigns += 1
+        if self._shadow is not None:
+            if self._shadow_fed >= self.warmup_samples:
+                self._take_over(self._shadow)  # before this sample: it has seen every one before
+            else:
+                self._shadow.process(stamp_ns, names, values)
+                self._shadow_fed += 1
         if names is not self._frame_names and tuple(names) != self._frame_names:
             self._cols = channel_indices(names)
             self._layout.view(self._index, "cols")[:] = self._cols

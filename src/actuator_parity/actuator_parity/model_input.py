@@ -145,7 +145,7 @@ class ModelInput:
                 self.failed_designs += 1
                 self.last_error = job.error or "design failed"
                 self.log(f"re-design failed: {self.last_error}")
-        if self._pending is not None and self._job is None and (
+        if self._pending is not None and self._job is None and not self.gen.changing_over and (
                 self._last_start_ns is None
                 or stamp_ns - self._last_start_ns >= self.options.redesign_min_interval * 1e9):
             p, self._pending = self._pending, None

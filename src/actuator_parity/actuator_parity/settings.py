@@ -52,6 +52,9 @@ PARAMS = [
           "the coil voltages; 0 = every model)", 0.0, 1.0, read_only=True),
     Param("redesign_min_interval", 5.0, "Minimum sample time between the starts of two re-designs from "
           "/fdi/parity_model (s)", 0.0, 3600.0, read_only=True),
+    Param("redesign_warmup", 5.0, "Time constants 1/(1 - forgetting) of the slowest statistic for which a "
+          "re-design runs beside the installed one before it takes over with its own statistics", 0.5, 50.0,
+          read_only=True),
     Param("redesign_delay", 5.0, "Sample time from a re-design's start to its installation (s): longer than a "
           "design takes, so that the node and the offline analysis install it at the same sample", 0.0, 600.0,
           read_only=True),
@@ -90,7 +93,7 @@ def build(v: dict[str, Any], background: bool = False, initial: Design | None = 
     gen = ResidualGenerator(initial or nominal_design(options), {}, GeneratorOptions(
         families=tuple(v["families"]), forgetting={f: v[f"{f}.forgetting"] for f in FAMILIES},
         sample_time=1.0 / v["sample_rate"], redesign_threshold=v["redesign_threshold"],
-        transient_hold=v["transient_hold"], implementation=implementation))
+        transient_hold=v["transient_hold"], redesign_warmup=v["redesign_warmup"], implementation=implementation))
     gen.set_thresholds(scaled(thresholds, gen.names, v["threshold_scale"]))
     return ParitySetup(gen, thresholds, path, meta, options, ModelInputOptions(
         redesign_min_interval=v["redesign_min_interval"], redesign_delay=v["redesign_delay"], background=background))

@@ -33,3 +33,8 @@
     # design takes 0.45 s of CPU on an idle core and took up to 7 s beside a busy graph on two cores
     # (a design not ready in time is installed when ready and counted as late_designs)
     redesign_delay: 5.0
+    # a re-design runs beside the installed design for this many time constants 1/(1 - forgetting)
+    # of the slowest statistic (0.5 s at 0.99), then takes over with its own window and statistics:
+    # exp(-5) = 0.7 % of its start left. The hold it replaced spliced the old statistics onto the
+    # new residuals (a re-design to the same design: up to 1.75 alarm limits in a healthy minute)
+    redesign_warmup: 5.0
