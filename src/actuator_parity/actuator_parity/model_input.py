@@ -10,7 +10,9 @@ resistances from that sample on, and when the resistances moved more than the ge
 loaded machine), so it is installed ``redesign_delay`` s of sample time after its start, not
 when it happens to be ready: live (a worker thread) and offline (computed at once) install it at
 the same sample. A design that is not ready by then is installed at the first sample after it
-is, and counted late.
+is, and counted late. The generator then warms the new design up beside the installed one and
+switches over ``GeneratorOptions.redesign_warmup`` later (0.5 s at the defaults); no re-design
+starts while one warms up.
 """
 
 from __future__ import annotations
