@@ -18,9 +18,8 @@ import argparse
 
 import numpy as np
 
+from actuator_parity.offline import simulate_frames
 from actuator_sim.channels import MEASUREMENT_CHANNELS
-from actuator_sim.scenario import from_mapping
-from actuator_sim.simulator import Simulator
 from fdi_fusion.pipeline import Pipeline
 
 MS = 1_000_000
@@ -57,9 +56,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--lag-ms", type=float, nargs="+", default=[0.0, 60.0, 80.0, 150.0])
     a = ap.parse_args()
-    sc = from_mapping(LEAK)
-    sim = Simulator(sc)
-    rows = np.array([sim.step().copy() for _ in range(sc.samples)])
+    rows, _ = simulate_frames(LEAK)
     for lag in a.lag_ms:
         pipe = run(rows, round(lag * MS))
         got = {c: (d.fault_class, d.isolated_at) for c, d in pipe.core.decisions.items()}
