@@ -56,6 +56,11 @@ evidence:  # fdi_fusion.evidence.EvidenceOptions: from estimate and residual fra
   # is no sensor fault (seen live: a coil-1 voltage fault with lanes 1, 3 and 4 alarming was
   # decided as spool_sensor2 with a 1 mV offset)
   spool_offset_min: 0.01
+  # A rms: the other coils' current below which coil j's share of it (parity node, the coil
+  # current shares; OPEN below 1 / coil_break) is no evidence. 10 mA is 10 sd of the current
+  # sensors' 1 mA noise: the share of 10 samples then has an sd of about 0.03. The healthy
+  # actuator carries 22-28 mA rms in a quiet hold and 0.2-0.3 A on the pilot and sine profiles
+  coil_share_min_current: 0.01
 
 fusion:  # fdi_fusion.fusion.FusionOptions: from symptoms to decisions
   min_excitation: 0.5  # support the EKF's coil resistances need before they feed the parity model

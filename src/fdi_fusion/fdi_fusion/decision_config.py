@@ -71,6 +71,7 @@ SPEC: dict[str, dict[str, Number]] = {
         "overlap_low": Number(0.0, 1.0, "x y0"),
         "fit_confirm": _S, "fit_min_spread": Number(0.0, 20.0, "V"), "stuck_slope": Number(0.0, 1.0, ""),
         "fit_max_residual": Number(0.0, 20.0, "V rms"), "spool_offset_min": Number(0.0, 20.0, "V"),
+        "coil_share_min_current": Number(0.0, 10.0, "A rms"),
     },
     "fusion": {
         "min_excitation": Number(0.0, 1.0, "support"),

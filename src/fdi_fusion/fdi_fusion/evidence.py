@@ -70,6 +70,7 @@ class EvidenceOptions:
     stuck_slope: float = option("evidence", "stuck_slope")
     fit_max_residual: float = option("evidence", "fit_max_residual")
     spool_offset_min: float = option("evidence", "spool_offset_min")
+    coil_share_min_current: float = option("evidence", "coil_share_min_current")
 
 
 def ekf_tests(o: EvidenceOptions) -> dict[str, list[tuple[Symptom, ParameterTest]]]:
@@ -191,6 +192,7 @@ class Evidence:
             add(sym.lane_fit(j, Condition.FIT_SCALE), o.fit_confirm)
             add(sym.lane_fit(j, Condition.STUCK), o.fit_confirm)
             add(sym.lane_offset(j), o.parity_confirm)
+            add(sym.coil_open(j), o.parity_confirm)
         # the EKF reports the mean NIS over its last 500 updates (actuator_ekf Tuning.nis_window)
         # and each frame its last NIS: the median of the last frames' tells within 0.2 s whether the
         # filter explains the data now (the 500-update window keeps a transient for seconds)
@@ -207,6 +209,7 @@ class Evidence:
                           for f, tests in self.tests.items()}
         self._nis_symptoms = {f: (self.symptoms[sym.nis(f)], self.symptoms[sym.nis(f, fast=True)]) for f in self.tests}
         self._offsets = tuple((j, self.symptoms[sym.lane_offset(j)]) for j in range(1, COILS + 1))
+        self._opens = tuple((j, self.symptoms[sym.coil_open(j)]) for j in range(1, COILS + 1))
         self._fits = tuple((j, self.symptoms[sym.lane_fit(j, Condition.FIT_SCALE)],
                             self.symptoms[sym.lane_fit(j, Condition.STUCK)]) for j in range(1, COILS + 1))
         self._parity_cols: tuple[tuple[str, ...], list[tuple[Symptom, int, int, int]], dict[str, int]] | None = None
@@ -351,6 +354,7 @@ class Evidence:
                 update(s, False, t, math.nan)  # (off, nothing pending and raw False: it stays as it is)
         self.levels.vals = vals
         self._lane_offsets(t)
+        self._coil_shares(t)
         if plan.fit is not None:
             self._lane_fit_fast(t, plan.fit, vals)
         elif "slope1" in self.levels:
@@ -370,13 +374,17 @@ class Evidence:
 
     @staticmethod
     def _level_columns(idx: dict[str, int]) -> dict[str, int]:
-        """The level name -> frame column (secondary levels, spool offsets, the LVDT line fit)."""
+        """The level name -> frame column (secondary levels, spool offsets, the LVDT line fit, the
+        coil current shares)."""
         levels = {f: idx[f"secondary.{f}.level"] for f in ("f_R", "f_d", "f_u", "f_yi", "f_yx")
                   if f"secondary.{f}.level" in idx}
         levels.update({f"offset{j}": idx[f"spool_offset.{j}"] for j in range(1, COILS + 1)
                        if f"spool_offset.{j}" in idx})
         levels.update({f"{q}{j}": idx[f"spool_fit.{q}.{j}"] for q in ("slope", "intercept", "spread", "residual")
                        for j in range(1, COILS + 1) if f"spool_fit.{q}.{j}" in idx})
+        levels.update({f"{key}{j}": idx[f"{channel}.{j}"] for key, channel in (("share", "coil_share"),
+                                                                              ("share_rms", "coil_current_rms"))
+                       for j in range(1, COILS + 1) if f"{channel}.{j}" in idx})
         return levels
 
     def _update_parity_reference(self, t: float, names: Sequence[str], values: Sequence[float]) -> None:
@@ -396,8 +404,24 @@ class Evidence:
         for f, k in self._parity_cols[2].items():
             self.levels[f] = float(v[k])
         self._lane_offsets(t)
+        self._coil_shares(t)
         if "slope1" in self.levels:
             self._lane_fit(t)
+
+    def _coil_shares(self, t: float) -> None:
+        """OPEN: coil j carries less than 1 / ``coil_break`` of the current the other coils carry
+        at the same voltage (the open-coil band of the EKF's R_j: above 2.5 R0, 40 % of the
+        current left), tested while they carry ``coil_share_min_current`` (rms); else the symptom
+        keeps its state (no current is no evidence). The value: the share."""
+        lv, o = self.levels, self.options
+        limit, current = 1.0 / o.coil_break, o.coil_share_min_current
+        for j, s in self._opens:
+            share, rms = lv.get(f"share{j}"), lv.get(f"share_rms{j}")
+            if share is None or rms is None or not rms >= current:
+                continue
+            raw = abs(share) < limit
+            if raw or s.active or s.confirm.first_seen is not None or s.confirm.state:
+                self._update(s, raw, t, share)
 
     def _lane_offsets(self, t: float) -> None:
         """Lane j's LVDT off the median of the other lanes (hardware redundancy)."""

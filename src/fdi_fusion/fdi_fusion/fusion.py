@@ -329,6 +329,11 @@ class FusionCore:
         if self._gated_lanes:  # the EKF knows nothing of a sensor it no longer uses
             gated = frozenset().union(*(_SENSOR_PARAMETERS[j] for j in self._gated_lanes))
             active = {s for s in active if not (s.filter == DDV_FILTER and s.parameter in gated)}
+        wrong_currents = {lane_of(c) for c in self.decisions if component_family(c) == "current_sensor"}
+        if wrong_currents:  # a lane whose current reading is decided wrong tells nothing by its share
+            # (CI suite, 2026-12-24: a 0.1 A offset read a share near 0 while the current crossed
+            # -0.1 A, 1.3 s after its current-sensor decision, and made a coil break decision)
+            active = {s for s in active if not (s.condition is Condition.OPEN and s.lane in wrong_currents)}
         return active
 
     def _follow(self, d: Decision) -> None:
@@ -441,6 +446,8 @@ class FusionCore:
                     d.magnitude = old.magnitude
             self.decisions[comp] = d
             self._changed = True  # the next step sees it (single-fault rule, latching, refinements)
+            if old is None and component_family(comp) == "current_sensor":
+                self._filters_changed = True  # its lane's coil share leaves the filtered set (_filtered)
 
     def _views(self, active: frozenset[Symptom]) -> dict[str | None, frozenset[Symptom]]:
         """What other decisions explain, per component (:func:`fdi_fusion.rules.explained`):

@@ -188,6 +188,11 @@ def isolation_delay(options: FusionOptions, rows: tuple[Row, ...], component: st
             if not specific and DDV_NIS in active:
                 return None
         return options.ekf_isolation_delay
+    if family == "coil" and any(s.condition is Condition.OPEN for s in row.required):
+        # an open coil's current share is one test of one lane, confirmed on its own: no pattern
+        # of several residuals to settle, and no current-sensor fault to wait for (an offset
+        # does not hold a lane's share at 0 while the current moves)
+        return 0.0
     if family == "coil" and not row.ekf_backed:
         return options.coil_isolation_delay
     return options.isolation_delay

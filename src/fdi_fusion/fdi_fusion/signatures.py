@@ -7,7 +7,8 @@ follows what is measured (docs/parity.md, docs/ekf.md):
 - spool sensor j: the EKF's S_b_j / Skf_j tests; in the parity space the set-of-models
   residuals of every lane but j, and the U- and y_i-independent structured residuals;
 - coil j: the EKF's R_j tests (short, break, increase); the set-of-models residual of lane j
-  alone, the y_x-independent structured residual;
+  alone, the y_x-independent structured residual; an open coil from the coil current shares
+  (coil j carries none of the current the others carry);
 - current sensor: the U- and y_x-independent structured residuals without the y_i-independent
   one; the lane from the EKF's R_j that moves most (a current offset biases R_j = U/i);
 - coil voltage f_u: the y_x- and y_i-independent residuals without the U-independent one;
@@ -42,6 +43,7 @@ from .symptoms import (
     SpoolOffset,
     Symptom,
     coil,
+    coil_open,
     cylinder,
     lane_fit,
     lane_offset,
@@ -138,6 +140,12 @@ def signature_table() -> tuple[Row, ...]:
                 supporting=frozenset({U_INDEPENDENT, YI_INDEPENDENT}),
                 magnitude_from=(SpoolOffset(j), SecondaryLevel("f_yx"))),
             Row(f"coil{j}", "coil_break", frozenset({open_}), supporting=own, magnitude_from=(open_,), priority=1),
+            # the coil current shares (parity node): coil j carries no current while the others,
+            # at the same voltage, do. Seen 7-9 samples after the break, 0.3-0.5 s before the
+            # EKF's R_j. A current-sensor offset reads a share near 0 only while it cancels the
+            # current; the U-independent residual its wrong current raises forbids the row
+            Row(f"coil{j}", "coil_break", frozenset({coil_open(j)}), frozenset({U_INDEPENDENT}),
+                supporting=own | {F_R, YX_INDEPENDENT, YI_INDEPENDENT}, magnitude_from=(open_,), priority=1),
             # a low R estimate counts while the DDV filter explains the data (NIS healthy): with an
             # additive voltage fault f_u the estimate first drops, then wanders, its innovations
             # stay large (a rising R is not held back: an open coil's estimate climbs with large

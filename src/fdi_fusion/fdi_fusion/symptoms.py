@@ -45,6 +45,7 @@ class Condition(enum.Enum):
     FIT_SCALE = "fit_scale"  # a lane's LVDT line fit against the others: slope off 1
     STUCK = "stuck"  # slope near 0: the lane no longer follows the spool
     OFFSET = "offset"  # a lane's LVDT off the median of the others
+    OPEN = "open"  # a coil's current share of the others' near 0: the coil carries no current
     SHIFT = "shift"  # derived: the lane whose coil resistance estimate moved most
     CONSISTENT = "consistent"  # derived: R out of band while the DDV filter explains the data
 
@@ -58,9 +59,11 @@ PARITY_RESIDUALS = {
     **{f"set_of_models.lane{j}": f"lane{j}" for j in range(1, COILS + 1)},
     "secondary.f_R": "f_R", "secondary.f_u": "f_u", "secondary.f_yi": "f_yi",
 }
-SPOOL_FIT, SPOOL_OFFSET = "spool_fit", "spool_offset"  # the parity node's hardware-redundancy outputs
+# the parity node's hardware-redundancy outputs
+SPOOL_FIT, SPOOL_OFFSET, COIL_SHARE = "spool_fit", "spool_offset", "coil_share"
 OVERLAP_MEAN = "overlap_mean"  # the mean overlap of the supported edges (fdi_fusion.evidence)
-_LANE_TEST = {Condition.FIT_SCALE: "Skf", Condition.STUCK: "stuck", Condition.OFFSET: "offset"}  # in labels
+_LANE_TEST = {Condition.FIT_SCALE: "Skf", Condition.STUCK: "stuck", Condition.OFFSET: "offset",
+              Condition.OPEN: "open"}  # in labels
 
 
 @dataclass(frozen=True)
@@ -178,6 +181,12 @@ def lane_fit(j: int, condition: Condition) -> Symptom:
 def lane_offset(j: int) -> Symptom:
     """Lane j's LVDT off the median of the other lanes (parity node)."""
     return Symptom(Method.PARITY, Condition.OFFSET, SPOOL_OFFSET, "", j)
+
+
+def coil_open(j: int) -> Symptom:
+    """Coil j carries (almost) none of the current the other coils carry at the same voltage
+    (parity node's coil current shares): an open coil."""
+    return Symptom(Method.PARITY, Condition.OPEN, COIL_SHARE, "", j)
 
 
 # the symptoms the coupling rules name (built once)
