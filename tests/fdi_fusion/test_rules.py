@@ -23,6 +23,7 @@ from fdi_fusion.symptoms import (
     YX_INDEPENDENT,
     Condition,
     coil,
+    coil_open,
     cylinder,
     lane_offset,
     lane_residual,
@@ -87,6 +88,17 @@ def test_an_escalation_refines_even_while_the_innovations_are_large():
     new = row("coil2", "coil_break", ekf=True)  # priority 1
     now = {coil(2, Condition.BREAK), coil(2, Condition.HIGH), DDV_NIS_FAST}
     assert refines(old, new, new.score(now)[0], now)
+
+
+def test_an_escalation_is_not_taken_back_by_a_lower_priority_row():
+    """An open coil named from its current share is not refined into a resistance fault by the
+    EKF's R_j on its way up to the break band."""
+    share_row = next(r for r in ROWS if r.component == "coil3" and coil_open(3) in r.required)
+    old = decided(share_row, {coil_open(3)})
+    new = next(r for r in ROWS if r.component == "coil3" and r.fault_class == "coil_resistance" and r.ekf_backed)
+    now = {coil_open(3), coil(3, Condition.HIGH), coil(3, Condition.SHIFT), lane_residual(3)}
+    assert new.matches(now) and new.score(now)[0] > 0
+    assert not refines(old, new, new.score(now)[0], now)
 
 
 def test_an_ekf_decision_is_not_downgraded_to_a_parity_level():

@@ -35,7 +35,7 @@ from .linear_model import N_RAW, RAW_ONE
 
 IMPLEMENTATIONS = ("compiled", "numpy")
 _SAMPLE_FIELDS = ("raw", "mean", "var", "alarm_mean", "alarm_var", "level", "spool_offset", "spool_fit", "coil_share",
-                  "coil_current_rms")
+                  "coil_others")
 
 
 @dataclass
@@ -74,10 +74,10 @@ class Sample:
     # per lane (4, 4): slope, intercept (V), spread of the others' median (V) and rms residual (V) of
     # the line fit of yS_j against the others' median
     spool_fit: np.ndarray
-    # per lane: i_j's share of the other lanes' median current (about 1 healthy, 0 for an open
-    # coil) and the others' rms current it rests on (A), over GeneratorOptions.share_forgetting
+    # per lane: i_j as a share of the other lanes' median current (about 1 healthy, 0 for an open
+    # coil), and that median (A)
     coil_share: np.ndarray
-    coil_current_rms: np.ndarray
+    coil_others: np.ndarray
     frame: np.ndarray | None = None  # the /parity/residuals values, when the generator wrote them
     # (number of residuals, of secondary levels) of ``frame`` while the fields are not read from it yet
     _layout: tuple[int, int] | None = field(default=None, init=False, repr=False, compare=False)
@@ -100,7 +100,7 @@ class Sample:
         self.alarm_mean, self.alarm_var = per[:, 3] != 0.0, per[:, 4] != 0.0
         self.level, self.spool_offset = frame[5 * n:k], frame[k:k + 4]
         self.spool_fit = frame[k + 4:k + 20].reshape(4, 4)
-        self.coil_share, self.coil_current_rms = frame[k + 20:k + 24], frame[k + 24:k + 28]
+        self.coil_share, self.coil_others = frame[k + 20:k + 24], frame[k + 24:k + 28]
         self._layout = None
         return getattr(self, name)
 
@@ -122,10 +122,6 @@ class GeneratorOptions:
     offset_forgetting: float = 0.99  # 0.1 s memory of the spool lane offsets
     fit_forgetting: float = 0.995  # 0.2 s memory of the spool lane line fit (scale and stuck sensors)
     fit_restart: float = 0.25  # V: a lane that leaves its fitted line by this much restarts its fit (a step)
-    # memory of the coil current shares, 10 samples: an open coil's share falls below 0.4 (the
-    # fusion's open-coil band, 1 / 2.5) 9 samples after the break (lambda^k), while the healthy
-    # shares stay within 0.95-1.05 on every profile (docs/parity.md, "Coil current shares")
-    share_forgetting: float = 0.9
     # adaptive coupling between re-designs: the coil voltages are corrected for the difference
     # between the EKF's coil resistances and the design's, approached at most this fast
     resistance_slew: float = 0.02  # relative R per second (coil heating is about 0.3 %/s at most)
@@ -233,8 +229,6 @@ class ResidualGenerator:
         self._level_num = lay.view(self._state, "level_num")
         self._level_den = lay.view(self._state, "level_den")
         self._transient = lay.view(self._state, "transient")  # kernels.TR_* (shared by both paths)
-        # weighted sums of i_j * m and m^2 per lane (m: the others' median current)
-        self._share_num, self._share_den = lay.view(self._state, "share_num"), lay.view(self._state, "share_den")
 
     # -- design and thresholds ------------------------------------------------------------
     def _install(self, d: Design) -> None:
@@ -283,7 +277,6 @@ class ResidualGenerator:
         par[kernels.P_FIT_FORGETTING] = o.fit_forgetting
         par[kernels.P_FIT_RESTART] = o.fit_restart
         par[kernels.P_LEVEL_FORGETTING] = o.level_forgetting
-        par[kernels.P_SHARE_FORGETTING] = o.share_forgetting
         par[kernels.P_SATURATION] = o.saturation
         par[kernels.P_NODE0] = self._node0
         par[kernels.P_NODE_STEP] = self._node_step
@@ -408,8 +401,6 @@ class ResidualGenerator:
         self._offset[:] = 0.0
         self._fit_sums[:] = 0.0
         self._fit_line[:] = ((1.0,), (0.0,))
-        self._share_num[:] = 0.0
-        self._share_den[:] = 0.0
 
     # -- one sample -------------------------------------------------------------------------
     def process(self, stamp_ns: int, names: Sequence[str], values: np.ndarray) -> Sample | None:
@@ -579,23 +570,21 @@ class ResidualGenerator:
         fit = np.array((slope, icpt, np.sqrt(var) / n, np.sqrt(np.maximum(sse, 0.0) / n)))
         return self._offset.copy(), fit
 
-    def _coil_lanes(self, currents: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    @staticmethod
+    def _coil_lanes(currents: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Hardware redundancy of the four coils (one voltage drives them all, U_1 = .. = U_4):
-        per lane the regression through the origin of ``i_j`` on the median of the other lanes'
-        currents, ``share = sum(lambda^k i_j m) / sum(lambda^k m^2)``, and the others' rms current
-        ``sqrt((1 - lambda) sum(lambda^k m^2))`` it rests on. Healthy coils share the current
-        as R_others / R_j (coil heating of +-40 K: 0.86-1.16); an open coil's share falls to 0
-        within its memory (10 samples), far faster than any estimate of R_j. Not a residual
-        of the paper's design but, like the LVDT lanes, the evidence that names an open coil."""
+        per lane ``i_j / m_j`` and ``m_j``, the median of the other lanes' currents. Healthy
+        coils share the current as R_others / R_j (coil heating of +-40 K: 0.86-1.16); an open
+        coil's share is 0 from the sample after the break, far sooner than any estimate of R_j
+        moves. Not a residual of the paper's design but, like the LVDT lanes, the evidence that
+        names an open coil."""
         order = np.argsort(currents)
         s = currents[order]
         rank = np.empty(4, dtype=int)
         rank[order] = np.arange(4)
         m = np.where(rank < 2, s[2], s[1])
-        lam = self.options.share_forgetting
-        self._share_num[:] = lam * self._share_num + currents * m
-        self._share_den[:] = lam * self._share_den + m * m
-        return self._share_num / np.maximum(self._share_den, 1e-300), np.sqrt((1.0 - lam) * self._share_den)
+        with np.errstate(divide="ignore", invalid="ignore"):  # no current in the others: inf or nan, as the kernel
+            return currents / m, m
 
     def _nonlinear(self, speed: float, z: np.ndarray) -> np.ndarray:
         """Residuals of the trajectory linearization: table interpolated at the window's speed."""
@@ -633,7 +622,7 @@ def frame_names(gen: ResidualGenerator) -> list[str]:
         names += [f"secondary.{f}.level" for f in SECONDARY]
     return (names + [f"spool_offset.{j}" for j in range(1, 5)]
             + [f"spool_fit.{q}.{j}" for q in ("slope", "intercept", "spread", "residual") for j in range(1, 5)]
-            + [f"coil_share.{j}" for j in range(1, 5)] + [f"coil_current_rms.{j}" for j in range(1, 5)])
+            + [f"coil_share.{j}" for j in range(1, 5)] + [f"coil_others.{j}" for j in range(1, 5)])
 
 
 def frame_values(s: Sample) -> np.ndarray:
@@ -644,4 +633,4 @@ def frame_values(s: Sample) -> np.ndarray:
         return s.frame
     per_residual = np.column_stack((s.raw, s.mean, s.var, s.alarm_mean, s.alarm_var)).reshape(-1)
     return np.concatenate((per_residual, s.level, s.spool_offset, s.spool_fit.reshape(-1), s.coil_share,
-                           s.coil_current_rms))
+                           s.coil_others))

@@ -48,7 +48,7 @@ WINDOW, N_RES, N_LIN, N_LIN_ROWS, N_NODES, N_LEVELS = 2, 3, 4, 5, 6, 7
 INDEX_SEGMENTS = ("cols", "lin_pos", "nl_pos", "sec_pos")
 PARAM_SEGMENTS = ("r_target", "r_design", "r_step", "gain", "mean_limit", "var_limit", "level_gain")
 STATE_SEGMENTS = ("buf", "r_delta", "mean", "var", "level_num", "level_den", "offset", "fit_sums", "fit_line",
-                  "transient", "share_num", "share_den")
+                  "transient")
 _IX = 8
 _PX = _IX + len(INDEX_SEGMENTS) + 1
 _SX = _PX + len(PARAM_SEGMENTS) + 1
@@ -57,15 +57,14 @@ IX_COLS, IX_LIN_POS, IX_NL_POS, IX_SEC_POS = (_IX + k for k in range(len(INDEX_S
 PX_R_TARGET, PX_R_DESIGN, PX_R_STEP, PX_GAIN, PX_MEAN_LIMIT, PX_VAR_LIMIT, PX_LEVEL_GAIN = (
     _PX + k for k in range(len(PARAM_SEGMENTS)))
 (SX_BUF, SX_R_DELTA, SX_MEAN, SX_VAR, SX_LEVEL_NUM, SX_LEVEL_DEN, SX_OFFSET, SX_FIT_SUMS,
- SX_FIT_LINE, SX_TRANSIENT, SX_SHARE_NUM, SX_SHARE_DEN) = (_SX + k for k in range(len(STATE_SEGMENTS)))
+ SX_FIT_LINE, SX_TRANSIENT) = (_SX + k for k in range(len(STATE_SEGMENTS)))
 # the transient state: the previous sample's coil voltages and LVDT median, samples left to hold,
 # and whether there is a previous sample (0 after a start, a gap or a missing sample)
 TR_MEDIAN, TR_LEFT, TR_PRIMED = COILS, COILS + 1, COILS + 2
 # scalar parameters at the head of ``param``
 (P_CORRECT, P_OFFSET_FORGETTING, P_FIT_FORGETTING, P_FIT_RESTART, P_LEVEL_FORGETTING, P_SATURATION,
- P_NODE0, P_NODE_STEP, P_FRICTION_VELOCITY, P_TRANSIENT_VOLTAGE, P_TRANSIENT_SPOOL, P_TRANSIENT_HOLD,
- P_SHARE_FORGETTING) = range(13)
-P_SCALARS = 13
+ P_NODE0, P_NODE_STEP, P_FRICTION_VELOCITY, P_TRANSIENT_VOLTAGE, P_TRANSIENT_SPOOL, P_TRANSIENT_HOLD) = range(12)
+P_SCALARS = 12
 
 # numpy's floating-point semantics (x/0 is inf or nan, as in the reference, not ZeroDivisionError)
 _njit = numba.njit(cache=True, error_model="numpy")
@@ -91,7 +90,7 @@ class Layout:
             "level_gain": n_levels,
             "buf": 2 * window * N_RAW, "r_delta": COILS, "mean": n, "var": n, "level_num": len(SECONDARY),
             "level_den": len(SECONDARY), "offset": COILS, "fit_sums": N_FIT * COILS, "fit_line": 2 * COILS,
-            "transient": COILS + 3, "share_num": COILS, "share_den": COILS,
+            "transient": COILS + 3,
         }
         self.slices: dict[str, slice] = {}
         for start, names in ((HEADER, INDEX_SEGMENTS), (P_SCALARS, PARAM_SEGMENTS), (0, STATE_SEGMENTS)):
@@ -320,20 +319,15 @@ def spool_lanes(ys: np.ndarray, offset: np.ndarray, sums: np.ndarray, line: np.n
 
 
 @_njit
-def coil_shares(currents: np.ndarray, num: np.ndarray, den: np.ndarray, forgetting: float,
-                share: np.ndarray, rms: np.ndarray) -> None:
-    """Hardware redundancy of the four coils, which one voltage drives: per lane the regression
-    through the origin of ``i_j`` on ``m``, the median of the other lanes' currents (``num``: the
-    weighted sum of i_j*m, ``den`` of m^2), ``share = num / den`` (about 1 for healthy coils,
-    R_others / R_j; 0 for an open coil, whose current is gone), and ``rms = sqrt((1 -
-    forgetting) * den)``, the others' rms current over the same memory (A): how much current the
-    share rests on."""
+def coil_shares(currents: np.ndarray, share: np.ndarray, others: np.ndarray) -> None:
+    """Hardware redundancy of the four coils, which one voltage drives: per lane ``others``, the
+    median of the other lanes' currents (A), and ``share = i_j / others``, lane j's current as a
+    share of theirs (about R_others / R_j: 1 for healthy coils, 0 for an open coil). One sample,
+    no memory: an open coil's current is gone within a sample of the break."""
     for j in range(COILS):
         m = _median3(currents[(j + 1) % COILS], currents[(j + 2) % COILS], currents[(j + 3) % COILS])
-        num[j] = forgetting * num[j] + currents[j] * m
-        den[j] = forgetting * den[j] + m * m
-        share[j] = num[j] / max(den[j], 1e-300)
-        rms[j] = math.sqrt((1.0 - forgetting) * den[j])
+        others[j] = m
+        share[j] = currents[j] / m
 
 
 # -- one sample --------------------------------------------------------------------------------
@@ -351,8 +345,8 @@ def process_sample(values: np.ndarray, stamp_check: int, columns: np.ndarray, in
     SHORT_FRAME (fewer values than the channel positions need: nothing done), NONFINITE or
     DROPPED (nothing but the voltage correction's slew advanced), else READY when
     ``frame`` holds the residual frame (raw, mean, var, alarm_mean, alarm_var per residual; the
-    secondary levels; spool offsets; spool fit; coil shares and their rms), or-ed with SATURATED
-    when an LVDT is beyond the saturation level."""
+    secondary levels; spool offsets; spool fit; coil shares and the others' currents), or-ed with
+    SATURATED when an LVDT is beyond the saturation level."""
     cols = _seg(index, index, IX_COLS)
     raw = np.empty(cols.size)
     for c in range(cols.size):
@@ -424,8 +418,7 @@ def process_sample(values: np.ndarray, stamp_check: int, columns: np.ndarray, in
                 frame[k + COILS:k + COILS + FIT_QUANTITIES * COILS].reshape((FIT_QUANTITIES, COILS)))
     frame[k:k + COILS] = offset
     k += COILS + FIT_QUANTITIES * COILS
-    coil_shares(raw[COILS:2 * COILS], _seg(state, index, SX_SHARE_NUM), _seg(state, index, SX_SHARE_DEN),
-                param[P_SHARE_FORGETTING], frame[k:k + COILS], frame[k + COILS:k + 2 * COILS])
+    coil_shares(raw[COILS:2 * COILS], frame[k:k + COILS], frame[k + COILS:k + 2 * COILS])
     return status | READY
 
 
@@ -443,7 +436,7 @@ def warm() -> None:
     lay.view(index, "nl_pos")[:] = np.arange(n_lin, n)
     lay.view(index, "sec_pos")[:] = np.arange(len(SECONDARY))
     param[P_CORRECT] = 1.0
-    param[[P_OFFSET_FORGETTING, P_FIT_FORGETTING, P_LEVEL_FORGETTING, P_SHARE_FORGETTING]] = 0.99
+    param[[P_OFFSET_FORGETTING, P_FIT_FORGETTING, P_LEVEL_FORGETTING]] = 0.99
     param[[P_FIT_RESTART, P_SATURATION, P_NODE_STEP, P_FRICTION_VELOCITY]] = 1.0
     param[[P_TRANSIENT_VOLTAGE, P_TRANSIENT_SPOOL, P_TRANSIENT_HOLD]] = 2.0, 0.2, 10.0
     lay.view(param, "r_target")[:] = lay.view(param, "r_design")[:] = 10.0
@@ -476,4 +469,4 @@ def warm() -> None:
     transient(raw, np.zeros(COILS + 3), 2.0, 0.2, 10.0)
     spool_lanes(raw[8:], np.zeros(COILS), np.zeros((N_FIT, COILS)), np.zeros((2, COILS)), 0.99, 0.99, 0.25,
                 np.empty((FIT_QUANTITIES, COILS)))
-    coil_shares(raw[4:8], np.zeros(COILS), np.zeros(COILS), 0.9, np.empty(COILS), np.empty(COILS))
+    coil_shares(raw[4:8], np.empty(COILS), np.empty(COILS))

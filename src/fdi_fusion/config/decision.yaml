@@ -56,11 +56,22 @@ evidence:  # fdi_fusion.evidence.EvidenceOptions: from estimate and residual fra
   # is no sensor fault (seen live: a coil-1 voltage fault with lanes 1, 3 and 4 alarming was
   # decided as spool_sensor2 with a 1 mV offset)
   spool_offset_min: 0.01
-  # A rms: the other coils' current below which coil j's share of it (parity node, the coil
-  # current shares; OPEN below 1 / coil_break) is no evidence. 10 mA is 10 sd of the current
-  # sensors' 1 mA noise: the share of 10 samples then has an sd of about 0.03. The healthy
-  # actuator carries 22-28 mA rms in a quiet hold and 0.2-0.3 A on the pilot and sine profiles
-  coil_share_min_current: 0.01
+  # the coil current shares (parity node: coil j's current as a share of the other coils'
+  # median, which one voltage drives) name an open coil: its current within coil_open_current of
+  # 0 while the others carry coil_share_min_current or more, entered from a healthy share
+  # within coil_open_transition or held while the others' current moved by coil_open_spread.
+  # A: with 15 mA in the others, a healthy coil (share 0.77 or more) carries 11.5 mA or more,
+  # 6.5 sd of the current sensors' 1 mA noise from the band. The healthy actuator carries about
+  # 28 mA in a quiet hold, 0.2-0.5 A on the pilot
+  coil_share_min_current: 0.015
+  coil_open_current: 0.005  # A: 5 sd of the current sensors' noise
+  # s: an open coil's current is gone in the sample after the break; an offset that cancels the
+  # current is reached gradually as the current moves (docs/fusion.md, "Open coil")
+  coil_open_transition: 0.02
+  # A: a lane that follows the others (an offset cancelling the current: slope 1) leaves the
+  # 5 mA band after 10 mA of their change; 20 mA is 20 sd of the current noise. An open coil
+  # found at null current (the others near 0 at the break) is named once they carry current
+  coil_open_spread: 0.02
 
 fusion:  # fdi_fusion.fusion.FusionOptions: from symptoms to decisions
   min_excitation: 0.5  # support the EKF's coil resistances need before they feed the parity model

@@ -71,7 +71,8 @@ SPEC: dict[str, dict[str, Number]] = {
         "overlap_low": Number(0.0, 1.0, "x y0"),
         "fit_confirm": _S, "fit_min_spread": Number(0.0, 20.0, "V"), "stuck_slope": Number(0.0, 1.0, ""),
         "fit_max_residual": Number(0.0, 20.0, "V rms"), "spool_offset_min": Number(0.0, 20.0, "V"),
-        "coil_share_min_current": Number(0.0, 10.0, "A rms"),
+        "coil_share_min_current": Number(0.0, 10.0, "A"), "coil_open_current": Number(0.0, 10.0, "A"),
+        "coil_open_transition": _S, "coil_open_spread": Number(0.0, 10.0, "A"),
     },
     "fusion": {
         "min_excitation": Number(0.0, 1.0, "support"),

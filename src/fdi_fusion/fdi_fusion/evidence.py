@@ -71,6 +71,9 @@ class EvidenceOptions:
     fit_max_residual: float = option("evidence", "fit_max_residual")
     spool_offset_min: float = option("evidence", "spool_offset_min")
     coil_share_min_current: float = option("evidence", "coil_share_min_current")
+    coil_open_current: float = option("evidence", "coil_open_current")
+    coil_open_transition: float = option("evidence", "coil_open_transition")
+    coil_open_spread: float = option("evidence", "coil_open_spread")
 
 
 def ekf_tests(o: EvidenceOptions) -> dict[str, list[tuple[Symptom, ParameterTest]]]:
@@ -210,6 +213,10 @@ class Evidence:
         self._nis_symptoms = {f: (self.symptoms[sym.nis(f)], self.symptoms[sym.nis(f, fast=True)]) for f in self.tests}
         self._offsets = tuple((j, self.symptoms[sym.lane_offset(j)]) for j in range(1, COILS + 1))
         self._opens = tuple((j, self.symptoms[sym.coil_open(j)]) for j in range(1, COILS + 1))
+        self._share_healthy_at = [-math.inf] * (COILS + 1)  # per lane: the last time its share was healthy
+        # per lane: the range of the others' current (A) since the lane's current fell within the
+        # open-coil band (None: it is outside)
+        self._zero_range: list[list[float] | None] = [None] * (COILS + 1)
         self._fits = tuple((j, self.symptoms[sym.lane_fit(j, Condition.FIT_SCALE)],
                             self.symptoms[sym.lane_fit(j, Condition.STUCK)]) for j in range(1, COILS + 1))
         self._parity_cols: tuple[tuple[str, ...], list[tuple[Symptom, int, int, int]], dict[str, int]] | None = None
@@ -382,9 +389,8 @@ class Evidence:
                        if f"spool_offset.{j}" in idx})
         levels.update({f"{q}{j}": idx[f"spool_fit.{q}.{j}"] for q in ("slope", "intercept", "spread", "residual")
                        for j in range(1, COILS + 1) if f"spool_fit.{q}.{j}" in idx})
-        levels.update({f"{key}{j}": idx[f"{channel}.{j}"] for key, channel in (("share", "coil_share"),
-                                                                              ("share_rms", "coil_current_rms"))
-                       for j in range(1, COILS + 1) if f"{channel}.{j}" in idx})
+        levels.update({f"{key}{j}": idx[f"coil_{key}.{j}"] for key in ("share", "others")
+                       for j in range(1, COILS + 1) if f"coil_{key}.{j}" in idx})
         return levels
 
     def _update_parity_reference(self, t: float, names: Sequence[str], values: Sequence[float]) -> None:
@@ -409,18 +415,42 @@ class Evidence:
             self._lane_fit(t)
 
     def _coil_shares(self, t: float) -> None:
-        """OPEN: coil j carries less than 1 / ``coil_break`` of the current the other coils carry
-        at the same voltage (the open-coil band of the EKF's R_j: above 2.5 R0, 40 % of the
-        current left), tested while they carry ``coil_share_min_current`` (rms); else the symptom
-        keeps its state (no current is no evidence). The value: the share."""
+        """OPEN: coil j's current is gone while the other coils, at the same voltage, carry
+        ``coil_share_min_current`` or more: its current (its share of the others' median times
+        that median) within ``coil_open_current`` of 0, and either entered within
+        ``coil_open_transition`` of a healthy share (1 / ``coil_high`` to 1 / ``coil_low``: the
+        coil's resistance in its healthy band) or held while the others' current moved by
+        ``coil_open_spread``. An open coil goes from one to the other between two samples and
+        stays at 0 whatever the others carry; a coil voltage or current sensor offset reads a
+        current near 0 only while it cancels the current, which it reaches gradually and leaves
+        as soon as the current moves (its lane follows the others). Full suite, 2026-12-24: 6
+        coil voltage and 7 current sensor runs were decided as open coils by the share alone.
+        While the others carry too little current, a lane at 0 keeps the symptom's state (no
+        current is no evidence). The value: the share."""
         lv, o = self.levels, self.options
-        limit, current = 1.0 / o.coil_break, o.coil_share_min_current
+        low, high = 1.0 / o.coil_high, 1.0 / o.coil_low
         for j, s in self._opens:
-            share, rms = lv.get(f"share{j}"), lv.get(f"share_rms{j}")
-            if share is None or rms is None or not rms >= current:
+            share, others = lv.get(f"share{j}"), lv.get(f"others{j}")
+            if share is None or others is None:
                 continue
-            raw = abs(share) < limit
-            if raw or s.active or s.confirm.first_seen is not None or s.confirm.state:
+            zero = abs(share * others) < o.coil_open_current  # lane j's current (False when not finite)
+            span = self._zero_range[j]
+            if not zero:
+                span = self._zero_range[j] = None
+            elif span is None:
+                span = self._zero_range[j] = [others, others]
+            else:
+                span[0], span[1] = min(span[0], others), max(span[1], others)
+            carried = abs(others) >= o.coil_share_min_current
+            if zero and not carried:
+                continue
+            if carried and low <= share <= high:
+                self._share_healthy_at[j] = t
+            c = s.confirm
+            pending = s.active or c.state or c.first_seen is not None
+            raw = zero and (pending or t - self._share_healthy_at[j] <= o.coil_open_transition
+                            or span[1] - span[0] >= o.coil_open_spread)
+            if raw or pending:
                 self._update(s, raw, t, share)
 
     def _lane_offsets(self, t: float) -> None:
@@ -481,6 +511,8 @@ class Evidence:
     def reset(self) -> None:
         for recent in self._nis_recent.values():
             recent.clear()
+        self._share_healthy_at[:] = [-math.inf] * (COILS + 1)
+        self._zero_range[:] = [None] * (COILS + 1)
         self._clear(self.symptoms.values())
 
     def _clear(self, symptoms: Iterable[SymptomState]) -> None:

@@ -3,7 +3,8 @@ functions of a row, the active symptoms and what is decided, each testable on it
 (tests/fdi_fusion/test_rules.py):
 
 - :func:`refines`: when a matching row changes a latched decision (its class, its magnitude's
-  source): better support, an escalation, an EKF estimate, or new evidence for a persisting fault;
+  source): better support, an escalation (never taken back), an EKF estimate, or new evidence
+  for a persisting fault;
 - :func:`isolation_delay`: how long a candidate must stay the best match before it is decided,
   and the single-fault rule that holds an EKF-only candidate back while a decided DDV fault
   still pulls the DDV filter (:func:`pulls_ddv_filter`);
@@ -69,6 +70,11 @@ def refines(old: Decision, row: Row, score: int, active: AbstractSet[Symptom]) -
     """Whether ``row`` (matching ``active`` with ``score`` symptoms) replaces the latched
     decision ``old`` of its component. Never the row that made it, nor a decision without one."""
     if old.row is None or row is old.row:
+        return False
+    if row.priority < old.row.priority:
+        # an escalation is not taken back: an open coil named from its current share (0 A while
+        # the others carry the load) was refined into coil_resistance by the EKF's R_j on its way
+        # up to the break band, and then held there (full suite, 2026-12-24, seed 1)
         return False
     # an EKF estimate changes a decided class only while that filter explains the data (NIS
     # healthy; an escalation excepted): under an additive voltage fault the R estimate wanders

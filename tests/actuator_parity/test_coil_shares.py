@@ -1,0 +1,85 @@
+"""The coil current shares of the parity node: the four coils, driven by one voltage, carry
+the same current but for their resistances, so each coil's current as a share of the other
+coils' names an open coil in the sample after the break, and a healthy coil's never comes near
+it, with uneven coil heating and on every profile."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from actuator_parity.design_cache import nominal_design
+from actuator_parity.generator import GeneratorOptions, ResidualGenerator
+from actuator_parity.offline import simulate_frames
+from actuator_parity.thresholds_io import default_thresholds_path, load
+from actuator_sim.channels import MEASUREMENT_CHANNELS
+from fdi_fusion.evidence import EvidenceOptions
+
+THRESHOLDS, _ = load(default_thresholds_path())
+OPEN = EvidenceOptions().coil_open_current  # A: the fusion's open-coil band (a current within noise of 0)
+MIN_CURRENT = EvidenceOptions().coil_share_min_current  # A in the other coils: below, a share is no evidence
+PROFILES = {
+    "pilot": {"type": "pilot", "amplitude": 0.01},
+    "hold": {"type": "hold", "value": 0.002},
+    "sine": {"type": "sine", "amplitude": 0.005, "frequency": 1.0},
+    "steps": {"type": "step", "amplitude": 0.005, "period": 1.0},
+    "sweep": {"type": "sweep", "amplitude": 0.002, "f0": 0.2, "f1": 10.0},
+}
+
+
+def shares(scenario: dict, implementation: str = "compiled") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Sample times, coil shares and the others' median current (samples x lanes) of a scenario."""
+    frames, dt = simulate_frames(scenario)
+    gen = ResidualGenerator(nominal_design(), THRESHOLDS, GeneratorOptions(implementation=implementation))
+    share, others = np.full((len(frames), 4), np.nan), np.full((len(frames), 4), np.nan)
+    for k, f in enumerate(frames):
+        s = gen.process(round(k * dt * 1e9), MEASUREMENT_CHANNELS, f)
+        if s is not None:
+            share[k], others[k] = s.coil_share, s.coil_others
+    return np.arange(len(frames)) * dt, share, others
+
+
+@pytest.mark.parametrize("profile", ["pilot", "hold"])
+def test_an_open_coil_loses_its_current_in_the_sample_after_the_break(profile):
+    onset = 2.0
+    t, share, others = shares({"duration": 2.5, "seed": 9, "profile": PROFILES[profile],
+                               "faults": [{"kind": "coil_break", "lane": 3, "onset": onset}]})
+    tested = np.abs(others[:, 2]) >= MIN_CURRENT
+    open_ = tested & (np.abs(share[:, 2] * others[:, 2]) < OPEN)
+    after = t >= onset
+    assert tested[after].mean() > 0.99  # the others carry the current the share needs, in the hold too
+    first = np.flatnonzero(open_ & after)
+    assert first.size and t[first[0]] - onset <= 0.002, t[first[0]] - onset if first.size else None
+    assert open_[t >= onset + 0.002].all()  # and it stays open
+    # the three coils left share the current evenly
+    rest = share[t >= onset + 0.02][:, [0, 1, 3]]
+    assert np.median(rest) == pytest.approx(1.0, abs=0.02) and (rest > 0.7).all()
+    healthy = (t > 0.5) & (t < onset)
+    assert not open_[healthy].any() and np.median(share[healthy]) == pytest.approx(1.0, abs=0.02)
+
+
+@pytest.mark.parametrize("profile", sorted(PROFILES))
+def test_no_healthy_coil_reads_as_open_with_uneven_coil_heating(profile):
+    """Coils 1 and 2 heat by 40 K (R + 16 %) while 3 and 4 stay cold, the most uneven healthy
+    case the fusion's bands allow for, for a minute of each profile: no coil's current comes
+    within the open-coil band while the others carry current."""
+    duration = 60.0
+    drift = [{"kind": "coil_temperature", "delta_kelvin": 40.0, "duration": duration, "coils": [1, 2]}]
+    t, share, others = shares({"duration": duration, "seed": 4, "profile": PROFILES[profile], "drifts": drift})
+    ok = t > 0.5
+    tested = np.abs(others[ok]) >= MIN_CURRENT
+    assert tested.mean() > 0.5  # the test can fail: the others carry current most of the time
+    current = np.abs(share[ok] * others[ok])
+    assert np.min(np.where(tested, current, np.inf)) > 2 * OPEN
+    # the heated coils' shares fell by their resistance rise (R_cold / R_hot = 1 / 1.16)
+    end = (t > duration - 1.0)[ok]
+    assert np.median(share[ok][end & tested.all(axis=1)][:, :2]) == pytest.approx(1 / 1.16, abs=0.03)
+
+
+def test_compiled_shares_equal_the_numpy_reference_through_a_break():
+    sc = {"duration": 2.5, "seed": 3, "profile": PROFILES["pilot"],
+          "faults": [{"kind": "coil_break", "lane": 2, "onset": 2.0}]}
+    _, a, ra = shares(sc, "compiled")
+    _, b, rb = shares(sc, "numpy")
+    np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(ra, rb)
