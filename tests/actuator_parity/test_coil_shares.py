@@ -9,11 +9,13 @@ import numpy as np
 import pytest
 
 from actuator_parity.design_cache import nominal_design
+from actuator_parity.frames import ParityFrames
 from actuator_parity.generator import GeneratorOptions, ResidualGenerator
 from actuator_parity.offline import simulate_frames
 from actuator_parity.thresholds_io import default_thresholds_path, load
 from actuator_sim.channels import MEASUREMENT_CHANNELS
 from fdi_fusion.evidence import EvidenceOptions
+from fdi_fusion.input_check import InputCheck
 
 THRESHOLDS, _ = load(default_thresholds_path())
 OPEN = EvidenceOptions().coil_open_current  # A: the fusion's open-coil band (a current within noise of 0)
@@ -58,17 +60,20 @@ def test_an_open_coil_loses_its_current_in_the_sample_after_the_break(profile):
     assert not open_[healthy].any() and np.median(share[healthy]) == pytest.approx(1.0, abs=0.02)
 
 
-@pytest.mark.parametrize("profile", sorted(PROFILES))
-def test_no_healthy_coil_reads_as_open_with_uneven_coil_heating(profile):
+def test_no_healthy_coil_reads_as_open_with_uneven_coil_heating():
     """Coils 1 and 2 heat by 40 K (R + 16 %) while 3 and 4 stay cold, the most uneven healthy
-    case the fusion's bands allow for, for a minute of each profile: no coil's current comes
-    within the open-coil band while the others carry current."""
-    duration = 60.0
+    case the fusion's bands allow for, through 15 s of each profile (pilot, hold, sine, steps,
+    sweep): no coil's current comes within twice the open-coil band while the others carry
+    current."""
+    duration = 75.0
+    profile = [{**PROFILES[name], "duration": 15.0} for name in ("pilot", "hold", "sine", "steps", "sweep")]
     drift = [{"kind": "coil_temperature", "delta_kelvin": 40.0, "duration": duration, "coils": [1, 2]}]
-    t, share, others = shares({"duration": duration, "seed": 4, "profile": PROFILES[profile], "drifts": drift})
+    t, share, others = shares({"duration": duration, "seed": 4, "profile": profile, "drifts": drift})
     ok = t > 0.5
     tested = np.abs(others[ok]) >= MIN_CURRENT
-    assert tested.mean() > 0.5  # the test can fail: the others carry current most of the time
+    for k in range(5):  # the test can fail: the others carry current most of the time in each segment
+        segment = (t[ok] >= 15.0 * k) & (t[ok] < 15.0 * (k + 1))
+        assert tested[segment].mean() > 0.5, k
     current = np.abs(share[ok] * others[ok])
     assert np.min(np.where(tested, current, np.inf)) > 2 * OPEN
     # the heated coils' shares fell by their resistance rise (R_cold / R_hot = 1 / 1.16)
@@ -83,3 +88,24 @@ def test_compiled_shares_equal_the_numpy_reference_through_a_break():
     _, b, rb = shares(sc, "numpy")
     np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(ra, rb)
+
+
+@pytest.mark.parametrize("implementation", ["compiled", "numpy"])
+def test_coils_without_any_current_leave_the_frame_finite_and_accepted(implementation):
+    """Quantized current sensors at rest read exactly 0 A: the shares are then 0, not inf or
+    NaN, and the fusion's input check (which refuses a non-finite frame) takes every frame."""
+    frames, dt = simulate_frames({"duration": 0.3, "seed": 2, "profile": PROFILES["hold"]})
+    currents = [MEASUREMENT_CHANNELS.index(f"i{j}") for j in range(1, 5)]
+    frames[100:, currents] = 0.0
+    frames[200:, currents[0]] = 0.2  # one coil carrying current, the other three none
+    gen = ResidualGenerator(nominal_design(), THRESHOLDS, GeneratorOptions(implementation=implementation))
+    pf, check = None, InputCheck()
+    for k, f in enumerate(frames):
+        s = gen.process(round(k * dt * 1e9), MEASUREMENT_CHANNELS, f)
+        if s is None:
+            continue
+        pf = pf or ParityFrames(gen)
+        values = pf.residual_values(s)
+        assert np.isfinite(values).all() and check.residual(pf.residual_names, values), k
+        if k >= 200:
+            assert s.coil_share[0] == 0.0 and s.coil_others[0] == 0.0 and (s.coil_share[1:] == 0.0).all()

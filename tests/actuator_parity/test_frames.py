@@ -34,7 +34,7 @@ def test_residual_frame_keeps_every_channel_the_decisions_read():
 
 
 def test_fusion_decides_the_same_from_the_residual_frame_as_from_the_whole_frame():
-    """A lane fault: the residual frame (55 channels) and the statistics frame (100) fed to two
+    """A lane fault: the residual frame (63 channels) and the statistics frame (108) fed to two
     fusion cores give the same decisions, value for value (the values are the same columns)."""
     pipe = Pipeline()
     frames = ParityFrames(pipe.gen)

@@ -187,7 +187,8 @@ run_case short "{kind: coil_short, lane: 2, magnitude: 0.5, onset: $ONSET}" coil
 run_case friction "{kind: valve_friction, lane: 0, magnitude: 3.0, onset: $ONSET}" valve valve_friction 1.0 15.0
 run_case scale "{kind: sensor_scale, lane: 2, magnitude: 0.1, onset: $ONSET}" spool_sensor2 sensor_scale 1.0 0.1
 run_case stuck "{kind: sensor_hard, lane: 4, magnitude: 0.0, onset: $ONSET}" spool_sensor4 sensor_hard 1.0 0.0 0.05
-run_case open "{kind: coil_break, lane: 3, magnitude: 1.0, onset: $ONSET}" coil3 coil_break 2.0 50.0 1000
+# an open coil from the coil current shares (parity node): 7 ms after the onset offline
+run_case open "{kind: coil_break, lane: 3, magnitude: 1.0, onset: $ONSET}" coil3 coil_break 0.1 50.0 1000
 run_case f_R "{kind: coil_resistance, lane: 4, magnitude: 0.5, onset: $ONSET}" coil4 coil_resistance 0.5 15.0
 run_case f_u "{kind: coil_voltage, lane: 1, magnitude: 2.0, onset: $ONSET}" coil1 coil_voltage 2.0 2.0
 run_case f_yi "{kind: current_sensor, lane: 2, magnitude: 0.1, onset: $ONSET}" current_sensor2 current_sensor_fault \

@@ -573,7 +573,8 @@ class ResidualGenerator:
     @staticmethod
     def _coil_lanes(currents: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Hardware redundancy of the four coils (one voltage drives them all, U_1 = .. = U_4):
-        per lane ``i_j / m_j`` and ``m_j``, the median of the other lanes' currents. Healthy
+        per lane ``i_j / m_j`` and ``m_j``, the median of the other lanes' currents
+        (:func:`kernels.coil_shares`: finite, 0 where the others carry exactly none). Healthy
         coils share the current as R_others / R_j (coil heating of +-40 K: 0.86-1.16); an open
         coil's share is 0 from the sample after the break, far sooner than any estimate of R_j
         moves. Not a residual of the paper's design but, like the LVDT lanes, the evidence that
@@ -583,8 +584,7 @@ class ResidualGenerator:
         rank = np.empty(4, dtype=int)
         rank[order] = np.arange(4)
         m = np.where(rank < 2, s[2], s[1])
-        with np.errstate(divide="ignore", invalid="ignore"):  # no current in the others: inf or nan, as the kernel
-            return currents / m, m
+        return currents * m / np.maximum(m * m, kernels.SHARE_FLOOR), m
 
     def _nonlinear(self, speed: float, z: np.ndarray) -> np.ndarray:
         """Residuals of the trajectory linearization: table interpolated at the window's speed."""

@@ -34,6 +34,7 @@ from .linear_model import N_RAW, RAW_ONE
 
 N_FIT = 6  # spool lane fit sums: 1, m, m^2, yS, m*yS, yS^2
 FIT_QUANTITIES = 4  # slope, intercept, spread, rms residual
+SHARE_FLOOR = 1e-12  # A^2: (1 uA)^2, below any current the coil current sensors resolve (1 mA noise)
 N_NONLINEAR = len(PRIMARY)  # rows per node of the nonlinear table: the primary relations (a constant: unrolled)
 
 # stamp check made by the caller (ResidualGenerator) before the call
@@ -323,11 +324,14 @@ def coil_shares(currents: np.ndarray, share: np.ndarray, others: np.ndarray) -> 
     """Hardware redundancy of the four coils, which one voltage drives: per lane ``others``, the
     median of the other lanes' currents (A), and ``share = i_j / others``, lane j's current as a
     share of theirs (about R_others / R_j: 1 for healthy coils, 0 for an open coil). One sample,
-    no memory: an open coil's current is gone within a sample of the break."""
+    no memory: an open coil's current is gone within a sample of the break. Finite always (the
+    fusion refuses a frame with a non-finite value): ``i_j m / max(m^2, SHARE_FLOOR)``, which is
+    ``i_j / m`` for any current the sensors resolve and 0 where the others carry exactly none (a
+    quantized sensor at rest)."""
     for j in range(COILS):
         m = _median3(currents[(j + 1) % COILS], currents[(j + 2) % COILS], currents[(j + 3) % COILS])
         others[j] = m
-        share[j] = currents[j] / m
+        share[j] = currents[j] * m / max(m * m, SHARE_FLOOR)
 
 
 # -- one sample --------------------------------------------------------------------------------

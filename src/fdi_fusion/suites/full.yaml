@@ -1,6 +1,7 @@
 # Full evaluation suite: every fault kind of DESIGN 5 at two magnitudes, abrupt and incipient
-# (2 s ramp) where the kind can be incipient, three seeds, on the pilot-like profile; four kinds
-# also in a quiet hold (no input excitation: Table 3's last column); 120 s of healthy operation
+# (2 s ramp) where the kind can be incipient, three seeds, on the pilot-like profile; five kinds
+# also in a quiet hold (no input excitation: Table 3's last column), the open coil on every lane;
+# 120 s of healthy operation
 # per profile and seed for the false-alarm rate. About 15 min on two cores; the last results are
 # in docs/evaluation.md. Format: docs/evaluation.md.
 name: full
@@ -18,7 +19,7 @@ faults:
   - {kind: sensor_scale, lanes: [2], magnitudes: [0.05, 0.1], ramps: [0.0, 2.0], profiles: [pilot]}
   - {kind: sensor_hard, lanes: [4], magnitudes: [0.0, 10.0], profiles: [pilot]}
   - {kind: coil_short, lanes: [2], magnitudes: [0.3, 0.5], ramps: [0.0, 2.0], profiles: [pilot]}
-  - {kind: coil_break, lanes: [3], magnitudes: [1.0], profiles: [pilot]}
+  - {kind: coil_break, lanes: [1, 2, 3, 4], magnitudes: [1.0], profiles: [pilot, hold]}
   - {kind: coil_resistance, lanes: [4], magnitudes: [0.4, 0.8], ramps: [0.0, 2.0], profiles: [pilot]}
   - {kind: coil_voltage, lanes: [1], magnitudes: [1.0, 2.0], ramps: [0.0, 2.0], profiles: [pilot]}
   - {kind: current_sensor, lanes: [2], magnitudes: [0.05, 0.1], ramps: [0.0, 2.0], profiles: [pilot]}
