@@ -11,6 +11,7 @@ import pytest
 from actuator_parity.design_cache import nominal_design
 from actuator_parity.frames import ParityFrames
 from actuator_parity.generator import GeneratorOptions, ResidualGenerator
+from actuator_parity.kernels import NO_FIT
 from actuator_parity.offline import simulate_frames
 from actuator_parity.thresholds_io import default_thresholds_path, load
 from actuator_sim.channels import MEASUREMENT_CHANNELS
@@ -109,3 +110,42 @@ def test_coils_without_any_current_leave_the_frame_finite_and_accepted(implement
         assert np.isfinite(values).all() and check.residual(pf.residual_names, values), k
         if k >= 200:
             assert s.coil_share[0] == 0.0 and s.coil_others[0] == 0.0 and (s.coil_share[1:] == 0.0).all()
+
+
+def fits(scenario: dict, implementation: str = "compiled") -> tuple[np.ndarray, np.ndarray]:
+    """Sample times and the coil fits (samples x (slope, intercept, slope_sd, intercept_sd) x lanes)."""
+    frames, dt = simulate_frames(scenario)
+    gen = ResidualGenerator(nominal_design(), THRESHOLDS, GeneratorOptions(implementation=implementation))
+    out = np.full((len(frames), 4, 4), np.nan)
+    for k, f in enumerate(frames):
+        s = gen.process(round(k * dt * 1e9), MEASUREMENT_CHANNELS, f)
+        if s is not None:
+            out[k] = s.coil_fit
+    return np.arange(len(frames)) * dt, out
+
+
+@pytest.mark.parametrize("kind, lane, magnitude, slope, intercept", [
+    ("coil_short", 2, 0.5, 2.0, 0.0),  # R_2 halved: twice the others' current
+    ("coil_resistance", 4, 0.8, 1 / 1.8, 0.0),
+    ("current_sensor", 2, 0.1, 1.0, 0.1),  # an offset of the reading: slope 1, intercept 0.1 A
+], ids=["short", "resistance", "current_sensor"])
+def test_the_coil_fit_tells_a_resistance_change_from_an_offset(kind, lane, magnitude, slope, intercept):
+    """Seed 2's pilot moves the currents: 1.5 s after the onset each fit has found its lane's
+    slope (R_others / R_j) and intercept, with standard deviations that tell them apart."""
+    t, fit = fits({"duration": 3.5, "seed": 2, "profile": PROFILES["pilot"],
+                   "faults": [{"kind": kind, "lane": lane, "magnitude": magnitude, "onset": 2.0}]})
+    end = fit[-1, :, lane - 1]
+    assert end[0] == pytest.approx(slope, abs=0.05) and end[1] == pytest.approx(intercept, abs=0.01)
+    assert end[2] < 0.02 and end[3] < 0.005
+    healthy = (t > 0.5) & (t < 2.0)
+    assert np.all(np.abs(fit[healthy, 0, :] - 1.0) < 0.1) and np.all(np.abs(fit[healthy, 1, :]) < 0.01)
+    # the onset's jump restarted the fit: no standard deviation until it holds 30 samples again
+    assert np.all(fit[(t >= 2.001) & (t < 2.02), 2, lane - 1] == NO_FIT)
+
+
+def test_compiled_coil_fits_equal_the_numpy_reference():
+    sc = {"duration": 2.5, "seed": 3, "profile": PROFILES["steps"],
+          "faults": [{"kind": "coil_voltage", "lane": 1, "magnitude": 2.0, "onset": 1.5}]}
+    _, a = fits(sc, "compiled")
+    _, b = fits(sc, "numpy")
+    np.testing.assert_array_equal(a, b)

@@ -50,7 +50,7 @@ FAULTS = [
     ("valve_friction", 0, 3.0),
     ("damping", 0, 3.0),
 ]
-FIELDS = ("raw", "mean", "var", "level", "spool_offset", "spool_fit", "coil_share", "coil_others")
+FIELDS = ("raw", "mean", "var", "level", "spool_offset", "spool_fit", "coil_share", "coil_others", "coil_fit")
 
 
 def scenario(kind: str, lane: int, magnitude: float, seed: int, seconds: float = SECONDS) -> dict:
@@ -162,7 +162,7 @@ def test_kernel_frame_is_frame_values_of_its_fields(fault_run):
     names = frame_names(gens["compiled"])
     for s, r in zip(traces["compiled"].samples[::997], traces["numpy"].samples[::997]):
         fields = Sample(s.stamp_ns, s.raw, s.mean, s.var, s.alarm_mean, s.alarm_var, s.level, s.spool_offset,
-                        s.spool_fit, s.coil_share, s.coil_others)
+                        s.spool_fit, s.coil_share, s.coil_others, s.coil_fit)
         assert fields.frame is None and s.frame is not None
         np.testing.assert_array_equal(frame_values(fields), s.frame)
         assert len(names) == s.frame.size

@@ -8,12 +8,15 @@ import math
 
 import pytest
 
+from actuator_parity.generator import COIL_FIT_QUANTITIES
 from fdi_fusion.evidence import Evidence
 from fdi_fusion.offline import run_scenario
 from fdi_fusion.symptoms import coil_open
 
 PROFILES = {"pilot": {"type": "pilot", "amplitude": 0.01}, "hold": {"type": "hold", "value": 0.002}}
-NAMES = [f"coil_share.{j}" for j in range(1, 5)] + [f"coil_others.{j}" for j in range(1, 5)]
+NAMES = ([f"coil_share.{j}" for j in range(1, 5)] + [f"coil_others.{j}" for j in range(1, 5)]
+         + [f"coil_fit.{q}.{j}" for q in COIL_FIT_QUANTITIES for j in range(1, 5)])
+HEALTHY_FITS = [1.0] * 4 + [0.0] * 4 + [0.01] * 4 + [0.001] * 4  # slopes, intercepts, their sds
 
 
 @pytest.mark.parametrize("profile", sorted(PROFILES))
@@ -45,7 +48,7 @@ def test_a_current_sensor_offset_is_not_taken_for_an_open_coil():
 
 
 def frame(share: float, others: float) -> list[float]:
-    return [share, 1.0, 1.0, 1.0] + [others] * 4
+    return [share, 1.0, 1.0, 1.0] + [others] * 4 + HEALTHY_FITS
 
 
 def feed(ev: Evidence, t0: float, samples: int, share: float, others: float) -> float:

@@ -34,8 +34,9 @@ from .kernels import DROPPED, NONFINITE, READY, SATURATED, SHORT_FRAME, STAMP_BA
 from .linear_model import N_RAW, RAW_ONE
 
 IMPLEMENTATIONS = ("compiled", "numpy")
+COIL_FIT_QUANTITIES = ("slope", "intercept", "slope_sd", "intercept_sd")  # the coil_fit.<q>.<j> channels
 _SAMPLE_FIELDS = ("raw", "mean", "var", "alarm_mean", "alarm_var", "level", "spool_offset", "spool_fit", "coil_share",
-                  "coil_others")
+                  "coil_others", "coil_fit")
 
 
 @dataclass
@@ -78,6 +79,9 @@ class Sample:
     # coil), and that median (A)
     coil_share: np.ndarray
     coil_others: np.ndarray
+    # per lane (4, 4): slope, intercept (A) and their standard deviations of the line fit of i_j
+    # against the others' median current (kernels.coil_fits)
+    coil_fit: np.ndarray
     frame: np.ndarray | None = None  # the /parity/residuals values, when the generator wrote them
     # (number of residuals, of secondary levels) of ``frame`` while the fields are not read from it yet
     _layout: tuple[int, int] | None = field(default=None, init=False, repr=False, compare=False)
@@ -101,6 +105,7 @@ class Sample:
         self.level, self.spool_offset = frame[5 * n:k], frame[k:k + 4]
         self.spool_fit = frame[k + 4:k + 20].reshape(4, 4)
         self.coil_share, self.coil_others = frame[k + 20:k + 24], frame[k + 24:k + 28]
+        self.coil_fit = frame[k + 28:k + 44].reshape(4, 4)
         self._layout = None
         return getattr(self, name)
 
@@ -122,6 +127,12 @@ class GeneratorOptions:
     offset_forgetting: float = 0.99  # 0.1 s memory of the spool lane offsets
     fit_forgetting: float = 0.995  # 0.2 s memory of the spool lane line fit (scale and stuck sensors)
     fit_restart: float = 0.25  # V: a lane that leaves its fitted line by this much restarts its fit (a step)
+    # the coil current fits (kernels.coil_fits): 0.1 s memory; restarted by a jump of 20 mA (20 sd
+    # of the current sensors' noise: a fault's onset); standard deviations once the fit holds
+    # 30 samples' weight (fewer make the residual's variance, and the test, meaningless)
+    coil_fit_forgetting: float = 0.99
+    coil_fit_restart: float = 0.02
+    coil_fit_min_count: float = 30.0
     # adaptive coupling between re-designs: the coil voltages are corrected for the difference
     # between the EKF's coil resistances and the design's, approached at most this fast
     resistance_slew: float = 0.02  # relative R per second (coil heating is about 0.3 %/s at most)
@@ -229,6 +240,9 @@ class ResidualGenerator:
         self._level_num = lay.view(self._state, "level_num")
         self._level_den = lay.view(self._state, "level_den")
         self._transient = lay.view(self._state, "transient")  # kernels.TR_* (shared by both paths)
+        self._coil_fit_sums = lay.view(self._state, "coil_fit_sums").reshape(kernels.N_FIT, COILS)
+        self._coil_fit_line = lay.view(self._state, "coil_fit_line").reshape(2, COILS)
+        self._coil_fit_line[0] = 1.0
 
     # -- design and thresholds ------------------------------------------------------------
     def _install(self, d: Design) -> None:
@@ -277,6 +291,9 @@ class ResidualGenerator:
         par[kernels.P_FIT_FORGETTING] = o.fit_forgetting
         par[kernels.P_FIT_RESTART] = o.fit_restart
         par[kernels.P_LEVEL_FORGETTING] = o.level_forgetting
+        par[kernels.P_COIL_FIT_FORGETTING] = o.coil_fit_forgetting
+        par[kernels.P_COIL_FIT_RESTART] = o.coil_fit_restart
+        par[kernels.P_COIL_FIT_MIN_COUNT] = o.coil_fit_min_count
         par[kernels.P_SATURATION] = o.saturation
         par[kernels.P_NODE0] = self._node0
         par[kernels.P_NODE_STEP] = self._node_step
@@ -401,6 +418,8 @@ class ResidualGenerator:
         self._offset[:] = 0.0
         self._fit_sums[:] = 0.0
         self._fit_line[:] = ((1.0,), (0.0,))
+        self._coil_fit_sums[:] = 0.0
+        self._coil_fit_line[:] = ((1.0,), (0.0,))
 
     # -- one sample -------------------------------------------------------------------------
     def process(self, stamp_ns: int, names: Sequence[str], values: np.ndarray) -> Sample | None:
@@ -513,7 +532,7 @@ class ResidualGenerator:
         return Sample(stamp_ns, r, self.stats.mean.copy(), self.stats.var.copy(),
                       np.abs(self.stats.mean) > self.mean_limit, self.stats.var > self.var_limit,
                       self._levels(r, lin[self._n_lin:self._n_lin + 2], not held), *self._spool_lanes(raw[8:12]),
-                      *self._coil_lanes(raw[4:8]))
+                      *self._coil_lanes(raw[4:8]), self._coil_fits(raw[4:8]))
 
     def _in_transient(self, raw: np.ndarray) -> bool:
         """The reference of :func:`kernels.transient`: this sample or one of the hold before it
@@ -586,6 +605,35 @@ class ResidualGenerator:
         m = np.where(rank < 2, s[2], s[1])
         return currents * m / np.maximum(m * m, kernels.SHARE_FLOOR), m
 
+    def _coil_fits(self, currents: np.ndarray) -> np.ndarray:
+        """The reference of :func:`kernels.coil_fits`: per lane the recursive line fit of i_j
+        against the others' median current, restarted by a jump off its line; (4, 4) slope,
+        intercept and their standard deviations (``kernels.NO_FIT`` without enough samples)."""
+        order = np.argsort(currents)
+        s = currents[order]
+        rank = np.empty(4, dtype=int)
+        rank[order] = np.arange(4)
+        m = np.where(rank < 2, s[2], s[1])
+        o, sums, line, cap = self.options, self._coil_fit_sums, self._coil_fit_line, kernels.NO_FIT
+        jumped = (sums[0] > o.coil_fit_min_count) & (np.abs(currents - line[0] * m - line[1]) > o.coil_fit_restart)
+        if jumped.any():
+            sums[:, jumped] = 0.0
+        lam = o.coil_fit_forgetting
+        for q, term in enumerate((1.0, m, m * m, currents, m * currents, currents * currents)):
+            sums[q] = sums[q] * lam + term
+        n, sm, smm, sy, smy, syy = sums
+        var = np.maximum(n * smm - sm * sm, 1e-300)
+        slope = np.minimum(np.maximum((n * smy - sm * sy) / var, -cap), cap)
+        icpt = np.minimum(np.maximum((sy - slope * sm) / n, -cap), cap)
+        line[0], line[1] = slope, icpt
+        sse = syy - 2.0 * (slope * smy + icpt * sy) + slope * slope * smm + 2.0 * slope * icpt * sm + icpt * icpt * n
+        ok = n >= o.coil_fit_min_count
+        with np.errstate(divide="ignore", invalid="ignore"):  # the lanes without enough samples: NO_FIT
+            s2 = np.maximum(sse, 0.0) / (n - 2.0)
+            slope_sd = np.where(ok, np.minimum(np.sqrt(s2 * n / var), cap), cap)
+            icpt_sd = np.where(ok, np.minimum(np.sqrt(s2 * (1.0 / n + sm * sm / (n * var))), cap), cap)
+        return np.array((slope, icpt, slope_sd, icpt_sd))
+
     def _nonlinear(self, speed: float, z: np.ndarray) -> np.ndarray:
         """Residuals of the trajectory linearization: table interpolated at the window's speed."""
         q = (math.asinh(speed / self._vf) - self._node0) / self._node_step
@@ -622,7 +670,8 @@ def frame_names(gen: ResidualGenerator) -> list[str]:
         names += [f"secondary.{f}.level" for f in SECONDARY]
     return (names + [f"spool_offset.{j}" for j in range(1, 5)]
             + [f"spool_fit.{q}.{j}" for q in ("slope", "intercept", "spread", "residual") for j in range(1, 5)]
-            + [f"coil_share.{j}" for j in range(1, 5)] + [f"coil_others.{j}" for j in range(1, 5)])
+            + [f"coil_share.{j}" for j in range(1, 5)] + [f"coil_others.{j}" for j in range(1, 5)]
+            + [f"coil_fit.{q}.{j}" for q in COIL_FIT_QUANTITIES for j in range(1, 5)])
 
 
 def frame_values(s: Sample) -> np.ndarray:
@@ -633,4 +682,4 @@ def frame_values(s: Sample) -> np.ndarray:
         return s.frame
     per_residual = np.column_stack((s.raw, s.mean, s.var, s.alarm_mean, s.alarm_var)).reshape(-1)
     return np.concatenate((per_residual, s.level, s.spool_offset, s.spool_fit.reshape(-1), s.coil_share,
-                           s.coil_others))
+                           s.coil_others, s.coil_fit.reshape(-1)))

@@ -11,7 +11,7 @@ What the Python class keeps: counters, the stamp and gap checks (it passes their
 locks, the design installation and the :class:`~actuator_parity.generator.Sample`. Everything
 else of a sample is :func:`process_sample`: resistance slew, finiteness check, voltage correction,
 window write, linear and nonlinear rows, recursive statistics, alarm flags, secondary levels, spool lanes,
-coil shares, and the residual frame in :func:`~actuator_parity.generator.frame_names` order.
+coil shares and fits, and the residual frame in :func:`~actuator_parity.generator.frame_names` order.
 
 A numba call costs about 0.1 us per argument, so the parameters and the state travel in three
 flat arrays (``index`` int64, ``param`` and ``state`` float64) laid out by :class:`Layout`, whose
@@ -35,6 +35,10 @@ from .linear_model import N_RAW, RAW_ONE
 N_FIT = 6  # spool lane fit sums: 1, m, m^2, yS, m*yS, yS^2
 FIT_QUANTITIES = 4  # slope, intercept, spread, rms residual
 SHARE_FLOOR = 1e-12  # A^2: (1 uA)^2, below any current the coil current sensors resolve (1 mA noise)
+# the coil fit's bound on its slope and intercept and its standard deviation while it has too few
+# samples to have one: "no information", finite (the fusion refuses a frame with a non-finite
+# value or one beyond 1e12)
+NO_FIT = 1e6
 N_NONLINEAR = len(PRIMARY)  # rows per node of the nonlinear table: the primary relations (a constant: unrolled)
 
 # stamp check made by the caller (ResidualGenerator) before the call
@@ -49,7 +53,7 @@ WINDOW, N_RES, N_LIN, N_LIN_ROWS, N_NODES, N_LEVELS = 2, 3, 4, 5, 6, 7
 INDEX_SEGMENTS = ("cols", "lin_pos", "nl_pos", "sec_pos")
 PARAM_SEGMENTS = ("r_target", "r_design", "r_step", "gain", "mean_limit", "var_limit", "level_gain")
 STATE_SEGMENTS = ("buf", "r_delta", "mean", "var", "level_num", "level_den", "offset", "fit_sums", "fit_line",
-                  "transient")
+                  "transient", "coil_fit_sums", "coil_fit_line")
 _IX = 8
 _PX = _IX + len(INDEX_SEGMENTS) + 1
 _SX = _PX + len(PARAM_SEGMENTS) + 1
@@ -58,14 +62,15 @@ IX_COLS, IX_LIN_POS, IX_NL_POS, IX_SEC_POS = (_IX + k for k in range(len(INDEX_S
 PX_R_TARGET, PX_R_DESIGN, PX_R_STEP, PX_GAIN, PX_MEAN_LIMIT, PX_VAR_LIMIT, PX_LEVEL_GAIN = (
     _PX + k for k in range(len(PARAM_SEGMENTS)))
 (SX_BUF, SX_R_DELTA, SX_MEAN, SX_VAR, SX_LEVEL_NUM, SX_LEVEL_DEN, SX_OFFSET, SX_FIT_SUMS,
- SX_FIT_LINE, SX_TRANSIENT) = (_SX + k for k in range(len(STATE_SEGMENTS)))
+ SX_FIT_LINE, SX_TRANSIENT, SX_COIL_FIT_SUMS, SX_COIL_FIT_LINE) = (_SX + k for k in range(len(STATE_SEGMENTS)))
 # the transient state: the previous sample's coil voltages and LVDT median, samples left to hold,
 # and whether there is a previous sample (0 after a start, a gap or a missing sample)
 TR_MEDIAN, TR_LEFT, TR_PRIMED = COILS, COILS + 1, COILS + 2
 # scalar parameters at the head of ``param``
 (P_CORRECT, P_OFFSET_FORGETTING, P_FIT_FORGETTING, P_FIT_RESTART, P_LEVEL_FORGETTING, P_SATURATION,
- P_NODE0, P_NODE_STEP, P_FRICTION_VELOCITY, P_TRANSIENT_VOLTAGE, P_TRANSIENT_SPOOL, P_TRANSIENT_HOLD) = range(12)
-P_SCALARS = 12
+ P_NODE0, P_NODE_STEP, P_FRICTION_VELOCITY, P_TRANSIENT_VOLTAGE, P_TRANSIENT_SPOOL, P_TRANSIENT_HOLD,
+ P_COIL_FIT_FORGETTING, P_COIL_FIT_RESTART, P_COIL_FIT_MIN_COUNT) = range(15)
+P_SCALARS = 15
 
 # numpy's floating-point semantics (x/0 is inf or nan, as in the reference, not ZeroDivisionError)
 _njit = numba.njit(cache=True, error_model="numpy")
@@ -91,14 +96,14 @@ class Layout:
             "level_gain": n_levels,
             "buf": 2 * window * N_RAW, "r_delta": COILS, "mean": n, "var": n, "level_num": len(SECONDARY),
             "level_den": len(SECONDARY), "offset": COILS, "fit_sums": N_FIT * COILS, "fit_line": 2 * COILS,
-            "transient": COILS + 3,
+            "transient": COILS + 3, "coil_fit_sums": N_FIT * COILS, "coil_fit_line": 2 * COILS,
         }
         self.slices: dict[str, slice] = {}
         for start, names in ((HEADER, INDEX_SEGMENTS), (P_SCALARS, PARAM_SEGMENTS), (0, STATE_SEGMENTS)):
             for name in names:
                 self.slices[name] = slice(start, start + self.sizes[name])
                 start += self.sizes[name]
-        self.frame_size = 5 * n + n_levels + COILS + FIT_QUANTITIES * COILS + 2 * COILS
+        self.frame_size = 5 * n + n_levels + COILS + FIT_QUANTITIES * COILS + 2 * COILS + FIT_QUANTITIES * COILS
 
     def index(self) -> np.ndarray:
         """The int64 array: ring state, sizes and segment bounds (header), then the positions."""
@@ -334,6 +339,49 @@ def coil_shares(currents: np.ndarray, share: np.ndarray, others: np.ndarray) -> 
         share[j] = currents[j] * m / max(m * m, SHARE_FLOOR)
 
 
+@_njit
+def coil_fits(currents: np.ndarray, sums: np.ndarray, line: np.ndarray, forgetting: float, restart: float,
+              min_count: float, fit: np.ndarray) -> None:
+    """Hardware redundancy of the four coils over time: per lane the recursive line fit
+    ``i_j = slope * m + intercept`` against ``m``, the median of the other lanes' currents
+    (``sums``: the weighted sums of 1, m, m^2, i_j, m*i_j, i_j^2 by lane, (6, 4); ``line``: the
+    last slope and intercept, (2, 4)); a lane off its line by more than ``restart`` (A) restarts
+    its fit, so that it describes the lane after a fault's onset. ``fit`` (4, 4): slope,
+    intercept (A), and their standard deviations from the fit's residual (``NO_FIT`` until the
+    fit holds ``min_count`` samples' weight). A resistance change moves the slope
+    (R_others / R_j), an additive voltage or current-sensor offset the intercept."""
+    lam = forgetting
+    for j in range(COILS):
+        m = _median3(currents[(j + 1) % COILS], currents[(j + 2) % COILS], currents[(j + 3) % COILS])
+        y = currents[j]
+        if sums[0, j] > min_count and abs(y - line[0, j] * m - line[1, j]) > restart:
+            sums[:, j] = 0.0
+        sums[0, j] = sums[0, j] * lam + 1.0
+        sums[1, j] = sums[1, j] * lam + m
+        sums[2, j] = sums[2, j] * lam + m * m
+        sums[3, j] = sums[3, j] * lam + y
+        sums[4, j] = sums[4, j] * lam + m * y
+        sums[5, j] = sums[5, j] * lam + y * y
+        n = sums[0, j]
+        sm, smm, sy, smy, syy = sums[1, j], sums[2, j], sums[3, j], sums[4, j], sums[5, j]
+        var = max(n * smm - sm * sm, 1e-300)
+        slope = min(max((n * smy - sm * sy) / var, -NO_FIT), NO_FIT)
+        icpt = min(max((sy - slope * sm) / n, -NO_FIT), NO_FIT)
+        line[0, j] = slope
+        line[1, j] = icpt
+        slope_sd = icpt_sd = NO_FIT
+        if n >= min_count:
+            sse = (syy - 2.0 * (slope * smy + icpt * sy) + slope * slope * smm + 2.0 * slope * icpt * sm
+                   + icpt * icpt * n)
+            s2 = max(sse, 0.0) / (n - 2.0)
+            slope_sd = min(math.sqrt(s2 * n / var), NO_FIT)
+            icpt_sd = min(math.sqrt(s2 * (1.0 / n + sm * sm / (n * var))), NO_FIT)
+        fit[0, j] = slope
+        fit[1, j] = icpt
+        fit[2, j] = slope_sd
+        fit[3, j] = icpt_sd
+
+
 # -- one sample --------------------------------------------------------------------------------
 @_njit
 def _seg(a: np.ndarray, index: np.ndarray, k: int) -> np.ndarray:
@@ -349,7 +397,7 @@ def process_sample(values: np.ndarray, stamp_check: int, columns: np.ndarray, in
     SHORT_FRAME (fewer values than the channel positions need: nothing done), NONFINITE or
     DROPPED (nothing but the voltage correction's slew advanced), else READY when
     ``frame`` holds the residual frame (raw, mean, var, alarm_mean, alarm_var per residual; the
-    secondary levels; spool offsets; spool fit; coil shares and the others' currents), or-ed with
+    secondary levels; spool offsets; spool fit; coil shares and the others' currents; coil fits), or-ed with
     SATURATED when an LVDT is beyond the saturation level."""
     cols = _seg(index, index, IX_COLS)
     raw = np.empty(cols.size)
@@ -423,6 +471,11 @@ def process_sample(values: np.ndarray, stamp_check: int, columns: np.ndarray, in
     frame[k:k + COILS] = offset
     k += COILS + FIT_QUANTITIES * COILS
     coil_shares(raw[COILS:2 * COILS], frame[k:k + COILS], frame[k + COILS:k + 2 * COILS])
+    k += 2 * COILS
+    coil_fits(raw[COILS:2 * COILS], _seg(state, index, SX_COIL_FIT_SUMS).reshape((N_FIT, COILS)),
+              _seg(state, index, SX_COIL_FIT_LINE).reshape((2, COILS)), param[P_COIL_FIT_FORGETTING],
+              param[P_COIL_FIT_RESTART], param[P_COIL_FIT_MIN_COUNT],
+              frame[k:k + FIT_QUANTITIES * COILS].reshape((FIT_QUANTITIES, COILS)))
     return status | READY
 
 
@@ -440,7 +493,8 @@ def warm() -> None:
     lay.view(index, "nl_pos")[:] = np.arange(n_lin, n)
     lay.view(index, "sec_pos")[:] = np.arange(len(SECONDARY))
     param[P_CORRECT] = 1.0
-    param[[P_OFFSET_FORGETTING, P_FIT_FORGETTING, P_LEVEL_FORGETTING]] = 0.99
+    param[[P_OFFSET_FORGETTING, P_FIT_FORGETTING, P_LEVEL_FORGETTING, P_COIL_FIT_FORGETTING]] = 0.99
+    param[[P_COIL_FIT_RESTART, P_COIL_FIT_MIN_COUNT]] = 0.02, 30.0
     param[[P_FIT_RESTART, P_SATURATION, P_NODE_STEP, P_FRICTION_VELOCITY]] = 1.0
     param[[P_TRANSIENT_VOLTAGE, P_TRANSIENT_SPOOL, P_TRANSIENT_HOLD]] = 2.0, 0.2, 10.0
     lay.view(param, "r_target")[:] = lay.view(param, "r_design")[:] = 10.0
@@ -448,6 +502,7 @@ def warm() -> None:
     lay.view(param, "mean_limit")[:] = lay.view(param, "var_limit")[:] = np.inf
     lay.view(param, "level_gain")[:] = 1.0
     lay.view(state, "fit_line")[:COILS] = 1.0
+    lay.view(state, "coil_fit_line")[:COILS] = 1.0
     lay.view(state, "buf").reshape(2 * window, N_RAW)[:, RAW_ONE] = 1.0
     columns = design_columns(rng.normal(size=(n_lin + 3, window * N_RAW)),
                              rng.normal(size=(2, N_NONLINEAR, window * N_RAW)))
@@ -474,3 +529,5 @@ def warm() -> None:
     spool_lanes(raw[8:], np.zeros(COILS), np.zeros((N_FIT, COILS)), np.zeros((2, COILS)), 0.99, 0.99, 0.25,
                 np.empty((FIT_QUANTITIES, COILS)))
     coil_shares(raw[4:8], np.empty(COILS), np.empty(COILS))
+    coil_fits(raw[4:8], np.zeros((N_FIT, COILS)), np.zeros((2, COILS)), 0.99, 0.02, 30.0,
+              np.empty((FIT_QUANTITIES, COILS)))

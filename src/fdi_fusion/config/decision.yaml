@@ -72,6 +72,16 @@ evidence:  # fdi_fusion.evidence.EvidenceOptions: from estimate and residual fra
   # 5 mA band after 10 mA of their change; 20 mA is 20 sd of the current noise. An open coil
   # found at null current (the others near 0 at the break) is named once they carry current
   coil_open_spread: 0.02
+  # the coil fits (parity node: coil j's current against the others' median, 0.1 s memory,
+  # restarted at a fault's jump): the slope is R_others / R_j, tested against the coil band
+  # (1 / coil_high to 1 / coil_low), the intercept against coil_offset_band, each by z of its sd.
+  # Per evaluation, i.e. per residual frame (1 kHz), as the parity node's own tests (1e-7)
+  coil_fit_false_alarm: 1.0e-7
+  # s: 20 frames, past the coil's L/R transient at a fault's onset (0.5 ms) and the fit's restart
+  coil_fit_confirm: 0.02
+  # A: 10 sd of the current sensors' noise; a 1 V coil voltage offset moves the current by
+  # 0.1 A, the smallest current-sensor fault of the suites is 0.05 A
+  coil_offset_band: 0.01
 
 fusion:  # fdi_fusion.fusion.FusionOptions: from symptoms to decisions
   min_excitation: 0.5  # support the EKF's coil resistances need before they feed the parity model

@@ -73,6 +73,7 @@ SPEC: dict[str, dict[str, Number]] = {
         "fit_max_residual": Number(0.0, 20.0, "V rms"), "spool_offset_min": Number(0.0, 20.0, "V"),
         "coil_share_min_current": Number(0.0, 10.0, "A"), "coil_open_current": Number(0.0, 10.0, "A"),
         "coil_open_transition": _S, "coil_open_spread": Number(0.0, 10.0, "A"),
+        "coil_fit_false_alarm": _P, "coil_fit_confirm": _S, "coil_offset_band": Number(0.0, 10.0, "A"),
     },
     "fusion": {
         "min_excitation": Number(0.0, 1.0, "support"),

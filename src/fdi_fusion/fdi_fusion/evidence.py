@@ -25,11 +25,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from actuator_parity.generator import COIL_FIT_QUANTITIES
 from actuator_sim.parameters import COILS, CYLINDER, DDV, HYDRAULIC_SYSTEMS
 
 from . import symptoms as sym
 from .decision_config import option
-from .detectors import Confirmation, ParameterTest, chi_square_limit, chi_square_median_limit
+from .detectors import Confirmation, ParameterTest, chi_square_limit, chi_square_median_limit, normal_quantile
 from .symptoms import CYLINDER_FILTERS, OVERLAP_MEAN, PARITY_RESIDUALS, Condition, Symptom
 
 
@@ -74,6 +75,9 @@ class EvidenceOptions:
     coil_open_current: float = option("evidence", "coil_open_current")
     coil_open_transition: float = option("evidence", "coil_open_transition")
     coil_open_spread: float = option("evidence", "coil_open_spread")
+    coil_fit_false_alarm: float = option("evidence", "coil_fit_false_alarm")
+    coil_fit_confirm: float = option("evidence", "coil_fit_confirm")
+    coil_offset_band: float = option("evidence", "coil_offset_band")
 
 
 def ekf_tests(o: EvidenceOptions) -> dict[str, list[tuple[Symptom, ParameterTest]]]:
@@ -121,6 +125,7 @@ class _ParityPlan:
     alarms: tuple[tuple[SymptomState, Confirmation, int, int, int], ...]
     # per lane (fit scale, stuck, slope, intercept, spread, residual); None when a lane's fit is missing
     fit: tuple[tuple[SymptomState, SymptomState, int, int, int, int], ...] | None
+    coils: tuple[tuple[int, ...], ...] | None  # Evidence._coil_columns
 
 
 class _Levels(Mapping[str, float]):
@@ -196,6 +201,8 @@ class Evidence:
             add(sym.lane_fit(j, Condition.STUCK), o.fit_confirm)
             add(sym.lane_offset(j), o.parity_confirm)
             add(sym.coil_open(j), o.parity_confirm)
+            for condition in (Condition.HIGH, Condition.LOW, Condition.OFFSET):
+                add(sym.coil_fit(j, condition), o.coil_fit_confirm)
         # the EKF reports the mean NIS over its last 500 updates (actuator_ekf Tuning.nis_window)
         # and each frame its last NIS: the median of the last frames' tells within 0.2 s whether the
         # filter explains the data now (the 500-update window keeps a transient for seconds)
@@ -213,13 +220,20 @@ class Evidence:
         self._nis_symptoms = {f: (self.symptoms[sym.nis(f)], self.symptoms[sym.nis(f, fast=True)]) for f in self.tests}
         self._offsets = tuple((j, self.symptoms[sym.lane_offset(j)]) for j in range(1, COILS + 1))
         self._opens = tuple((j, self.symptoms[sym.coil_open(j)]) for j in range(1, COILS + 1))
+        self._coil_fit_states = tuple(tuple(self.symptoms[sym.coil_fit(j, c)] for c in (
+            Condition.HIGH, Condition.LOW, Condition.OFFSET)) for j in range(1, COILS + 1))
+        # the coil fits' tests: the slope (R_others / R_j) outside the coil resistance band
+        # [coil_low, coil_high] R0, the intercept (A) beyond the offset band, each by z(P_fa) of
+        # its sd (the one-sided normal test of detectors.ParameterTest, written out: 12 tests a frame)
+        self._coil_fit_z = normal_quantile(o.coil_fit_false_alarm)
+        self._coil_fit_pending = [False] * (COILS + 1)  # per lane: one of its fit symptoms on or pending
         self._share_healthy_at = [-math.inf] * (COILS + 1)  # per lane: the last time its share was healthy
         # per lane: the range of the others' current (A) since the lane's current fell within the
         # open-coil band (None: it is outside)
         self._zero_range: list[list[float] | None] = [None] * (COILS + 1)
         self._fits = tuple((j, self.symptoms[sym.lane_fit(j, Condition.FIT_SCALE)],
                             self.symptoms[sym.lane_fit(j, Condition.STUCK)]) for j in range(1, COILS + 1))
-        self._parity_cols: tuple[tuple[str, ...], list[tuple[Symptom, int, int, int]], dict[str, int]] | None = None
+        self._parity_cols: tuple | None = None  # (names, alarm columns, level columns, coil columns)
         self._plan: _ParityPlan | None = None
         self.version = 0
         self._active: frozenset[Symptom] = frozenset()
@@ -361,7 +375,8 @@ class Evidence:
                 update(s, False, t, math.nan)  # (off, nothing pending and raw False: it stays as it is)
         self.levels.vals = vals
         self._lane_offsets(t)
-        self._coil_shares(t)
+        if plan.coils is not None:
+            self._coil_lanes(t, plan.coils, vals)
         if plan.fit is not None:
             self._lane_fit_fast(t, plan.fit, vals)
         elif "slope1" in self.levels:
@@ -377,21 +392,31 @@ class Evidence:
                 for j in range(1, COILS + 1)]
         if all(k is not None for lane in cols for k in lane):
             fit = tuple((skf, stuck, *cols[j - 1]) for j, skf, stuck in self._fits)
-        return _ParityPlan(names, alarms, fit)
+        return _ParityPlan(names, alarms, fit, self._coil_columns(idx))
 
     @staticmethod
     def _level_columns(idx: dict[str, int]) -> dict[str, int]:
         """The level name -> frame column (secondary levels, spool offsets, the LVDT line fit, the
-        coil current shares)."""
+        coil fits' slopes)."""
         levels = {f: idx[f"secondary.{f}.level"] for f in ("f_R", "f_d", "f_u", "f_yi", "f_yx")
                   if f"secondary.{f}.level" in idx}
         levels.update({f"offset{j}": idx[f"spool_offset.{j}"] for j in range(1, COILS + 1)
                        if f"spool_offset.{j}" in idx})
         levels.update({f"{q}{j}": idx[f"spool_fit.{q}.{j}"] for q in ("slope", "intercept", "spread", "residual")
                        for j in range(1, COILS + 1) if f"spool_fit.{q}.{j}" in idx})
-        levels.update({f"{key}{j}": idx[f"coil_{key}.{j}"] for key in ("share", "others")
-                       for j in range(1, COILS + 1) if f"coil_{key}.{j}" in idx})
+        levels.update({f"coil_slope{j}": idx[f"coil_fit.slope.{j}"] for j in range(1, COILS + 1)
+                       if f"coil_fit.slope.{j}" in idx})
         return levels
+
+    @staticmethod
+    def _coil_columns(idx: dict[str, int]) -> tuple[tuple[int, ...], ...] | None:
+        """Per lane the frame columns of its coil share, the others' current and its coil fit
+        (slope, intercept, their sds); None for a frame without them (an older layout)."""
+        names = [[f"coil_share.{j}", f"coil_others.{j}"] + [f"coil_fit.{q}.{j}" for q in COIL_FIT_QUANTITIES]
+                 for j in range(1, COILS + 1)]
+        if not all(n in idx for lane in names for n in lane):
+            return None
+        return tuple(tuple(idx[n] for n in lane) for lane in names)
 
     def _update_parity_reference(self, t: float, names: Sequence[str], values: Sequence[float]) -> None:
         names = tuple(names)
@@ -402,7 +427,7 @@ class Evidence:
                 if f"{res}.alarm_mean" in idx:
                     level = idx.get(f"{res}.level", -1)
                     cols.append((sym.residual(res), idx[f"{res}.alarm_mean"], idx[f"{res}.alarm_var"], level))
-            self._parity_cols = (names, cols, self._level_columns(idx))
+            self._parity_cols = (names, cols, self._level_columns(idx), self._coil_columns(idx))
         v = np.asarray(values, dtype=float)
         for s, km, kv, kl in self._parity_cols[1]:
             raw = bool(v[km] > 0.5 or v[kv] > 0.5)
@@ -410,12 +435,16 @@ class Evidence:
         for f, k in self._parity_cols[2].items():
             self.levels[f] = float(v[k])
         self._lane_offsets(t)
-        self._coil_shares(t)
+        if self._parity_cols[3] is not None:
+            self._coil_lanes(t, self._parity_cols[3], v.tolist())
         if "slope1" in self.levels:
             self._lane_fit(t)
 
-    def _coil_shares(self, t: float) -> None:
-        """OPEN: coil j's current is gone while the other coils, at the same voltage, carry
+    def _coil_lanes(self, t: float, columns: tuple[tuple[int, ...], ...], vals: list[float]) -> None:
+        """The coil symptoms of one residual frame (``columns``: :meth:`_coil_columns`): OPEN from
+        the shares, the fits' tests from the fits.
+
+        OPEN: coil j's current is gone while the other coils, at the same voltage, carry
         ``coil_share_min_current`` or more: its current (its share of the others' median times
         that median) within ``coil_open_current`` of 0, and either entered within
         ``coil_open_transition`` of a healthy share (1 / ``coil_high`` to 1 / ``coil_low``: the
@@ -426,13 +455,19 @@ class Evidence:
         as soon as the current moves (its lane follows the others). Full suite, 2026-12-24: 6
         coil voltage and 7 current sensor runs were decided as open coils by the share alone.
         While the others carry too little current, a lane at 0 keeps the symptom's state (no
-        current is no evidence). The value: the share."""
-        lv, o = self.levels, self.options
+        current is no evidence). The value: the share.
+
+        HIGH / LOW: the fit's slope (R_others / R_j) above 1 / ``coil_low`` (a short) or below
+        1 / ``coil_high`` (a resistance increase), OFFSET: its intercept beyond
+        ``coil_offset_band`` (an additive coil voltage or current-sensor fault: slope 1), each by
+        z(``coil_fit_false_alarm``) of its sd; a fit without enough samples (sd ``NO_FIT``)
+        holds nothing. The value: the slope, or the intercept (A)."""
+        o, update = self.options, self._update
         low, high = 1.0 / o.coil_high, 1.0 / o.coil_low
-        for j, s in self._opens:
-            share, others = lv.get(f"share{j}"), lv.get(f"others{j}")
-            if share is None or others is None:
-                continue
+        z, band, pending_fit = self._coil_fit_z, o.coil_offset_band, self._coil_fit_pending
+        for j, (k_share, k_others, k_slope, k_icpt, k_slope_sd, k_icpt_sd) in enumerate(columns, start=1):
+            share, others = vals[k_share], vals[k_others]
+            s = self._opens[j - 1][1]
             zero = abs(share * others) < o.coil_open_current  # lane j's current (False when not finite)
             span = self._zero_range[j]
             if not zero:
@@ -442,16 +477,26 @@ class Evidence:
             else:
                 span[0], span[1] = min(span[0], others), max(span[1], others)
             carried = abs(others) >= o.coil_share_min_current
-            if zero and not carried:
-                continue
-            if carried and low <= share <= high:
-                self._share_healthy_at[j] = t
-            c = s.confirm
-            pending = s.active or c.state or c.first_seen is not None
-            raw = zero and (pending or t - self._share_healthy_at[j] <= o.coil_open_transition
-                            or span[1] - span[0] >= o.coil_open_spread)
-            if raw or pending:
-                self._update(s, raw, t, share)
+            if not zero or carried:
+                if carried and low <= share <= high:
+                    self._share_healthy_at[j] = t
+                c = s.confirm
+                pending = s.active or c.state or c.first_seen is not None
+                raw = zero and (pending or t - self._share_healthy_at[j] <= o.coil_open_transition
+                                or span[1] - span[0] >= o.coil_open_spread)
+                if raw or pending:
+                    update(s, raw, t, share)
+            slope, z_slope = vals[k_slope], z * vals[k_slope_sd]
+            icpt = vals[k_icpt]
+            raws = (slope - high > z_slope, low - slope > z_slope, abs(icpt) - band > z * vals[k_icpt_sd])
+            if pending_fit[j] or any(raws):
+                held = False
+                for state, raw, v in zip(self._coil_fit_states[j - 1], raws, (slope, slope, icpt)):
+                    c = state.confirm
+                    if raw or state.active or c.state or c.first_seen is not None:
+                        update(state, raw, t, v)
+                        held = held or state.active or c.first_seen is not None
+                pending_fit[j] = held
 
     def _lane_offsets(self, t: float) -> None:
         """Lane j's LVDT off the median of the other lanes (hardware redundancy)."""
@@ -513,6 +558,7 @@ class Evidence:
             recent.clear()
         self._share_healthy_at[:] = [-math.inf] * (COILS + 1)
         self._zero_range[:] = [None] * (COILS + 1)
+        self._coil_fit_pending[:] = [False] * (COILS + 1)
         self._clear(self.symptoms.values())
 
     def _clear(self, symptoms: Iterable[SymptomState]) -> None:

@@ -53,11 +53,25 @@ from .rules import (
     resistance_shift,
 )
 from .signatures import Row, component_symptoms, isolate, signature_table, without_parity
-from .symptoms import DDV_FILTER, DDV_NIS, DDV_NIS_FAST, Condition, Method, SecondaryLevel, SpoolOffset, Symptom, coil
+from .symptoms import (
+    COIL_FIT,
+    COIL_SHARE,
+    DDV_FILTER,
+    DDV_NIS,
+    DDV_NIS_FAST,
+    CoilSlope,
+    Condition,
+    Method,
+    SecondaryLevel,
+    SpoolOffset,
+    Symptom,
+    coil,
+)
 
 SCHEMES = ("none", "comparison", "adaptive")
 _FILTER_ORDER = {name: k for k, name in enumerate(EKF_FILTERS)}  # the gating frame's order, whatever came first
 _COIL_FAMILIES = frozenset({"coil", "current_sensor"})
+_COIL_LANE_SOURCES = frozenset({COIL_SHARE, COIL_FIT})  # the parity node's evidence from each lane's current
 
 
 @dataclass
@@ -131,6 +145,12 @@ def _follows(row: Row) -> bool:
     """The magnitude is an estimate (EKF parameter, LVDT line fit) that follows the fault, not a
     parity level whose peak is kept (the level vanishes when the fault enters the model)."""
     return bool(row.magnitude_from) and isinstance(row.magnitude_from[0], Symptom)
+
+
+def _coil_resistance(lane: int, slope: float) -> float:
+    """Coil ``lane``'s resistance (ohm) from its coil fit's slope R_others / R_j, the others taken
+    as nominal; NaN for a slope that names no resistance (0 or below)."""
+    return float(R0[lane - 1]) / slope if slope > 0.0 else math.nan
 
 
 def _relative_scale(src: Symptom) -> bool:
@@ -274,6 +294,8 @@ class FusionCore:
         for src in row.magnitude_from:
             if isinstance(src, SpoolOffset):
                 v = self.evidence.levels.get(f"offset{src.lane}", math.nan)
+            elif isinstance(src, CoilSlope):
+                v = _coil_resistance(src.lane, self.evidence.levels.get(f"coil_slope{src.lane}", math.nan))
             elif isinstance(src, SecondaryLevel):
                 # the secondary residuals see lane means: a one-lane fault enters with 1/4 of its size
                 v = self.evidence.levels.get(src.fault, math.nan) * COILS
@@ -330,10 +352,12 @@ class FusionCore:
             gated = frozenset().union(*(_SENSOR_PARAMETERS[j] for j in self._gated_lanes))
             active = {s for s in active if not (s.filter == DDV_FILTER and s.parameter in gated)}
         wrong_currents = {lane_of(c) for c in self.decisions if component_family(c) == "current_sensor"}
-        if wrong_currents:  # a lane whose current reading is decided wrong tells nothing by its share
-            # (CI suite, 2026-12-24: a 0.1 A offset read a share near 0 while the current crossed
-            # -0.1 A, 1.3 s after its current-sensor decision, and made a coil break decision)
-            active = {s for s in active if not (s.condition is Condition.OPEN and s.lane in wrong_currents)}
+        if wrong_currents:  # a lane whose current reading is decided wrong tells nothing by its
+            # share or fit (CI suite, 2026-12-24: a 0.1 A offset read a share near 0 while the current
+            # crossed -0.1 A, 1.3 s after its current-sensor decision, and made a coil break
+            # decision; full suite: a ramped offset biased its lane's fit slope low, and a coil
+            # resistance decision followed the current sensor's)
+            active = {s for s in active if not (s.source in _COIL_LANE_SOURCES and s.lane in wrong_currents)}
         return active
 
     def _follow(self, d: Decision) -> None:
@@ -349,7 +373,7 @@ class FusionCore:
     def _magnitude_plan(self, row: Row) -> tuple:
         """:meth:`_magnitude`'s sources of a row, resolved once: (kind, key, extra) with kind 0 a
         spool offset, 1 a secondary level (extra: the R0 added to f_R), 2 a symptom's value
-        (extra: Skf, made relative)."""
+        (extra: Skf, made relative), 3 a coil fit's slope (extra: the lane)."""
         got = self._plans.get(id(row))
         if got is not None and got[0] is row:
             return got[1]
@@ -357,6 +381,8 @@ class FusionCore:
         for src in row.magnitude_from:
             if isinstance(src, SpoolOffset):
                 plan.append((0, f"offset{src.lane}", None))
+            elif isinstance(src, CoilSlope):
+                plan.append((3, f"coil_slope{src.lane}", src.lane))
             elif isinstance(src, SecondaryLevel):
                 plan.append((1, src.fault, R0[lane_of(row.component) - 1] if src == F_R_LEVEL else None))
             else:
@@ -375,6 +401,8 @@ class FusionCore:
                 v = levels.get(key, math.nan) * COILS
                 if extra is not None:
                     v += extra
+            elif kind == 3:
+                v = _coil_resistance(extra, levels.get(key, math.nan))
             else:
                 v = math.nan if key is None else key.value
                 if extra:

@@ -27,6 +27,7 @@ from actuator_sim.parameters import COILS, DDV
 from .catalog import component_family, lane_of
 from .signatures import Row, isolate
 from .symptoms import (
+    COIL_FIT,
     CYLINDER_FILTERS,
     DDV_NIS,
     DDV_NIS_FAST,
@@ -199,6 +200,10 @@ def isolation_delay(options: FusionOptions, rows: tuple[Row, ...], component: st
         # of several residuals to settle, and no current-sensor fault to wait for (an offset
         # does not hold a lane's share at 0 while the current moves)
         return 0.0
+    if family == "coil" and any(s.source == COIL_FIT for s in row.required):
+        # the coil fit's slope is a resistance change of that coil (an additive fault leaves the
+        # slope at 1): no current-sensor fault to wait for
+        return options.isolation_delay
     if family == "coil" and not row.ekf_backed:
         return options.coil_isolation_delay
     return options.isolation_delay

@@ -36,6 +36,7 @@ from .symptoms import (
     U_INDEPENDENT,
     YI_INDEPENDENT,
     YX_INDEPENDENT,
+    CoilSlope,
     Condition,
     MagnitudeSource,
     Method,
@@ -43,6 +44,7 @@ from .symptoms import (
     SpoolOffset,
     Symptom,
     coil,
+    coil_fit,
     coil_open,
     cylinder,
     lane_fit,
@@ -112,6 +114,8 @@ def signature_table() -> tuple[Row, ...]:
         stuck, fit_scale = lane_fit(j, Condition.STUCK), lane_fit(j, Condition.FIT_SCALE)
         low, high, open_ = coil(j, Condition.LOW), coil(j, Condition.HIGH), coil(j, Condition.BREAK)
         shift = coil(j, Condition.SHIFT)  # R_j the resistance that moved most: a coil j fault moves it too
+        # the coil fit (parity node): coil j's current against the others', slope R_others / R_j
+        fit_high, fit_low, fit_offset = (coil_fit(j, c) for c in (Condition.HIGH, Condition.LOW, Condition.OFFSET))
         # a faulty spool sensor j leaves the lane-j set-of-models residual (which does not use
         # yS_j) quiet: an EKF sensor symptom with that residual alarming is the EKF being pulled
         # by another lane's fault, not this sensor
@@ -156,18 +160,27 @@ def signature_table() -> tuple[Row, ...]:
                 supporting=own | {YX_INDEPENDENT, F_R, shift}, magnitude_from=(high,)),
             Row(f"coil{j}", "coil_resistance", own | {F_R}, others | {low, high, U_INDEPENDENT},
                 supporting=frozenset({YX_INDEPENDENT, YI_INDEPENDENT}), magnitude_from=(SecondaryLevel("f_R"),)),
+            # the coil fit's slope names the resistance change itself, whatever the f_R residual
+            # (quiet while the currents stay near null) and before the EKF's R_j: R_j below the
+            # others' is a short, above them a resistance increase; the size from the slope
+            # until the EKF's estimate confirms
+            Row(f"coil{j}", "coil_short", frozenset({fit_high}), frozenset({U_INDEPENDENT, fit_offset}),
+                supporting=own | {F_R, shift, low}, magnitude_from=(low, CoilSlope(j))),
+            Row(f"coil{j}", "coil_resistance", frozenset({fit_low}), frozenset({U_INDEPENDENT, fit_offset, open_}),
+                supporting=own | {F_R, shift, high}, magnitude_from=(high, CoilSlope(j))),
             # f_u and f_R share their structured column (Table 1); the secondary f_R residual
-            # reacts to f_R and not to f_u (Table 2, measured), which separates them
+            # reacts to f_R and not to f_u (Table 2, measured), which separates them; so does the
+            # coil fit: an additive voltage leaves the slope of the coil's current at 1
             Row(f"coil{j}", "coil_voltage", frozenset({YX_INDEPENDENT, YI_INDEPENDENT, F_U}) | own,
-                frozenset({U_INDEPENDENT, F_R, coil(j, Condition.CONSISTENT)}) | others,
-                magnitude_from=(SecondaryLevel("f_u"),)),
+                frozenset({U_INDEPENDENT, F_R, coil(j, Condition.CONSISTENT), fit_high, fit_low}) | others,
+                supporting=frozenset({fit_offset}), magnitude_from=(SecondaryLevel("f_u"),)),
             # lane j's set-of-models residual sees its current sensor within ms (it uses i_j): the
             # lane the EKF's resistances name must be the lane the parity space sees (2026-12-20:
             # without it a small fault's shift named another lane first, and a restarted filter's
             # transient named a third after the right one)
             Row(f"current_sensor{j}", "current_sensor_fault",
                 frozenset({U_INDEPENDENT, YX_INDEPENDENT, shift}) | own, frozenset({YI_INDEPENDENT}),
-                supporting=frozenset({F_YI}), magnitude_from=(SecondaryLevel("f_yi"),)),
+                supporting=frozenset({F_YI, fit_offset}), magnitude_from=(SecondaryLevel("f_yi"),)),
         ]
     rows += [
         # friction and damping are what the set-of-models residuals are robust to: with one of

@@ -60,7 +60,7 @@ PARITY_RESIDUALS = {
     "secondary.f_R": "f_R", "secondary.f_u": "f_u", "secondary.f_yi": "f_yi",
 }
 # the parity node's hardware-redundancy outputs
-SPOOL_FIT, SPOOL_OFFSET, COIL_SHARE = "spool_fit", "spool_offset", "coil_share"
+SPOOL_FIT, SPOOL_OFFSET, COIL_SHARE, COIL_FIT = "spool_fit", "spool_offset", "coil_share", "coil_fit"
 OVERLAP_MEAN = "overlap_mean"  # the mean overlap of the supported edges (fdi_fusion.evidence)
 _LANE_TEST = {Condition.FIT_SCALE: "Skf", Condition.STUCK: "stuck", Condition.OFFSET: "offset",
               Condition.OPEN: "open"}  # in labels
@@ -102,6 +102,8 @@ def _label(s: Symptom) -> str:
     if s.method is Method.PARITY:
         if s.condition is Condition.ALARM:
             return f"P.{PARITY_RESIDUALS[s.source]}"
+        if s.source == COIL_FIT:
+            return f"P.ifit_{s.condition.value}{s.lane}"
         return f"P.{_LANE_TEST[s.condition]}{s.lane}"
     if s.condition in (Condition.NIS, Condition.NIS_FAST):
         return f"E.{s.source}.{s.condition.value}"
@@ -189,6 +191,15 @@ def coil_open(j: int) -> Symptom:
     return Symptom(Method.PARITY, Condition.OPEN, COIL_SHARE, "", j)
 
 
+def coil_fit(j: int, condition: Condition) -> Symptom:
+    """Coil j's current against the other coils' (parity node's coil fit): HIGH, its slope above
+    the band (R_j below the others': a short), LOW below it (R_j above: a resistance increase),
+    OFFSET its intercept beyond the band (an additive coil voltage or current-sensor fault)."""
+    if condition not in (Condition.HIGH, Condition.LOW, Condition.OFFSET):
+        raise ValueError(f"a coil fit tests HIGH, LOW or OFFSET, not {condition}")
+    return Symptom(Method.PARITY, condition, COIL_FIT, "", j)
+
+
 # the symptoms the coupling rules name (built once)
 DDV_NIS_FAST = nis(DDV_FILTER, fast=True)
 DDV_NIS = nis(DDV_FILTER)
@@ -220,4 +231,15 @@ class SpoolOffset:
         return f"offset:{self.lane}"
 
 
-MagnitudeSource = Symptom | SecondaryLevel | SpoolOffset
+@dataclass(frozen=True)
+class CoilSlope:
+    """Coil ``lane``'s resistance from its fit's slope: ``R0_j / slope`` (ohm; the other coils
+    taken as nominal)."""
+
+    lane: int
+
+    def __str__(self) -> str:
+        return f"coil_slope:{self.lane}"
+
+
+MagnitudeSource = Symptom | SecondaryLevel | SpoolOffset | CoilSlope
