@@ -10,6 +10,7 @@ from actuator_parity.generator import frame_names
 from actuator_sim.channels import MEASUREMENT_CHANNELS
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
+from fdi_fusion.evidence import Evidence
 from fdi_fusion.fusion import FusionCore
 from fdi_fusion.pipeline import Pipeline, default_settings
 
@@ -30,11 +31,19 @@ def test_residual_frame_keeps_every_channel_the_decisions_read():
     assert list(frames.residual_names) == [n for n in whole if n not in dropped]
     assert all(f"{r}.alarm_mean" in frames.residual_names and f"{r}.alarm_var" in frames.residual_names
                for r in pipe.gen.names)
-    assert len(frames.residual_names) < 0.6 * len(whole)
+    # the hardware-redundancy channels (LVDT lanes, coil shares and fits) are there for the
+    # evidence, which reads every one of them
+    names = frames.residual_names
+    idx = {n: k for k, n in enumerate(names)}
+    plan = Evidence()._parity_plan(tuple(names))
+    read = {k for lane in plan.fit for k in lane[2:]} | {k for lane in plan.coils for k in lane}
+    read |= set(Evidence._level_columns(idx).values())
+    lanes = {k for k, n in enumerate(names) if n.startswith(("spool_offset.", "spool_fit.", "coil_"))}
+    assert len(lanes) == 4 + 16 + 4 + 4 + 16 and lanes <= read, sorted(names[k] for k in lanes - read)
 
 
 def test_fusion_decides_the_same_from_the_residual_frame_as_from_the_whole_frame():
-    """A lane fault: the residual frame (63 channels) and the statistics frame (108) fed to two
+    """A lane fault: the residual frame (79 channels) and the statistics frame (124) fed to two
     fusion cores give the same decisions, value for value (the values are the same columns)."""
     pipe = Pipeline()
     frames = ParityFrames(pipe.gen)

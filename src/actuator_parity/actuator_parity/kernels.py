@@ -289,6 +289,17 @@ def _median3(a: float, b: float, c: float) -> float:
 
 
 @_njit
+def _accumulate_fit(sums: np.ndarray, j: int, forgetting: float, m: float, y: float) -> None:
+    """Lane j's weighted sums of 1, m, m^2, y, m*y, y^2 of a recursive line fit of y on m."""
+    sums[0, j] = sums[0, j] * forgetting + 1.0
+    sums[1, j] = sums[1, j] * forgetting + m
+    sums[2, j] = sums[2, j] * forgetting + m * m
+    sums[3, j] = sums[3, j] * forgetting + y
+    sums[4, j] = sums[4, j] * forgetting + m * y
+    sums[5, j] = sums[5, j] * forgetting + y * y
+
+
+@_njit
 def spool_lanes(ys: np.ndarray, offset: np.ndarray, sums: np.ndarray, line: np.ndarray,
                 offset_forgetting: float, fit_forgetting: float, fit_restart: float, fit: np.ndarray) -> None:
     """Hardware redundancy of the four LVDTs: per lane ``yS_j - median(other lanes)`` filtered
@@ -304,12 +315,7 @@ def spool_lanes(ys: np.ndarray, offset: np.ndarray, sums: np.ndarray, line: np.n
         if sums[0, j] > 20.0 and abs(ys[j] - line[0, j] * m - line[1, j]) > fit_restart:
             sums[:, j] = 0.0
         y = ys[j]
-        sums[0, j] = sums[0, j] * fit_forgetting + 1.0
-        sums[1, j] = sums[1, j] * fit_forgetting + m
-        sums[2, j] = sums[2, j] * fit_forgetting + m * m
-        sums[3, j] = sums[3, j] * fit_forgetting + y
-        sums[4, j] = sums[4, j] * fit_forgetting + m * y
-        sums[5, j] = sums[5, j] * fit_forgetting + y * y
+        _accumulate_fit(sums, j, fit_forgetting, m, y)
         n = max(sums[0, j], 1e-300)
         sm, smm, sy, smy, syy = sums[1, j], sums[2, j], sums[3, j], sums[4, j], sums[5, j]
         var = max(n * smm - sm * sm, 1e-300)
@@ -356,12 +362,7 @@ def coil_fits(currents: np.ndarray, sums: np.ndarray, line: np.ndarray, forgetti
         y = currents[j]
         if sums[0, j] > min_count and abs(y - line[0, j] * m - line[1, j]) > restart:
             sums[:, j] = 0.0
-        sums[0, j] = sums[0, j] * lam + 1.0
-        sums[1, j] = sums[1, j] * lam + m
-        sums[2, j] = sums[2, j] * lam + m * m
-        sums[3, j] = sums[3, j] * lam + y
-        sums[4, j] = sums[4, j] * lam + m * y
-        sums[5, j] = sums[5, j] * lam + y * y
+        _accumulate_fit(sums, j, lam, m, y)
         n = sums[0, j]
         sm, smm, sy, smy, syy = sums[1, j], sums[2, j], sums[3, j], sums[4, j], sums[5, j]
         var = max(n * smm - sm * sm, 1e-300)
