@@ -164,7 +164,8 @@ def test_the_probe_counts_what_the_evidence_confirms():
     assert healthy.decisions == []
     labels = set(healthy.tails)
     assert {"P.u", "P.lane1", "P.f_R", "P.offset1", "E.R1.low", "E.Sb4.hard", "E.cyl2.K_Li.high", "E.ddv.nis"} <= labels
-    assert len(labels) == 14 + 26 + 2 * 2 + 3  # parity 10 + 4 offsets; DDV 24 + 2; 2 per cylinder; one NIS per filter
+    # parity 10 + 4 offsets + 4 open coils + 12 coil fits; DDV 24 + 2; 2 per cylinder; one NIS per filter
+    assert len(labels) == 30 + 26 + 2 * 2 + 3
     assert healthy.seconds == pytest.approx(5.0)
     fault = probe({"duration": 12.0, "seed": 2, "profile": {"type": "pilot", "amplitude": 0.008},
                    "faults": [{"kind": "sensor_bias", "lane": 1, "magnitude": 0.5, "onset": 8.0}]}, "f", settle=3.0)
@@ -174,7 +175,7 @@ def test_the_probe_counts_what_the_evidence_confirms():
     assert fault.tails["P.lane2"][6].above_zero > 0.1
     # every row of the signature table has its row margin; a bias on LVDT 1 brings the rows of a
     # spool sensor 1 fault above 0, and no row of another lane's sensor
-    assert set(healthy.row_margins) == set(fault.row_margins) and len(healthy.row_margins) == 54
+    assert set(healthy.row_margins) == set(fault.row_margins) and len(healthy.row_margins) == 66
     assert all(len(m) == 5 and np.all(m < 0) for m in healthy.row_margins.values())  # 5 blocks of 1 s
     located = "spool_sensor1 spool_sensor_fault [P.lane2 P.lane3 P.lane4 P.offset1]"
     assert np.any(fault.row_margins[located][5:] > 0)  # the blocks after the onset at 8 s

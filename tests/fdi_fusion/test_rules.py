@@ -14,6 +14,8 @@ from fdi_fusion.fusion import Decision, FusionOptions
 from fdi_fusion.rules import explained, fault_class, isolation_delay, pulls_ddv_filter, refines
 from fdi_fusion.signatures import Row, component_symptoms, signature_table
 from fdi_fusion.symptoms import (
+    COIL_FIT,
+    COIL_SHARE,
     DDV_NIS,
     DDV_NIS_FAST,
     F_R,
@@ -38,8 +40,10 @@ OPTIONS = FusionOptions()
 
 
 def row(component: str, cls: str, ekf: bool) -> Row:
-    """The table's row of ``component`` and ``cls`` that does (``ekf``) or does not need the EKF."""
-    (r,) = [r for r in ROWS if r.component == component and r.fault_class == cls and r.ekf_backed == ekf]
+    """The table's row of ``component`` and ``cls`` that does (``ekf``) or does not need the EKF (the
+    rows of the parity node's coil shares and fits aside: they have tests of their own)."""
+    (r,) = [r for r in ROWS if r.component == component and r.fault_class == cls and r.ekf_backed == ekf
+            and not any(s.source in (COIL_FIT, COIL_SHARE) for s in r.required)]
     return r
 
 

@@ -222,10 +222,16 @@ class Evidence:
         self._opens = tuple((j, self.symptoms[sym.coil_open(j)]) for j in range(1, COILS + 1))
         self._coil_fit_states = tuple(tuple(self.symptoms[sym.coil_fit(j, c)] for c in (
             Condition.HIGH, Condition.LOW, Condition.OFFSET)) for j in range(1, COILS + 1))
-        # the coil fits' tests: the slope (R_others / R_j) outside the coil resistance band
-        # [coil_low, coil_high] R0, the intercept (A) beyond the offset band, each by z(P_fa) of
-        # its sd (the one-sided normal test of detectors.ParameterTest, written out: 12 tests a frame)
-        self._coil_fit_z = normal_quantile(o.coil_fit_false_alarm)
+        # the coil fits' tests (HIGH, LOW, OFFSET): the slope (R_others / R_j) outside the coil
+        # resistance band [coil_low, coil_high] R0, the intercept (A) beyond the offset band, each
+        # by z(P_fa) of its sd; _coil_lanes writes them out (12 tests a frame), the false-alarm
+        # probe takes their margins
+        pfa = o.coil_fit_false_alarm
+        self.coil_fit_tests = (ParameterTest("coil_fit.slope", 1.0, None, 1.0 / o.coil_low, pfa, 0.0),
+                               ParameterTest("coil_fit.slope", 1.0, 1.0 / o.coil_high, None, pfa, 0.0),
+                               ParameterTest("coil_fit.intercept", 0.0, -o.coil_offset_band, o.coil_offset_band,
+                                             pfa, 0.0))
+        self._coil_fit_z = normal_quantile(pfa)
         self._coil_fit_pending = [False] * (COILS + 1)  # per lane: one of its fit symptoms on or pending
         self._share_healthy_at = [-math.inf] * (COILS + 1)  # per lane: the last time its share was healthy
         # per lane: the range of the others' current (A) since the lane's current fell within the
@@ -463,7 +469,7 @@ class Evidence:
         z(``coil_fit_false_alarm``) of its sd; a fit without enough samples (sd ``NO_FIT``)
         holds nothing. The value: the slope, or the intercept (A)."""
         o, update = self.options, self._update
-        low, high = 1.0 / o.coil_high, 1.0 / o.coil_low
+        low, high = 1.0 / o.coil_high, 1.0 / o.coil_low  # the healthy share, and coil_fit_tests' bands
         z, band, pending_fit = self._coil_fit_z, o.coil_offset_band, self._coil_fit_pending
         for j, (k_share, k_others, k_slope, k_icpt, k_slope_sd, k_icpt_sd) in enumerate(columns, start=1):
             share, others = vals[k_share], vals[k_others]

@@ -95,7 +95,10 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
     sc = from_mapping(scenario)
     sim = Simulator(sc)
     holder: dict = {}  # the pipeline and the residual columns, set once the pipeline exists
-    parity_syms = [sym.residual(r) for r in PARITY_RESIDUALS] + [sym.lane_offset(j) for j in range(1, 5)]
+    fit_conditions = (sym.Condition.HIGH, sym.Condition.LOW, sym.Condition.OFFSET)
+    parity_syms = ([sym.residual(r) for r in PARITY_RESIDUALS] + [sym.lane_offset(j) for j in range(1, 5)]
+                   + [sym.coil_open(j) for j in range(1, 5)]
+                   + [sym.coil_fit(j, c) for j in range(1, 5) for c in fit_conditions])
     parity = _Margins(parity_syms, sc.samples)
 
     def on_residuals(t: float, s) -> None:
@@ -105,8 +108,17 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
         ev = holder["pipe"].core.evidence
         idx = holder["idx"]
         ratio = alarm_ratio(s.mean[idx], s.var[idx], g.mean_limit[idx], g.var_limit[idx]) - 1.0
-        offsets = np.abs(s.spool_offset) / ev.options.spool_offset_min - 1.0
-        parity.add(t, np.concatenate([ratio, offsets]))
+        o = ev.options
+        offsets = np.abs(s.spool_offset) / o.spool_offset_min - 1.0
+        # an open coil: the lane's current within the band while the others carry current (the
+        # margin of that raw test, without its transition condition: an upper bound)
+        current = np.abs(s.coil_share * s.coil_others)
+        opened = np.where(np.abs(s.coil_others) >= o.coil_share_min_current, 1.0 - current / o.coil_open_current,
+                          -math.inf)
+        slope, icpt, slope_sd, icpt_sd = s.coil_fit
+        fits = [test.margin(v, sd) for j in range(4) for test, v, sd in zip(
+            holder["fit_tests"], (slope[j], slope[j], icpt[j]), (slope_sd[j], slope_sd[j], icpt_sd[j]))]
+        parity.add(t, np.concatenate([ratio, offsets, opened, fits]))
 
     ekf: dict[str, _Margins] = {}
     estimate_rate = 0.0
@@ -139,6 +151,7 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
     pipe = Pipeline(graph=graph, on_estimates=on_estimates, on_residuals=on_residuals)
     holder["pipe"] = pipe
     holder["idx"] = [pipe.gen.names.index(r) for r in PARITY_RESIDUALS]  # once, not per sample
+    holder["fit_tests"] = pipe.core.evidence.coil_fit_tests  # as the evidence makes them
     estimate_rate = float(pipe.settings.ekf["publish_rate"])
     ev = pipe.core.evidence
     counted = {s: 0 for s in ev.symptoms}

@@ -325,16 +325,25 @@ class FusionCore:
             self._base = frozenset(self._filtered(t))
             self._estimates_changed = True
         if self._estimates_changed:
-            self._estimates_changed = False
-            active = frozenset(self._derived(self._base))
-            if active != self._active:
-                self._active, self._changed = active, True
+            self._refresh_active()
         # a candidate's delay is tested exactly as the step tests it (t - since < delay)
         if self._changed or any(not t - since < delay for since, delay in self._waiting):
             self._decide(t, self._active)
+            if self._filters_changed:  # the decision changed what is filtered (a current sensor's
+                # lane): the set of the next step, made now as the always-step core makes it then
+                self._filters_changed = False
+                self._base = frozenset(self._filtered(t))
+                self._refresh_active()
         else:  # nothing the decisions depend on changed: only the latched magnitudes move
             for entry in self._following:
                 self._follow_planned(*entry)
+
+    def _refresh_active(self) -> None:
+        """The derived active set from the filtered one; a change makes the next step decide."""
+        self._estimates_changed = False
+        active = frozenset(self._derived(self._base))
+        if active != self._active:
+            self._active, self._changed = active, True
 
     def _filtered(self, t: float) -> AbstractSet[Symptom]:
         """The active symptoms the isolation uses (before :meth:`_derived`): without a warming
