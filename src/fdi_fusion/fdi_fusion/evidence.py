@@ -233,6 +233,7 @@ class Evidence:
                                              pfa, 0.0))
         self._coil_fit_z = normal_quantile(pfa)
         self._coil_fit_pending = [False] * (COILS + 1)  # per lane: one of its fit symptoms on or pending
+        self._open_pending = [False] * (COILS + 1)  # per lane: its OPEN symptom on or pending
         self._share_healthy_at = [-math.inf] * (COILS + 1)  # per lane: the last time its share was healthy
         # per lane: the range of the others' current (A) since the lane's current fell within the
         # open-coil band (None: it is outside)
@@ -470,32 +471,38 @@ class Evidence:
         holds nothing. The value: the slope, or the intercept (A)."""
         o, update = self.options, self._update
         low, high = 1.0 / o.coil_high, 1.0 / o.coil_low  # the healthy share, and coil_fit_tests' bands
-        z, band, pending_fit = self._coil_fit_z, o.coil_offset_band, self._coil_fit_pending
+        z, band = self._coil_fit_z, o.coil_offset_band
+        open_current, min_current = o.coil_open_current, o.coil_share_min_current
+        healthy_at, spans, pending_open, pending_fit = (self._share_healthy_at, self._zero_range, self._open_pending,
+                                                        self._coil_fit_pending)
         for j, (k_share, k_others, k_slope, k_icpt, k_slope_sd, k_icpt_sd) in enumerate(columns, start=1):
             share, others = vals[k_share], vals[k_others]
-            s = self._opens[j - 1][1]
-            zero = abs(share * others) < o.coil_open_current  # lane j's current (False when not finite)
-            span = self._zero_range[j]
-            if not zero:
-                span = self._zero_range[j] = None
-            elif span is None:
-                span = self._zero_range[j] = [others, others]
+            carried = abs(others) >= min_current
+            if abs(share * others) < open_current:  # lane j's current at 0 (False when not finite)
+                span = spans[j]
+                if span is None:
+                    span = spans[j] = [others, others]
+                elif others < span[0]:
+                    span[0] = others
+                elif others > span[1]:
+                    span[1] = others
+                if carried and (pending_open[j] or t - healthy_at[j] <= o.coil_open_transition
+                                or span[1] - span[0] >= o.coil_open_spread):
+                    s = self._opens[j - 1][1]
+                    update(s, True, t, share)
+                    pending_open[j] = True
             else:
-                span[0], span[1] = min(span[0], others), max(span[1], others)
-            carried = abs(others) >= o.coil_share_min_current
-            if not zero or carried:
+                spans[j] = None
                 if carried and low <= share <= high:
-                    self._share_healthy_at[j] = t
-                c = s.confirm
-                pending = s.active or c.state or c.first_seen is not None
-                raw = zero and (pending or t - self._share_healthy_at[j] <= o.coil_open_transition
-                                or span[1] - span[0] >= o.coil_open_spread)
-                if raw or pending:
-                    update(s, raw, t, share)
+                    healthy_at[j] = t
+                if pending_open[j]:
+                    s = self._opens[j - 1][1]
+                    update(s, False, t, share)
+                    pending_open[j] = s.active or s.confirm.first_seen is not None
             slope, z_slope = vals[k_slope], z * vals[k_slope_sd]
             icpt = vals[k_icpt]
             raws = (slope - high > z_slope, low - slope > z_slope, abs(icpt) - band > z * vals[k_icpt_sd])
-            if pending_fit[j] or any(raws):
+            if pending_fit[j] or raws[0] or raws[1] or raws[2]:
                 held = False
                 for state, raw, v in zip(self._coil_fit_states[j - 1], raws, (slope, slope, icpt)):
                     c = state.confirm
@@ -565,6 +572,7 @@ class Evidence:
         self._share_healthy_at[:] = [-math.inf] * (COILS + 1)
         self._zero_range[:] = [None] * (COILS + 1)
         self._coil_fit_pending[:] = [False] * (COILS + 1)
+        self._open_pending[:] = [False] * (COILS + 1)
         self._clear(self.symptoms.values())
 
     def _clear(self, symptoms: Iterable[SymptomState]) -> None:
