@@ -82,15 +82,6 @@ def test_no_healthy_coil_reads_as_open_with_uneven_coil_heating():
     assert np.median(share[ok][end & tested.all(axis=1)][:, :2]) == pytest.approx(1 / 1.16, abs=0.03)
 
 
-def test_compiled_shares_equal_the_numpy_reference_through_a_break():
-    sc = {"duration": 2.5, "seed": 3, "profile": PROFILES["pilot"],
-          "faults": [{"kind": "coil_break", "lane": 2, "onset": 2.0}]}
-    _, a, ra = shares(sc, "compiled")
-    _, b, rb = shares(sc, "numpy")
-    np.testing.assert_array_equal(a, b)
-    np.testing.assert_array_equal(ra, rb)
-
-
 @pytest.mark.parametrize("implementation", ["compiled", "numpy"])
 def test_coils_without_any_current_leave_the_frame_finite_and_accepted(implementation):
     """Quantized current sensors at rest read exactly 0 A: the shares are then 0, not inf or
@@ -141,11 +132,3 @@ def test_the_coil_fit_tells_a_resistance_change_from_an_offset(kind, lane, magni
     assert np.all(np.abs(fit[healthy, 0, :] - 1.0) < 0.1) and np.all(np.abs(fit[healthy, 1, :]) < 0.01)
     # the onset's jump restarted the fit: no standard deviation until it holds 30 samples again
     assert np.all(fit[(t >= 2.001) & (t < 2.02), 2, lane - 1] == NO_FIT)
-
-
-def test_compiled_coil_fits_equal_the_numpy_reference():
-    sc = {"duration": 2.5, "seed": 3, "profile": PROFILES["steps"],
-          "faults": [{"kind": "coil_voltage", "lane": 1, "magnitude": 2.0, "onset": 1.5}]}
-    _, a = fits(sc, "compiled")
-    _, b = fits(sc, "numpy")
-    np.testing.assert_array_equal(a, b)

@@ -532,7 +532,7 @@ class ResidualGenerator:
         return Sample(stamp_ns, r, self.stats.mean.copy(), self.stats.var.copy(),
                       np.abs(self.stats.mean) > self.mean_limit, self.stats.var > self.var_limit,
                       self._levels(r, lin[self._n_lin:self._n_lin + 2], not held), *self._spool_lanes(raw[8:12]),
-                      *self._coil_lanes(raw[4:8]), self._coil_fits(raw[4:8]))
+                      *self._coil_lanes(raw[4:8]))
 
     def _in_transient(self, raw: np.ndarray) -> bool:
         """The reference of :func:`kernels.transient`: this sample or one of the hold before it
@@ -561,11 +561,7 @@ class ResidualGenerator:
         scale fault the slope, a sensor stuck at 0 V or +-10 V has slope 0. A lane that jumps off
         its fitted line (a bias or a stuck sensor appearing) restarts its fit, so that the fit
         describes the lane after the step rather than a mixture."""
-        order = np.argsort(ys)
-        s = ys[order]
-        rank = np.empty(4, dtype=int)
-        rank[order] = np.arange(4)
-        m = np.where(rank < 2, s[2], s[1])
+        m = _median_of_others(ys)
         lam = self.options.offset_forgetting
         self._offset[:] = lam * self._offset + (1.0 - lam) * (ys - m)
         term, sums, line = self._fit_term, self._fit_sums, self._fit_line
@@ -589,31 +585,22 @@ class ResidualGenerator:
         fit = np.array((slope, icpt, np.sqrt(var) / n, np.sqrt(np.maximum(sse, 0.0) / n)))
         return self._offset.copy(), fit
 
-    @staticmethod
-    def _coil_lanes(currents: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _coil_lanes(self, currents: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Hardware redundancy of the four coils (one voltage drives them all, U_1 = .. = U_4):
         per lane ``i_j / m_j`` and ``m_j``, the median of the other lanes' currents
         (:func:`kernels.coil_shares`: finite, 0 where the others carry exactly none). Healthy
         coils share the current as R_others / R_j (coil heating of +-40 K: 0.86-1.16); an open
         coil's share is 0 from the sample after the break, far sooner than any estimate of R_j
         moves. Not a residual of the paper's design but, like the LVDT lanes, the evidence that
-        names an open coil."""
-        order = np.argsort(currents)
-        s = currents[order]
-        rank = np.empty(4, dtype=int)
-        rank[order] = np.arange(4)
-        m = np.where(rank < 2, s[2], s[1])
-        return currents * m / np.maximum(m * m, kernels.SHARE_FLOOR), m
+        names an open coil. With the lanes' coil fits (:meth:`_coil_fits`) on the same medians."""
+        m = _median_of_others(currents)
+        return currents * m / np.maximum(m * m, kernels.SHARE_FLOOR), m, self._coil_fits(currents, m)
 
-    def _coil_fits(self, currents: np.ndarray) -> np.ndarray:
+    def _coil_fits(self, currents: np.ndarray, m: np.ndarray) -> np.ndarray:
         """The reference of :func:`kernels.coil_fits`: per lane the recursive line fit of i_j
         against the others' median current, restarted by a jump off its line; (4, 4) slope,
-        intercept and their standard deviations (``kernels.NO_FIT`` without enough samples)."""
-        order = np.argsort(currents)
-        s = currents[order]
-        rank = np.empty(4, dtype=int)
-        rank[order] = np.arange(4)
-        m = np.where(rank < 2, s[2], s[1])
+        intercept and their standard deviations (``kernels.NO_FIT`` without enough samples);
+        ``m``: the others' median current (:meth:`_coil_lanes`)."""
         o, sums, line, cap = self.options, self._coil_fit_sums, self._coil_fit_line, kernels.NO_FIT
         jumped = (sums[0] > o.coil_fit_min_count) & (np.abs(currents - line[0] * m - line[1]) > o.coil_fit_restart)
         if jumped.any():
@@ -659,6 +646,16 @@ class ResidualGenerator:
         level[:2] = self._level_num[:2] / np.maximum(self._level_den[:2], 1e-300)
         level[2:] = self.stats.mean[self._sec_pos[2:]] / self.design.level_gain[2:]
         return level
+
+
+def _median_of_others(lanes: np.ndarray) -> np.ndarray:
+    """Per lane the median of the other three lanes' values (the kernels' ``_median3``): the
+    upper middle value for the two lower lanes, the lower middle one for the two upper lanes."""
+    order = np.argsort(lanes)
+    s = lanes[order]
+    rank = np.empty(4, dtype=int)
+    rank[order] = np.arange(4)
+    return np.where(rank < 2, s[2], s[1])
 
 
 def frame_names(gen: ResidualGenerator) -> list[str]:

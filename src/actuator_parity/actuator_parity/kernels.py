@@ -346,19 +346,20 @@ def coil_shares(currents: np.ndarray, share: np.ndarray, others: np.ndarray) -> 
 
 
 @_njit
-def coil_fits(currents: np.ndarray, sums: np.ndarray, line: np.ndarray, forgetting: float, restart: float,
-              min_count: float, fit: np.ndarray) -> None:
+def coil_fits(currents: np.ndarray, others: np.ndarray, sums: np.ndarray, line: np.ndarray, forgetting: float,
+              restart: float, min_count: float, fit: np.ndarray) -> None:
     """Hardware redundancy of the four coils over time: per lane the recursive line fit
-    ``i_j = slope * m + intercept`` against ``m``, the median of the other lanes' currents
-    (``sums``: the weighted sums of 1, m, m^2, i_j, m*i_j, i_j^2 by lane, (6, 4); ``line``: the
-    last slope and intercept, (2, 4)); a lane off its line by more than ``restart`` (A) restarts
-    its fit, so that it describes the lane after a fault's onset. ``fit`` (4, 4): slope,
-    intercept (A), and their standard deviations from the fit's residual (``NO_FIT`` until the
-    fit holds ``min_count`` samples' weight). A resistance change moves the slope
-    (R_others / R_j), an additive voltage or current-sensor offset the intercept."""
+    ``i_j = slope * m + intercept`` against ``m = others[j]``, the median of the other lanes'
+    currents as :func:`coil_shares` wrote it (``sums``: the weighted sums of 1, m, m^2, i_j,
+    m*i_j, i_j^2 by lane, (6, 4); ``line``: the last slope and intercept, (2, 4)); a lane off
+    its line by more than ``restart`` (A) restarts its fit, so that it describes the lane after
+    a fault's onset. ``fit`` (4, 4): slope, intercept (A), and their standard deviations from
+    the fit's residual (``NO_FIT`` until the fit holds ``min_count`` samples' weight). A
+    resistance change moves the slope (R_others / R_j), an additive voltage or current-sensor
+    offset the intercept."""
     lam = forgetting
     for j in range(COILS):
-        m = _median3(currents[(j + 1) % COILS], currents[(j + 2) % COILS], currents[(j + 3) % COILS])
+        m = others[j]
         y = currents[j]
         if sums[0, j] > min_count and abs(y - line[0, j] * m - line[1, j]) > restart:
             sums[:, j] = 0.0
@@ -473,7 +474,8 @@ def process_sample(values: np.ndarray, stamp_check: int, columns: np.ndarray, in
     k += COILS + FIT_QUANTITIES * COILS
     coil_shares(raw[COILS:2 * COILS], frame[k:k + COILS], frame[k + COILS:k + 2 * COILS])
     k += 2 * COILS
-    coil_fits(raw[COILS:2 * COILS], _seg(state, index, SX_COIL_FIT_SUMS).reshape((N_FIT, COILS)),
+    coil_fits(raw[COILS:2 * COILS], frame[k - COILS:k],  # the others' medians coil_shares wrote
+              _seg(state, index, SX_COIL_FIT_SUMS).reshape((N_FIT, COILS)),
               _seg(state, index, SX_COIL_FIT_LINE).reshape((2, COILS)), param[P_COIL_FIT_FORGETTING],
               param[P_COIL_FIT_RESTART], param[P_COIL_FIT_MIN_COUNT],
               frame[k:k + FIT_QUANTITIES * COILS].reshape((FIT_QUANTITIES, COILS)))
@@ -530,5 +532,5 @@ def warm() -> None:
     spool_lanes(raw[8:], np.zeros(COILS), np.zeros((N_FIT, COILS)), np.zeros((2, COILS)), 0.99, 0.99, 0.25,
                 np.empty((FIT_QUANTITIES, COILS)))
     coil_shares(raw[4:8], np.empty(COILS), np.empty(COILS))
-    coil_fits(raw[4:8], np.zeros((N_FIT, COILS)), np.zeros((2, COILS)), 0.99, 0.02, 30.0,
+    coil_fits(raw[4:8], np.ones(COILS), np.zeros((N_FIT, COILS)), np.zeros((2, COILS)), 0.99, 0.02, 30.0,
               np.empty((FIT_QUANTITIES, COILS)))

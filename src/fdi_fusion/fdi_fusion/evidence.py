@@ -30,7 +30,7 @@ from actuator_sim.parameters import COILS, CYLINDER, DDV, HYDRAULIC_SYSTEMS
 
 from . import symptoms as sym
 from .decision_config import option
-from .detectors import Confirmation, ParameterTest, chi_square_limit, chi_square_median_limit, normal_quantile
+from .detectors import Confirmation, ParameterTest, chi_square_limit, chi_square_median_limit
 from .symptoms import CYLINDER_FILTERS, OVERLAP_MEAN, PARITY_RESIDUALS, Condition, Symptom
 
 
@@ -219,7 +219,7 @@ class Evidence:
                           for f, tests in self.tests.items()}
         self._nis_symptoms = {f: (self.symptoms[sym.nis(f)], self.symptoms[sym.nis(f, fast=True)]) for f in self.tests}
         self._offsets = tuple((j, self.symptoms[sym.lane_offset(j)]) for j in range(1, COILS + 1))
-        self._opens = tuple((j, self.symptoms[sym.coil_open(j)]) for j in range(1, COILS + 1))
+        self._opens = tuple(self.symptoms[sym.coil_open(j)] for j in range(1, COILS + 1))
         self._coil_fit_states = tuple(tuple(self.symptoms[sym.coil_fit(j, c)] for c in (
             Condition.HIGH, Condition.LOW, Condition.OFFSET)) for j in range(1, COILS + 1))
         # the coil fits' tests (HIGH, LOW, OFFSET): the slope (R_others / R_j) outside the coil
@@ -231,7 +231,7 @@ class Evidence:
                                ParameterTest("coil_fit.slope", 1.0, 1.0 / o.coil_high, None, pfa, 0.0),
                                ParameterTest("coil_fit.intercept", 0.0, -o.coil_offset_band, o.coil_offset_band,
                                              pfa, 0.0))
-        self._coil_fit_z = normal_quantile(pfa)
+        self._coil_fit_z = self.coil_fit_tests[0]._z  # the tests' z(P_fa), for _coil_lanes' written-out tests
         self._coil_fit_pending = [False] * (COILS + 1)  # per lane: one of its fit symptoms on or pending
         self._open_pending = [False] * (COILS + 1)  # per lane: its OPEN symptom on or pending
         self._share_healthy_at = [-math.inf] * (COILS + 1)  # per lane: the last time its share was healthy
@@ -488,7 +488,7 @@ class Evidence:
                     span[1] = others
                 if carried and (pending_open[j] or t - healthy_at[j] <= o.coil_open_transition
                                 or span[1] - span[0] >= o.coil_open_spread):
-                    s = self._opens[j - 1][1]
+                    s = self._opens[j - 1]
                     update(s, True, t, share)
                     pending_open[j] = True
             else:
@@ -496,7 +496,7 @@ class Evidence:
                 if carried and low <= share <= high:
                     healthy_at[j] = t
                 if pending_open[j]:
-                    s = self._opens[j - 1][1]
+                    s = self._opens[j - 1]
                     update(s, False, t, share)
                     pending_open[j] = s.active or s.confirm.first_seen is not None
             slope, z_slope = vals[k_slope], z * vals[k_slope_sd]

@@ -80,7 +80,7 @@ def refines(old: Decision, row: Row, score: int, active: AbstractSet[Symptom]) -
     # an EKF estimate changes a decided class only while that filter explains the data (NIS
     # healthy; an escalation excepted): under an additive voltage fault the R estimate wanders
     # between short and open
-    if row.ekf_backed and filter_nis(old.component) in active and row.priority <= old.row.priority:
+    if row.ekf_backed and filter_nis(old.component) in active and row.priority == old.row.priority:
         return False
     if old.row.ekf_backed and not row.ekf_backed:
         return False  # a downgrade: an EKF estimate is not replaced by a parity level
