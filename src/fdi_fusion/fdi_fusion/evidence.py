@@ -126,6 +126,8 @@ class _ParityPlan:
     # per lane (fit scale, stuck, slope, intercept, spread, residual); None when a lane's fit is missing
     fit: tuple[tuple[SymptomState, SymptomState, int, int, int, int], ...] | None
     coils: tuple[tuple[int, ...], ...] | None  # Evidence._coil_columns
+    # per lane in the frame (its offset symptom, the spool_offset column)
+    offsets: tuple[tuple[SymptomState, int], ...]
 
 
 class _Levels(Mapping[str, float]):
@@ -381,7 +383,7 @@ class Evidence:
             elif c.state or c.first_seen is not None or s.active:
                 update(s, False, t, math.nan)  # (off, nothing pending and raw False: it stays as it is)
         self.levels.vals = vals
-        self._lane_offsets(t)
+        self._lane_offsets_fast(t, plan.offsets, vals)
         if plan.coils is not None:
             self._coil_lanes(t, plan.coils, vals)
         if plan.fit is not None:
@@ -399,7 +401,8 @@ class Evidence:
                 for j in range(1, COILS + 1)]
         if all(k is not None for lane in cols for k in lane):
             fit = tuple((skf, stuck, *cols[j - 1]) for j, skf, stuck in self._fits)
-        return _ParityPlan(names, alarms, fit, self._coil_columns(idx))
+        offsets = tuple((s, idx[f"spool_offset.{j}"]) for j, s in self._offsets if f"spool_offset.{j}" in idx)
+        return _ParityPlan(names, alarms, fit, self._coil_columns(idx), offsets)
 
     @staticmethod
     def _level_columns(idx: dict[str, int]) -> dict[str, int]:
@@ -501,10 +504,12 @@ class Evidence:
                     pending_open[j] = s.active or s.confirm.first_seen is not None
             slope, z_slope = vals[k_slope], z * vals[k_slope_sd]
             icpt = vals[k_icpt]
-            raws = (slope - high > z_slope, low - slope > z_slope, abs(icpt) - band > z * vals[k_icpt_sd])
-            if pending_fit[j] or raws[0] or raws[1] or raws[2]:
+            high_raw, low_raw = slope - high > z_slope, low - slope > z_slope
+            offset_raw = abs(icpt) - band > z * vals[k_icpt_sd]
+            if pending_fit[j] or high_raw or low_raw or offset_raw:
                 held = False
-                for state, raw, v in zip(self._coil_fit_states[j - 1], raws, (slope, slope, icpt)):
+                for state, raw, v in zip(self._coil_fit_states[j - 1], (high_raw, low_raw, offset_raw),
+                                         (slope, slope, icpt)):
                     c = state.confirm
                     if raw or state.active or c.state or c.first_seen is not None:
                         update(state, raw, t, v)
@@ -521,6 +526,15 @@ class Evidence:
             raw = abs(off) >= limit
             if raw or s.active or s.confirm.first_seen is not None or s.confirm.state:
                 self._update(s, raw, t, off)
+
+    def _lane_offsets_fast(self, t: float, offsets: tuple[tuple[SymptomState, int], ...], vals: list[float]) -> None:
+        """:meth:`_lane_offsets` on this frame's columns (a lane the frame lacks keeps its state)."""
+        limit, update = self.options.spool_offset_min, self._update
+        for s, k in offsets:
+            off = vals[k]
+            raw = abs(off) >= limit
+            if raw or s.active or s.confirm.first_seen is not None or s.confirm.state:
+                update(s, raw, t, off)
 
     def _lane_fit(self, t: float) -> None:
         """FIT_SCALE: lane j's LVDT scale differs from the others' (relative slope beyond the

@@ -327,7 +327,7 @@ class FusionCore:
         if self._estimates_changed:
             self._refresh_active()
         # a candidate's delay is tested exactly as the step tests it (t - since < delay)
-        if self._changed or any(not t - since < delay for since, delay in self._waiting):
+        if self._changed or (self._waiting and any(not t - since < delay for since, delay in self._waiting)):
             self._decide(t, self._active)
             if self._filters_changed:  # the decision changed what is filtered (a current sensor's
                 # lane): the set of the next step, made now as the always-step core makes it then
