@@ -26,6 +26,7 @@ from fdi_fusion.false_alarms import (
     shortest_confirmation,
     union_mtbfa_hours,
 )
+from fdi_fusion.signatures import signature_table
 from fdi_fusion.tools import fdi_false_alarms
 
 
@@ -175,7 +176,7 @@ def test_the_probe_counts_what_the_evidence_confirms():
     assert fault.tails["P.lane2"][6].above_zero > 0.1
     # every row of the signature table has its row margin; a bias on LVDT 1 brings the rows of a
     # spool sensor 1 fault above 0, and no row of another lane's sensor
-    assert set(healthy.row_margins) == set(fault.row_margins) and len(healthy.row_margins) == 66
+    assert set(healthy.row_margins) == set(fault.row_margins) and len(healthy.row_margins) == len(signature_table())
     assert all(len(m) == 5 and np.all(m < 0) for m in healthy.row_margins.values())  # 5 blocks of 1 s
     located = "spool_sensor1 spool_sensor_fault [P.lane2 P.lane3 P.lane4 P.offset1]"
     assert np.any(fault.row_margins[located][5:] > 0)  # the blocks after the onset at 8 s

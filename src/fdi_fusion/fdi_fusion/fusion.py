@@ -54,8 +54,7 @@ from .rules import (
 )
 from .signatures import Row, component_symptoms, isolate, signature_table, without_parity
 from .symptoms import (
-    COIL_FIT,
-    COIL_SHARE,
+    COIL_LANE_SOURCES,
     DDV_FILTER,
     DDV_NIS,
     DDV_NIS_FAST,
@@ -71,7 +70,6 @@ from .symptoms import (
 SCHEMES = ("none", "comparison", "adaptive")
 _FILTER_ORDER = {name: k for k, name in enumerate(EKF_FILTERS)}  # the gating frame's order, whatever came first
 _COIL_FAMILIES = frozenset({"coil", "current_sensor"})
-_COIL_LANE_SOURCES = frozenset({COIL_SHARE, COIL_FIT})  # the parity node's evidence from each lane's current
 
 
 @dataclass
@@ -366,7 +364,7 @@ class FusionCore:
             # crossed -0.1 A, 1.3 s after its current-sensor decision, and made a coil break
             # decision; full suite: a ramped offset biased its lane's fit slope low, and a coil
             # resistance decision followed the current sensor's)
-            active = {s for s in active if not (s.source in _COIL_LANE_SOURCES and s.lane in wrong_currents)}
+            active = {s for s in active if not (s.source in COIL_LANE_SOURCES and s.lane in wrong_currents)}
         return active
 
     def _follow(self, d: Decision) -> None:

@@ -28,6 +28,7 @@ from .catalog import component_family, lane_of
 from .signatures import Row, isolate
 from .symptoms import (
     COIL_FIT,
+    COIL_LANE_SOURCES,
     CYLINDER_FILTERS,
     DDV_NIS,
     DDV_NIS_FAST,
@@ -171,6 +172,8 @@ def isolation_delay(options: FusionOptions, rows: tuple[Row, ...], component: st
     the DDV filter (:func:`pulls_ddv_filter`; default: ``ddv_decided``); ``others_explain``: the
     active symptoms other decisions explain (:func:`explained`)."""
     family = component_family(component)
+    if row.ekf_only and family in DDV_FAMILIES and _electrical_pending(component, active, others_explain):
+        return None
     if row.ekf_only and family in DDV_FAMILIES:
         # single fault: the EKF is pulled by the fault already decided, not a second one, unless
         # the parity space alone isolates this component too (two methods agree: the demo's coil
@@ -207,6 +210,17 @@ def isolation_delay(options: FusionOptions, rows: tuple[Row, ...], component: st
     if family == "coil" and not row.ekf_backed:
         return options.coil_isolation_delay
     return options.isolation_delay
+
+
+def _electrical_pending(component: str, active: AbstractSet[Symptom], others_explain: AbstractSet[Symptom]) -> bool:
+    """A coil lane's current misbehaves (a coil fit or share symptom that no decision explains)
+    in a lane other than ``component``'s own coil or current sensor: an electrical fault not yet
+    decided, which pulls the DDV filter. Its EKF-only candidates of other components then wait
+    (full suite, 2026-12-24: an undecided 2 V coil 1 voltage offset, its class held back until the
+    y_i-independent residual confirmed, made the DDV filter decide LVDT 4 scaled 0.9 s after the
+    onset)."""
+    own = lane_of(component) if component_family(component) in ("coil", "current_sensor") else None
+    return any(s.source in COIL_LANE_SOURCES and s.lane != own and s not in others_explain for s in active)
 
 
 def fault_class(row: Row, magnitude: float) -> str:

@@ -154,11 +154,11 @@ def signature_table() -> tuple[Row, ...]:
             # additive voltage fault f_u the estimate first drops, then wanders, its innovations
             # stay large (a rising R is not held back: an open coil's estimate climbs with large
             # innovations too)
-            Row(f"coil{j}", "coil_short", frozenset({low}), frozenset({U_INDEPENDENT, DDV_NIS_FAST}),
+            Row(f"coil{j}", "coil_short", frozenset({low}), frozenset({U_INDEPENDENT, DDV_NIS_FAST, fit_offset}),
                 supporting=own | {YX_INDEPENDENT, F_R, shift}, magnitude_from=(low,)),
-            Row(f"coil{j}", "coil_resistance", frozenset({high}), frozenset({open_}),
+            Row(f"coil{j}", "coil_resistance", frozenset({high}), frozenset({open_, fit_offset}),
                 supporting=own | {YX_INDEPENDENT, F_R, shift}, magnitude_from=(high,)),
-            Row(f"coil{j}", "coil_resistance", own | {F_R}, others | {low, high, U_INDEPENDENT},
+            Row(f"coil{j}", "coil_resistance", own | {F_R}, others | {low, high, U_INDEPENDENT, fit_offset},
                 supporting=frozenset({YX_INDEPENDENT, YI_INDEPENDENT}), magnitude_from=(SecondaryLevel("f_R"),)),
             # the coil fit's slope names the resistance change itself, whatever the f_R residual
             # (quiet while the currents stay near null) and before the EKF's R_j: R_j below the
@@ -168,12 +168,23 @@ def signature_table() -> tuple[Row, ...]:
                 supporting=own | {F_R, shift, low}, magnitude_from=(low, CoilSlope(j))),
             Row(f"coil{j}", "coil_resistance", frozenset({fit_low}), frozenset({U_INDEPENDENT, fit_offset, open_}),
                 supporting=own | {F_R, shift, high}, magnitude_from=(high, CoilSlope(j))),
+            # slope and intercept both off: a resistance change whose transient the fit's memory
+            # still holds (a short's current settles with the coil's new time constant), or a
+            # ramped additive fault that biases the slope; the secondary f_R residual, which
+            # reacts to a resistance change and not to an additive voltage, tells them apart
+            Row(f"coil{j}", "coil_short", frozenset({fit_high, fit_offset, F_R}), frozenset({U_INDEPENDENT}),
+                supporting=own | {shift, low}, magnitude_from=(low, CoilSlope(j))),
+            Row(f"coil{j}", "coil_resistance", frozenset({fit_low, fit_offset, F_R}), frozenset({U_INDEPENDENT, open_}),
+                supporting=own | {shift, high}, magnitude_from=(high, CoilSlope(j))),
             # f_u and f_R share their structured column (Table 1); the secondary f_R residual
             # reacts to f_R and not to f_u (Table 2, measured), which separates them; so does the
             # coil fit: an additive voltage leaves the slope of the coil's current at 1
             Row(f"coil{j}", "coil_voltage", frozenset({YX_INDEPENDENT, YI_INDEPENDENT, F_U}) | own,
                 frozenset({U_INDEPENDENT, F_R, coil(j, Condition.CONSISTENT), fit_high, fit_low}) | others,
                 supporting=frozenset({fit_offset}), magnitude_from=(SecondaryLevel("f_u"),)),
+            Row(f"coil{j}", "coil_voltage", frozenset({fit_offset, YI_INDEPENDENT}) | own,
+                frozenset({U_INDEPENDENT, fit_high, fit_low}) | others,
+                supporting=frozenset({F_U, YX_INDEPENDENT, F_R}), magnitude_from=(SecondaryLevel("f_u"),)),
             # lane j's set-of-models residual sees its current sensor within ms (it uses i_j): the
             # lane the EKF's resistances name must be the lane the parity space sees (2026-12-20:
             # without it a small fault's shift named another lane first, and a restarted filter's

@@ -61,6 +61,7 @@ PARITY_RESIDUALS = {
 }
 # the parity node's hardware-redundancy outputs
 SPOOL_FIT, SPOOL_OFFSET, COIL_SHARE, COIL_FIT = "spool_fit", "spool_offset", "coil_share", "coil_fit"
+COIL_LANE_SOURCES = frozenset({COIL_SHARE, COIL_FIT})  # the parity node's evidence from each lane's current
 OVERLAP_MEAN = "overlap_mean"  # the mean overlap of the supported edges (fdi_fusion.evidence)
 _LANE_TEST = {Condition.FIT_SCALE: "Skf", Condition.STUCK: "stuck", Condition.OFFSET: "offset",
               Condition.OPEN: "open"}  # in labels
