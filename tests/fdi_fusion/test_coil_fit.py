@@ -14,7 +14,19 @@ from actuator_parity.thresholds_io import default_thresholds_path, load
 from actuator_sim.channels import MEASUREMENT_CHANNELS
 from fdi_fusion.evidence import Evidence
 from fdi_fusion.offline import run_scenario
-from fdi_fusion.symptoms import Condition, coil_fit
+from fdi_fusion.signatures import isolate, signature_table
+from fdi_fusion.symptoms import (
+    F_R,
+    F_U,
+    F_YI,
+    U_INDEPENDENT,
+    YI_INDEPENDENT,
+    YX_INDEPENDENT,
+    Condition,
+    coil,
+    coil_fit,
+    lane_residual,
+)
 
 PILOT = {"type": "pilot", "amplitude": 0.01}
 THRESHOLDS, _ = load(default_thresholds_path())
@@ -88,3 +100,39 @@ def test_a_resistance_change_is_named_by_its_slope(kind, lane, magnitude, cls):
     assert comp == f"coil{lane}" and first == cls and t - 2.0 <= 0.2, run.timeline
     assert {c for _, c, _ in run.timeline} == {f"coil{lane}"}
     assert run.decisions[f"coil{lane}"].fault_class == cls
+
+
+def test_an_offset_names_no_coil_until_the_residuals_tell_a_voltage_from_a_current_sensor():
+    """The intercept says additive (a coil voltage or a current-sensor offset); the lane residual,
+    f_R and the EKF's R_2 shift are common to both. Neither component is named from them; the
+    U-independent residual (a wrong current reading) names the current sensor, the
+    y_i-independent one (a changed force) the coil voltage."""
+    rows = signature_table()
+    common = {F_R, F_U, F_YI, lane_residual(2), YX_INDEPENDENT, coil_fit(2, Condition.OFFSET),
+              coil(2, Condition.SHIFT)}
+    assert isolate(rows, common) == {}
+    assert {c: r.fault_class for c, (r, _) in isolate(rows, common | {U_INDEPENDENT}).items()} \
+        == {"current_sensor2": "current_sensor_fault"}
+    voltage = (common - {F_R}) | {YI_INDEPENDENT}
+    assert {c: r.fault_class for c, (r, _) in isolate(rows, voltage).items()} == {"coil2": "coil_voltage"}
+    # slope and intercept both off with f_R: a resistance change still settling in the fit's memory
+    settling = {F_R, lane_residual(2), coil_fit(2, Condition.HIGH), coil_fit(2, Condition.OFFSET)}
+    assert {c: r.fault_class for c, (r, _) in isolate(rows, settling).items()} == {"coil2": "coil_short"}
+
+
+@pytest.mark.parametrize("kind, lane, magnitude, seed, component, cls", [
+    # full suite, 2026-12-24: both were decided coil 2 first (coil_resistance, 0.12 s after the
+    # onset), the current sensor only 0.1 s later
+    ("current_sensor", 2, 0.1, 1, "current_sensor2", "current_sensor_fault"),
+    ("current_sensor", 2, 0.1, 3, "current_sensor2", "current_sensor_fault"),
+    # decided coil_short (the EKF's low R_1) before: the class is right from the first decision
+    ("coil_voltage", 1, 1.0, 1, "coil1", "coil_voltage"),
+    ("coil_voltage", 1, 2.0, 3, "coil1", "coil_voltage"),  # and no LVDT 4 scale fault meanwhile
+])
+def test_an_additive_current_fault_is_decided_on_its_own_component_and_class_only(kind, lane, magnitude, seed,
+                                                                                  component, cls):
+    run = run_scenario({"duration": 6.0, "seed": seed, "profile": PILOT,
+                        "faults": [{"kind": kind, "lane": lane, "magnitude": magnitude, "onset": 2.0}]})
+    assert {c for _, c, _ in run.timeline} == {component}, run.timeline
+    assert {first for _, _, first in run.timeline} == {cls}, run.timeline
+    assert run.decisions[component].fault_class == cls

@@ -25,6 +25,7 @@ from fdi_fusion.symptoms import (
     YX_INDEPENDENT,
     Condition,
     coil,
+    coil_fit,
     coil_open,
     cylinder,
     lane_offset,
@@ -170,6 +171,23 @@ def test_an_ekf_only_second_ddv_fault_waits_for_the_parity_space():
         == OPTIONS.ekf_isolation_delay
     # a refinement of the component's own decision is not a second fault
     assert isolation_delay(OPTIONS, ROWS, "coil2", short, False, True, ekf_alone) == OPTIONS.ekf_isolation_delay
+
+
+def test_ekf_only_candidates_wait_while_a_coil_lanes_current_misbehaves_undecided():
+    """An additive fault on coil 1's current not yet decided pulls the DDV filter: its LVDT 4
+    scale candidate waits; once a decision explains the lane's symptom, or for coil 1's own
+    rows, the EKF's delay applies."""
+    scale4 = row("spool_sensor4", "sensor_scale", ekf=True)
+    offset1 = coil_fit(1, Condition.OFFSET)
+    pulled = {lvdt_scale(4), offset1, lane_residual(1)}
+    assert isolation_delay(OPTIONS, ROWS, "spool_sensor4", scale4, True, False, pulled) is None
+    assert isolation_delay(OPTIONS, ROWS, "spool_sensor4", scale4, True, False, pulled, frozenset({offset1})) \
+        == OPTIONS.ekf_isolation_delay
+    short1 = row("coil1", "coil_short", ekf=True)
+    assert isolation_delay(OPTIONS, ROWS, "coil1", short1, True, False, {coil(1, Condition.LOW), offset1}) \
+        == OPTIONS.ekf_isolation_delay
+    assert isolation_delay(OPTIONS, ROWS, "coil2", row("coil2", "coil_short", ekf=True), True, False,
+                           {coil(2, Condition.LOW), coil_open(1)}) is None
 
 
 def test_after_a_removed_sensor_fault_the_ekf_names_a_second_fault_its_own_parity_symptom_confirms():
