@@ -34,15 +34,15 @@ from fdi_fusion.pipeline import Pipeline
 PILOT = {"type": "pilot", "amplitude": 0.01}
 
 
-def record(scenario: dict) -> tuple[list[str], list[tuple]]:
+def record(scenario: dict) -> tuple[tuple[str, ...], list[tuple]]:
     """Simulate ``scenario`` through the pipeline; the calls its fusion core got, in order."""
     sc = from_mapping(scenario)
     sim, pipe = Simulator(sc), Pipeline()
-    core, calls, names = pipe.core, [], []
+    core, calls, names = pipe.core, [], []  # names: the layout's tuple, as the nodes pass it
     parity, ekf, gating, model = core.update_parity, core.update_ekf, core.gating_update, core.parity_model
 
     def on_parity(t, n, v):
-        names[:] = names or list(n)
+        names[:] = names or [tuple(n)]
         calls.append(("p", t, np.array(v, dtype=float)))
         parity(t, n, v)
 
@@ -62,10 +62,10 @@ def record(scenario: dict) -> tuple[list[str], list[tuple]]:
     for k in range(sc.samples):
         pipe.feed(round(k * 1e9 / sc.rate), MEASUREMENT_CHANNELS, sim.step())
     pipe.finish()
-    return names, calls
+    return names[0], calls
 
 
-def replay(names: list[str], calls: list[tuple], event_driven: bool) -> tuple[FusionCore, list, list]:
+def replay(names: tuple[str, ...], calls: list[tuple], event_driven: bool) -> tuple[FusionCore, list, list]:
     """Per-call wall time (ns) of every residual and estimate frame, with its sample time."""
     core = FusionCore(FusionOptions(event_driven=event_driven))
     clock = time.perf_counter_ns

@@ -365,13 +365,15 @@ class Evidence:
             self._update_parity_reference(t, names, values)
             return
         plan = self._plan
-        key = tuple(names)
-        if plan is None or plan.names != key:
+        # the senders pass one tuple per column layout (frame_codec, ParityFrames): the same
+        # object is the same layout, without comparing 79 names a frame
+        if plan is None or (names is not plan.names and plan.names != tuple(names)):
+            key = tuple(names)
             plan = self._plan = self._parity_plan(key)
             self.levels.relayout(self._level_columns({n: k for k, n in enumerate(key)}))
         vals = np.asarray(values, dtype=float).tolist()  # Python floats: the same values as float(v[k])
-        if len(vals) < len(key):
-            raise ValueError(f"residual frame with {len(key)} names and {len(vals)} values")
+        if len(vals) < len(plan.names):
+            raise ValueError(f"residual frame with {len(plan.names)} names and {len(vals)} values")
         update = self._update
         for s, c, km, kv, kl in plan.alarms:
             if vals[km] > 0.5 or vals[kv] > 0.5:
