@@ -16,6 +16,7 @@ from fdi_fusion.evidence import Evidence
 from fdi_fusion.offline import run_scenario
 from fdi_fusion.signatures import isolate, signature_table
 from fdi_fusion.symptoms import (
+    COIL_FIT_CONDITIONS,
     F_R,
     F_U,
     F_YI,
@@ -45,7 +46,7 @@ def active_after(slope: float, intercept: float, slope_sd: float, intercept_sd: 
     ev = Evidence()
     for k in range(frames):
         ev.update_parity(k * 0.001, NAMES, frame(slope, intercept, slope_sd, intercept_sd))
-    return {c for c in (Condition.HIGH, Condition.LOW, Condition.OFFSET) if ev.symptoms[coil_fit(1, c)].active}
+    return {c for c in COIL_FIT_CONDITIONS if ev.symptoms[coil_fit(1, c)].active}
 
 
 def test_the_fit_tests_read_slope_and_intercept_against_their_bands_and_sds():
@@ -64,7 +65,7 @@ def fit_symptoms(scenario: dict, lane: int) -> dict[Condition, float | None]:
     frames, dt = simulate_frames(scenario)
     gen = ResidualGenerator(nominal_design(), THRESHOLDS)
     pf, ev = None, Evidence()
-    first: dict[Condition, float | None] = dict.fromkeys((Condition.HIGH, Condition.LOW, Condition.OFFSET))
+    first: dict[Condition, float | None] = dict.fromkeys(COIL_FIT_CONDITIONS)
     for k, f in enumerate(frames):
         s = gen.process(round(k * dt * 1e9), MEASUREMENT_CHANNELS, f)
         if s is None:

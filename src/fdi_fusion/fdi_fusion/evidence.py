@@ -203,7 +203,7 @@ class Evidence:
             add(sym.lane_fit(j, Condition.STUCK), o.fit_confirm)
             add(sym.lane_offset(j), o.parity_confirm)
             add(sym.coil_open(j), o.parity_confirm)
-            for condition in (Condition.HIGH, Condition.LOW, Condition.OFFSET):
+            for condition in sym.COIL_FIT_CONDITIONS:
                 add(sym.coil_fit(j, condition), o.coil_fit_confirm)
         # the EKF reports the mean NIS over its last 500 updates (actuator_ekf Tuning.nis_window)
         # and each frame its last NIS: the median of the last frames' tells within 0.2 s whether the
@@ -222,8 +222,8 @@ class Evidence:
         self._nis_symptoms = {f: (self.symptoms[sym.nis(f)], self.symptoms[sym.nis(f, fast=True)]) for f in self.tests}
         self._offsets = tuple((j, self.symptoms[sym.lane_offset(j)]) for j in range(1, COILS + 1))
         self._opens = tuple(self.symptoms[sym.coil_open(j)] for j in range(1, COILS + 1))
-        self._coil_fit_states = tuple(tuple(self.symptoms[sym.coil_fit(j, c)] for c in (
-            Condition.HIGH, Condition.LOW, Condition.OFFSET)) for j in range(1, COILS + 1))
+        self._coil_fit_states = tuple(tuple(self.symptoms[sym.coil_fit(j, c)] for c in sym.COIL_FIT_CONDITIONS)
+                                      for j in range(1, COILS + 1))
         # the coil fits' tests (HIGH, LOW, OFFSET): the slope (R_others / R_j) outside the coil
         # resistance band [coil_low, coil_high] R0, the intercept (A) beyond the offset band, each
         # by z(P_fa) of its sd; _coil_lanes writes them out (12 tests a frame), the false-alarm

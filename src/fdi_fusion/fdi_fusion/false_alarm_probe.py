@@ -95,10 +95,9 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
     sc = from_mapping(scenario)
     sim = Simulator(sc)
     holder: dict = {}  # the pipeline and the residual columns, set once the pipeline exists
-    fit_conditions = (sym.Condition.HIGH, sym.Condition.LOW, sym.Condition.OFFSET)
     parity_syms = ([sym.residual(r) for r in PARITY_RESIDUALS] + [sym.lane_offset(j) for j in range(1, 5)]
                    + [sym.coil_open(j) for j in range(1, 5)]
-                   + [sym.coil_fit(j, c) for j in range(1, 5) for c in fit_conditions])
+                   + [sym.coil_fit(j, c) for j in range(1, 5) for c in sym.COIL_FIT_CONDITIONS])
     parity = _Margins(parity_syms, sc.samples)
 
     def on_residuals(t: float, s) -> None:

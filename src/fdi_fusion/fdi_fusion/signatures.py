@@ -28,6 +28,7 @@ from actuator_sim.parameters import COILS, HYDRAULIC_SYSTEMS
 
 from .catalog import COMPONENTS, FAULT_CLASSES
 from .symptoms import (
+    COIL_FIT_CONDITIONS,
     DDV_NIS_FAST,
     F_R,
     F_U,
@@ -115,7 +116,7 @@ def signature_table() -> tuple[Row, ...]:
         low, high, open_ = coil(j, Condition.LOW), coil(j, Condition.HIGH), coil(j, Condition.BREAK)
         shift = coil(j, Condition.SHIFT)  # R_j the resistance that moved most: a coil j fault moves it too
         # the coil fit (parity node): coil j's current against the others', slope R_others / R_j
-        fit_high, fit_low, fit_offset = (coil_fit(j, c) for c in (Condition.HIGH, Condition.LOW, Condition.OFFSET))
+        fit_high, fit_low, fit_offset = (coil_fit(j, c) for c in COIL_FIT_CONDITIONS)
         # a faulty spool sensor j leaves the lane-j set-of-models residual (which does not use
         # yS_j) quiet: an EKF sensor symptom with that residual alarming is the EKF being pulled
         # by another lane's fault, not this sensor

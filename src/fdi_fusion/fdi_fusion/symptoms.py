@@ -192,11 +192,15 @@ def coil_open(j: int) -> Symptom:
     return Symptom(Method.PARITY, Condition.OPEN, COIL_SHARE, "", j)
 
 
+# the coil fit's tests, in the order of Evidence.coil_fit_tests and the fit's raw values
+COIL_FIT_CONDITIONS = (Condition.HIGH, Condition.LOW, Condition.OFFSET)
+
+
 def coil_fit(j: int, condition: Condition) -> Symptom:
     """Coil j's current against the other coils' (parity node's coil fit): HIGH, its slope above
     the band (R_j below the others': a short), LOW below it (R_j above: a resistance increase),
     OFFSET its intercept beyond the band (an additive coil voltage or current-sensor fault)."""
-    if condition not in (Condition.HIGH, Condition.LOW, Condition.OFFSET):
+    if condition not in COIL_FIT_CONDITIONS:
         raise ValueError(f"a coil fit tests HIGH, LOW or OFFSET, not {condition}")
     return Symptom(Method.PARITY, condition, COIL_FIT, "", j)
 
