@@ -278,7 +278,10 @@ check "parity out: the EKF has taken 5 s of samples" probe until /ekf/ddv/estima
 stop parity KILL
 check "parity killed: fusion reports its inputs stale" probe_diag "fusion_node: decisions" "inputs stale: parity" 15
 check "parity killed: fusion says the EKF frames go on without it" wait_log fusion "EKF frames go on without the parity space" 15
-check "parity out: inject an LVDT 2 bias of 0.3 V" "$RUN" actuator_sim sim_param set /sim_node fault.sensor_bias.lane2 0.3
+# 20 s, not sim_param's 5 s: with one core kept busy beside the unit tests, sim_node's parameter
+# service answered no call within 5 s once (fresh clone --busy at 9d8c5dd, 2026-12-24); the
+# checks after it wait in sample time, the call's wall time is not what the case tests
+check "parity out: inject an LVDT 2 bias of 0.3 V" "$RUN" actuator_sim sim_param --timeout 20 set /sim_node fault.sensor_bias.lane2 0.3
 wait "$watch"
 log "parity out: $(cat "$IT_TMP/parity_out.json")"
 # the size is the DDV filter's S_b when the decision gates LVDT 2 out of it (its estimate then
