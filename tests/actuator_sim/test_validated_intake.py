@@ -2,6 +2,9 @@
 confirmed by the next frame, and every good frame after a bad one passed on."""
 
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -149,3 +152,19 @@ def test_compiled_value_check_equals_its_numpy_reference(allow_nan):
 def test_channel_check_refuses_an_unknown_implementation():
     with pytest.raises(ValueError, match="'compiled' or 'numpy', got 'fortran'"):
         ChannelCheck(dict().get, implementation="fortran")
+
+
+def test_a_compiled_check_has_its_kernel_loaded_when_made_not_at_its_first_frame():
+    """In a new process (numba loads a cached kernel, and sets its typing up, at the first call):
+    the kernel has its machine code once a ChannelCheck exists, before any frame. fusion_node's
+    only kernel is this one, and loading it at the first residual frame held the run's first
+    0.7 s of frames (actuator_sim.kernels.ranges.warm)."""
+    code = ("from actuator_sim.kernels.ranges import first_outside as f; "
+            "from actuator_sim.validated_intake import ChannelCheck; "
+            "before = len(f.signatures); ChannelCheck({}.get, implementation='numpy'); "
+            "numpy_only = len(f.signatures); ChannelCheck({}.get); print(before, numpy_only, len(f.signatures))")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    before, numpy_only, compiled = (int(x) for x in out.stdout.split())
+    assert (before, numpy_only) == (0, 0) and compiled >= 1

@@ -41,6 +41,7 @@ from .channels import (
 )
 from .electronics import ElectronicsGains
 from .faults import FAULT_KINDS
+from .kernels import ranges as range_kernel
 from .kernels.ranges import first_outside
 from .parameters import DDV, RAM, SensorSpec, reference_checks
 
@@ -113,6 +114,8 @@ class ChannelCheck:
         if implementation not in ("compiled", "numpy"):
             raise ValueError(f"implementation must be 'compiled' or 'numpy', got {implementation!r}")
         self.compiled = implementation == "compiled"
+        if self.compiled:  # the kernel loaded as the node starts, not at its first frame (ranges.warm)
+            range_kernel.warm()
         self.range_of = range_of
         self.allow_nan = allow_nan
         self.where = where

@@ -48,8 +48,7 @@ def warm() -> None:
                                                                 "onset": 0.0}]}))
     for _ in range(3):
         sim.step()
-    for allow_nan in (False, True):
-        ranges.first_outside(np.zeros(2), np.arange(2), -np.ones(2), np.ones(2), allow_nan)
+    ranges.warm()
     u = np.array([1.0, 1.0, 1.0, 1.0, 2e7])
     ddv.derivatives(x[:7], u, p.ddv)
     ddv.jacobian_state(x[:7], u, p.ddv)
