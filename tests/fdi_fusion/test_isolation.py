@@ -15,6 +15,7 @@ from fdi_fusion.symptoms import (
     YX_INDEPENDENT,
     Condition,
     coil,
+    coil_fit,
     lane_offset,
     lane_residual,
     lvdt_bias,
@@ -58,16 +59,16 @@ def test_an_ekf_bias_the_direct_lvdt_comparison_does_not_see_is_not_a_sensor_bia
 
 def test_a_row_whose_every_symptom_other_decisions_explain_is_no_new_fault():
     """An open coil 3 and an LVDT 2 bias decided: their lane 3 residual, y_x-independent residual,
-    R_3 shift and U-independent residual are the current-sensor 3 pattern, but none of it is
-    fresh; a coil 2 decided first for what is its current sensor's fault (the coil-first gap):
-    the U-independent symptom no coil explains still names current sensor 2."""
+    R_3 shift, coil 3 fit intercept and U-independent residual are the current-sensor 3 pattern,
+    but none of it is fresh; a coil 2 decided first for what is its current sensor's fault (the
+    coil-first gap): the U-independent symptom no coil explains still names current sensor 2."""
     caused = component_symptoms(ROWS)
     active = {lane_residual(3), YX_INDEPENDENT, coil(3, Condition.SHIFT), coil(3, Condition.BREAK),
-              U_INDEPENDENT, lane_offset(2), lvdt_bias(2)}
+              coil_fit(3, Condition.OFFSET), U_INDEPENDENT, lane_offset(2), lvdt_bias(2)}
     explained = (caused["coil3"] | caused["spool_sensor2"]) & active
     assert "current_sensor3" not in isolate(ROWS, active, explained)
     assert "current_sensor3" in isolate(ROWS, active)  # the same symptoms with nothing decided
-    first = {lane_residual(2), F_R, YX_INDEPENDENT, coil(2, Condition.SHIFT)}
+    first = {lane_residual(2), F_R, YX_INDEPENDENT, coil(2, Condition.SHIFT), coil_fit(2, Condition.OFFSET)}
     now = first | {U_INDEPENDENT}
     assert "current_sensor2" in isolate(ROWS, now, caused["coil2"] & now)
 

@@ -189,10 +189,15 @@ def signature_table() -> tuple[Row, ...]:
             # lane j's set-of-models residual sees its current sensor within ms (it uses i_j): the
             # lane the EKF's resistances name must be the lane the parity space sees (2026-12-20:
             # without it a small fault's shift named another lane first, and a restarted filter's
-            # transient named a third after the right one)
+            # transient named a third after the right one). And the coil fit's intercept of lane
+            # j, which an offset on i_j always moves (36-56 ms after the onset, before the
+            # U-independent residual): on a steps profile a current sensor 3 fault made lanes 1,
+            # 2 and 4 alarm at the next demand jump, the EKF's R shift then moved from lane 3 to
+            # another, and a second current sensor (or two) was decided 0.2 s after the right
+            # one, with no intercept on its lane (general.yaml, 5 of 5 seeds, 2026-12-24)
             Row(f"current_sensor{j}", "current_sensor_fault",
-                frozenset({U_INDEPENDENT, YX_INDEPENDENT, shift}) | own, frozenset({YI_INDEPENDENT}),
-                supporting=frozenset({F_YI, fit_offset}), magnitude_from=(SecondaryLevel("f_yi"),)),
+                frozenset({U_INDEPENDENT, YX_INDEPENDENT, shift, fit_offset}) | own, frozenset({YI_INDEPENDENT}),
+                supporting=frozenset({F_YI}), magnitude_from=(SecondaryLevel("f_yi"),)),
         ]
     rows += [
         # friction and damping are what the set-of-models residuals are robust to: with one of
