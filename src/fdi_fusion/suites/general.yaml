@@ -12,7 +12,7 @@
 # The onsets: 2.0 s is on an edge of the steps profile (its demand jumps every 0.5 s), 2.45 s
 # just before one, 3.3 s between two. The healthy section is short (15 min): the 2 h of healthy
 # operation with coil heating on every profile are healthy_2h.yaml's, the two-fault runs multi.yaml's.
-# 980 fault runs, some 15 min on two cores:
+# 980 fault runs, 27 min on two cores (1633 s, 2026-12-24):
 #   ros2_ws/run fdi_fusion fdi_evaluate src/fdi_fusion/suites/general.yaml --jobs 2
 # The thresholds are issue 12's targets, so the tool names every one the code misses.
 name: general
