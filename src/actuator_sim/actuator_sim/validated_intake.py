@@ -41,8 +41,8 @@ from .channels import (
 )
 from .electronics import ElectronicsGains
 from .faults import FAULT_KINDS
-from .kernels import ranges as range_kernel
 from .kernels.ranges import first_outside
+from .kernels.ranges import warm as load_range_kernel
 from .parameters import DDV, RAM, SensorSpec, reference_checks
 
 Frame = tuple[int, Sequence[str], np.ndarray]  # (stamp ns, channel names, values)
@@ -115,7 +115,7 @@ class ChannelCheck:
             raise ValueError(f"implementation must be 'compiled' or 'numpy', got {implementation!r}")
         self.compiled = implementation == "compiled"
         if self.compiled:  # the kernel loaded as the node starts, not at its first frame (ranges.warm)
-            range_kernel.warm()
+            load_range_kernel()
         self.range_of = range_of
         self.allow_nan = allow_nan
         self.where = where
