@@ -73,6 +73,21 @@ else
   fi
   echo "$req_hash" > "$STAMPS/requirements"
 fi
+# Bytecode of every installed module, compiled once here. Symptom: with PYTHONDONTWRITEBYTECODE=1
+# (set on this project's machines) and no .pyc files (uv does not compile at install), every
+# Python process compiled each module it imported from source: sim_node took 5.2 s from exec to
+# its first sample could be made (1.2 s of it in `compile`), the three node modules 3.9-4.6 s
+# to import; with the bytecode 2.3 s and 1.8-1.9 s (2026-12-24, this machine, quiet). The
+# integration tests start some hundred Python processes. Safe: Python checks each .pyc
+# against its source's size and mtime and ignores a stale one; the variable only stops writing.
+site=$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_path("purelib"))')
+if [ "${SETUP_FORCE:-0}" != 1 ] && [ "$(cat "$STAMPS/bytecode" 2>/dev/null)" = "$req_hash" ]; then
+  log "bytecode of the python environment up to date"
+else
+  "$VENV/bin/python" -m compileall -q -j 0 "$site" >/dev/null || log "compileall reported errors (modules that do not compile are imported from source)"
+  echo "$req_hash" > "$STAMPS/bytecode"
+  log "bytecode of the python environment compiled"
+fi
 
 # ---- 2. colcon build -------------------------------------------------------------------------
 # shellcheck disable=SC1091
@@ -111,6 +126,9 @@ else
   echo "$LAYOUT" > "$STAMPS/layout"
   log "built: $(cd "$WS" && colcon list --base-paths "$ROOT/src" --names-only | tr '\n' ' ')"
 fi
+# our packages' bytecode too (the links of --symlink-install are these files), for the reason of
+# the environment's above; compileall skips what is up to date (0.1 s then)
+python -m compileall -q "$ROOT/src" >/dev/null || log "compileall reported errors in src"
 
 # ---- 3. compiled kernels -------------------------------------------------------------------
 # numba compiles on first use and caches the machine code; compile now, not at a node's first

@@ -68,7 +68,7 @@ trap 'kill ${burner:-} 2>/dev/null; pkill -P "$lane_pid" 2>/dev/null; kill "$lan
 
 echo "== integration tests (launch-free, real processes)"
 for t in "$ROOT"/tests/integration/*_test.sh; do
-  out=$(mktemp)
+  out=$(mktemp); started=$SECONDS
   bash "$t" 2>&1 | tee "$out"
   rc=${PIPESTATUS[0]}
   line=$(grep -E '^[^ ]+: [0-9]+ passed, [0-9]+ failed$' "$out" | tail -n 1)
@@ -80,6 +80,7 @@ for t in "$ROOT"/tests/integration/*_test.sh; do
   [ "$rc" -ne 0 ] && ! grep -qE '\] FAIL ' "$out" && echo "$(basename "$t"): exit code $rc" >> "$failures"
   [ "$rc" -ne 0 ] && { status=1; [ "${f:-0}" -eq 0 ] && f=1; }
   passed=$((passed + ${p:-0})); failed=$((failed + ${f:-0}))
+  echo "$(basename "$t") took $((SECONDS - started)) s" >> "$lane_times"
   rm -f "$out"
 done
 

@@ -212,7 +212,10 @@ scenario "$IT_TMP/healthy.yaml" 40.0
 check "healthy: graph up" graph_up
 start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/healthy.yaml" -p publish_clock:=true \
   -p wait_for_subscribers:=2 -p "$WIRED"
-check "healthy: fusion reports no fault" probe_diag "fusion_node: decisions" "no fault" 30
+# fusion_node's status followed from here to the end of the case: a diag_wait started after the
+# EKF's SIGKILL had once got no status at all (below, parity out), and so had a watcher (next)
+start diag python3 "$IT_DIR/diag_wait.py" --follow "fusion_node: decisions"
+check "healthy: fusion reports no fault" wait_log diag "message: no fault" 30
 # killed in the middle of the run, once its filters have taken 5 s of samples (past their
 # warm-up: the restarted ekf_node replays the measurements' 5 s of history from its initial state,
 # and the fusion must warm it up again); killed as early as 0.3 s a CI run had seen the gap
@@ -225,15 +228,19 @@ check "healthy: the EKF has taken 5 s of samples" probe until /ekf/ddv/estimates
 # diag_wait after it), a DDS match that never completed, while the graph's own matches kept working
 start watch python3 "$IT_DIR/decision_watch.py" --until-signal --timeout 150 --out "$IT_TMP/healthy.json"
 check "healthy: decision watcher matched before the kill" wait_log watch "first frame" 30
+from=$(log_lines diag)
 stop ekf KILL
 cp "$IT_TMP/ekf.log" "$IT_TMP/healthy.killed-ekf.log"
-check "EKF killed: fusion reports its inputs stale" probe_diag "fusion_node: decisions" "inputs stale: ekf" 15
+check "EKF killed: fusion reports its inputs stale" wait_log diag "message: inputs stale: ekf" 15 "$from"
+from=$(log_lines diag)
 start ekf "$RUN" actuator_ekf ekf_node
-check "EKF restarted: inputs fresh again" probe_diag "fusion_node: decisions" "no fault" 40
+check "EKF restarted: inputs fresh again" wait_log diag "message: no fault" 40 "$from"
 # to the end of the 40 s run: well past the restarted filters' warm-up (DDV 1 s, cylinders 3 s of
 # excitation) and a confirmation (the restart comes at some 8-15 s of sample time)
 check "healthy: the run ends (40 s of sample time)" wait_log sim "stopped at t = 40" 90
 stop watch INT
+stop diag INT
+check "healthy: the status follower exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
 # the watcher's result from its own file, no longer the log's last line: a line written to the
 # log after the result (rclpy's shutdown, a DDS warning) failed the check whatever the graph had
 # decided (suspected for the CI failure of 2026-12-23; the --busy failure of 2026-12-24 was a
@@ -273,10 +280,15 @@ watch=$!  # exits once spool_sensor2 is decided as a bias (and 1 s more), or aft
 start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/parity_out.yaml" -p publish_clock:=true \
   -p wait_for_subscribers:=2 -p "$WIRED"
 check "parity out: decision watcher matched before the kill" wait_log watch_parity "first frame" 30
+# matched before the kill too: a diag_wait started after parity_node's SIGKILL got no status of
+# fusion_node's in 15 s (fresh clone, unit tests beside, 2026-12-24: "last message: None")
+start diag python3 "$IT_DIR/diag_wait.py" --follow "fusion_node: decisions"
+check "parity out: status follower matched before the kill" wait_log diag "first message" 30
 check "parity out: the EKF has taken 5 s of samples" probe until /ekf/ddv/estimates --expr "accepted >= 5000" \
   --window 1 --timeout 60
+from=$(log_lines diag)
 stop parity KILL
-check "parity killed: fusion reports its inputs stale" probe_diag "fusion_node: decisions" "inputs stale: parity" 15
+check "parity killed: fusion reports its inputs stale" wait_log diag "message: inputs stale: parity" 15 "$from"
 check "parity killed: fusion says the EKF frames go on without it" wait_log fusion "EKF frames go on without the parity space" 15
 # 20 s, not sim_param's 5 s: with one core kept busy beside the unit tests, sim_node's parameter
 # service answered no call within 5 s once (fresh clone --busy at 9d8c5dd, 2026-12-24); the
@@ -289,6 +301,8 @@ log "parity out: $(cat "$IT_TMP/parity_out.json")"
 # live and 0.27 V offline on 2026-12-23, short of the 10 % of issue 12 (docs/fusion.md)
 check "parity out: the EKF alone decides spool_sensor2 sensor_bias (0.3 V within 40 %), nothing else" \
   json "$IT_TMP/parity_out.json" "list(d['decided']) == ['spool_sensor2'] and d['decided']['spool_sensor2']['class'] == 'sensor_bias' and d['decided']['spool_sensor2']['methods'] == 'ekf' and abs(d['decided']['spool_sensor2']['magnitude'] - 0.3) <= 0.12"
+stop diag INT
+check "parity out: the status follower exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
 graph_down parity_out
 analyse_all
 left=$(pgrep -f "$IT_TMP" || true)

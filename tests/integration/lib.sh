@@ -47,13 +47,18 @@ stop() {  # stop NAME [SIGNAL]: signal, wait up to 15 s; the exit code is left i
   fi
 }
 
-wait_log() {  # wait_log NAME REGEX [TIMEOUT]: wait until the log of NAME matches
-  local name=$1 re=$2 timeout=${3:-20} t=0
-  while ! grep -Eq "$re" "$IT_TMP/$name.log" 2>/dev/null; do
+wait_log() {  # wait_log NAME REGEX [TIMEOUT [FROM]]: wait until the log of NAME matches (in its
+  # lines after line FROM, a log_lines count taken before what the check waits for)
+  local name=$1 re=$2 timeout=${3:-20} from=${4:-0} t=0
+  # (grep on a process substitution: in a pipeline under pipefail, tail's SIGPIPE when grep -q
+  # ends early would fail a match)
+  while ! grep -Eq "$re" <(tail -n +$((from + 1)) "$IT_TMP/$name.log" 2>/dev/null); do
     t=$((t + 1)); [ "$t" -gt $((timeout * 10)) ] && return 1
     sleep 0.1
   done
 }
+
+log_lines() { wc -l < "$IT_TMP/$1.log"; }  # log_lines NAME: its log's lines so far (wait_log's FROM)
 
 probe() { python3 "$IT_DIR/probe.py" "$@"; }
 probe_diag() { python3 "$IT_DIR/diag_wait.py" "$@"; }  # probe_diag STATUS_NAME REGEX [TIMEOUT]
