@@ -78,8 +78,14 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
   # the graph is started for the first case (the recorder beside it: a start is some 1.5 s of
   # imports) and kept for the next ones
   [ -z "${IT_PIDS[ekf]:-}" ] && { fresh=1; graph_start; }
+  # the live graph's estimate frames and coupling commands recorded beside the measurements
+  # (fdi_analyze reads only the measurements and the truth): when live and offline differ, the
+  # kept bag says which side went another way (2026-12-24, fresh clone beside the unit tests:
+  # the leak case decided nothing live, inner_leakage at 4.11 s offline, no command late, cause
+  # not found in 3 reruns)
   start rec "$RUN" actuator_sim bag_recorder --ros-args -p output:="$IT_TMP/$name.bag" \
-    -p topics:="['/actuator/measurements', '/actuator/ground_truth']"
+    -p topics:="['/actuator/measurements', '/actuator/ground_truth', '/ekf/ddv/estimates', '/ekf/cyl1/estimates', \
+'/ekf/cyl2/estimates', '/fdi/ekf_gating', '/fdi/parity_model']"
   [ "$fresh" = 1 ] && check "$name: graph up" graph_ready
   check "$name: recorder up" wait_log rec "recording" 60
   mark_logs
