@@ -80,13 +80,17 @@ fi
 # to import; with the bytecode 2.3 s and 1.8-1.9 s (2026-12-24, this machine, quiet). The
 # integration tests start some hundred Python processes. Safe: Python checks each .pyc
 # against its source's size and mtime and ignores a stale one; the variable only stops writing.
+# It runs beside the colcon build (13 s of compileall after 10 s of colcon, one after the other,
+# on a fresh clone; colcon leaves a core mostly idle) and is waited for before the kernels.
 site=$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_path("purelib"))')
+bytecode_pid=""
 if [ "${SETUP_FORCE:-0}" != 1 ] && [ "$(cat "$STAMPS/bytecode" 2>/dev/null)" = "$req_hash" ]; then
   log "bytecode of the python environment up to date"
 else
-  "$VENV/bin/python" -m compileall -q -j 0 "$site" >/dev/null || log "compileall reported errors (modules that do not compile are imported from source)"
-  echo "$req_hash" > "$STAMPS/bytecode"
-  log "bytecode of the python environment compiled"
+  ( "$VENV/bin/python" -m compileall -q -j 0 "$site" >/dev/null \
+      || log "compileall reported errors (modules that do not compile are imported from source)"
+    echo "$req_hash" > "$STAMPS/bytecode"; log "bytecode of the python environment compiled" ) &
+  bytecode_pid=$!
 fi
 
 # ---- 2. colcon build -------------------------------------------------------------------------
@@ -129,6 +133,7 @@ fi
 # our packages' bytecode too (the links of --symlink-install are these files), for the reason of
 # the environment's above; compileall skips what is up to date (0.1 s then)
 python -m compileall -q "$ROOT/src" >/dev/null || log "compileall reported errors in src"
+[ -n "$bytecode_pid" ] && { wait "$bytecode_pid" || true; }
 
 # ---- 3. compiled kernels -------------------------------------------------------------------
 # numba compiles on first use and caches the machine code; compile now, not at a node's first
