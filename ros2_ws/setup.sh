@@ -75,9 +75,9 @@ else
 fi
 # Bytecode of every installed module, compiled once here. Symptom: with PYTHONDONTWRITEBYTECODE=1
 # (set on this project's machines) and no .pyc files (uv does not compile at install), every
-# Python process compiled each module it imported from source: sim_node took 5.2 s from exec to
-# its first sample could be made (1.2 s of it in `compile`), the three node modules 3.9-4.6 s
-# to import; with the bytecode 2.3 s and 1.8-1.9 s (2026-12-24, this machine, quiet). The
+# Python process compiled each module it imported from source: sim_node took 5.2 s from exec
+# until it could make its first sample (1.2 s of it in `compile`), and the three node modules
+# 3.9-4.6 s to import; with the bytecode 2.3 s and 1.8-2.6 s (2026-12-24, this machine, quiet). The
 # integration tests start some hundred Python processes. Safe: Python checks each .pyc
 # against its source's size and mtime and ignores a stale one; the variable only stops writing.
 # It runs beside the colcon build (13 s of compileall after 10 s of colcon, one after the other,
