@@ -158,10 +158,10 @@ analyse_all() {
     if [ "$running" -ge 2 ]; then wait -n; running=$((running - 1)); fi
   done
   wait
-  for entry in "${ANALYSE[@]}"; do live_equals_offline "${entry%%:*}"; done
+  for entry in "${ANALYSE[@]}"; do live_equals_offline "${entry%%:*}" "${entry#*:}"; done
 }
 
-live_equals_offline() {  # live_equals_offline CASE: the recorded run analysed offline decides the same
+live_equals_offline() {  # live_equals_offline CASE [PARAMS_FILE]: the recorded run analysed offline decides the same
   local name=$1
   [ "$(cat "$IT_TMP/$name.rc")" = 0 ] || cat "$IT_TMP/$name.analyze.log" >&2
   check "$name: fdi_analyze of the recorded run exits 0" test "$(cat "$IT_TMP/$name.rc")" = 0
@@ -180,7 +180,13 @@ PY
   check "$name: live = offline (components, classes, times within $LIVE_OFFLINE_TOLERANCE s)" json \
     "$IT_TMP/$name.cmp.json" "all(r['live'] and r['offline'] and r['live'][0] == r['offline'][0] and \
     max(abs(r['live'][1] - r['offline'][1]), abs(r['live'][2] - r['offline'][2])) <= $LIVE_OFFLINE_TOLERANCE \
-    for r in d.values())"
+    for r in d.values())" || {
+    # which side went another way: the live EKF's frames (recorded) against the offline ones
+    local args=()
+    [ -n "${2:-}" ] && args=(--params-file "$2")
+    log "$name: live against offline estimate frames: $(python3 "$IT_DIR/estimates_divergence.py" \
+      "$IT_TMP/$name.bag" "${args[@]}" 2>&1 | tr '\n' ' ')"
+  }
 }
 
 # a constant LVDT offset is a bias (EKF: S_b) and an additive spool sensor fault f_yx (parity):

@@ -63,10 +63,10 @@ log_lines() { wc -l < "$IT_TMP/$1.log"; }  # log_lines NAME: its log's lines so 
 probe() { python3 "$IT_DIR/probe.py" "$@"; }
 probe_diag() { python3 "$IT_DIR/diag_wait.py" "$@"; }  # probe_diag STATUS_NAME REGEX [TIMEOUT]
 
-check() {  # check "what" cmd args...
+check() {  # check "what" cmd args...: counted and logged; returns the command's success
   local what=$1; shift
   if "$@"; then IT_PASS=$((IT_PASS + 1)); log "PASS $what"
-  else IT_FAIL=$((IT_FAIL + 1)); log "FAIL $what"; fi
+  else IT_FAIL=$((IT_FAIL + 1)); log "FAIL $what"; return 1; fi
 }
 
 # known_gap "what" "why" cmd...: a check the system does not pass yet, for a stated reason (an
