@@ -22,7 +22,7 @@ import math
 import sys
 
 from actuator_sim.bag_io import read_frames, topic_counts
-from actuator_sim.channels import EKF_FILTERS, ekf_topic
+from actuator_sim.channels import EKF_FILTERS, TOPIC_MEASUREMENTS, ekf_topic
 from fdi_fusion.analysis import analyze_bag
 from fdi_fusion.settings import graph_settings
 
@@ -46,7 +46,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"estimates_divergence: {a.bag} has no estimate frames ({', '.join(sorted(topics))})")
         return 2
     traces = analyze_bag(a.bag, graph=graph_settings(a.params_file)).traces
-    first = next(iter(read_frames(a.bag, "/actuator/measurements")), None)
+    first = next(iter(read_frames(a.bag, TOPIC_MEASUREMENTS)), None)
     first_ns, first_rx = (first.stamp_ns, first.received_ns) if first is not None else (0, 0)
     agree = True
     for f in filters:
