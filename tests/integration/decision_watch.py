@@ -10,6 +10,12 @@
     decision_watch.py --seconds S                        collect for S seconds from the first frame
                                                          (exit 0; at most --timeout s in all: a match
                                                          can take seconds on a busy machine)
+    ... --run SCENARIO [--record BAG]                    first start a run of a running sim_node (its
+                                                         ``hold`` and ``scenario`` set at once, the
+                                                         recorder's ``output`` switched to BAG, then the
+                                                         hold released): watched from its first sample,
+                                                         the new bag holding all of it; exit 2 if a
+                                                         node refuses
 
 Prints JSON (and writes it to ``--out FILE`` if given): every component decided (level ERROR)
 with class, magnitude, detection and isolation time (sample time, s), and the last summary of
@@ -28,11 +34,35 @@ import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
 from rclpy.signals import SignalHandlerOptions
 
 from actuator_sim.channels import TOPIC_DECISIONS
 from actuator_sim.ros import qos as ros_qos
+from actuator_sim.tools.sim_param import call
 from fdi_fusion import decision_codec
+
+
+def _set(node, target: str, timeout: float, **values: bool | str) -> None:
+    """Set parameters of ``target`` in one call (atomic for the node's callback); RuntimeError
+    with the node's reason when it refuses."""
+    params = [Parameter(name=n, value=ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=v)
+                        if isinstance(v, bool) else ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=v))
+              for n, v in values.items()]
+    res = call(node, SetParameters, f"{target}/set_parameters", SetParameters.Request(parameters=params), timeout)
+    refused = [r.reason for r in res.results if not r.successful]
+    if refused:
+        raise RuntimeError(f"{target} refused {sorted(values)}: {refused[0]}")
+
+
+def start_run(node, scenario: str, bag: str | None, timeout: float) -> None:
+    """A new run of the running sim_node: held while it loads ``scenario`` and the recorder
+    switches to ``bag``, then released (its first sample waits for the start conditions)."""
+    _set(node, "/sim_node", timeout, hold=True, scenario=scenario)
+    if bag:
+        _set(node, "/bag_recorder", timeout, output=bag)
+    _set(node, "/sim_node", timeout, hold=False)
 
 
 def main() -> int:
@@ -45,6 +75,8 @@ def main() -> int:
     ap.add_argument("--out", default=None, help="also write the JSON result to this file")
     ap.add_argument("--settle", type=float, default=1.5, help="keep watching this long after the decision "
                     "(a decision may be refined by later evidence)")
+    ap.add_argument("--run", default=None, metavar="SCENARIO", help="start this run of sim_node first")
+    ap.add_argument("--record", default=None, metavar="BAG", help="with --run: the recorder's new bag")
     a = ap.parse_args()
     stop: list[int] = []
     if a.until_signal:  # our handler: rclpy's would shut the context down under spin_once
@@ -75,6 +107,13 @@ def main() -> int:
                 decided.pop(c.component, None)  # cleared (see the module docstring)
 
     node.create_subscription(DiagnosticArray, TOPIC_DECISIONS, on_msg, ros_qos.latched(10))
+    if a.run:
+        try:
+            start_run(node, a.run, a.record, timeout=20.0)
+        except (RuntimeError, TimeoutError) as e:
+            print(f"decision_watch: {e}", file=sys.stderr, flush=True)
+            return 2
+        print("decision_watch: run started", file=sys.stderr, flush=True)
     started = time.monotonic()
     t_end = started + a.timeout
     ok = a.seconds is not None or a.until_signal

@@ -2,8 +2,9 @@
 # Launch-free integration test of the full graph: sim_node, ekf_node, parity_node and
 # fusion_node as processes through ros2_ws/run. One run per fault class of DESIGN 5 (fault at 3 s of sim
 # time): the decision on /fdi/decisions names the right component and class within the delay
-# bound. The diagnosis nodes stay up from one case to the next and each case starts a new
-# sim_node: every node detects the source restart and re-initialises (logged, checked), and the
+# bound. The diagnosis nodes, sim_node and the recorder stay up from one case to the next and each
+# case is a new run of sim_node (its scenario set at run time, into a new bag of the recorder):
+# every diagnosis node detects the source restart and re-initialises (logged, checked), and the
 # live = offline comparison below, against a fresh offline pipeline per recording, shows that
 # nothing of the run before is left. Every fault run is recorded and analysed offline with fdi_analyze (with the nodes'
 # parameter file where the case has one): live = offline (the same components and classes, the
@@ -52,7 +53,7 @@ graph_up() { graph_start; graph_ready; }
 
 graph_down() {  # graph_down CASE: SIGINT to every node at once, exit codes checked
   local n nodes=()
-  for n in sim fusion parity ekf; do [ -n "${IT_PIDS[$n]:-}" ] && nodes+=("$n"); done
+  for n in sim rec fusion parity ekf; do [ -n "${IT_PIDS[$n]:-}" ] && nodes+=("$n"); done
   for n in "${nodes[@]}"; do kill -INT "${IT_PIDS[$n]}" 2>/dev/null; done
   for n in "${nodes[@]}"; do
     stop "$n" INT
@@ -75,47 +76,55 @@ restarted() {  # restarted CASE: each diagnosis node logged the source restart i
 run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_DELAY_S MAGNITUDE [ABS_TOL [DURATION]]
   local name=$1 fault=$2 comp=$3 cls=$4 bound=$5 mag=$6 tol=${7:-0} duration=${8:-7.0} fresh=0
   scenario "$IT_TMP/$name.yaml" "$duration" "$fault"
-  # the graph is started for the first case (the recorder beside it: a start is some 1.5 s of
-  # imports) and kept for the next ones
-  [ -z "${IT_PIDS[ekf]:-}" ] && { fresh=1; graph_start; }
-  # the live graph's estimate frames and coupling commands recorded beside the measurements
-  # (fdi_analyze reads only the measurements and the truth): when live and offline differ, the
-  # kept bag says which side went another way (2026-12-24, fresh clone beside the unit tests:
-  # the leak case decided nothing live, inner_leakage at 4.11 s offline, no command late, cause
-  # not found in 3 reruns)
-  start rec "$RUN" actuator_sim bag_recorder --ros-args -p output:="$IT_TMP/$name.bag" \
-    -p topics:="['/actuator/measurements', '/actuator/ground_truth', '/ekf/ddv/estimates', '/ekf/cyl1/estimates', \
+  # the graph is started for the first case, with a recorder and a held sim_node beside it, and
+  # kept for the next ones: each case is a new run of the same sim_node (its scenario set at run
+  # time, stamps from 0 again: a source restart for the diagnosis nodes) recorded into a new bag
+  # of the same recorder. A sim_node and a recorder started per case had cost some 5 s of wall
+  # time and 4 s of CPU each (imports, DDS discovery; 2026-12-25), beside the running graph.
+  if [ -z "${IT_PIDS[ekf]:-}" ]; then
+    fresh=1
+    graph_start
+    # the live graph's estimate frames and coupling commands recorded beside the measurements
+    # (fdi_analyze reads only the measurements and the truth): when live and offline differ, the
+    # kept bag says which side went another way (2026-12-24, fresh clone beside the unit tests:
+    # the leak case decided nothing live, inner_leakage at 4.11 s offline, no command late, cause
+    # not found in 3 reruns)
+    start rec "$RUN" actuator_sim bag_recorder --ros-args -p output:="$IT_TMP/$name.bag" \
+      -p topics:="['/actuator/measurements', '/actuator/ground_truth', '/ekf/ddv/estimates', '/ekf/cyl1/estimates', \
 '/ekf/cyl2/estimates', '/fdi/ekf_gating', '/fdi/parity_model']"
-  [ "$fresh" = 1 ] && check "$name: graph up" graph_ready
-  check "$name: recorder up" wait_log rec "recording" 60
+    start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/$name.yaml" -p publish_clock:=true \
+      -p hold:=true -p exit_at_end:=false -p wait_for_subscribers:=3 -p "${WIRED%]}, '/fdi/decisions']"
+    check "$name: graph up" graph_ready
+    check "$name: recorder up" wait_log rec "recording" 60
+    check "$name: sim_node up (held)" wait_log sim "simulating" 60
+  fi
   mark_logs
   # until the component is decided with the right class (a parity-named class may be refined by
-  # later evidence), then 3 s more: a class that flips away again fails the class check. Started
-  # before the simulator (which waits for its subscription): a process starting beside the
-  # running graph had made the first coupling frames 80-170 ms late
+  # later evidence), then 3 s more: a class that flips away again fails the class check. The
+  # watcher starts the run (sim_node held while it loads the scenario and the recorder switches
+  # to the case's bag) once its own subscription is made: the simulator's start conditions then
+  # include it (a process starting beside the running graph had made the first coupling frames
+  # 80-170 ms late)
+  local record=()
+  [ "$fresh" = 0 ] && record=(--record "$IT_TMP/$name.bag")
   python3 "$IT_DIR/decision_watch.py" --component "$comp" --classes "$cls" --timeout $((50 + ${duration%.*})) \
-    --settle 3 > "$IT_TMP/$name.json" &
-  local watch=$!
-  start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/$name.yaml" -p publish_clock:=true \
-    -p wait_for_subscribers:=3 -p "${WIRED%]}, '/fdi/decisions']"
-  wait "$watch"
+    --settle 3 --run "$IT_TMP/$name.yaml" "${record[@]}" > "$IT_TMP/$name.json" 2> "$IT_TMP/$name.watch.log"
+  local watch_rc=$?
+  [ "$watch_rc" = 2 ] && log "$name: the watcher could not start the run: $(tail -n 1 "$IT_TMP/$name.watch.log")"
   log "$name: $(cat "$IT_TMP/$name.json")"
   json_all "$IT_TMP/$name.json" "'$comp' in d['decided']" \
     "d['decided'].get('$comp', {}).get('class') in '$cls'.split()" \
     "abs(d['decided'].get('$comp', {}).get('magnitude', float('nan')) - $mag) <= max(0.2 * abs($mag), $tol)" \
     "0 <= d['decided']['$comp']['isolated_at'] - $ONSET <= d['decided']['$comp']['named_at'] - $ONSET <= $bound" \
     "list(d['decided']) == ['$comp']"
+  check "$name: the run started (scenario set, bag switched)" test "$watch_rc" != 2
   check "$name: $comp decided" test "${JSON_OK[0]:-0}" = 1
   check "$name: class $cls" test "${JSON_OK[1]:-0}" = 1
   check "$name: magnitude within 20 % (or $tol) of $mag" test "${JSON_OK[2]:-0}" = 1
   check "$name: isolated with that class within $bound s of the onset" test "${JSON_OK[3]:-0}" = 1
   check "$name: no other component decided" test "${JSON_OK[4]:-0}" = 1
-  stop sim INT
-  check "$name: sim exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
-  stop rec INT
-  check "$name: recorder exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
   keep_logs "$name"
-  [ "$fresh" = 0 ] && check "$name: ekf, parity and fusion each re-initialised on the new sim_node (source restart)" \
+  [ "$fresh" = 0 ] && check "$name: ekf, parity and fusion each re-initialised on the new run (source restart)" \
     restarted "$name"
   ANALYSE+=("$name:$PARAMS_FILE")
 }

@@ -40,6 +40,21 @@ check "parameter unchanged" test "$("$RUN" actuator_sim sim_param get /sim_node 
 check "bias unchanged in the data" probe until /actuator/measurements \
   --expr "0.9 < yS1 - (yS2 + yS3 + yS4) / 3 < 1.1" --window 100 --timeout 5
 
+# 4b. a run-time scenario that cannot be loaded, and a recorder output that exists, are refused
+# with the reason; the run and the recording go on (the fusion graph test switches both per case)
+"$RUN" actuator_sim sim_param set /sim_node scenario /nonexistent.yaml >"$IT_TMP/refused2.txt" 2>&1
+rc=$?
+log "refusal: $(cat "$IT_TMP/refused2.txt")"
+check "missing scenario set at run time: refused (exit 1), the file named" \
+  test "$rc" -eq 1 -a -n "$(grep 'scenario: .*nonexistent.yaml' "$IT_TMP/refused2.txt")"
+"$RUN" actuator_sim sim_param set /bag_recorder output "$BAG" >"$IT_TMP/refused3.txt" 2>&1
+rc=$?
+log "refusal: $(cat "$IT_TMP/refused3.txt")"
+check "recorder output that exists: refused (exit 1), as it exists" \
+  test "$rc" -eq 1 -a -n "$(grep 'already exists' "$IT_TMP/refused3.txt")"
+check "the run goes on (bias still there)" probe until /actuator/measurements \
+  --expr "0.9 < yS1 - (yS2 + yS3 + yS4) / 3 < 1.1" --window 100 --timeout 5
+
 # 5. a hard fault by its string value; a coil break by bool
 check "set hard fault lane 2" "$RUN" actuator_sim sim_param set /sim_node fault.sensor_hard.lane2 "+10V"
 check "LVDT 2 stuck at +10 V" probe until /actuator/measurements --expr "yS2 == 10.0" --window 50 --timeout 10

@@ -2,7 +2,8 @@
 # or the node's descriptors. Override with --ros-args -p name:=value or --params-file.
 /**:
   ros__parameters:
-    scenario: ""  # Scenario YAML file
+    scenario: ""  # Scenario YAML file (set at run time: a new run from t = 0)
+    hold: false  # Produce no sample while true (changeable at run time)
     rate: 1000.0  # Output sample rate (Hz) [10, 20000]
     seed: 0  # Noise and pilot-demand seed (when no scenario file) [0, 2.14748e+09]
     substeps: 2  # Integrator steps per sample (ROS2 Rosenbrock) [1, 50]

@@ -6,6 +6,13 @@ at ``ground_truth_rate``) and its health on ``/diagnostics``; takes ram demands 
 run time through the ``fault.*`` parameters. Real-time paced by default; ``real_time_factor``
 N runs N times faster, 0 as fast as possible, and then (or with ``publish_clock``) stamps are sim
 time and ``/clock`` is published for nodes started with ``use_sim_time:=true``.
+
+``scenario`` set at run time ends the run and begins the new scenario's from t = 0 (new
+measurement and ground-truth publishers, whose histories hold only the new run; the fault
+parameters' values applied as at start-up), after the start conditions (``wait_for_*``); the
+diagnosis nodes take the stamps' jump back as a source restart, as of a new sim_node. ``hold``
+keeps the node from producing samples (set together with ``scenario``: the new run waits until
+a recorder has switched its bag, say); the real-time clock goes on from the release.
 """
 
 from __future__ import annotations
@@ -38,8 +45,9 @@ NODE_NAME = "sim_node"
 PROFILES = tuple(SEGMENT_FIELDS)
 
 PARAMS = [
-    Param("scenario", "", "Scenario YAML file; empty = built-in scenario (profile below, no faults)",
-          read_only=True),
+    Param("scenario", "", "Scenario YAML file; empty = built-in scenario (profile below, no faults); set at "
+          "run time: the run ends and the new scenario's begins from t = 0"),
+    Param("hold", False, "Produce no sample while true (changeable at run time; pacing resumes at the release)"),
     Param("rate", 1000.0, "Output sample rate (Hz)", 10.0, 20000.0, read_only=True),
     Param("seed", 0, "Noise and pilot-demand seed (when no scenario file)", 0, 2**31 - 1, read_only=True),
     Param("substeps", 2, "Integrator steps per sample (ROS2 Rosenbrock)", 1, 50, read_only=True),
@@ -88,40 +96,26 @@ class SimNode(Node):
         super().__init__(NODE_NAME)
         kernels.warm()  # load the compiled plant from numba's cache now, not at the first sample
         v = declare(self, PARAMS, config_defaults("actuator_sim", "sim.yaml", NODE_NAME))
-        self.scenario = self._scenario(v)
-        self.sim = Simulator(self.scenario)
         self.factor = v["real_time_factor"]
         self.sim_time_stamps = v["publish_clock"] or self.factor != 1.0
-        end = v["duration"] or (self.scenario.duration if v["scenario"] else 0.0)
-        self.end_sample = int(round(end * self.scenario.rate)) if end > 0 else None
         self.exit_at_end = v["exit_at_end"]
         self.fault_ramp = v["fault_ramp"]
+        self.hold = v["hold"]
         self.wait_for = v["wait_for_subscribers"]
         self.wait_for_topics = [t for t in v["wait_for_topics"] if t]
         self.batch = v["publish_batch"]
-        for name, fp in FAULT_PARAMS.items():  # faults given at start-up
-            if v[name] != fp.default:
-                self.sim.set_runtime_fault(fp.kind, fp.lane, fp.magnitude(v[name]), self.fault_ramp)
-
-        self.pub_meas = self.create_publisher(JointState, TOPIC_MEASUREMENTS, ros_qos.stream(v["qos_depth"]))
-        self.pub_truth = self.create_publisher(JointState, TOPIC_GROUND_TRUTH,
-                                               ros_qos.latched(ros_qos.GROUND_TRUTH_HISTORY))
+        self.qos_depth = v["qos_depth"]
+        self.run_id = 0  # counts the runs: a sample due in one run is never published in the next
+        self.pub_meas = self.pub_truth = None
+        self._begin_run(self._scenario(v), v)
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.pub_clock = self.create_publisher(Clock, "/clock", 10) if self.sim_time_stamps else None
         self.create_subscription(Float64, TOPIC_DEMAND, self._on_demand, 10)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.frame = FrameSerializer(MEASUREMENT_CHANNELS)
-        gt = v["ground_truth_rate"]
-        self.truth_every = max(1, int(round(self.scenario.rate / gt))) if gt > 0 else 0
         self.demand: float | None = None
-        self.done = False
-        self.error: str | None = None
-        self.published = 0
-        self.max_lag = 0.0
         self._diag_count = 0
         self._diag_t = time.monotonic()
-        self._t0_wall = time.monotonic()
-        self._t0_ros = self.get_clock().now().nanoseconds
         self.create_timer(1.0 / v["diagnostics_rate"], self._publish_diagnostics)
         # Samples are produced by a thread that sleeps until each is due: a 1 kHz executor timer
         # would cost far more CPU in wait-set handling than the simulation itself.
@@ -129,12 +123,58 @@ class SimNode(Node):
         self.stop_event = threading.Event()
         self.thread = threading.Thread(target=self._run, name="sim_loop", daemon=True)
         self.thread.start()
+        self._log_run()
+
+    # -- set-up --------------------------------------------------------------------------------
+    def _begin_run(self, scenario: Scenario, v: dict) -> None:
+        """A run of ``scenario`` from t = 0 (``v``: the parameters' values): a new simulator with
+        the fault parameters' values applied, new publishers (their histories only this run's)."""
+        self.scenario = scenario
+        self.sim = Simulator(scenario)
+        end = v["duration"] or (scenario.duration if v["scenario"] else 0.0)
+        self.end_sample = int(round(end * scenario.rate)) if end > 0 else None
+        for name, fp in FAULT_PARAMS.items():  # faults given at start-up, or still set from the run before
+            if v[name] != fp.default:
+                self.sim.set_runtime_fault(fp.kind, fp.lane, fp.magnitude(v[name]), self.fault_ramp)
+        for pub in (self.pub_meas, self.pub_truth):
+            if pub is not None:
+                self.destroy_publisher(pub)
+        self.pub_meas = self.create_publisher(JointState, TOPIC_MEASUREMENTS, ros_qos.stream(self.qos_depth))
+        self.pub_truth = self.create_publisher(JointState, TOPIC_GROUND_TRUTH,
+                                               ros_qos.latched(ros_qos.GROUND_TRUTH_HISTORY))
+        gt = v["ground_truth_rate"]
+        self.truth_every = max(1, int(round(scenario.rate / gt))) if gt > 0 else 0
+        self.run_id += 1
+        self.done = False
+        self.error: str | None = None
+        self.published = 0
+        self.max_lag = 0.0
+        self._t0_wall = time.monotonic()
+        self._t0_ros = self.get_clock().now().nanoseconds
+
+    def _end_run(self) -> None:
+        """The run so far ended for a new one: its samples acknowledged by the reliable readers (a
+        recorder then has all of them before it switches its bag; bounded), and logged."""
+        self.pub_meas.wait_for_all_acked(Duration(seconds=1.0))
+        self.get_logger().info(f"run of '{self.scenario.name}' ended at t = {self.sim.t:.3f} s after "
+                               f"{self.published} samples: a new scenario")
+
+    def _log_run(self) -> None:
         self.get_logger().info(
             f"simulating '{self.scenario.name}' at {self.scenario.rate:g} Hz, "
             f"{'as fast as possible' if self.factor == 0 else f'{self.factor:g}x real time'}"
-            + (f", until t = {self.end_sample / self.scenario.rate:g} s" if self.end_sample else ""))
+            + (f", until t = {self.end_sample / self.scenario.rate:g} s" if self.end_sample else "")
+            + (" (held)" if self.hold else ""))
 
-    # -- set-up --------------------------------------------------------------------------------
+    def _new_scenario(self, path: str) -> tuple[Scenario | None, str]:
+        """The scenario a run-time ``scenario`` value names, or None and the reason it is refused."""
+        v = {p.name: self.get_parameter(p.name).value for p in PARAMS}
+        v["scenario"] = path
+        try:
+            return self._scenario(v), ""
+        except (ScenarioError, ValueError, OSError) as e:
+            return None, f"scenario: {e}"
+
     def _scenario(self, v: dict) -> Scenario:
         if v["scenario"]:
             return load(v["scenario"])
@@ -170,7 +210,13 @@ class SimNode(Node):
             reason = check(spec, p.value)
             if reason:
                 return SetParametersResult(successful=False, reason=reason)
-            changes.append((p.name, p.value))
+            value = p.value
+            if p.name == "scenario":  # loaded here: a bad file is refused, the run goes on
+                scenario, reason = self._new_scenario(p.value)
+                if scenario is None:
+                    return SetParametersResult(successful=False, reason=reason)
+                value = (p.value, scenario)
+            changes.append((p.name, value))
         ramp = next((val for n, val in changes if n == "fault_ramp"), self.fault_ramp)
         with self.lock:
             self._apply(changes, ramp)
@@ -180,6 +226,16 @@ class SimNode(Node):
         for name, value in changes:
             if name == "fault_ramp":
                 self.fault_ramp = value
+            elif name == "hold":
+                self.hold = value
+                self.get_logger().info(f"{'held' if value else 'released'} at t = {self.sim.t:.3f} s")
+            elif name == "scenario":
+                path, scenario = value
+                self._end_run()
+                v = {p.name: self.get_parameter(p.name).value for p in PARAMS}  # the values before this call
+                v.update({n: val for n, val in changes if n in FAULT_PARAMS or n == "fault_ramp"}, scenario=path)
+                self._begin_run(scenario, v)
+                self._log_run()
             elif name == "profile":
                 self.sim.profile.segments = [self._segment(value, self.get_parameter("profile_amplitude").value)]
                 self.sim.profile._k = 0
@@ -194,8 +250,8 @@ class SimNode(Node):
 
     def _run(self) -> None:
         try:
-            while not self.stop_event.is_set() and not self.done:
-                wait = self._produce()
+            while not self.stop_event.is_set():
+                wait = self._produce() if not self.done else 0.05  # after a run's end: a new scenario may come
                 if wait > 0:
                     self.stop_event.wait(wait)
         except Exception as e:  # report, do not die silently in a thread
@@ -205,11 +261,15 @@ class SimNode(Node):
 
     def _produce(self) -> float:
         """Publish every sample that is due; return the time (s) until the next one."""
+        run = self.run_id
+        dt = self.sim.dt
+        if self.hold:  # the pacing's origin moves with the hold: no burst of samples at the release
+            self._t0_wall = time.monotonic() - (self.sim.k * dt / self.factor if self.factor > 0 else 0.0)
+            return 0.01
         if self.published == 0 and (self.pub_meas.get_subscription_count() < self.wait_for or not self._wired()):
             self._t0_wall = time.monotonic()
             self._t0_ros = self.get_clock().now().nanoseconds
             return 0.01
-        dt = self.sim.dt
         if self.factor > 0:
             elapsed = (time.monotonic() - self._t0_wall) * self.factor
             due = int(elapsed / dt) + 1
@@ -220,6 +280,8 @@ class SimNode(Node):
         else:
             due = self.sim.k + 100
         with self.lock:
+            if run != self.run_id or self.hold:  # a new run (or a hold) came while this one was due
+                return 0.0
             while self.sim.k < due:
                 if self.end_sample is not None and self.sim.k >= self.end_sample:
                     self.done = True

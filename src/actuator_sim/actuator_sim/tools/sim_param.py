@@ -50,7 +50,8 @@ def from_value(pv: ParameterValue):
     return None if f is None else getattr(pv, f)
 
 
-def _call(node, srv_type, name: str, request, timeout: float):
+def call(node, srv_type, name: str, request, timeout: float):
+    """The service ``name``'s answer to ``request``; TimeoutError (with the likely cause) when none comes."""
     client = node.create_client(srv_type, name)
     if not client.wait_for_service(timeout_sec=timeout):
         raise TimeoutError(f"service {name} not available (is the node running? same ROS_DOMAIN_ID?)")
@@ -81,18 +82,18 @@ def main(argv: list[str] | None = None) -> int:
     node = rclpy.create_node("sim_param_cli")
     try:
         if a.cmd == "list":
-            res = _call(node, ListParameters, f"{target}/list_parameters", ListParameters.Request(), a.timeout)
+            res = call(node, ListParameters, f"{target}/list_parameters", ListParameters.Request(), a.timeout)
             for n in sorted(res.result.names):
                 if n.startswith(a.prefix):
                     print(n)
             return 0
-        desc = _call(node, DescribeParameters, f"{target}/describe_parameters",
+        desc = call(node, DescribeParameters, f"{target}/describe_parameters",
                      DescribeParameters.Request(names=[a.name]), a.timeout)
         if not desc.descriptors or desc.descriptors[0].type == ParameterType.PARAMETER_NOT_SET:
             print(f"Parameter not set: {a.name} is not declared by {target}", file=sys.stderr)
             return 1
         if a.cmd == "get":
-            res = _call(node, GetParameters, f"{target}/get_parameters", GetParameters.Request(names=[a.name]),
+            res = call(node, GetParameters, f"{target}/get_parameters", GetParameters.Request(names=[a.name]),
                         a.timeout)
             print(from_value(res.values[0]))
             return 0
@@ -101,7 +102,7 @@ def main(argv: list[str] | None = None) -> int:
         except ValueError as e:
             print(f"Setting parameter failed: {e}", file=sys.stderr)
             return 1
-        res = _call(node, SetParameters, f"{target}/set_parameters",
+        res = call(node, SetParameters, f"{target}/set_parameters",
                     SetParameters.Request(parameters=[Parameter(name=a.name, value=pv)]), a.timeout)
         r = res.results[0]
         if r.successful:
