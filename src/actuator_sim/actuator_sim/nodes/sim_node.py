@@ -7,10 +7,10 @@ run time through the ``fault.*`` parameters. Real-time paced by default; ``real_
 N runs N times faster, 0 as fast as possible, and then (or with ``publish_clock``) stamps are sim
 time and ``/clock`` is published for nodes started with ``use_sim_time:=true``.
 
-``scenario`` set at run time ends the run and begins the new scenario's from t = 0 (new
-measurement and ground-truth publishers, whose histories hold only the new run; the fault
-parameters' values applied as at start-up), after the start conditions (``wait_for_*``); the
-diagnosis nodes take the stamps' jump back as a source restart, as of a new sim_node. ``hold``
+``scenario`` set at run time ends the run and begins the new scenario's from t = 0 (the fault
+parameters' values applied as at start-up), after the start conditions (``wait_for_*``), on the
+same publishers (a late joiner's history may begin with the run before); the diagnosis nodes
+take the stamps' jump back as a source restart, as of a new sim_node. ``hold``
 keeps the node from producing samples (set together with ``scenario``: the new run waits until
 a recorder has switched its bag, say); the real-time clock goes on from the release.
 """
@@ -128,7 +128,7 @@ class SimNode(Node):
     # -- set-up --------------------------------------------------------------------------------
     def _begin_run(self, scenario: Scenario, v: dict) -> None:
         """A run of ``scenario`` from t = 0 (``v``: the parameters' values): a new simulator with
-        the fault parameters' values applied, new publishers (their histories only this run's)."""
+        the fault parameters' values applied, on the same publishers."""
         self.scenario = scenario
         self.sim = Simulator(scenario)
         end = v["duration"] or (scenario.duration if v["scenario"] else 0.0)
@@ -136,12 +136,14 @@ class SimNode(Node):
         for name, fp in FAULT_PARAMS.items():  # faults given at start-up, or still set from the run before
             if v[name] != fp.default:
                 self.sim.set_runtime_fault(fp.kind, fp.lane, fp.magnitude(v[name]), self.fault_ramp)
-        for pub in (self.pub_meas, self.pub_truth):
-            if pub is not None:
-                self.destroy_publisher(pub)
-        self.pub_meas = self.create_publisher(JointState, TOPIC_MEASUREMENTS, ros_qos.stream(self.qos_depth))
-        self.pub_truth = self.create_publisher(JointState, TOPIC_GROUND_TRUTH,
-                                               ros_qos.latched(ros_qos.GROUND_TRUTH_HISTORY))
+        # the publishers stay from run to run: their subscribers stay matched. New ones had to be
+        # matched again by each subscriber, and in 2 of 12 runs of a fusion graph test one node's
+        # match came 0.17-0.21 s after the others' (its first sample that much later: the first
+        # coupling frames then reached ekf_node 6-60 ms late; 2026-12-25, fresh clone)
+        if self.pub_meas is None:
+            self.pub_meas = self.create_publisher(JointState, TOPIC_MEASUREMENTS, ros_qos.stream(self.qos_depth))
+            self.pub_truth = self.create_publisher(JointState, TOPIC_GROUND_TRUTH,
+                                                   ros_qos.latched(ros_qos.GROUND_TRUTH_HISTORY))
         gt = v["ground_truth_rate"]
         self.truth_every = max(1, int(round(scenario.rate / gt))) if gt > 0 else 0
         self.run_id += 1
