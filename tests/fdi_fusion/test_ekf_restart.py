@@ -82,3 +82,23 @@ def test_a_restart_without_a_gap_is_no_new_warm_up(ddv_frame):
     """A gating restart (the fusion's own, its ekf_settle applies) or a diverged filter: the
     warm-up does not start again, and what the filter then sees for 0.8 s is decided."""
     assert _after_a_reset(FusionCore(), ddv_frame, over_a_gap=False) == {"valve": "valve_friction"}
+
+
+def test_a_filter_fed_a_thinned_stream_warms_up_again_after_each_gap(ddv_frame):
+    """Gaps under max_gap (no restart in ekf_node: it predicts across them with the input held)
+    count as a restart of the warm-up too: an ekf_node restarted under load took every second or
+    third sample for 2 s, and a DDV filter so fed decided a false valve friction (fresh clone,
+    2026-12-25). Here the friction estimate is 4x while each frame brings a gap, for 1.6 s (past
+    the DDV warm-up of 1 s); nothing is decided, and once the stream is whole again a fault the
+    filter still sees is decided after a warm-up."""
+    core = FusionCore()
+    n = _feed(core, ddv_frame, 0.0, 2.0, 0, 1.0)
+    gaps = ddv_frame.get("gaps", 0.0)
+    for k in range(round(1.6 / PERIOD)):
+        gaps += 1.0
+        n += 7  # a third of the samples
+        core.update_ekf("ddv", 2.0 + k * PERIOD, *_frame(dict(ddv_frame, gaps=gaps), n, 4.0))
+    assert core.decisions == {}, {c: d.fault_class for c, d in core.decisions.items()}
+    _feed(core, dict(ddv_frame, gaps=gaps), 3.6, 2.0, n, 4.0)  # whole again, the friction still high
+    d = core.decisions["valve"]
+    assert d.fault_class == "valve_friction" and d.detected_at >= 3.6 + core.options.ekf_warmup["ddv"]

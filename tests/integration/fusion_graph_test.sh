@@ -73,6 +73,12 @@ restarted() {  # restarted CASE: each diagnosis node logged the source restart i
     grep -q "source restart: residual stamps jumped back" "$IT_TMP/$1.fusion.log"
 }
 
+start_recorder() {  # start_recorder BAG: the measurements, the truth, the EKF frames and the coupling commands
+  start rec "$RUN" actuator_sim bag_recorder --ros-args -p output:="$1" \
+    -p topics:="['/actuator/measurements', '/actuator/ground_truth', '/ekf/ddv/estimates', '/ekf/cyl1/estimates', \
+'/ekf/cyl2/estimates', '/fdi/ekf_gating', '/fdi/parity_model']"
+}
+
 run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_DELAY_S MAGNITUDE [ABS_TOL [DURATION]]
   local name=$1 fault=$2 comp=$3 cls=$4 bound=$5 mag=$6 tol=${7:-0} duration=${8:-7.0} fresh=0
   scenario "$IT_TMP/$name.yaml" "$duration" "$fault"
@@ -89,9 +95,7 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
     # kept bag says which side went another way (2026-12-24, fresh clone beside the unit tests:
     # the leak case decided nothing live, inner_leakage at 4.11 s offline, no command late, cause
     # not found in 3 reruns)
-    start rec "$RUN" actuator_sim bag_recorder --ros-args -p output:="$IT_TMP/$name.bag" \
-      -p topics:="['/actuator/measurements', '/actuator/ground_truth', '/ekf/ddv/estimates', '/ekf/cyl1/estimates', \
-'/ekf/cyl2/estimates', '/fdi/ekf_gating', '/fdi/parity_model']"
+    start_recorder "$IT_TMP/$name.bag"
     start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/$name.yaml" -p publish_clock:=true \
       -p hold:=true -p exit_at_end:=false -p wait_for_subscribers:=3 -p "${WIRED%]}, '/fdi/decisions']"
     check "$name: graph up" graph_ready
@@ -231,8 +235,12 @@ PARAMS_FILE=""
 # healthy run; the EKF node is killed and restarted in the middle (the killed one's log kept)
 scenario "$IT_TMP/healthy.yaml" 40.0
 check "healthy: graph up" graph_up
+# recorded: when the known gap below fires, the kept bag has the restarted ekf_node's frames (their
+# accepted and gaps counts say whether it took every sample of its replayed history)
+start_recorder "$IT_TMP/healthy.bag"
+check "healthy: recorder up" wait_log rec "recording" 60
 start sim "$RUN" actuator_sim sim_node --ros-args -p scenario:="$IT_TMP/healthy.yaml" -p publish_clock:=true \
-  -p wait_for_subscribers:=2 -p "$WIRED"
+  -p wait_for_subscribers:=3 -p "$WIRED"
 # fusion_node's status followed from here to the end of the case: a diag_wait started after the
 # EKF's SIGKILL had once got no status at all (below, parity out), and so had a watcher (next)
 start diag python3 "$IT_DIR/diag_wait.py" --follow "fusion_node: decisions"

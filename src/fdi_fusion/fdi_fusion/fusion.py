@@ -227,13 +227,17 @@ class FusionCore:
                    values: Sequence[float]) -> bool:
         """The frame is not the next one of the filter that sent the previous frame: its stamp is
         not after that frame's, more than ``stale_after`` s after it, or its count of accepted
-        samples (``accepted``, which only grows within one ekf_node) went down; or the filter
-        restarted from its initial state over a gap in the measurements since (its ``resets``
-        and ``gaps`` counts both went up: a gap longer than the EKF's ``max_gap``, 50 ms, and
-        shorter than ``stale_after``). Symptom of the last: a restarted ekf_node stopped for
-        5.3-5.7 s (SIGSTOP, as a starved process under load) lost 331-725 ms of measurements
-        from its 5 s history, restarted its filters, and their transient counted as evidence
-        (tests/integration/restart_stall_probe.sh; docs/fusion.md, "A source restart")."""
+        samples (``accepted``, which only grows within one ekf_node) went down; or its input had
+        a gap since (its ``gaps`` count went up): over the EKF's ``max_gap``, 50 ms, the filter
+        restarted from its initial state; under it, the filter predicted across with the input
+        held, and its estimates carry that longer step's model error. Symptoms: a restarted
+        ekf_node stopped for 5.3-5.7 s (SIGSTOP, as a starved process under load) lost 331-725 ms
+        of measurements from its 5 s history, restarted its filters, and their transient counted
+        as evidence (tests/integration/restart_stall_probe.sh); an ekf_node restarted under load
+        took every second or third sample for 2 s (gaps of 2-130 ms, 41 of them, ten over 50 ms;
+        docs/fusion.md, "A source restart"), and a fresh-clone run's DDV filter so fed decided a
+        false valve friction of 322 N 1.6 s after its first restart (2026-12-25). Only a
+        restart counted before: the thinned stream's small gaps went on as evidence."""
         if not 0.0 < t - last <= self.options.stale_after:
             return True
         previous = self.evidence.estimates.get(filter_name, {})
@@ -242,8 +246,7 @@ class FusionCore:
         def now(n: str) -> float:  # NaN (compares false) for a frame without the counter
             return float(values[names.index(n)]) if n in names else math.nan
 
-        return now("accepted") < previous["accepted"] or (now("resets") > previous.get("resets", math.inf)
-                                                          and now("gaps") > previous.get("gaps", math.inf))
+        return now("accepted") < previous["accepted"] or now("gaps") > previous.get("gaps", math.inf)
 
     def _warming(self, filter_name: str) -> bool:
         """The filter has not yet been excited long enough: its estimates are no evidence."""
