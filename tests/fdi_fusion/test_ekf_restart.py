@@ -88,7 +88,7 @@ def test_a_filter_fed_a_thinned_stream_warms_up_again_after_each_gap(ddv_frame):
     """Gaps under max_gap (no restart in ekf_node: it predicts across them with the input held)
     count as a restart of the warm-up too: an ekf_node restarted under load took every second or
     third sample for 2 s, and a DDV filter so fed decided a false valve friction (fresh clone,
-    2026-12-25). Here the friction estimate is 4x while each frame brings a gap, for 1.6 s (past
+    2026-12-24). Here the friction estimate is 4x while each frame brings a gap, for 1.6 s (past
     the DDV warm-up of 1 s); nothing is decided, and once the stream is whole again a fault the
     filter still sees is decided after a warm-up."""
     core = FusionCore()
@@ -102,3 +102,26 @@ def test_a_filter_fed_a_thinned_stream_warms_up_again_after_each_gap(ddv_frame):
     _feed(core, dict(ddv_frame, gaps=gaps), 3.6, 2.0, n, 4.0)  # whole again, the friction still high
     d = core.decisions["valve"]
     assert d.fault_class == "valve_friction" and d.detected_at >= 3.6 + core.options.ekf_warmup["ddv"]
+
+
+@pytest.mark.parametrize("parameter, component_class", [("coulomb_friction", "valve_friction"),
+                                                        ("viscous_damping", "damping")])
+def test_a_diverged_filter_decides_no_valve_fault(parameter, component_class, ddv_frame):
+    """A DDV filter whose innovations are far out (its fast NIS test active) decides no valve
+    fault from its estimates: a restarted ekf_node fed a thinned stream came out of it diverged
+    (NIS 13-1000 per update) with a friction estimate 3-5 times nominal and a small sd, and a
+    false valve friction followed (two cores kept busy, 2026-12-24; the same frames replayed into
+    the core gave the same decision). Once the filter explains the data again, it decides."""
+    core = FusionCore()
+    n = _feed(core, ddv_frame, 0.0, 2.0, 0, 1.0)
+    high = dict(ddv_frame, **{parameter: 4.0 * ddv_frame[parameter], f"{parameter}.sd": 0.01 * ddv_frame[parameter],
+                              f"{parameter}.support": 1.0})
+    diverged = dict(high, nis=200.0)  # per update, the DDV filter's 8 outputs: far out
+    for k in range(round(1.5 / PERIOD)):
+        n += 20
+        core.update_ekf("ddv", 2.0 + k * PERIOD, *_frame(dict(diverged, accepted=n), n))
+    assert core.decisions == {}, {c: d.fault_class for c, d in core.decisions.items()}
+    for k in range(round(1.5 / PERIOD)):
+        n += 20
+        core.update_ekf("ddv", 3.5 + k * PERIOD, *_frame(dict(high, accepted=n), n))
+    assert core.decisions["valve"].fault_class == component_class

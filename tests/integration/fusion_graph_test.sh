@@ -86,7 +86,7 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
   # kept for the next ones: each case is a new run of the same sim_node (its scenario set at run
   # time, stamps from 0 again: a source restart for the diagnosis nodes) recorded into a new bag
   # of the same recorder. A sim_node and a recorder started per case had cost some 5 s of wall
-  # time and 4 s of CPU each (imports, DDS discovery; 2026-12-25), beside the running graph.
+  # time and 4 s of CPU each (imports, DDS discovery; 2026-12-24), beside the running graph.
   if [ -z "${IT_PIDS[ekf]:-}" ]; then
     fresh=1
     graph_start

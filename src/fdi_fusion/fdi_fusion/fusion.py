@@ -236,7 +236,7 @@ class FusionCore:
         as evidence (tests/integration/restart_stall_probe.sh); an ekf_node restarted under load
         took every second or third sample for 2 s (gaps of 2-130 ms, 41 of them, ten over 50 ms;
         docs/fusion.md, "A source restart"), and a fresh-clone run's DDV filter so fed decided a
-        false valve friction of 322 N 1.6 s after its first restart (2026-12-25). Only a
+        false valve friction of 322 N 1.6 s after its first restart (2026-12-24). Only a
         restart counted before: the thinned stream's small gaps went on as evidence."""
         if not 0.0 < t - last <= self.options.stale_after:
             return True

@@ -201,10 +201,15 @@ def signature_table() -> tuple[Row, ...]:
         ]
     rows += [
         # friction and damping are what the set-of-models residuals are robust to: with one of
-        # them alarming, an EKF friction symptom is the EKF pulled by a coil or sensor fault
-        Row("valve", "valve_friction", frozenset({friction := valve("coulomb_friction")}), _lanes(0),
+        # them alarming, an EKF friction symptom is the EKF pulled by a coil or sensor fault. And
+        # the DDV filter must explain the data (its fast NIS test quiet), as for the coil short
+        # below: the estimates of a filter whose innovations are far out are no evidence (an
+        # ekf_node restarted under load, fed a thinned stream, came out of it diverged, NIS 13-1000
+        # per update, its friction estimate 16-25 N with an sd of 0.1: a false valve friction
+        # 1.2 s later, before ekf_node restarted the filter on its 500-update NIS; 2026-12-24)
+        Row("valve", "valve_friction", frozenset({friction := valve("coulomb_friction")}), _lanes(0) | {DDV_NIS_FAST},
             magnitude_from=(friction,)),
-        Row("valve", "damping", frozenset({damping := valve("viscous_damping")}), _lanes(0),
+        Row("valve", "damping", frozenset({damping := valve("viscous_damping")}), _lanes(0) | {DDV_NIS_FAST},
             magnitude_from=(damping,)),
     ]
     for j in range(1, HYDRAULIC_SYSTEMS + 1):

@@ -139,7 +139,7 @@ class SimNode(Node):
         # the publishers stay from run to run: their subscribers stay matched. New ones had to be
         # matched again by each subscriber, and in 2 of 12 runs of a fusion graph test one node's
         # match came 0.17-0.21 s after the others' (its first sample that much later: the first
-        # coupling frames then reached ekf_node 6-60 ms late; 2026-12-25, fresh clone)
+        # coupling frames then reached ekf_node 6-60 ms late; 2026-12-24, fresh clone)
         if self.pub_meas is None:
             self.pub_meas = self.create_publisher(JointState, TOPIC_MEASUREMENTS, ros_qos.stream(self.qos_depth))
             self.pub_truth = self.create_publisher(JointState, TOPIC_GROUND_TRUTH,
