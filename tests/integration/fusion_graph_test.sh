@@ -262,7 +262,12 @@ stop ekf KILL
 cp "$IT_TMP/ekf.log" "$IT_TMP/healthy.killed-ekf.log"
 check "EKF killed: fusion reports its inputs stale" wait_log diag "message: inputs stale: ekf" 15 "$from"
 from=$(log_lines diag)
-start ekf "$RUN" actuator_ekf ekf_node
+# the replacement on UDP, not shared memory: Fast DDS 2.14 has open bugs of a subscriber
+# restarted after a crash that matches but receives nothing over shared memory
+# (eProsima/Fast-DDS#5053, #5469; not over UDP). Met here in a fresh clone, the unit tests
+# beside, and in 1 of 12 runs of this case with two cores kept busy (2026-12-24): the new
+# ekf_node "stopped after 0 samples" and this check failed. README, "A node killed mid-run"
+start ekf env FASTDDS_BUILTIN_TRANSPORTS=UDPv4 "$RUN" actuator_ekf ekf_node
 check "EKF restarted: inputs fresh again" wait_log diag "message: no fault" 40 "$from"
 # to the end of the 40 s run: well past the restarted filters' warm-up (DDV 1 s, cylinders 3 s of
 # excitation) and a confirmation (the restart comes at some 8-15 s of sample time)
