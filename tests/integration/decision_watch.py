@@ -34,8 +34,8 @@ import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 
 from actuator_sim.channels import TOPIC_DECISIONS
@@ -47,9 +47,7 @@ from fdi_fusion import decision_codec
 def _set(node, target: str, timeout: float, **values: bool | str) -> None:
     """Set parameters of ``target`` in one call (atomic for the node's callback); RuntimeError
     with the node's reason when it refuses."""
-    params = [Parameter(name=n, value=ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=v)
-                        if isinstance(v, bool) else ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=v))
-              for n, v in values.items()]
+    params = [Parameter(n, value=v).to_parameter_msg() for n, v in values.items()]  # rclpy's conversion
     res = call(node, SetParameters, f"{target}/set_parameters", SetParameters.Request(parameters=params), timeout)
     refused = [r.reason for r in res.results if not r.successful]
     if refused:

@@ -168,10 +168,13 @@ class SimNode(Node):
             + (f", until t = {self.end_sample / self.scenario.rate:g} s" if self.end_sample else "")
             + (" (held)" if self.hold else ""))
 
+    def _values(self) -> dict:
+        """Every parameter's current value, by name."""
+        return {p.name: self.get_parameter(p.name).value for p in PARAMS}
+
     def _new_scenario(self, path: str) -> tuple[Scenario | None, str]:
         """The scenario a run-time ``scenario`` value names, or None and the reason it is refused."""
-        v = {p.name: self.get_parameter(p.name).value for p in PARAMS}
-        v["scenario"] = path
+        v = dict(self._values(), scenario=path)
         try:
             return self._scenario(v), ""
         except (ScenarioError, ValueError, OSError) as e:
@@ -234,8 +237,8 @@ class SimNode(Node):
             elif name == "scenario":
                 path, scenario = value
                 self._end_run()
-                v = {p.name: self.get_parameter(p.name).value for p in PARAMS}  # the values before this call
-                v.update({n: val for n, val in changes if n in FAULT_PARAMS or n == "fault_ramp"}, scenario=path)
+                v = self._values()  # the values before this call, with this call's faults
+                v.update({n: val for n, val in changes if n in FAULT_PARAMS}, scenario=path)
                 self._begin_run(scenario, v)
                 self._log_run()
             elif name == "profile":
