@@ -40,6 +40,7 @@ from . import kernels
 
 IMPLEMENTATIONS = ("compiled", "numpy")
 UNHEALTHY = "covariance lost positive definiteness or the state became non-finite"
+GAP_HOLD = 0.05  # s, Tuning.gap_hold's default (the reason for its value there)
 
 
 def inv_small(M: np.ndarray) -> np.ndarray:
@@ -121,6 +122,14 @@ class Tuning:
     transient_input_jump: float = math.inf
     transient_speed: float = math.inf
     transient_hold: float = 0.0
+    # parameter updates paused for ``gap_hold`` s from every sample that came over a gap (a step
+    # over 1.5 nominal samples, under ``max_gap``): the filter predicts across the gap with the
+    # inputs held, which are not the plant's, and with the parameters free the model error went
+    # into them. A healthy pilot run with 2 s of the DDV filter's stream thinned to every second
+    # sample (a starved late joiner under load, docs/fusion.md) left D_vis at 0.06 N*s/m
+    # (nominal 20) and recovering over tens of seconds; every third: 61 N*s/m. The states still
+    # follow the measurements through the pause; 0 s: no pause
+    gap_hold: float = GAP_HOLD
     # the state steps through a fast sample refined as the simulator's (Simulator.advance): this
     # many times ``state_substeps`` steps with a fresh Jacobian each, when one of ``fast_inputs``
     # jumped before the sample, or ``fast_state`` is faster than ``transient_speed`` or the
@@ -169,7 +178,7 @@ class Health:
     resets: int = 0
     last_reset_reason: str = ""
     nis_window_mean: float = float("nan")
-    transient_samples: int = 0  # samples with parameter updates paused by a fast transient
+    transient_samples: int = 0  # samples with parameter updates paused (a fast transient, a gap)
     refined_samples: int = 0  # samples whose state steps were refined (Tuning.transient_refinement)
     reasons: list[str] = field(default_factory=list)
 
@@ -236,7 +245,7 @@ class ParameterEKF:
             chdtri(tuning.nis_window * m, tuning.nis_alpha) / tuning.nis_window, tuning.nis_persist,
             tuning.midpoint_inputs,
             (self._fast_inputs, self._fast_state, tuning.transient_input_jump, tuning.transient_speed,
-             tuning.transient_hold), self._refinement(model, tuning))
+             tuning.transient_hold), self._refinement(model, tuning), tuning.gap_hold)
         self._u_slice = slice(int(self._ki[kernels.O_UPREV]), int(self._ki[kernels.O_UPREV]) + nu)
         self._valid_slice = slice(int(self._ki[kernels.O_VALID]), int(self._ki[kernels.O_VALID]) + m)
         self.u_prev: np.ndarray | None = None
@@ -422,6 +431,7 @@ class ParameterEKF:
             return True
         if dt > 1.5 * self.dt_nominal:
             h.gaps += 1
+            self._pause_after_gap(stamp_ns)
         steps = max(1, math.ceil(dt / self.tuning.max_step - 1e-9))
         self._count += 1
         self._transient(stamp_ns, u)
@@ -482,18 +492,30 @@ class ParameterEKF:
     def _transient(self, stamp_ns: int, u: np.ndarray) -> None:
         """Whether this sample's parameter updates pause for a fast transient (Tuning.transient_hold;
         the state is in the kernel's ``ki``, kernels._transient the compiled twin)."""
-        t, ki = self.tuning, self._ki
-        if t.transient_hold <= 0.0:
-            return
-        s = self._fast_state
-        fast = self._input_jumped(u)
-        if s >= 0 and abs(self.ekf.x[s] * self.scale[s]) > t.transient_speed:
-            fast = True
-        if fast:
-            ki[kernels.I_FAST_UNTIL], ki[kernels.I_HAS_FAST] = stamp_ns + int(round(t.transient_hold * 1e9)), 1
+        t = self.tuning
+        if t.transient_hold > 0.0:
+            s = self._fast_state
+            fast = self._input_jumped(u)
+            if s >= 0 and abs(self.ekf.x[s] * self.scale[s]) > t.transient_speed:
+                fast = True
+            if fast:
+                self._pause_until(stamp_ns + int(round(t.transient_hold * 1e9)))
+        ki = self._ki
         now = bool(ki[kernels.I_HAS_FAST]) and stamp_ns <= ki[kernels.I_FAST_UNTIL]
         ki[kernels.I_FAST_NOW] = now
         ki[kernels.I_FAST_SAMPLES] += now
+
+    def _pause_after_gap(self, stamp_ns: int) -> None:
+        """A sample over a gap pauses the parameter updates from it for ``gap_hold`` (Tuning.gap_hold;
+        kernels._pause_after_gap the compiled twin)."""
+        if self.tuning.gap_hold > 0.0:
+            self._pause_until(stamp_ns + int(round(self.tuning.gap_hold * 1e9)))
+
+    def _pause_until(self, until_ns: int) -> None:
+        """Parameter updates paused up to ``until_ns`` (a later end already set is kept)."""
+        ki = self._ki
+        if not ki[kernels.I_HAS_FAST] or until_ns > ki[kernels.I_FAST_UNTIL]:
+            ki[kernels.I_FAST_UNTIL], ki[kernels.I_HAS_FAST] = until_ns, 1
 
     def _kernel_took(self, stamp_ns: int, u: np.ndarray) -> None:
         self.t_ns = stamp_ns

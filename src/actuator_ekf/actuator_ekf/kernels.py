@@ -62,8 +62,9 @@ ACCEPTED_CODES = (OK, START, GAP, DIVERGED, UNHEALTHY)  # step returns True
 
 # ---- layout of a filter's ``kf`` (float64) ---------------------------------------------------
 (F_DT_NOMINAL, F_MAX_GAP, F_MAX_STEP, F_T_PARA, F_NIS_LIMIT, F_NIS_PERSIST, F_PENDING, F_NIS, F_NIS_SUM,
- F_NIS_MEAN, W_DT, W_STALE, W_VALID, F_FAST_JUMP, F_FAST_SPEED, F_FAST_HOLD, F_KNEE, F_STROKE) = range(18)
-F_HEADER = 18
+ F_NIS_MEAN, W_DT, W_STALE, W_VALID, F_FAST_JUMP, F_FAST_SPEED, F_FAST_HOLD, F_KNEE, F_STROKE,
+ F_GAP_HOLD) = range(19)
+F_HEADER = 19
 # ---- layout of a filter's ``ki`` (int64) -----------------------------------------------------
 (I_KIND, I_ND, I_N, I_M, I_NU, I_NNOM, I_SUBSTEPS, I_EVERY, I_WINDOW,
  I_T_NS, I_HAS_T, I_COUNT, I_INIT, I_OVER_SINCE, I_HAS_OVER, I_HEAD, I_LEN, I_PARAMS,
@@ -92,13 +93,15 @@ def filter_arrays(kind: int, scale: np.ndarray, nominal: np.ndarray, est: np.nda
                   update_every: int, nis_window: int, dt_nominal: float, max_gap: float, max_step: float,
                   t_para: float, nis_limit: float, nis_persist: float,
                   midpoint_inputs: bool = False, transient: tuple[int, int, float, float, float] = OFF,
-                  refinement: tuple[int, int, float, float] = NO_REFINEMENT) -> tuple[np.ndarray, np.ndarray]:
+                  refinement: tuple[int, int, float, float] = NO_REFINEMENT,
+                  gap_hold: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """The kernel state ``(kf, ki)`` of one filter: not initialized, no stamp, outputs valid,
     parameter updates on. ``midpoint_inputs``: Tuning.midpoint_inputs. ``transient``: (the
     leading inputs whose jump is checked, the dynamic state whose speed is, the jump limit, the
     speed limit, the hold in s; a hold of 0: off): :func:`_transient`. ``refinement``: (the
     factor of finer state steps through a fast sample, the position state, the speed change that
-    crosses the friction knee, the end-stop position): :func:`_predict_state`."""
+    crosses the friction knee, the end-stop position): :func:`_predict_state`. ``gap_hold``:
+    Tuning.gap_hold (:func:`step`)."""
     n, nd, m, nnom = scale.size, qd.size, R.shape[0], nominal.size
     sizes = [(O_SCALE, n), (O_NOMINAL, nnom), (O_LOW, n - nd), (O_HIGH, n - nd), (O_QD, nd), (O_QP, n - nd),
              (O_R, m * m), (O_RING, nis_window), (O_UPREV, nu), (O_FDD, nd * nd), (O_W, nd * nd),
@@ -119,6 +122,7 @@ def filter_arrays(kind: int, scale: np.ndarray, nominal: np.ndarray, est: np.nda
     ki[I_MIDPOINT] = int(midpoint_inputs)
     ki[I_FAST_INPUTS], ki[I_FAST_STATE] = transient[0], transient[1]
     kf[F_FAST_JUMP], kf[F_FAST_SPEED], kf[F_FAST_HOLD] = transient[2], transient[3], transient[4]
+    kf[F_GAP_HOLD] = gap_hold
     ki[I_REFINE], ki[I_FAST_POSITION] = refinement[0], refinement[1]
     kf[F_KNEE], kf[F_STROKE] = refinement[2], refinement[3]
     ki[O_EST], ki[O_VALID], ki[O_ROWS] = I_HEADER, I_HEADER + n - nd, I_HEADER + n - nd + m
@@ -575,6 +579,7 @@ def step(kf: np.ndarray, ki: np.ndarray, xi: np.ndarray, P: np.ndarray, stamp_ns
         return GAP
     if dt > 1.5 * kf[F_DT_NOMINAL]:
         ki[I_GAPS] += 1
+        _pause_after_gap(kf, ki, stamp_ns)
     steps = max(1, math.ceil(dt / kf[F_MAX_STEP] - 1e-9))
     ki[I_COUNT] += 1
     if ki[I_COUNT] % ki[I_EVERY] != 0 and kf[W_VALID] != 0.0:
@@ -614,20 +619,34 @@ def input_jumped(kf: np.ndarray, ki: np.ndarray, u_prev: np.ndarray, u: np.ndarr
 
 
 @njit(cache=True)
+def _pause_after_gap(kf: np.ndarray, ki: np.ndarray, stamp_ns: int) -> None:
+    """ParameterEKF._pause_after_gap: a sample over a gap pauses the parameter updates from it
+    for ``gap_hold`` (Tuning.gap_hold), as a fast transient does (a later end kept)."""
+    hold = kf[F_GAP_HOLD]
+    if hold <= 0.0:
+        return
+    until = stamp_ns + int(round(hold * 1e9))
+    if ki[I_HAS_FAST] == 0 or until > ki[I_FAST_UNTIL]:
+        ki[I_FAST_UNTIL], ki[I_HAS_FAST] = until, 1
+
+
+@njit(cache=True)
 def _transient(kf: np.ndarray, ki: np.ndarray, xi: np.ndarray, u_prev: np.ndarray, u: np.ndarray,
                stamp_ns: int) -> None:
     """ParameterEKF._transient: whether this sample's parameter updates pause (``ki[I_FAST_NOW]``):
     within ``hold`` of the last sample where a checked input jumped by more than the jump limit
-    or the checked state moved faster than the speed limit (Tuning.transient_hold)."""
+    or the checked state moved faster than the speed limit (Tuning.transient_hold), or within
+    ``gap_hold`` of the last sample over a gap (:func:`_pause_after_gap`)."""
     hold = kf[F_FAST_HOLD]
-    if hold <= 0.0:
-        return
-    fast = input_jumped(kf, ki, u_prev, u)
-    s = ki[I_FAST_STATE]
-    if s >= 0 and abs(xi[s] * kf[ki[O_SCALE] + s]) > kf[F_FAST_SPEED]:
-        fast = True
-    if fast:
-        ki[I_FAST_UNTIL], ki[I_HAS_FAST] = stamp_ns + int(round(hold * 1e9)), 1
+    if hold > 0.0:
+        fast = input_jumped(kf, ki, u_prev, u)
+        s = ki[I_FAST_STATE]
+        if s >= 0 and abs(xi[s] * kf[ki[O_SCALE] + s]) > kf[F_FAST_SPEED]:
+            fast = True
+        if fast:
+            until = stamp_ns + int(round(hold * 1e9))
+            if ki[I_HAS_FAST] == 0 or until > ki[I_FAST_UNTIL]:
+                ki[I_FAST_UNTIL], ki[I_HAS_FAST] = until, 1
     now = ki[I_HAS_FAST] != 0 and stamp_ns <= ki[I_FAST_UNTIL]
     ki[I_FAST_NOW] = 1 if now else 0
     if now:

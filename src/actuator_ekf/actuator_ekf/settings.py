@@ -15,7 +15,7 @@ import numpy as np
 from actuator_sim import ddv
 from actuator_sim.param_spec import Param
 
-from .estimator import Tuning
+from .estimator import GAP_HOLD, Tuning
 from .filters import FILTERS, FilterBank
 from .tuning import UPDATE_EVERY, cylinder_tuning, ddv_tuning
 
@@ -52,6 +52,9 @@ PARAMS = [
           f"fast transient: a coil voltage jumping by more than {ddv.FAST_VOLTAGE_JUMP:g} V between samples, the "
           f"spool faster than {ddv.FAST_SPOOL_SPEED:g} m/s (0 = never)", 0.0, 1.0, read_only=True),
     *_tuning_params("cylinder", cylinder_tuning(), UPDATE_EVERY["cylinder"]),
+    Param("gap_hold", GAP_HOLD, "Every filter's parameter updates pause this long (s) from a sample that came "
+          "over a gap in the measurements (the inputs held across it are not the plant's; 0 = never)",
+          0.0, 1.0, read_only=True),
 ]
 
 
@@ -74,8 +77,9 @@ def _tuning(v: dict, prefix: str, base: Tuning) -> Tuning:
 
 def tunings(v: dict[str, Any]) -> dict[str, Tuning]:
     """The tuning of each filter for parameter values ``v`` (ValueError naming a bad one)."""
-    out = {"ddv": dataclasses.replace(_tuning(v, "ddv", ddv_tuning()), transient_hold=v["ddv.transient_hold"])}
-    out["cyl1"] = out["cyl2"] = _tuning(v, "cylinder", cylinder_tuning())
+    out = {"ddv": dataclasses.replace(_tuning(v, "ddv", ddv_tuning()), transient_hold=v["ddv.transient_hold"],
+                                      gap_hold=v["gap_hold"])}
+    out["cyl1"] = out["cyl2"] = dataclasses.replace(_tuning(v, "cylinder", cylinder_tuning()), gap_hold=v["gap_hold"])
     return out
 
 

@@ -1,0 +1,92 @@
+#!/usr/bin/env python3
+"""The DDV filter re-run on what a restarted ekf_node took of the stream, with and without the
+pause of the parameter updates after gaps (Tuning.gap_hold).
+
+    python benchmarks/restart_replay.py BAG [--gap-hold 0 0.05] [--every 0.5]
+
+BAG: a recording of the fusion graph test's healthy case (``healthy.bag``, kept in the test's
+temporary directory when its known gap fires) with ``/actuator/measurements`` and
+``/ekf/ddv/estimates``. The restarted node is where the frames' ``accepted`` count falls back.
+Its samples are reconstructed from its frames: all before its first frame (back by its
+``accepted``), then in each frame interval as many as ``accepted`` grew, evenly spaced, the
+interval's last included. (The node's own picks are not in the bag: the reconstruction has more,
+shorter gaps than the node had.) Prints, every ``--every`` s of sample time, F_C and D_vis of
+the re-run filter at each ``--gap-hold`` beside the live node's. docs/ekf.md ("Gaps") quotes it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+
+import numpy as np
+
+from actuator_ekf.filters import FilterBank
+from actuator_ekf.tuning import ddv_tuning
+from actuator_sim.bag_io import BagError, read_frames
+from actuator_sim.channels import TOPIC_MEASUREMENTS, ekf_topic
+
+PARAMETERS = ("coulomb_friction", "viscous_damping")
+
+
+def taken_samples(stamps: np.ndarray, frames: list[tuple[int, float]]) -> list[int]:
+    """Indices into ``stamps`` (sorted) of the samples a node took, from its frames' (stamp, accepted)."""
+    first_ns, accepted = frames[0]
+    i1 = int(np.searchsorted(stamps, first_ns, side="right"))
+    taken = list(range(max(0, i1 - int(accepted)), i1))
+    for (prev_ns, prev_a), (ns, a) in zip(frames, frames[1:]):
+        i0, i1 = (int(np.searchsorted(stamps, s, side="right")) for s in (prev_ns, ns))
+        k, available = int(round(a - prev_a)), np.arange(i0, i1)
+        if k >= available.size:
+            taken += available.tolist()
+        elif k > 0:
+            taken += available[np.round(np.linspace(0, available.size - 1, k)).astype(int)].tolist()
+    return taken
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("bag")
+    ap.add_argument("--gap-hold", type=float, nargs="+", default=[0.0, ddv_tuning().gap_hold])
+    ap.add_argument("--every", type=float, default=0.5, help="s of sample time between printed rows")
+    a = ap.parse_args()
+    try:
+        meas = [(f.stamp_ns, f.names, f.values) for f in read_frames(a.bag, TOPIC_MEASUREMENTS)]
+        live = [(f.stamp_ns, f.as_dict()) for f in read_frames(a.bag, ekf_topic("ddv"))]
+    except (BagError, OSError) as e:
+        print(f"restart_replay: {e}", file=sys.stderr)
+        return 2
+    meas.sort(key=lambda m: m[0])
+    restart = next((i for i in range(1, len(live)) if live[i][1]["accepted"] < live[i - 1][1]["accepted"]), None)
+    if restart is None:
+        print("restart_replay: no restarted ekf_node in this bag (the accepted count never falls back)",
+              file=sys.stderr)
+        return 2
+    new = live[restart:]
+    taken = taken_samples(np.array([m[0] for m in meas]), [(ns, d["accepted"]) for ns, d in new])
+    print(f"restarted node: {len(new)} frames from {new[0][0] * 1e-9:.3f} s, {len(taken)} samples reconstructed; "
+          f"live counts at the end: gaps {new[-1][1]['gaps']:.0f}, resets {new[-1][1]['resets']:.0f}")
+    rows: dict[int, list[str]] = {}
+    live_at = dict(new)
+    for hold in a.gap_hold:
+        bank = FilterBank(("ddv",), 1e-3, {"ddv": dataclasses.replace(ddv_tuning(), gap_hold=hold)})
+        due = 0
+        for j in taken:
+            ns, names, values = meas[j]
+            bank.process(ns, names, values)
+            if ns in live_at and ns >= due:
+                due = ns + int(a.every * 1e9) - 30_000_000  # the next frame after the period
+                e = dict(zip(*bank.estimates("ddv")))
+                rows.setdefault(ns, []).append(" ".join(f"{e[p]:7.2f}" for p in PARAMETERS))
+    print(f"{'t [s]':>8}  " + "  ".join(f"gap_hold {h:g}: F_C  D_vis" for h in a.gap_hold) + "  |  live: F_C  D_vis")
+    for ns in sorted(rows):
+        if len(rows[ns]) == len(a.gap_hold):
+            d = live_at[ns]
+            print(f"{ns * 1e-9:8.2f}  " + "  ".join(f"{'':>11}{r}" for r in rows[ns])
+                  + f"  |  {d[PARAMETERS[0]]:7.2f} {d[PARAMETERS[1]]:7.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
