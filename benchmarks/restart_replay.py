@@ -68,6 +68,7 @@ def main() -> int:
     print(f"restarted node: {len(new)} frames from {new[0][0] * 1e-9:.3f} s, {len(taken)} samples reconstructed; "
           f"live counts at the end: gaps {new[-1][1]['gaps']:.0f}, resets {new[-1][1]['resets']:.0f}")
     rows: dict[int, list[str]] = {}
+    ranges: dict[float, list[tuple[float, float]]] = {}  # (F_C, D_vis) of the printed rows, per hold
     live_at = dict(new)
     for hold in a.gap_hold:
         bank = FilterBank(("ddv",), 1e-3, {"ddv": dataclasses.replace(ddv_tuning(), gap_hold=hold)})
@@ -79,12 +80,19 @@ def main() -> int:
                 due = ns + int(a.every * 1e9) - 30_000_000  # the next frame after the period
                 e = dict(zip(*bank.estimates("ddv")))
                 rows.setdefault(ns, []).append(" ".join(f"{e[p]:7.2f}" for p in PARAMETERS))
+                ranges.setdefault(hold, []).append(tuple(e[p] for p in PARAMETERS))
     print(f"{'t [s]':>8}  " + "  ".join(f"gap_hold {h:g}: F_C  D_vis" for h in a.gap_hold) + "  |  live: F_C  D_vis")
     for ns in sorted(rows):
         if len(rows[ns]) == len(a.gap_hold):
             d = live_at[ns]
             print(f"{ns * 1e-9:8.2f}  " + "  ".join(f"{'':>11}{r}" for r in rows[ns])
                   + f"  |  {d[PARAMETERS[0]]:7.2f} {d[PARAMETERS[1]]:7.2f}")
+    ranges["live"] = [tuple(live_at[ns][p] for p in PARAMETERS) for ns in sorted(rows)]
+    for key, v in ranges.items():
+        r = np.array(v)
+        name = "live" if key == "live" else f"gap_hold {key:g}"
+        print(f"{name}: F_C {r[:, 0].min():.2f}..{r[:, 0].max():.2f} N, "
+              f"D_vis {r[:, 1].min():.2f}..{r[:, 1].max():.2f} N*s/m over the printed rows")
     return 0
 
 

@@ -125,10 +125,11 @@ class Tuning:
     # parameter updates paused for ``gap_hold`` s from every sample that came over a gap (a step
     # over 1.5 nominal samples, under ``max_gap``): the filter predicts across the gap with the
     # inputs held, which are not the plant's, and with the parameters free the model error went
-    # into them. A healthy pilot run with 2 s of the DDV filter's stream thinned to every second
-    # sample (a starved late joiner under load, docs/fusion.md) left D_vis at 0.06 N*s/m
-    # (nominal 20) and recovering over tens of seconds; every third: 61 N*s/m. The states still
-    # follow the measurements through the pause; 0 s: no pause
+    # into them: a healthy pilot run with 2 s of the stream thinned to every second or third
+    # sample (a starved late joiner under load, docs/ekf.md "Gaps") drove D_vis to 0.0-30 N*s/m
+    # (nominal 20), recovering over tens of seconds; with the pause it stayed within 21.8-23.9
+    # (tests/actuator_ekf/test_gap_pause.py). The states follow the measurements through the
+    # pause; 0 s: no pause
     gap_hold: float = GAP_HOLD
     # the state steps through a fast sample refined as the simulator's (Simulator.advance): this
     # many times ``state_substeps`` steps with a fresh Jacobian each, when one of ``fast_inputs``

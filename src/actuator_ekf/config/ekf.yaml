@@ -21,8 +21,8 @@
     cylinder.initial_sd: [50000.0, 50000.0, 1.0e-13, 0.003, 3.0e+08, 1.0e-05, 1.0e-05, 1.0e-05, 1.0e-05]  # Initial sd per state (P0)
     cylinder.t_para: 30.0  # T_para of eq. 8-9 (s): how long missing excitation is tolerated
     cylinder.update_every: 2  # Covariance step and measurement update every N samples (state: every sample)
-    # 50 ms: a thinned stream (a starved late joiner reading every second or third sample) let the
-    # DDV filter's D_vis run to 0.06-1400 N*s/m (nominal 20) with a pause of 0, and kept it at
-    # 20-24 with 10 ms and with 50 ms alike (docs/ekf.md, "Gaps"); the longer of the two leaves the
+    # 50 ms: a thinned stream (a starved late joiner reading every second or third sample) drove
+    # the DDV filter's D_vis to 0-1361 N*s/m (nominal 20) without the pause and kept it at 20-26
+    # with 10 ms and with 50 ms alike (docs/ekf.md, "Gaps"); the longer of the two gives the
     # states 50 updates to settle after the last gap
     gap_hold: 0.05  # Every filter's parameter updates pause this long (s) from a sample that came over a gap in the measurements (the inputs held across it are not the plant's; 0 = never)
