@@ -110,7 +110,7 @@ def main() -> int:
               f"{span([d['coulomb_friction'] for d in ddv], '.3g')} N, window NIS "
               f"{span([d['nis_window_mean'] for d in ddv if np.isfinite(d['nis_window_mean'])], '.3g')}, median "
               f"damping {np.median([d['viscous_damping'] for d in ddv]):.3g}; parameter updates paused "
-              f"{pipe.bank.filters['ddv'].health.transient_samples / max(pipe.samples, 1):.1%} of the samples")
+              f"{pipe.bank.filters['ddv'].health.paused_samples / max(pipe.samples, 1):.1%} of the samples")
         decided = [f"{c} {d.fault_class} at {d.isolated_at:.2f} s" for c, d in sorted(pipe.core.decisions.items())]
         print(f"  decisions: {', '.join(decided) if decided else 'none'}")
     return 0

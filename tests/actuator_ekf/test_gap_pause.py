@@ -26,16 +26,17 @@ from actuator_sim.simulator import Simulator
 NAMES = list(MEASUREMENT_CHANNELS)
 D_VIS, F_C = DDV.default()[DDV.idx("viscous_damping")], DDV.default()[DDV.idx("coulomb_friction")]
 PILOT = {"type": "pilot", "amplitude": 0.01, "bandwidth": 2.0, "mean_interval": 0.6}  # the graph test's
+STEPS = {"type": "step", "amplitude": 0.005, "period": 0.25}
 THINNED = (6.0, 8.0)  # s: the span of the stream thinned
 
 
 def _thinned_run(seconds: float, keep_one_in: int, gap_hold: float | None, filters=("ddv",),
                  implementation: str = "compiled", thinned: tuple[float, float] = THINNED,
-                 ) -> tuple[dict[str, np.ndarray], FilterBank]:
-    """A healthy pilot run through the filters, every ``keep_one_in``-th sample only (at random)
-    in the span ``thinned``; the DDV filter's D_vis and F_C after every sample."""
-    sim = Simulator(from_mapping({"duration": seconds, "seed": 9, "profile": PILOT}))
-    tunings = {}
+                 tunings: dict | None = None, profile: dict = PILOT) -> tuple[dict[str, np.ndarray], FilterBank]:
+    """A healthy run (the pilot profile) through the filters, every ``keep_one_in``-th sample only
+    (at random) in the span ``thinned``; the DDV filter's D_vis and F_C after every sample."""
+    sim = Simulator(from_mapping({"duration": seconds, "seed": 9, "profile": profile}))
+    tunings = dict(tunings or {})
     if gap_hold is not None:
         tunings = {"ddv": dataclasses.replace(ddv_tuning(), gap_hold=gap_hold),
                    "cyl1": dataclasses.replace(cylinder_tuning(), gap_hold=gap_hold)}
@@ -64,22 +65,30 @@ def test_a_thinned_stream_leaves_the_valve_parameters_at_the_truth(keep_one_in):
     dv, fc = trace["D_vis"][after], trace["F_C"][after]
     assert np.all(np.abs(dv - D_VIS) < 0.35 * D_VIS), f"D_vis {dv.min():.2f}..{dv.max():.2f} (truth {D_VIS:g})"
     assert np.all(np.abs(fc - F_C) < 0.1 * F_C), f"F_C {fc.min():.2f}..{fc.max():.2f} (truth {F_C:g})"
-    assert h.transient_samples > 0.8 * (THINNED[1] - THINNED[0]) * 1000 / keep_one_in  # the span paused
+    assert h.paused_samples > 0.8 * (THINNED[1] - THINNED[0]) * 1000 / keep_one_in  # the span paused
 
 
 @pytest.mark.parametrize("keep_one_in", [2, 3])
 def test_without_the_pause_the_thinned_stream_drives_the_damping_off(keep_one_in):
-    """The premise: the test above fails with gap_hold 0 (D_vis 0.06 or 61 N*s/m, truth 20)."""
+    """The premise: the test above fails with gap_hold 0 (D_vis 0.0-23.5 N*s/m keeping one in
+    two, 0.0-30.3 one in three; truth 20)."""
     trace, _ = _thinned_run(12.0, keep_one_in, gap_hold=0.0)
     dv = trace["D_vis"][trace["t"] >= 2.0]
     assert np.max(np.abs(dv - D_VIS)) > 0.5 * D_VIS
 
 
-def test_the_pause_after_gaps_is_the_same_in_the_kernel_and_the_reference():
-    """Kernel = reference through a thinned stretch (every counter, states and covariances)."""
-    runs = [_thinned_run(1.5, 2, gap_hold=0.02, filters=("ddv", "cyl1"), implementation=impl,
-                         thinned=(0.5, 1.0))[1] for impl in ("compiled", "numpy")]
+@pytest.mark.parametrize("transient_hold", [0.0, 0.02], ids=["gaps alone", "with the fast-transient pause"])
+def test_the_pause_after_gaps_is_the_same_in_the_kernel_and_the_reference(transient_hold):
+    """Kernel = reference through a thinned stretch (every counter, states and covariances), also
+    where the fast-transient pause runs too (the later end of the two kept): 5 mm steps every
+    0.25 s, edges inside the thinned span."""
+    tunings = {"ddv": dataclasses.replace(ddv_tuning(), gap_hold=0.02, transient_hold=transient_hold),
+               "cyl1": dataclasses.replace(cylinder_tuning(), gap_hold=0.02)}
+    runs = [_thinned_run(1.5, 2, gap_hold=None, filters=("ddv", "cyl1"), implementation=impl,
+                         thinned=(0.4, 1.0), tunings=tunings, profile=STEPS)[1] for impl in ("compiled", "numpy")]
     for name in ("ddv", "cyl1"):
         c, r = runs[0].filters[name], runs[1].filters[name]
         same_filter(c, r)
-        assert c.health.transient_samples == r.health.transient_samples > 0
+        assert c.health.paused_samples == r.health.paused_samples > 0
+    if transient_hold > 0:  # the steps' fast transients came within the run (their samples refined)
+        assert runs[0].filters["ddv"].health.refined_samples > 0

@@ -58,7 +58,7 @@ def _healthy_steps(seconds: float, hold: float, refinement: int | None = None, p
 def test_damping_and_friction_stay_at_the_truth_through_healthy_steps(profile):
     dv, fc, f = _healthy_steps(12.0, hold=ddv_tuning().transient_hold, profile=profile)
     after = slice(3000, None)  # after the filter's start-up
-    assert f.health.resets == 0 and f.health.transient_samples == 0  # the default: no pause
+    assert f.health.resets == 0 and f.health.paused_samples == 0  # the default: no pause
     # measured (20 s): D_vis 19.4-22.1 and 19.4-21.0, F_C 4.53-5.13 and 4.80-5.10
     assert 0.85 * D_VIS <= dv[after].min() and dv[after].max() <= 1.25 * D_VIS, (dv[after].min(), dv[after].max())
     assert 0.85 * F_C <= fc[after].min() and fc[after].max() <= 1.15 * F_C, (fc[after].min(), fc[after].max())
@@ -68,14 +68,14 @@ def test_unrefined_and_unpaused_the_steps_corrupt_the_damping_estimate():
     """The filter before 2026-12-17's fixes (and a check that the test above can fail): measured,
     the estimate collapsed to under 1 N s/m (and ran to 1340 at a 5 ms cycle)."""
     dv, _, f = _healthy_steps(6.0, hold=0.0, refinement=1)
-    assert f.health.transient_samples == 0 and f.health.refined_samples == 0
+    assert f.health.paused_samples == 0 and f.health.refined_samples == 0
     assert dv[3000:].min() < 0.5 * D_VIS or dv[3000:].max() > 2 * D_VIS
 
 
 def test_the_optional_pause_holds_the_parameters_through_each_transient():
     dv, _, f = _healthy_steps(6.0, hold=0.02)
     # some 7 % of the samples of this profile, parameters frozen through each of them
-    assert 0 < f.health.transient_samples < 0.15 * len(dv)
+    assert 0 < f.health.paused_samples < 0.15 * len(dv)
 
 
 @pytest.mark.parametrize("every", [1, 5])
@@ -92,4 +92,4 @@ def test_kernel_equals_reference_through_fast_transients(every):
         used = [f.step(k * 1_000_000, z, u) for f in filters]
         assert used[0] == used[1], k
         same_filter(*filters)
-    assert filters[0].health.transient_samples > 50
+    assert filters[0].health.paused_samples > 50

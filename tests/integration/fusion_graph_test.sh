@@ -235,7 +235,7 @@ PARAMS_FILE=""
 # healthy run; the EKF node is killed and restarted in the middle (the killed one's log kept)
 scenario "$IT_TMP/healthy.yaml" 40.0
 check "healthy: graph up" graph_up
-# recorded: when the known gap below fires, the kept bag has the restarted ekf_node's frames (their
+# recorded: when the no-decision check below fails, the kept bag has the restarted ekf_node's frames (their
 # accepted and gaps counts say whether it took every sample of its replayed history)
 start_recorder "$IT_TMP/healthy.bag"
 check "healthy: recorder up" wait_log rec "recording" 60
@@ -278,25 +278,23 @@ check "healthy: the status follower exits 0 on SIGINT (code $IT_RC)" test "$IT_R
 # the watcher's result from its own file, no longer the log's last line: a line written to the
 # log after the result (rclpy's shutdown, a DDS warning) failed the check whatever the graph had
 # decided (suspected for the CI failure of 2026-12-23; the --busy failure of 2026-12-24 was a
-# real decision, see the known gap below).
+# real decision, see the check below).
 [ -s "$IT_TMP/healthy.json" ] || echo "watcher wrote no result (exit code $IT_RC): $(tail -n 2 "$IT_TMP/watch.log" | tr '\n' ' ')" > "$IT_TMP/healthy.json"
 log "healthy: $(cat "$IT_TMP/healthy.json")"
 # the check's line carries fusion_node's decision lines (class, times, methods, evidence), so that
-# the log line of a failure, or of the known gap below, says what was decided
+# the log line of a failure of the check below says what was decided
 said=$(grep -o "decision: .*" "$IT_TMP/fusion.log" | tail -n 3 | tr '\n' ';')
 got=$(head -c 300 "$IT_TMP/healthy.json")
 # and the restarted ekf_node's filter restarts within its run (a gap in its replayed history
 # would show here as "gap of ... ms in the measurements")
 restarts=$(grep -o "filters restarted.*" "$IT_TMP/ekf.log" | head -n 3 | cut -c1-300 | tr '\n' ';')
-# A known gap, not a passing check: under load the restarted ekf_node's DDV filter can decide a
-# false `valve damping` after its warm-up (2026-12-24, fresh clone with --busy: E.D_vis.high
-# from 18.4 s, decided 22.8 s, 229 N*s/m; the restart came at some 18 s of sample time, ekf_node
-# 10 s to start under the load). The project's CI failed this check once (stop 24). 88 offline
-# emulations of the kill and the replayed restart, without the load, decide nothing: what the
-# live node sees that the emulation does not (a gap in its replayed history?) is not known yet.
-# Every other check of the case stays a check.
-known_gap "healthy run (with the EKF killed and restarted): no decision (watcher: $got)${said:+ (fusion_node: $said)}${restarts:+ (ekf_node: $restarts)}" \
-  "a restarted DDV filter under load can decide a false valve damping (docs/fusion.md, A source restart)" \
+# A check again since 2026-12-25 (a known gap before): under load the restarted ekf_node, a late
+# joiner, read its replayed history thinned to every second or third sample, and its DDV filter
+# took the model error of the held inputs across each gap into D_vis and F_C: false valve
+# damping or friction decisions in 7 CI and fresh-clone runs (docs/fusion.md). The filters now
+# pause their parameter updates after every gap (ekf_node's gap_hold, docs/ekf.md "Gaps"); 8 runs
+# of this case with two cores kept busy then decided nothing, 7 of them with a thinned stream (9-116 gaps).
+check "healthy run (with the EKF killed and restarted): no decision (watcher: $got)${said:+ (fusion_node: $said)}${restarts:+ (ekf_node: $restarts)}" \
   json "$IT_TMP/healthy.json" "d['frames'] > 0 and d['decided'] == {}"
 graph_down healthy
 # the case's logs kept apart (the next case's nodes write theirs anew): the restarted ekf_node's

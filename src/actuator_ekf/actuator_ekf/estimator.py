@@ -179,7 +179,7 @@ class Health:
     resets: int = 0
     last_reset_reason: str = ""
     nis_window_mean: float = float("nan")
-    transient_samples: int = 0  # samples with parameter updates paused (a fast transient, a gap)
+    paused_samples: int = 0  # samples with parameter updates paused (a fast transient, a gap)
     refined_samples: int = 0  # samples whose state steps were refined (Tuning.transient_refinement)
     reasons: list[str] = field(default_factory=list)
 
@@ -313,7 +313,8 @@ class ParameterEKF:
 
     @property
     def _updating_parameters(self) -> bool:
-        """Parameter updates on for this sample: enabled, and no fast transient (Tuning.transient_hold)."""
+        """Parameter updates on for this sample: enabled, and no pause (a fast transient,
+        Tuning.transient_hold; a gap, Tuning.gap_hold)."""
         return bool(self._ki[kernels.I_PARAMS]) and not self._ki[kernels.I_FAST_NOW]
 
     @property
@@ -344,7 +345,7 @@ class ParameterEKF:
     def health(self) -> Health:
         """Counters and reset reasons (compiled: the kernel's counters copied in when read)."""
         h = self._health
-        h.transient_samples = int(self._ki[kernels.I_FAST_SAMPLES])
+        h.paused_samples = int(self._ki[kernels.I_FAST_SAMPLES])
         h.refined_samples = int(self._ki[kernels.I_REFINED_SAMPLES])
         if self.compiled:
             ki = self._ki
@@ -491,8 +492,9 @@ class ParameterEKF:
         return True
 
     def _transient(self, stamp_ns: int, u: np.ndarray) -> None:
-        """Whether this sample's parameter updates pause for a fast transient (Tuning.transient_hold;
-        the state is in the kernel's ``ki``, kernels._transient the compiled twin)."""
+        """Whether this sample's parameter updates pause: a fast transient (Tuning.transient_hold)
+        or within the pause after a gap (Tuning.gap_hold, :meth:`_pause_after_gap`); the state is in
+        the kernel's ``ki``, kernels._transient the compiled twin."""
         t = self.tuning
         if t.transient_hold > 0.0:
             s = self._fast_state

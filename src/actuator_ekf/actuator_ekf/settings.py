@@ -69,7 +69,7 @@ def _tuning(v: dict, prefix: str, base: Tuning) -> Tuning:
         if not np.all(np.isfinite(a)) or np.any(a <= 0):
             raise ValueError(f"parameter {prefix}.{key}: every value must be finite and > 0, got {a.tolist()}")
         arrays[key] = a
-    # the fields without a parameter (state_substeps, NIS test, gap handling) keep the default
+    # the fields without a parameter (state_substeps, NIS test, max_gap, max_step) keep the default
     # tuning's values: ekf_node once built a bare Tuning and ran its DDV filter with one state
     # substep where the offline pipeline ran two
     return dataclasses.replace(base, **arrays, t_para=v[f"{prefix}.t_para"], update_every=v[f"{prefix}.update_every"])

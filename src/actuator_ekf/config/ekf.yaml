@@ -21,8 +21,7 @@
     cylinder.initial_sd: [50000.0, 50000.0, 1.0e-13, 0.003, 3.0e+08, 1.0e-05, 1.0e-05, 1.0e-05, 1.0e-05]  # Initial sd per state (P0)
     cylinder.t_para: 30.0  # T_para of eq. 8-9 (s): how long missing excitation is tolerated
     cylinder.update_every: 2  # Covariance step and measurement update every N samples (state: every sample)
-    # 50 ms: a thinned stream (a starved late joiner reading every second or third sample) drove
-    # the DDV filter's D_vis to 0-1361 N*s/m (nominal 20) without the pause and kept it at 20-26
-    # with 10 ms and with 50 ms alike (docs/ekf.md, "Gaps"); the longer of the two gives the
-    # states 50 updates to settle after the last gap
+    # 50 ms: the DDV filter re-run on the thinned streams of four restarted ekf_nodes (a starved
+    # late joiner reading every second or third sample) kept D_vis at 19.2-26.1 N*s/m (nominal
+    # 20) with it, fell to 6.4 with 10 ms and ran to 0-881 without a pause (docs/ekf.md, "Gaps")
     gap_hold: 0.05  # Every filter's parameter updates pause this long (s) from a sample that came over a gap in the measurements (the inputs held across it are not the plant's; 0 = never)

@@ -171,7 +171,7 @@ class EkfNode(Node):
             statuses.append(ros_main.diagnostic_status(task, "actuator_ekf", level, message, {
                 "accepted": h.accepted, "rejected_nonfinite": h.rejected_nonfinite,
                 "dropped_stamps": h.dropped_stamps, "gaps": h.gaps, "resets": h.resets,
-                "transient_paused": h.transient_samples,
+                "paused_samples": h.paused_samples,
                 "nis_window_mean": f"{h.nis_window_mean:.3f}", "refused_frames": self.input.intake.counters.refused,
                 "parameter_updates": f.parameters_enabled, "gating_frames": self.gating.applied,
                 "late_gating": self.gating.late, "coupling_restarts": self.gating.restarts}))
