@@ -293,7 +293,8 @@ restarts=$(grep -o "filters restarted.*" "$IT_TMP/ekf.log" | head -n 3 | cut -c1
 # took the model error of the held inputs across each gap into D_vis and F_C: false valve
 # damping or friction decisions in 7 CI and fresh-clone runs (docs/fusion.md). The filters now
 # pause their parameter updates after every gap (ekf_node's gap_hold, docs/ekf.md "Gaps"); 8 runs
-# of this case with two cores kept busy then decided nothing, 7 of them with a thinned stream (9-116 gaps).
+# of this case (an extract of it, not in the repository) with two cores kept busy then decided
+# nothing, 7 of them with a thinned stream (9-116 gaps).
 check "healthy run (with the EKF killed and restarted): no decision (watcher: $got)${said:+ (fusion_node: $said)}${restarts:+ (ekf_node: $restarts)}" \
   json "$IT_TMP/healthy.json" "d['frames'] > 0 and d['decided'] == {}"
 graph_down healthy

@@ -40,7 +40,6 @@ from . import kernels
 
 IMPLEMENTATIONS = ("compiled", "numpy")
 UNHEALTHY = "covariance lost positive definiteness or the state became non-finite"
-GAP_HOLD = 0.05  # s, Tuning.gap_hold's default (the reason for its value there)
 
 
 def inv_small(M: np.ndarray) -> np.ndarray:
@@ -130,7 +129,7 @@ class Tuning:
     # (nominal 20), recovering over tens of seconds; with the pause it stayed within 21.8-23.9
     # (tests/actuator_ekf/test_gap_pause.py). The states follow the measurements through the
     # pause; 0 s: no pause
-    gap_hold: float = GAP_HOLD
+    gap_hold: float = 0.05
     # the state steps through a fast sample refined as the simulator's (Simulator.advance): this
     # many times ``state_substeps`` steps with a fresh Jacobian each, when one of ``fast_inputs``
     # jumped before the sample, or ``fast_state`` is faster than ``transient_speed`` or the

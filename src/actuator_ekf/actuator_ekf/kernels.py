@@ -623,11 +623,15 @@ def _pause_after_gap(kf: np.ndarray, ki: np.ndarray, stamp_ns: int) -> None:
     """ParameterEKF._pause_after_gap: a sample over a gap pauses the parameter updates from it
     for ``gap_hold`` (Tuning.gap_hold), as a fast transient does (a later end kept)."""
     hold = kf[F_GAP_HOLD]
-    if hold <= 0.0:
-        return
-    until = stamp_ns + int(round(hold * 1e9))
-    if ki[I_HAS_FAST] == 0 or until > ki[I_FAST_UNTIL]:
-        ki[I_FAST_UNTIL], ki[I_HAS_FAST] = until, 1
+    if hold > 0.0:
+        _pause_until(ki, stamp_ns + int(round(hold * 1e9)))
+
+
+@njit(cache=True)
+def _pause_until(ki: np.ndarray, until_ns: int) -> None:
+    """ParameterEKF._pause_until: parameter updates paused up to ``until_ns`` (a later end kept)."""
+    if ki[I_HAS_FAST] == 0 or until_ns > ki[I_FAST_UNTIL]:
+        ki[I_FAST_UNTIL], ki[I_HAS_FAST] = until_ns, 1
 
 
 @njit(cache=True)
@@ -644,9 +648,7 @@ def _transient(kf: np.ndarray, ki: np.ndarray, xi: np.ndarray, u_prev: np.ndarra
         if s >= 0 and abs(xi[s] * kf[ki[O_SCALE] + s]) > kf[F_FAST_SPEED]:
             fast = True
         if fast:
-            until = stamp_ns + int(round(hold * 1e9))
-            if ki[I_HAS_FAST] == 0 or until > ki[I_FAST_UNTIL]:
-                ki[I_FAST_UNTIL], ki[I_HAS_FAST] = until, 1
+            _pause_until(ki, stamp_ns + int(round(hold * 1e9)))
     now = ki[I_HAS_FAST] != 0 and stamp_ns <= ki[I_FAST_UNTIL]
     ki[I_FAST_NOW] = 1 if now else 0
     if now:

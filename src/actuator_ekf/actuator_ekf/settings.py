@@ -15,7 +15,7 @@ import numpy as np
 from actuator_sim import ddv
 from actuator_sim.param_spec import Param
 
-from .estimator import GAP_HOLD, Tuning
+from .estimator import Tuning
 from .filters import FILTERS, FilterBank
 from .tuning import UPDATE_EVERY, cylinder_tuning, ddv_tuning
 
@@ -52,8 +52,8 @@ PARAMS = [
           f"fast transient: a coil voltage jumping by more than {ddv.FAST_VOLTAGE_JUMP:g} V between samples, the "
           f"spool faster than {ddv.FAST_SPOOL_SPEED:g} m/s (0 = never)", 0.0, 1.0, read_only=True),
     *_tuning_params("cylinder", cylinder_tuning(), UPDATE_EVERY["cylinder"]),
-    Param("gap_hold", GAP_HOLD, "Every filter's parameter updates pause this long (s) from a sample that came "
-          "over a gap in the measurements (the inputs held across it are not the plant's; 0 = never)",
+    Param("gap_hold", ddv_tuning().gap_hold, "Every filter's parameter updates pause this long (s) from a sample "
+          "that came over a gap in the measurements (the inputs held across it are not the plant's; 0 = never)",
           0.0, 1.0, read_only=True),
 ]
 
