@@ -24,6 +24,7 @@ from actuator_parity import settings as parity_settings
 from actuator_parity.frames import ParityFrames
 from actuator_parity.model_input import ModelInput
 from actuator_sim.channels import MEASUREMENT_CHANNELS, RESTART_DDV_CHANNEL
+from actuator_sim.coupling_horizon import HORIZON_CHANNEL, CouplingHorizon, horizon_delay
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
 from actuator_sim.stamped_commands import StampedQueue
@@ -34,6 +35,9 @@ from fdi_fusion.pipeline import Pipeline, _initial_design, default_settings
 
 PILOT = {"type": "pilot", "amplitude": 0.01}
 MS = 1_000_000
+# ns of CPU per sample (this machine's compiled kernels: benchmarks/ekf_benchmark.py, parity_benchmark.py):
+# a batch that catches up on many samples sends their frames over its run, not at once
+SAMPLE_CPU = {"ekf": 40_000, "parity": 15_000}
 
 
 def frames_of(scenario: dict) -> list[tuple[int, np.ndarray]]:
@@ -58,8 +62,12 @@ class LiveGraph:
     """ekf_node, parity_node and fusion_node as three batch-driven processes exchanging messages
     with delays, in simulated wall time (ns); each built from the same settings and classes."""
 
-    def __init__(self, seed: int, busy: bool, graph=None) -> None:
+    def __init__(self, seed: int, busy: bool, graph=None, fusion_start: int | None = None,
+                 horizon: bool = True) -> None:
+        """``fusion_start``: fusion_node's first batch (ns; default 3 ms, busy 0.1 s); ``horizon``:
+        the nodes hold their samples past fusion_node's coupling horizon, as live."""
         g = graph or default_settings()
+        self.fusion_start = fusion_start
         self.rng = random.Random(seed)
         self.busy = busy
         self.bank = ekf_settings.build(g.ekf)
@@ -77,6 +85,11 @@ class LiveGraph:
         self.commands: list = []
         self.frames = ParityFrames(self.gen)  # parity_node's residual frame, as published
         self.last_arrival: dict[str, int] = {}
+        clock = lambda: self.now * 1e-9  # noqa: E731
+        self.horizons = {node: CouplingHorizon(g.ekf["horizon_wait"], clock=clock) for node in ("ekf", "parity")}
+        self.horizon = horizon
+        self.horizon_sent: int | None = None
+        self.working, self.work = "", 0  # the node whose batch runs, samples it processed so far
 
     def at(self, t: int, what, *args) -> None:
         heapq.heappush(self.events, (t, self.seq, what, args))
@@ -84,8 +97,10 @@ class LiveGraph:
 
     def send(self, topic: str, node: str, message, sent: int | None = None) -> None:
         """Deliver ``message`` after a random transport delay, in order per topic (DDS keeps a
-        publisher's order on a reliable topic)."""
-        arrival = max((self.now if sent is None else sent) + self.rng.randint(200_000, 2 * MS),
+        publisher's order on a reliable topic); sent when the sample that made it was processed
+        (default: the batch's time plus the CPU of the samples the batch processed before)."""
+        sent = self.now + self.work * SAMPLE_CPU.get(self.working, 0) if sent is None else sent
+        arrival = max(sent + self.rng.randint(200_000, 2 * MS),
                       self.last_arrival.get(topic, 0))
         self.last_arrival[topic] = arrival
         self.at(arrival, "deliver", node, message)
@@ -99,10 +114,14 @@ class LiveGraph:
             for node in ("ekf", "parity"):
                 self.send(f"measurements>{node}", node, ("meas", stamp, m), sent=stamp)
         end = frames[-1][0] + 2_000 * MS
+        if self.horizon:  # fusion_node sends the delay as it starts (a horizon frame stamped 0)
+            self._send_horizon(0, sent=0)
         for node, period in (("ekf", 10 * MS), ("parity", 3 * MS), ("fusion", 3 * MS)):
-            # busy: fusion_node's first batch 0.1 s late (a start-up hold the 0.2 s delay covers;
-            # the longest start-up lags fusion_graph_test logged are not: fusion.yaml)
+            # busy: fusion_node's first batch 0.1 s late (a start-up hold the 0.2 s delay covers
+            # alone; the longest start-up lags fusion_graph_test logged are not: fusion.yaml)
             first = 100 * MS if self.busy and node == "fusion" else period
+            if node == "fusion" and self.fusion_start is not None:
+                first = self.fusion_start
             self.at(first, "batch", node, period, end)
         while self.events:
             self.now, _, what, args = heapq.heappop(self.events)
@@ -114,18 +133,49 @@ class LiveGraph:
 
     def batch(self, node: str, period: int, end: int) -> None:
         queued, self.inbox[node] = self.inbox[node], []
+        self.working, self.work = node, 0
         for message in queued:
             getattr(self, f"_{node}")(message)
+        if node == "fusion":
+            h = self.coupling.horizon_ns
+            if self.horizon and h is not None and h != self.horizon_sent:
+                self._send_horizon(h)
+        else:
+            self._samples(node)
         if self.now < end:
             self.at(self.now + period + self.hold(), "batch", node, period, end)
         elif node == "fusion":
             self._send(self.coupling.finish())
 
+    def _send_horizon(self, horizon_ns: int, sent: int | None = None) -> None:
+        self.horizon_sent = horizon_ns
+        frame = ((HORIZON_CHANNEL,), (self.coupling.delay_ns * 1e-9,))
+        self.send("gating", "ekf", ("gating", horizon_ns, frame), sent=sent)
+        self.send("model", "parity", ("model", horizon_ns, frame), sent=sent)
+
+    def _command(self, node: str, stamp: int, payload) -> bool:
+        """A horizon frame for ``node`` (True: taken), else a command (False)."""
+        delay = horizon_delay(*payload)
+        if delay is not None:
+            self.horizons[node].receive(stamp, delay)
+        return delay is not None
+
+    def _samples(self, node: str) -> None:
+        """The node's samples its horizon lets through (all of them without the horizon)."""
+        for stamp, m in self.horizons[node].take():
+            getattr(self, f"_{node}_sample")(stamp, m)
+            self.work += 1
+
     def _ekf(self, message) -> None:
         kind, stamp, payload = message
         if kind == "gating":
-            self.gating.receive(stamp, *payload)
+            if not self._command("ekf", stamp, payload):
+                self.gating.receive(stamp, *payload)
             return
+        self.horizons["ekf"].push((stamp, payload))
+        self._samples("ekf")
+
+    def _ekf_sample(self, stamp: int, payload) -> None:
         self.gating.before_sample(stamp)
         if self.bank.process(stamp, MEASUREMENT_CHANNELS, payload) and self.schedule.due(stamp):
             for name, f in self.bank.filters.items():
@@ -136,8 +186,13 @@ class LiveGraph:
     def _parity(self, message) -> None:
         kind, stamp, payload = message
         if kind == "model":
-            self.model_input.receive(stamp, *payload)
+            if not self._command("parity", stamp, payload):
+                self.model_input.receive(stamp, *payload)
             return
+        self.horizons["parity"].push((stamp, payload))
+        self._samples("parity")
+
+    def _parity_sample(self, stamp: int, payload) -> None:
         self.model_input.before_sample(stamp)
         s = self.gen.process(stamp, MEASUREMENT_CHANNELS, payload)
         if s is not None:
@@ -194,6 +249,36 @@ def test_live_timing_gives_the_offline_decisions_and_coupling(name, busy):
         assert pipe.gating.restarts == 1 and any(RESTART_DDV_CHANNEL in c[2] for c in commands)
     else:
         assert pipe.core.decisions == {} and pipe.redesigns >= 1 and pipe.model_input.models > 10
+
+
+def test_a_fusion_node_far_behind_at_the_start_holds_the_nodes_and_no_command_comes_late():
+    """fusion_node's first batch 0.6 s after the first sample (the 0.2 s coupling delay covers
+    0.2 s): ekf_node and parity_node hold their samples past its coupling horizon, so every
+    command still reaches its sample and the run decides as offline. Without the horizon (the
+    premise) the first commands come late."""
+    frames = frames_of(SCENARIOS["sensor_bias"])
+    pipe, commands = offline(frames)
+    live = LiveGraph(seed=7, busy=True, fusion_start=600 * MS)
+    live.run(frames)
+    assert live.gating.late == 0 and live.model_input.late == 0 and live.coupling.late_ekf_frames == 0
+    assert all(h.holds >= 1 and h.releases == 0 for h in live.horizons.values())
+    assert live.commands == sorted(commands, key=lambda c: (c[1], c[0]))
+    assert_same_decisions(live.core, pipe.core)
+    assert np.array_equal(live.bank.filters["ddv"].x, pipe.bank.filters["ddv"].x)
+    unheld = LiveGraph(seed=7, busy=True, fusion_start=600 * MS, horizon=False)
+    unheld.run(frames)
+    assert unheld.gating.late + unheld.model_input.late >= 1
+
+
+def test_a_fusion_node_that_does_not_come_holds_the_nodes_for_horizon_wait_only():
+    """fusion_node sent its delay, then nothing for 3 s: each node waits horizon_wait (0.8 s)
+    once, then goes on; the late commands are counted, not hidden."""
+    frames = frames_of(SCENARIOS["sensor_bias"])
+    live = LiveGraph(seed=7, busy=False, fusion_start=3_000 * MS)
+    live.run(frames)
+    for h in live.horizons.values():
+        assert h.releases == 1 and h.pending == 0
+    assert live.gating.late >= 1
 
 
 def test_a_command_stamped_later_than_the_lag_would_be_counted_late():

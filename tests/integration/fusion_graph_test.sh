@@ -136,7 +136,11 @@ run_case() {  # run_case NAME "fault mapping" COMPONENT "CLASS[ CLASS...]" MAX_D
 no_late_commands() {  # no_late_commands CASE: the nodes logged no coupling command applied late
   local late
   late=$(grep -hE 'arrived after that sample|not ready at its installation' "$IT_TMP/$1.ekf.log" "$IT_TMP/$1.parity.log")
-  [ -z "$late" ] || { log "$1: late coupling commands: $late"; return 1; }
+  [ -z "$late" ] || {
+    log "$1: late coupling commands: $late"
+    log "$1: waits for the coupling horizon given up: $(grep -hE 'no coupling horizon from fusion_node' \
+      "$IT_TMP/$1.ekf.log" "$IT_TMP/$1.parity.log" || echo none)"
+    return 1; }
 }
 
 keep_logs() {  # keep_logs CASE: the nodes' logs of the case, and whether a coupling command came late
@@ -145,11 +149,11 @@ keep_logs() {  # keep_logs CASE: the nodes' logs of the case, and whether a coup
   # live run differ from the offline one: the nodes log each one
   local n
   for n in ekf parity fusion; do tail -n +$((LOG_MARK[$n] + 1)) "$IT_TMP/$n.log" > "$IT_TMP/$name.$n.log"; done
-  # a known gap: in 1-3 of 13 cases per run a coupling frame of the first second (mostly the
-  # first gating frame) reaches its node 9-288 ms after its sample: docs/fusion.md, "One
-  # coupling core" (the garbage collector's stalls are gone); the decisions stayed equal
-  known_gap "$name: every coupling command applied at its sample (none late)" \
-    "start-up lag of the first coupling frames (issue 11)" no_late_commands "$name"
+  # a known gap until the coupling horizon (actuator_sim.coupling_horizon): in 0-2 of 13 cases
+  # per run a coupling frame of the first second reached its node 50-290 ms after its sample
+  # (fusion_node further behind than the coupling delay); ekf_node and parity_node now hold
+  # their samples past fusion_node's horizon (docs/fusion.md, "One coupling core")
+  check "$name: every coupling command applied at its sample (none late)" no_late_commands "$name"
 }
 
 analyse() {  # analyse CASE [PARAMS_FILE]: fdi_analyze of the case's recording (exit code in CASE.rc)

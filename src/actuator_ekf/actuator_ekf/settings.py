@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from actuator_sim import ddv
+from actuator_sim.coupling_horizon import HORIZON_WAIT_PARAM
 from actuator_sim.param_spec import Param
 
 from .estimator import Tuning
@@ -47,6 +48,7 @@ PARAMS = [
           0.1, 1000.0, read_only=True),
     Param("batch_period", 0.01, "The data flow takes its queued measurements at most every this many seconds "
           "(0 = at each arrival; one wake-up per batch instead of per sample)", 0.0, 1.0, read_only=True),
+    HORIZON_WAIT_PARAM,
     *_tuning_params("ddv", ddv_tuning(), UPDATE_EVERY["ddv"]),
     Param("ddv.transient_hold", ddv_tuning().transient_hold, "DDV parameter updates pause this long (s) after a "
           f"fast transient: a coil voltage jumping by more than {ddv.FAST_VOLTAGE_JUMP:g} V between samples, the "

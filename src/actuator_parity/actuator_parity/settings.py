@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from actuator_sim.coupling_horizon import HORIZON_WAIT_PARAM
 from actuator_sim.param_spec import Param
 
 from .design import FAMILIES, Design, DesignOptions
@@ -30,6 +31,7 @@ PARAMS = [
     Param("batch_period", 0.001, "The data flow takes its queued measurements at most every this many seconds "
           "(0 = at each arrival; each wake-up costs CPU, each period adds up to its length to the latency)",
           0.0, 0.1, read_only=True),
+    HORIZON_WAIT_PARAM,
     Param("publish_every", 1, "Publish the residual frame of every N-th sample", 1, 1000),
     Param("statistics_every", 20, "Publish the statistics frame (raw residuals, means, variances) of every N-th "
           "sample (0 = never)", 0, 100000),

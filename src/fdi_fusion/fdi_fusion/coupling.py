@@ -19,6 +19,9 @@ the two methods' frames (paper section 5), with the clock injected.
   they take effect at: that sample plus ``delay`` s (:mod:`actuator_sim.stamped_commands`).
   ekf_node and parity_node (or the pipeline's filter bank and generator) apply them at that
   sample, so live and offline runs see the same coupling at the same samples.
+- **Horizon.** :attr:`Coupling.horizon_ns`: the sample after which every output still to come
+  takes effect. fusion_node sends it to ekf_node and parity_node, which hold the samples past it
+  (:mod:`actuator_sim.coupling_horizon`), so that no output reaches them after its sample.
 - **Decision changes.** :class:`DecisionChanges` says which decisions are new or re-classified
   since it last looked (fusion_node publishes and logs them, the offline tools put them in their
   timelines).
@@ -40,6 +43,11 @@ from .fusion import Decision, FusionCore
 _FILTER_ORDER = {name: k for k, name in enumerate(EKF_FILTERS)}  # the order the pipeline feeds a sample's frames in
 DEFAULT_DELAY = 0.2  # s of sample time from a coupling output's sample to the sample it takes effect at
 DEFAULT_EKF_JOIN = 0.05  # s of sample time an EKF frame waits for the residual stream (see the module doc)
+# EKF periods within which a filter's newest frame must be of the newest stamp for its next frame
+# to be awaited: a filter that stopped publishing (restarted, not initialised) holds the residual
+# frames back this long in sample time (60 ms at 50 Hz), while the frames of a burst may come up
+# to this many stamps apart across the three estimate topics
+ACTIVE_PERIODS = 3
 
 
 def time_of_stamp(stamp_ns: int) -> float:
@@ -99,17 +107,23 @@ class Coupling:
         # period, and an ekf_node that lagged more than ekf_join at a run's start had its first
         # frames fed late, out of the offline order (tests/fdi_fusion/test_coupling.py)
         self._first_ekf_due = True
-        # the filters of the newest EKF stamp received so far, and of the stamp before it: until
-        # every filter of the stamp before has come for the newest too, its other frames are still
-        # due, and the residual frames wait for them. Symptom: the DDV frame of a stamp moved the
-        # expectation on by a period, the residual frames flowed past the stamp's place, and its
-        # two cylinder frames, taken a moment later, were fed late: a fresh clone's
-        # fusion_graph_test at cb1d30f isolated the leak at 4.13 s live, 4.11 s offline; offline
-        # with every EKF frame 80 ms behind, 697 frames late and 4.13 s, now none and 4.11 s
-        # (benchmarks/lagging_ekf.py)
-        self._group: set[str] = set()
-        self._group_before: frozenset[str] | None = None
+        # the newest stamp received of each filter: a filter that published within the last
+        # ACTIVE_PERIODS EKF periods of the newest stamp owes its next frame, and the residual
+        # frames wait for it. Symptom: the DDV frame of a stamp moved the expectation on by a
+        # period, the residual frames flowed past the stamp's place, and its two cylinder frames,
+        # taken a moment later, were fed late: a fresh clone's fusion_graph_test at cb1d30f
+        # isolated the leak at 4.13 s live, 4.11 s offline; offline with every EKF frame 80 ms
+        # behind, 697 frames late and 4.13 s, then none and 4.11 s (benchmarks/lagging_ekf.py).
+        # Looking one stamp back was not enough once ekf_node published a burst of stamps at once
+        # (held for the coupling horizon, then let through): the DDV frames of several stamps
+        # came before the cylinder frames of the first, and those were fed late
+        # (tests/fdi_fusion/test_coupling.py, a fusion_node far behind at the start)
+        self._newest_of: dict[str, int] = {}
         self.fed_ns: int | None = None  # stamp of the last residual frame fed to the core
+        # the coupling horizon: every output not returned yet takes effect after this sample (the
+        # newest EKF stamp fed, plus the delay). fusion_node sends it to the nodes, which hold
+        # their samples past it (actuator_sim.coupling_horizon); None before the first EKF frame
+        self.horizon_ns: int | None = None
         self._outputs: list[Outputs] = []
 
     def ekf_frame(self, filter_name: str, stamp_ns: int, names: Sequence[str],
@@ -119,20 +133,16 @@ class Coupling:
             self._residual_clock = self.clock()
         self._first_ekf_due = False
         last = self._last_ekf_ns
-        newest = last is None or stamp_ns >= last
         if last is None or stamp_ns > last:
             if last is not None:
                 gap = stamp_ns - last
                 self._period_ns = gap if self._period_ns is None else min(self._period_ns, gap)
-                self._group_before = frozenset(self._group)
             self._last_ekf_ns = stamp_ns
-            self._group = {filter_name}
-        elif stamp_ns == last:
-            self._group.add(filter_name)
-        if newest and self._period_ns is not None:
-            complete = self._group_before is None or self._group >= self._group_before
-            # the next stamp once this one's filters have all come; until then this one
-            self._expected_ns = stamp_ns + self._period_ns if complete else stamp_ns
+        self._newest_of[filter_name] = max(stamp_ns, self._newest_of.get(filter_name, stamp_ns))
+        if self._period_ns is not None:
+            # the next stamp every filter that is still publishing owes
+            recent = self._last_ekf_ns - ACTIVE_PERIODS * self._period_ns
+            self._expected_ns = min(s for s in self._newest_of.values() if s >= recent) + self._period_ns
         late = not self._without_parity and self.fed_ns is not None and stamp_ns + self.join_ns < self.fed_ns
         if self._without_parity or late:  # parity_node gone, or its place in the order passed: fed now
             self.late_ekf_frames += late
@@ -222,6 +232,9 @@ class Coupling:
 
     def _sample_outputs(self, stamp_ns: int) -> None:
         apply_ns = stamp_ns + self.delay_ns
+        # (a late EKF frame's outputs may take effect before the horizon already sent: they are
+        # counted late, late_ekf_frames)
+        self.horizon_ns = apply_ns if self.horizon_ns is None else max(self.horizon_ns, apply_ns)
         gating = self.core.gating_update(self.time_of(apply_ns))
         model = self.core.parity_model(self.time_of(stamp_ns))
         if gating is not None or model is not None:

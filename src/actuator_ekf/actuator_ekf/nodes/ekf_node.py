@@ -19,6 +19,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from actuator_sim.channels import TOPIC_DIAGNOSTICS, TOPIC_EKF_GATING, TOPIC_MEASUREMENTS, ekf_topic
+from actuator_sim.coupling_horizon import CouplingHorizon, horizon_delay
 from actuator_sim.ros import main as ros_main
 from actuator_sim.ros import qos as ros_qos
 from actuator_sim.ros.intake_thread import IntakeThread
@@ -41,9 +42,12 @@ class EkfNode(Node):
         self._filters()
         # every measurement frame checked once (actuator_sim.validated_intake), as offline
         self.input = FrameIntake(self.get_logger().warning, self.get_logger().info)
+        # samples past fusion_node's coupling horizon wait for it (actuator_sim.coupling_horizon)
+        self.horizon = CouplingHorizon(v["horizon_wait"])
+        self._releases = 0
         # the data flow (measurements and gating in, estimates out) on its own thread, in batches
         # at most every batch_period (actuator_sim.ros.intake_thread: why not the executor)
-        self.flow = IntakeThread(self, v["batch_period"])
+        self.flow = IntakeThread(self, v["batch_period"], on_batch=self._after_batch)
         # measurements transient local like the publisher: a node that joins late, or while DDS
         # completes the match, starts from the publisher's recent history
         # 10 samples per round: catching up on a backlog, a coupling frame is taken within 10 samples
@@ -80,7 +84,22 @@ class EkfNode(Node):
     def _on_measurement(self, cdr: bytes) -> None:
         restart, frames = self.input.take(cdr)
         if restart:
+            self._process(self.horizon.restart())  # the old run's held samples, then the new run
             self._filters()
+        for frame in frames:
+            self.horizon.push(frame)
+        self._process(self.horizon.take())
+
+    def _after_batch(self) -> None:
+        """Samples a horizon frame let through (or whose wait ran out) since the last sample."""
+        self._process(self.horizon.take())
+        if self.horizon.releases != self._releases:
+            self._releases = self.horizon.releases
+            self.get_logger().warning(f"{self.horizon.release_message()} (a gating frame may now come late)")
+
+    def _process(self, frames: list) -> None:
+        if not frames:
+            return
         for stamp, names, values in frames:
             self.gating.before_sample(stamp)
             try:
@@ -113,9 +132,14 @@ class EkfNode(Node):
             self.get_logger().warning(f"filters restarted{at}: {'; '.join(restarted)}", throttle_duration_sec=1.0)
 
     def _on_gating(self, msg: JointState) -> None:
-        """Applied at the sample it is stamped with (``actuator_ekf.gating_input``; stamp 0: at once)."""
+        """Applied at the sample it is stamped with (``actuator_ekf.gating_input``; stamp 0: at once);
+        a horizon frame lets the samples up to its stamp through (``actuator_sim.coupling_horizon``)."""
         stamp = ros_main.stamp_ns(msg)
         try:
+            if (delay := horizon_delay(msg.name, msg.position)) is not None:
+                if self.horizon.receive(stamp, delay):
+                    self.get_logger().info(self.horizon.engaged_message())
+                return
             late = self.gating.receive(stamp, list(msg.name), list(msg.position))
         except ValueError as e:
             self.get_logger().warning(f"gating frame refused: {e}")
@@ -174,7 +198,8 @@ class EkfNode(Node):
                 "paused_samples": h.paused_samples,
                 "nis_window_mean": f"{h.nis_window_mean:.3f}", "refused_frames": self.input.intake.counters.refused,
                 "parameter_updates": f.parameters_enabled, "gating_frames": self.gating.applied,
-                "late_gating": self.gating.late, "coupling_restarts": self.gating.restarts}))
+                "late_gating": self.gating.late, "coupling_restarts": self.gating.restarts,
+                **self.horizon.as_dict()}))
         return statuses
 
 

@@ -32,6 +32,7 @@ from actuator_sim.channels import (
     TOPIC_PARITY_STATISTICS,
     TOPIC_RESIDUALS,
 )
+from actuator_sim.coupling_horizon import CouplingHorizon, horizon_delay
 from actuator_sim.ros import main as ros_main
 from actuator_sim.ros import qos as ros_qos
 from actuator_sim.ros.intake_thread import IntakeThread
@@ -62,6 +63,9 @@ class ParityNode(Node):
         self.serialize_statistics = FrameSerializer(self.frames.statistics_names)
         # every measurement frame checked once (actuator_sim.validated_intake), as offline
         self.input = FrameIntake(self.get_logger().warning, self.get_logger().info)
+        # samples past fusion_node's coupling horizon wait for it (actuator_sim.coupling_horizon)
+        self.horizon = CouplingHorizon(v["horizon_wait"])
+        self._releases = 0
         # the data flow (measurements in, parity models in, residual frames out) on its own thread,
         # in batches at most every batch_period (actuator_sim.ros.intake_thread: why not the executor)
         self.flow = IntakeThread(self, v["batch_period"], on_batch=self._after_batch)
@@ -122,6 +126,11 @@ class ParityNode(Node):
         super().destroy_node()
 
     def _after_batch(self) -> None:
+        for frame in self.horizon.take():  # let through by a horizon frame (or the wait ran out)
+            self._sample(*frame)
+        if self.horizon.releases != self._releases:
+            self._releases = self.horizon.releases
+            self.get_logger().warning(f"{self.horizon.release_message()} (a parity model may now come late)")
         m = self.model_input
         if m.models and not self._first_model_logged:
             self._first_model_logged = True
@@ -140,9 +149,13 @@ class ParityNode(Node):
     def _on_measurement(self, cdr: bytes) -> None:
         restart, frames = self.input.take(cdr)
         if restart:
+            for frame in self.horizon.restart():  # the old run's held samples, then the new run
+                self._sample(*frame)
             self._generator()
-        for stamp, names, values in frames:
-            self._sample(stamp, names, values)
+        for frame in frames:
+            self.horizon.push(frame)
+        for frame in self.horizon.take():
+            self._sample(*frame)
 
     def _sample(self, stamp: int, names, values) -> None:
         self.model_input.before_sample(stamp)
@@ -162,8 +175,14 @@ class ParityNode(Node):
 
     # -- the parity model from /fdi/parity_model (applied at its stamp: model_input) ------------
     def _on_model(self, msg: JointState) -> None:
+        """Applied at the sample it is stamped with (``actuator_parity.model_input``); a horizon
+        frame lets the samples up to its stamp through (``actuator_sim.coupling_horizon``)."""
         stamp = ros_main.stamp_ns(msg)
         try:
+            if (delay := horizon_delay(msg.name, msg.position)) is not None:
+                if self.horizon.receive(stamp, delay):
+                    self.get_logger().info(self.horizon.engaged_message())
+                return
             late = self.model_input.receive(stamp, list(msg.name), list(msg.position))
         except ValueError as e:
             self.refused_models += 1
@@ -205,7 +224,8 @@ class ParityNode(Node):
             "models": m.models, "late_models": m.queue.late, "late_designs": m.late_designs,
             "failed_designs": m.failed_designs, "refused_models": self.refused_models,
             "last_refusal": self.last_refusal or m.last_error,
-            "design_ms": f"{self.design_seconds * 1e3:.0f}", "published": self.processed})])
+            "design_ms": f"{self.design_seconds * 1e3:.0f}", "published": self.processed,
+            **self.horizon.as_dict()})])
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -39,6 +39,7 @@ from actuator_sim.channels import (
     TOPIC_RESIDUALS,
     ekf_topic,
 )
+from actuator_sim.coupling_horizon import HORIZON_CHANNEL
 from actuator_sim.frame_codec import FrameDecoder
 from actuator_sim.ros import main as ros_main
 from actuator_sim.ros import qos as ros_qos
@@ -82,6 +83,7 @@ class FusionNode(Node):
         commands = ros_qos.commands()  # every command reaches a lagging node (ros_qos.COMMAND_HISTORY)
         self.pub_model = self.create_publisher(JointState, TOPIC_PARITY_MODEL, commands)
         self.pub_gating = self.create_publisher(JointState, TOPIC_EKF_GATING, commands)
+        self._send_horizon(0)  # the delay, before any sample: the nodes hold past their first sample + it
         # /fdi/decisions appears once the coupling loop is wired (_announce): fusion.yaml, wired_timeout
         self.pub_decisions = None
         self.wired_by = time.monotonic() + v["wired_timeout"]
@@ -120,6 +122,7 @@ class FusionNode(Node):
         """The decision core and the coupling as the node starts them (also after a source restart)."""
         self.core = FusionCore(settings.fusion_options(self.values))
         self.coupling = settings.coupling(self.core, self.values)  # wall clock for reorder_wait
+        self._horizon_sent: int | None = None
 
     def _new_run(self, newest_ns: int | None, first_ns: int) -> None:
         """A source restart: a new core, fed first the estimate frames of the new run that came
@@ -145,6 +148,19 @@ class FusionNode(Node):
         if self.pub_decisions is None:
             self._announce()
         self._reorder_timeout()
+        if self.coupling.horizon_ns is not None and self.coupling.horizon_ns != self._horizon_sent:
+            self._send_horizon(self.coupling.horizon_ns)
+
+    def _send_horizon(self, horizon_ns: int) -> None:
+        """A horizon frame on both coupling topics, after the commands it covers: ekf_node and
+        parity_node hold their samples past it (actuator_sim.coupling_horizon). Adaptive scheme
+        only: the others send no command worth waiting for."""
+        if self.core.options.scheme != "adaptive":
+            return
+        self._horizon_sent = horizon_ns
+        msg = ros_main.frame_message(horizon_ns, [HORIZON_CHANNEL], [self.coupling.delay_ns * 1e-9])
+        self.pub_gating.publish(msg)
+        self.pub_model.publish(msg)
 
     def unmatched(self) -> list[str]:
         """The coupling loop's topics whose other end has not matched yet (estimates and residuals
