@@ -147,6 +147,11 @@ class CouplingHorizon(Generic[F]):
         return (f"coupling horizon {self.horizon_ns * 1e-9:.3f} s from fusion_node ahead of the samples again: "
                 "samples past it wait for it")
 
+    def summary(self) -> str:
+        """For the node's stop line."""
+        return (f"{self.holds} wait(s) for the coupling horizon (longest {self.longest_hold * 1e3:.0f} ms), "
+                f"{self.releases} given up")
+
     @property
     def pending(self) -> int:
         return len(self._pending)

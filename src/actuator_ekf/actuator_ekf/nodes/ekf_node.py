@@ -207,7 +207,7 @@ def main(argv: list[str] | None = None) -> int:
     return ros_main.run(NODE_NAME, EkfNode, argv=argv, done=lambda n: n.flow.error is not None,
                         failed=lambda n: n.flow.error is not None,
                         on_stop=lambda n: n.get_logger().info(
-                            f"stopped after {n.processed} samples; {n.input.summary()}"))
+                            f"stopped after {n.processed} samples; {n.input.summary()}; {n.horizon.summary()}"))
 
 
 if __name__ == "__main__":
