@@ -32,6 +32,7 @@ from fdi_fusion import settings
 from fdi_fusion.coupling import Coupling, DecisionChanges
 from fdi_fusion.fusion import FusionCore, FusionOptions
 from fdi_fusion.pipeline import Pipeline, _initial_design, default_settings
+from fdi_fusion.source_restart import SourceRestarts
 
 PILOT = {"type": "pilot", "amplitude": 0.01}
 MS = 1_000_000
@@ -90,6 +91,8 @@ class LiveGraph:
         self.horizon = horizon
         self.horizon_sent: int | None = None
         self.working, self.work = "", 0  # the node whose batch runs, samples it processed so far
+        self.sources = SourceRestarts(g.fusion["coupling_delay"])
+        self.unsent = 0  # coupling outputs of estimate frames taken for far behind
 
     def at(self, t: int, what, *args) -> None:
         heapq.heappush(self.events, (t, self.seq, what, args))
@@ -199,11 +202,22 @@ class LiveGraph:
             self.send("residuals", "fusion", ("res", stamp, self.frames.residual_values(s)))
 
     def _fusion(self, message) -> None:
+        """As fusion_node: the outputs of an estimate frame far behind the residual stream (another
+        run's, a late joiner's history: fdi_fusion.source_restart) are not sent."""
         kind, stamp, payload = message
         if kind == "ekf":
-            self._send(self.coupling.ekf_frame(payload[0], stamp, payload[1], payload[2]))
+            frame = (payload[0], stamp, payload[1], payload[2])
+            far_behind = self.sources.ekf(frame)
+            outputs = self.coupling.ekf_frame(*frame)
+            if far_behind:
+                self.unsent += sum(o.gating is not None for o in outputs) + sum(o.model is not None for o in outputs)
+            else:
+                self._send(outputs)
         else:
-            self._send(self.coupling.residual_frame(stamp, self.frames.residual_names, payload))
+            restart, frames = self.sources.residual(stamp, self.frames.residual_names, payload)
+            assert not restart
+            for frame in frames:
+                self._send(self.coupling.residual_frame(*frame))
         self._send(self.coupling.waiting())
 
     def _send(self, outputs) -> None:
@@ -240,6 +254,7 @@ def test_live_timing_gives_the_offline_decisions_and_coupling(name, busy):
     live = LiveGraph(seed=7, busy=busy)
     live.run(frames)
     assert live.gating.late == 0 and live.model_input.late == 0 and live.coupling.late_ekf_frames == 0
+    assert live.unsent == 0
     assert live.commands == sorted(commands, key=lambda c: (c[1], c[0]))
     assert_same_decisions(live.core, pipe.core)
     assert live.gen.counters.redesigns == pipe.gen.counters.redesigns
@@ -261,7 +276,7 @@ def test_a_fusion_node_far_behind_at_the_start_holds_the_nodes_and_no_command_co
     live = LiveGraph(seed=7, busy=True, fusion_start=600 * MS)
     live.run(frames)
     assert live.gating.late == 0 and live.model_input.late == 0 and live.coupling.late_ekf_frames == 0
-    assert all(h.holds >= 1 and h.releases == 0 for h in live.horizons.values())
+    assert all(h.holds >= 1 and h.releases == 0 for h in live.horizons.values()) and live.unsent == 0
     assert live.commands == sorted(commands, key=lambda c: (c[1], c[0]))
     assert_same_decisions(live.core, pipe.core)
     assert np.array_equal(live.bank.filters["ddv"].x, pipe.bank.filters["ddv"].x)

@@ -63,7 +63,8 @@ class FusionNode(Node):
         self.input_check = InputCheck()  # residual and estimate frames checked before anything else
         self._new_core()
         self.changes = DecisionChanges()
-        self.sources = SourceRestarts()  # a new run of the source starts a new core (fdi_fusion.source_restart)
+        # a new run of the source starts a new core (fdi_fusion.source_restart)
+        self.sources = SourceRestarts(v["coupling_delay"])
         # the data flow (estimates and residual frames in, coupling frames and decisions out) on
         # its own thread, in batches at most every batch_period (actuator_sim.ros.intake_thread: why
         # not the executor); frames as CDR bytes (a message object of 55 channels costs tens of
