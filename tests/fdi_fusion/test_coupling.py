@@ -91,7 +91,7 @@ class LiveGraph:
         self.horizon = horizon
         self.horizon_sent: int | None = None
         self.working, self.work = "", 0  # the node whose batch runs, samples it processed so far
-        self.sources = SourceRestarts(g.fusion["coupling_delay"])
+        self.sources = SourceRestarts()
         self.unsent = 0  # coupling outputs of estimate frames taken for far behind
 
     def at(self, t: int, what, *args) -> None:
@@ -202,14 +202,16 @@ class LiveGraph:
             self.send("residuals", "fusion", ("res", stamp, self.frames.residual_values(s)))
 
     def _fusion(self, message) -> None:
-        """As fusion_node: the outputs of an estimate frame far behind the residual stream (another
-        run's, a late joiner's history: fdi_fusion.source_restart) are not sent."""
+        """As fusion_node: the outputs of an estimate frame far behind the residual stream and
+        late in the order (another run's, a late joiner's history: fdi_fusion.source_restart)
+        are not sent."""
         kind, stamp, payload = message
         if kind == "ekf":
             frame = (payload[0], stamp, payload[1], payload[2])
             far_behind = self.sources.ekf(frame)
+            late = self.coupling.late_ekf_frames
             outputs = self.coupling.ekf_frame(*frame)
-            if far_behind:
+            if far_behind and self.coupling.late_ekf_frames != late:
                 self.unsent += sum(o.gating is not None for o in outputs) + sum(o.model is not None for o in outputs)
             else:
                 self._send(outputs)

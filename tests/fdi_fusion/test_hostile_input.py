@@ -123,12 +123,12 @@ def test_a_source_restart_starts_every_core_again():
 
 
 def test_fusion_keeps_the_new_runs_early_estimate_frames_for_its_new_core():
-    s = SourceRestarts(coupling_delay=0.2)
+    s = SourceRestarts()
     names, values = ("a",), np.zeros(1)
-    for k in range(1500):  # the old run, to 1.5 s
+    for k in range(300):  # the old run, to 0.3 s
         restart, fed = s.residual(k * MS, names, values)
         assert not restart and [f[0] for f in fed] == [k * MS]
-    assert s.ekf(("ddv", 1480 * MS, names, values)) is False  # in order: nothing kept
+    assert s.ekf(("ddv", 280 * MS, names, values)) is False  # in order: nothing kept
     early = [("ddv", 20 * MS, names, values), ("cyl1", 20 * MS, names, values)]
     for f in early:  # the new run's first estimates, before its residual frames
         assert s.ekf(f) is True
@@ -139,20 +139,9 @@ def test_fusion_keeps_the_new_runs_early_estimate_frames_for_its_new_core():
     assert s.restarts == 1 and s.refused == 0
 
 
-def test_estimate_frames_behind_the_residual_stream_by_less_than_the_delay_and_the_lag_are_in_order():
-    """parity_node at fusion_node's horizon runs up to the coupling delay ahead of the EKF: such a
-    frame is of this run (its outputs are sent); one more than the delay + EKF_LAG behind is not."""
-    names, values = ("a",), np.zeros(1)
-    for delay, behind_ms, far in ((0.2, 250, False), (0.2, 990, False), (0.2, 1010, True), (0.5, 1250, False)):
-        s = SourceRestarts(coupling_delay=delay)
-        for k in range(3000):
-            s.residual(k * MS, names, values)
-        assert s.ekf(("ddv", (2999 - behind_ms) * MS, names, values)) is far, (delay, behind_ms)
-
-
 def test_fusion_forgets_far_estimate_frames_once_in_order_ones_come():
     """A restarted ekf_node replays its history (stamps seconds back): fed late, not kept."""
-    s = SourceRestarts(coupling_delay=0.2)
+    s = SourceRestarts()
     names, values = ("a",), np.zeros(1)
     for k in range(0, 6000, 10):
         s.residual(k * MS, names, values)

@@ -7,10 +7,13 @@ MeasurementIntake`, without channel ranges: the values are :mod:`fdi_fusion.inpu
 holds the first frame of the new time base until the next one confirms it, and the node then starts a new coupling core
 and feeds it the held frame first. The EKF frames of the new run may come before that residual
 frame (the two nodes publish independently): an estimate frame stamped far before the residual
-stream's newest one (more than the coupling delay + :data:`EKF_LAG`, 1 s at the defaults) is kept
-here as well as fed as today (a late frame: the restarted ekf_node of a running source replays
-its history that way; the coupling outputs of such a frame are not sent: they belong to another
-run or re-write the gating of samples long passed), and at a restart the kept ones that came after
+stream's newest one is kept here as well as fed as today (a late frame: the restarted ekf_node
+of a running source replays its history that way; the coupling outputs of such a frame are not
+sent when the coupling takes it late, its place in the stamp order passed: stamped 0.1 s or more
+before the residual stream, they belong to another run or re-write the gating of samples long
+passed. A frame that far behind the newest residual frame but in its place is sent: parity_node
+runs up to the coupling delay ahead of the EKF stamps the fusion has fed,
+actuator_sim.coupling_horizon), and at a restart the kept ones that came after
 the last in-order estimate frame go to the new core first, in their order — so the new core sees
 the same frames a freshly started fusion_node would.
 """
@@ -26,27 +29,16 @@ from actuator_sim.validated_intake import MAX_AHEAD, RESTART_BACK, Frame, Measur
 
 EkfFrame = tuple[str, int, Sequence[str], Sequence[float]]
 EARLY_EKF_FRAMES = 250  # 5 s of one filter's 50 Hz frames: more than a new run sends before its residuals
-# s beyond the coupling delay an estimate frame may lag the residual stream's newest stamp and still
-# be of this run, in order: parity_node runs up to the coupling delay ahead of the EKF stamps the
-# fusion has fed (actuator_sim.coupling_horizon), and a busy machine held ekf_node back by 0.32 s
-# more (docs/fusion.md). Symptom of the 0.1 s used before (the intake's reordering bound): with
-# parity_node at the horizon the EKF's frames came 0.1-0.2 s after the residual stream, their
-# gating frames were not sent, the cylinder filters' parameters never updated, and a replayed
-# leak went undecided (a fresh-clone run's replay_test, 2026-12-25). A late joiner's history and
-# a new run's first frames are seconds behind
-EKF_LAG = 0.8
 
 
 class SourceRestarts:
     """``residual(frame) -> (restart, frames)`` and ``ekf(frame, newest_residual_ns)``."""
 
-    def __init__(self, coupling_delay: float, restart_back: float = RESTART_BACK, max_ahead: float = MAX_AHEAD) -> None:
-        """``coupling_delay``: the fusion's (s); an estimate frame more than it + :data:`EKF_LAG`
-        behind the residual stream is far behind."""
+    def __init__(self, restart_back: float = RESTART_BACK, max_ahead: float = MAX_AHEAD) -> None:
         # the residual stream's stamps, by the measurements' own rules and code (its values are
         # fdi_fusion.input_check's: no channel ranges here)
         self.stamps = MeasurementIntake(ranges={}, restart_back=restart_back, max_ahead=max_ahead)
-        self.far_ns = round((coupling_delay + EKF_LAG) * 1e9)
+        self.back_ns = self.stamps.stamps.back_ns
         self._early: deque[EkfFrame] = deque(maxlen=EARLY_EKF_FRAMES)
 
     def residual(self, stamp_ns: int, names: Sequence[str], values: np.ndarray) -> tuple[bool, tuple[Frame, ...]]:
@@ -66,7 +58,7 @@ class SourceRestarts:
         """Note an estimate frame (fed to the current core as well): kept while it is far before
         the residual stream's newest stamp (returns True), forgotten once an in-order one comes."""
         newest = self.newest_ns
-        if newest is not None and frame[1] < newest - self.far_ns:
+        if newest is not None and frame[1] < newest - self.back_ns:
             self._early.append(frame)
             return True
         self._early.clear()

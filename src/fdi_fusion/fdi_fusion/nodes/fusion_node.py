@@ -64,7 +64,7 @@ class FusionNode(Node):
         self._new_core()
         self.changes = DecisionChanges()
         # a new run of the source starts a new core (fdi_fusion.source_restart)
-        self.sources = SourceRestarts(v["coupling_delay"])
+        self.sources = SourceRestarts()
         # the data flow (estimates and residual frames in, coupling frames and decisions out) on
         # its own thread, in batches at most every batch_period (actuator_sim.ros.intake_thread: why
         # not the executor); frames as CDR bytes (a message object of 55 channels costs tens of
@@ -115,8 +115,14 @@ class FusionNode(Node):
             return
         frame = (name, stamp_ns, list(names), values.tolist())
         far_behind = self.sources.ekf(frame)
+        late = self.coupling.late_ekf_frames
         outputs = self.coupling.ekf_frame(*frame)
-        if not far_behind:  # the outputs of a frame far behind the residuals are not sent (source_restart)
+        # the outputs of a frame far behind the residuals and late in the order are not sent
+        # (fdi_fusion.source_restart). Far behind alone is no reason: with parity_node at the
+        # coupling horizon, a busy fresh-clone run's replay_test had the EKF's frames, in order,
+        # 0.1-0.2 s behind the residual stream; their gating frames went unsent, the cylinder
+        # filters' parameters never updated, and the replayed leak went undecided (2026-12-25)
+        if not (far_behind and self.coupling.late_ekf_frames != late):
             self._send(outputs)
 
     def _new_core(self) -> None:
