@@ -36,8 +36,9 @@ from fdi_fusion.source_restart import SourceRestarts
 
 PILOT = {"type": "pilot", "amplitude": 0.01}
 MS = 1_000_000
-# ns of CPU per sample (this machine's compiled kernels: benchmarks/ekf_benchmark.py, parity_benchmark.py):
-# a batch that catches up on many samples sends their frames over its run, not at once
+# ns of CPU per sample in the nodes (README's benchmark table: FilterBank.process 33 us for the
+# three filters, the parity families 4 us, plus intake and frames): a batch that catches up on many
+# samples sends their frames over its run, not all at one instant
 SAMPLE_CPU = {"ekf": 40_000, "parity": 15_000}
 
 
