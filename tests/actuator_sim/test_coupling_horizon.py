@@ -1,13 +1,14 @@
 """The nodes' hold on fusion_node's coupling horizon (actuator_sim.coupling_horizon), ROS-free.
 
-The graph-level property (a fusion_node far behind at a run's start: no command late, the
-decisions of the offline pipeline) is tested in tests/fdi_fusion/test_coupling.py."""
+The graph-level properties (a fusion_node far behind at a run's start, gone, or slow; a gap in
+the stream; a delay too short for a horizon: no command late, the decisions of the offline
+pipeline) are tested in tests/fdi_fusion/test_coupling.py."""
 
 import math
 
 import pytest
 
-from actuator_sim.coupling_horizon import HORIZON_CHANNEL, CouplingHorizon, horizon_delay
+from actuator_sim.coupling_horizon import HORIZON_CHANNELS, CouplingHorizon, HorizonFrame
 
 MS = 1_000_000
 
@@ -20,6 +21,10 @@ def stamps(taken) -> list[int]:
     return [f[0] // MS for f in taken]
 
 
+def horizon(h_ms: int, gating_ms: int | None = None, delay: float = 0.2) -> HorizonFrame:
+    return HorizonFrame(h_ms * MS, delay, {"gating": None if gating_ms is None else gating_ms * MS, "model": None})
+
+
 class Clock:
     def __init__(self) -> None:
         self.t = 0.0
@@ -28,9 +33,13 @@ class Clock:
         return self.t
 
 
+def held(clock: Clock | None = None, wait: float = 0.8) -> CouplingHorizon:
+    return CouplingHorizon("gating", wait=wait, clock=clock or Clock())
+
+
 def test_a_node_without_a_horizon_frame_is_not_held():
     """ekf_node alone, or a fusion_node with a scheme that sends no command: nothing waits."""
-    h = CouplingHorizon(wait=0.8, clock=Clock())
+    h = held()
     for f in frames(0, 999):
         h.push(f)
     assert stamps(h.take()) == list(range(1000)) and h.holds == 0
@@ -38,74 +47,132 @@ def test_a_node_without_a_horizon_frame_is_not_held():
 
 def test_samples_wait_past_the_first_sample_plus_the_delay_then_follow_each_horizon():
     clock = Clock()
-    h = CouplingHorizon(wait=0.8, clock=clock)
-    h.receive(0, 0.2)  # fusion_node's start: the delay alone
+    h = held(clock)
+    h.receive(horizon(0))  # fusion_node's start: the delay alone
     for f in frames(5, 400):
         h.push(f)
     # its first commands take effect at the first EKF stamp + 0.2 s, not before 5 + 200 ms
     assert stamps(h.take()) == list(range(5, 206)) and h.pending == 195 and h.holds == 1
     clock.t = 0.3
     assert h.take() == []  # still waiting (0.3 s < 0.8 s)
-    h.receive(219 * MS, 0.2)  # the fusion fed the EKF frame of 19 ms
+    h.receive(horizon(219))
     assert stamps(h.take()) == list(range(206, 220)) and h.limit_ns == 219 * MS
     clock.t = 0.35
-    h.receive(239 * MS, 0.2)
+    h.receive(horizon(239))
     assert stamps(h.take()) == list(range(220, 240))
     assert h.releases == 0 and h.holds == 3 and math.isclose(h.longest_hold, 0.3)
 
 
-def test_a_hold_ends_after_the_wait_and_comes_back_with_a_horizon_ahead_of_the_samples():
-    """fusion_node gone: the node goes on after ``wait`` s; when a horizon ahead of its samples
-    comes (a new fusion_node caught up) it is held again."""
+def test_a_horizon_waits_for_the_command_it_covers():
+    """The horizon and the commands travel on two topics: a horizon that overtook the gating
+    frame it covers is used only once that frame has come."""
+    h = held()
+    h.receive(horizon(0))
+    for f in frames(0, 400):
+        h.push(f)
+    assert stamps(h.take())[-1] == 200
+    h.receive(horizon(300, gating_ms=280))  # covers the gating frame stamped 280 ms
+    assert h.take() == [] and h.horizon_ns is None
+    h.command(250 * MS)  # an older one: not yet
+    assert h.take() == []
+    h.command(280 * MS)
+    assert stamps(h.take())[-1] == 300
+
+
+def test_a_sample_waits_at_most_the_wait_from_its_arrival_then_the_node_goes_on_until_a_horizon_leads():
+    """fusion_node gone, or slower than real time: no sample waits longer than ``wait``; a
+    horizon ahead of the samples (a fusion_node caught up) holds the node again."""
     clock = Clock()
-    h = CouplingHorizon(wait=0.8, clock=clock)
-    h.receive(300 * MS, 0.2)
+    h = held(clock)
+    h.receive(horizon(300))
     for f in frames(100, 600):
         h.push(f)
     assert stamps(h.take())[-1] == 300
+    clock.t = 0.5
+    h.receive(horizon(310))  # a fusion_node that creeps on does not reset the samples' wait
+    assert stamps(h.take())[-1] == 310
     clock.t = 0.79
     assert h.take() == [] and not h.released
     clock.t = 0.81
-    assert stamps(h.take()) == list(range(301, 601)) and h.released and h.releases == 1
-    assert "no coupling horizon from fusion_node" in h.release_message() and "0.300 s" in h.release_message()
+    assert stamps(h.take()) == list(range(311, 601)) and h.released and h.releases == 1
+    line = h.new_release()
+    assert "no coupling horizon from fusion_node" in line and "0.310 s" in line and h.new_release() is None
     for f in frames(601, 900):
         h.push(f)
     assert len(h.take()) == 300  # released: not held
-    assert not h.receive(800 * MS, 0.2)  # behind the samples: still released
-    assert h.receive(1100 * MS, 0.2) and not h.released  # ahead of them: held again
+    assert not h.receive(horizon(800))  # behind the samples: still released
+    assert h.receive(horizon(1100)) and not h.released  # ahead of them: held again
     assert "1.100 s" in h.engaged_message()
     for f in frames(901, 1200):
         h.push(f)
     assert stamps(h.take())[-1] == 1100 and h.pending == 100
 
 
-def test_a_source_restart_returns_the_held_samples_and_holds_the_new_run_from_its_first_sample():
-    h = CouplingHorizon(wait=0.8, clock=Clock())
-    h.receive(400 * MS, 0.2)
+def test_a_sample_after_a_gap_goes_unheld_until_a_horizon_ahead_of_the_samples_comes():
+    """A gap in the stream longer than the delay: the post-gap samples are past the horizon,
+    which the fusion can move only with them: they are not held (and no wait runs out)."""
+    h = held()
+    h.receive(horizon(0))
+    for f in frames(0, 250):
+        h.push(f)
+    h.receive(horizon(400))
+    assert stamps(h.take())[-1] == 250
+    for f in frames(260, 270):  # 9 ms without samples: no gap, the horizon holds nothing here
+        h.push(f)
+    assert stamps(h.take())[-1] == 270 and h.gap_passes == 0
+    for f in frames(900, 950):  # 630 ms without samples
+        h.push(f)
+    assert stamps(h.take()) == list(range(900, 951)) and h.gap_passes == 1 and h.released and h.releases == 0
+    assert h.new_release() is None  # not a wait given up: nothing to warn about
+    assert h.receive(horizon(1100)) and not h.released  # the fusion is past the gap
+    for f in frames(951, 1200):
+        h.push(f)
+    assert stamps(h.take())[-1] == 1100
+
+
+def test_a_source_restart_returns_the_held_samples_and_forgets_the_fusions_horizon():
+    h = held()
+    h.receive(horizon(400))
     for f in frames(100, 500):
         h.push(f)
     assert stamps(h.take())[-1] == 400
     old = h.restart()
-    assert stamps(old) == list(range(401, 501)) and h.pending == 0
-    for f in frames(0, 300):  # the new run, from 0: its first commands at 0.2 s or later
+    assert stamps(old) == list(range(401, 501)) and h.pending == 0 and h.delay_ns is None
+    for f in frames(0, 300):  # the new run, from 0: free until the fusion's frames of it come
         h.push(f)
-    assert stamps(h.take())[-1] == 200
+    assert stamps(h.take())[-1] == 300
+    h.receive(horizon(0))  # the delay again (fusion_node's new run): the node is past first + 0.2 s
+    assert h.released
+
+
+def test_a_horizon_of_another_run_far_ahead_of_the_samples_is_ignored():
+    h = held()
+    h.receive(horizon(0))
+    for f in frames(0, 100):
+        h.push(f)
+    h.receive(horizon(30_000))  # the previous run's, 30 s: more than 1 s past the samples + delay
+    assert h.ignored == 1 and stamps(h.take())[-1] == 100 and h.limit_ns == 200 * MS
 
 
 def test_a_zero_wait_never_holds():
-    h = CouplingHorizon(wait=0.0, clock=Clock())
-    h.receive(10 * MS, 0.2)
+    h = held(wait=0.0)
+    h.receive(horizon(10))
     for f in frames(0, 500):
         h.push(f)
     assert len(h.take()) == 501 and h.holds == 0 and h.releases == 0
 
 
-def test_horizon_frames_are_told_from_commands_and_a_bad_delay_is_refused_with_its_value():
-    assert horizon_delay([HORIZON_CHANNEL], [0.2]) == 0.2
-    assert horizon_delay(["sensor_valid.i1"], [1.0]) is None
-    assert horizon_delay([HORIZON_CHANNEL, "restart.ddv"], [0.2, 1.0]) is None
-    for bad in ([math.nan], [-0.1], [math.inf], []):
-        with pytest.raises(ValueError, match="horizon frame with coupling delay"):
-            horizon_delay([HORIZON_CHANNEL], bad)
+def test_horizon_frames_round_trip_and_bad_ones_are_refused_with_the_channel_named():
+    f = HorizonFrame(1_799_000_000_123_456_789, 0.2, {"gating": 1_798_999_999_900_000_001, "model": None})
+    names, values = f.encode()
+    assert names == HORIZON_CHANNELS and HorizonFrame.decode(f.horizon_ns, names, values) == f
+    for bad, what in (([0.2, math.nan, -1.0], "coupling.gating_before"), ([-0.1, 0.0, -1.0], "delay"),
+                      ([0.2, -1.0, -2.0], "coupling.model_before")):
+        with pytest.raises(ValueError, match=what):
+            HorizonFrame.decode(10 * MS, names, bad)
+    with pytest.raises(ValueError, match="needs the channels"):
+        HorizonFrame.decode(10 * MS, ["coupling.delay"], [0.2])
     with pytest.raises(ValueError, match="horizon_wait"):
-        CouplingHorizon(wait=math.nan)
+        CouplingHorizon("gating", wait=math.nan)
+    with pytest.raises(ValueError, match="unknown command topic"):
+        CouplingHorizon("decisions")

@@ -24,7 +24,7 @@ from actuator_parity import settings as parity_settings
 from actuator_parity.frames import ParityFrames
 from actuator_parity.model_input import ModelInput
 from actuator_sim.channels import MEASUREMENT_CHANNELS, RESTART_DDV_CHANNEL
-from actuator_sim.coupling_horizon import HORIZON_CHANNEL, CouplingHorizon, horizon_delay
+from actuator_sim.coupling_horizon import CouplingHorizon, HorizonFrame
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
 from actuator_sim.stamped_commands import StampedQueue
@@ -88,8 +88,9 @@ class LiveGraph:
         self.frames = ParityFrames(self.gen)  # parity_node's residual frame, as published
         self.last_arrival: dict[str, int] = {}
         clock = lambda: self.now * 1e-9  # noqa: E731
-        self.horizons = {node: CouplingHorizon(g.ekf["horizon_wait"], clock=clock) for node in ("ekf", "parity")}
-        self.horizon = horizon
+        self.horizons = {"ekf": CouplingHorizon("gating", g.ekf["horizon_wait"], clock=clock),
+                         "parity": CouplingHorizon("model", g.parity["horizon_wait"], clock=clock)}
+        self.horizon = horizon and self.coupling.horizon_works  # as fusion_node decides (adaptive here)
         self.horizon_sent: int | None = None
         self.working, self.work = "", 0  # the node whose batch runs, samples it processed so far
         self.sources = SourceRestarts()
@@ -140,7 +141,8 @@ class LiveGraph:
         self.working, self.work = node, 0
         for message in queued:
             getattr(self, f"_{node}")(message)
-        if node == "fusion":
+        if node == "fusion":  # after each batch, as fusion_node: the reorder wait, the horizon
+            self._send(self.coupling.waiting())
             h = self.coupling.horizon_ns
             if self.horizon and h is not None and h != self.horizon_sent:
                 self._send_horizon(h)
@@ -152,17 +154,22 @@ class LiveGraph:
             self._send(self.coupling.finish())
 
     def _send_horizon(self, horizon_ns: int, sent: int | None = None) -> None:
+        """As fusion_node: on its own topic (its own transport delays: it may overtake a command)."""
         self.horizon_sent = horizon_ns
-        frame = ((HORIZON_CHANNEL,), (self.coupling.delay_ns * 1e-9,))
-        self.send("gating", "ekf", ("gating", horizon_ns, frame), sent=sent)
-        self.send("model", "parity", ("model", horizon_ns, frame), sent=sent)
+        c = self.coupling
+        frame = HorizonFrame(horizon_ns, c.delay_ns * 1e-9,
+                             dict(c.newest_sent) if horizon_ns else {"gating": None, "model": None})
+        names, values = frame.encode()  # through the wire format
+        for node in ("ekf", "parity"):
+            self.send(f"horizon>{node}", node, ("horizon", horizon_ns, (names, values)), sent=sent)
 
-    def _command(self, node: str, stamp: int, payload) -> bool:
-        """A horizon frame for ``node`` (True: taken), else a command (False)."""
-        delay = horizon_delay(*payload)
-        if delay is not None:
-            self.horizons[node].receive(stamp, delay)
-        return delay is not None
+    def _command(self, node: str, kind: str, stamp: int, payload) -> bool:
+        """A horizon frame for ``node`` (True: taken), else a command: noted (False)."""
+        if kind == "horizon":
+            self.horizons[node].receive(HorizonFrame.decode(stamp, *payload))
+            return True
+        self.horizons[node].command(stamp)
+        return False
 
     def _samples(self, node: str) -> None:
         """The node's samples its horizon lets through (all of them without the horizon)."""
@@ -172,8 +179,8 @@ class LiveGraph:
 
     def _ekf(self, message) -> None:
         kind, stamp, payload = message
-        if kind == "gating":
-            if not self._command("ekf", stamp, payload):
+        if kind in ("gating", "horizon"):
+            if not self._command("ekf", kind, stamp, payload):
                 self.gating.receive(stamp, *payload)
             return
         self.horizons["ekf"].push((stamp, payload))
@@ -189,8 +196,8 @@ class LiveGraph:
 
     def _parity(self, message) -> None:
         kind, stamp, payload = message
-        if kind == "model":
-            if not self._command("parity", stamp, payload):
+        if kind in ("model", "horizon"):
+            if not self._command("parity", kind, stamp, payload):
                 self.model_input.receive(stamp, *payload)
             return
         self.horizons["parity"].push((stamp, payload))
@@ -209,10 +216,8 @@ class LiveGraph:
         kind, stamp, payload = message
         if kind == "ekf":
             frame = (payload[0], stamp, payload[1], payload[2])
-            far_behind = self.sources.ekf(frame)
-            late = self.coupling.late_ekf_frames
             outputs = self.coupling.ekf_frame(*frame)
-            if far_behind and self.coupling.late_ekf_frames != late:
+            if self.sources.ekf(frame, late=self.coupling.last_frame_late):
                 self.unsent += sum(o.gating is not None for o in outputs) + sum(o.model is not None for o in outputs)
             else:
                 self._send(outputs)
@@ -308,6 +313,23 @@ def test_a_command_stamped_later_than_the_lag_would_be_counted_late():
     live = LiveGraph(seed=7, busy=False, graph=graph)
     live.run(frames)
     assert live.gating.late >= 1
+    # a delay that leaves the nodes no room ahead of the fusion: no horizon is sent, nothing waits
+    assert not live.horizon and all(h.holds == 0 and h.releases == 0 for h in live.horizons.values())
+
+
+def test_a_gap_in_the_stream_longer_than_the_delay_stalls_nothing_and_decides_as_offline():
+    """0.4 s without samples (the delay is 0.2 s): the samples after the gap are past the horizon,
+    which the fusion moves only with them. They go unheld (no wait runs out) until the fusion's
+    horizon is ahead again; the commands and decisions are the pipeline's."""
+    frames = [f for f in frames_of(SCENARIOS["sensor_bias"]) if not 2_500 * MS <= f[0] < 2_900 * MS]
+    pipe, commands = offline(frames)
+    live = LiveGraph(seed=7, busy=True)
+    live.run(frames)
+    assert all(h.releases == 0 and h.gap_passes == 1 for h in live.horizons.values()) and live.unsent == 0
+    assert live.gating.late == pipe.gating.late and live.model_input.late == pipe.model_input.late
+    assert live.commands == sorted(commands, key=lambda c: (c[1], c[0]))
+    assert_same_decisions(live.core, pipe.core)
+    assert "spool_sensor2" in pipe.core.decisions
 
 
 def recording_coupling(log: list, t_of, **kwargs) -> Coupling:

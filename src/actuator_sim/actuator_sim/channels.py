@@ -55,6 +55,8 @@ TOPIC_DECISIONS = "/fdi/decisions"
 # is the sample time it takes effect at (actuator_sim.stamped_commands)
 TOPIC_EKF_GATING = "/fdi/ekf_gating"
 TOPIC_PARITY_MODEL = "/fdi/parity_model"
+# fusion -> ekf_node and parity_node: how far the fusion has got (actuator_sim.coupling_horizon)
+TOPIC_COUPLING_HORIZON = "/fdi/coupling_horizon"
 
 
 EKF_FILTERS = ("ddv", "cyl1", "cyl2")  # the EKF's filters: the DDV and one cylinder per hydraulic system
@@ -92,6 +94,7 @@ TOPIC_TYPES = {
     TOPIC_PARITY_STATISTICS: "sensor_msgs/msg/JointState",
     TOPIC_PARITY_MODEL: "sensor_msgs/msg/JointState",
     TOPIC_EKF_GATING: "sensor_msgs/msg/JointState",
+    TOPIC_COUPLING_HORIZON: "sensor_msgs/msg/JointState",
     TOPIC_DECISIONS: "diagnostic_msgs/msg/DiagnosticArray",
     "/clock": "rosgraph_msgs/msg/Clock",
 }
@@ -99,7 +102,8 @@ TOPIC_TYPES = {
 # joining (the latched coupling topics; the last seconds of measurements and ground truth, so that
 # a recorder loses nothing to the few seconds DDS may take to complete a match). Volatile
 # subscribers are compatible and get no history.
-TRANSIENT_LOCAL_TOPICS = frozenset({TOPIC_PARITY_MODEL, TOPIC_EKF_GATING, TOPIC_DECISIONS, TOPIC_RESIDUALS,
+TRANSIENT_LOCAL_TOPICS = frozenset({TOPIC_PARITY_MODEL, TOPIC_EKF_GATING, TOPIC_COUPLING_HORIZON, TOPIC_DECISIONS,
+                                    TOPIC_RESIDUALS,
                                     TOPIC_PARITY_STATISTICS,
                                     *(ekf_topic(f) for f in EKF_FILTERS),
                                     TOPIC_MEASUREMENTS, TOPIC_GROUND_TRUTH})

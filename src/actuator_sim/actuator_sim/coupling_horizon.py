@@ -8,20 +8,28 @@ one there (docs/fusion.md, "One coupling core"). Cause: a command takes effect `
 fusion_node can fall further behind the two nodes than that. Nothing told the nodes how far the
 fusion had got.
 
-So fusion_node says it: after the commands of each EKF frame it has fed, it sends a **horizon
-frame** on each coupling topic, stamped with the newest sample its commands are complete for
-(that EKF stamp plus the delay: every command still to come takes effect after it), with the
-delay as its one value (:data:`HORIZON_CHANNEL`). One topic carries the commands and the horizon
-in the order they were sent, so a horizon never overtakes a command it covers. A node holds every
-sample stamped after the horizon until a newer horizon comes; at a run's start (before the run's
-first horizon) it holds the samples past its first sample plus the delay, since the fusion's
-first commands take effect no sooner. A node that has never had a horizon frame (fusion_node not
-running, or a scheme without coupling) is not held.
+So fusion_node says it, on ``/fdi/coupling_horizon`` (:class:`HorizonFrame`, the latest frame
+latched), after the commands of each batch it has fed:
 
-A hold is bounded in wall time (``wait``, the nodes' ``horizon_wait``): fusion_node may be gone.
-Past it the node goes on without holding (``released``, counted and logged) until a horizon
-ahead of its samples comes again. The offline pipeline needs none of this: it feeds the
-coupling in stamp order, so its commands are always in time.
+- the **horizon**, the frame's stamp: every command still to come takes effect after it (the
+  fusion's newest EKF stamp fed, or its newest residual stamp fed less ``ekf_join``, whichever is
+  later, plus the delay: ``fdi_fusion.coupling.Coupling.horizon_ns``);
+- the apply stamps of the newest gating frame and parity model sent: the horizon is used only
+  once the command it covers has come (the two topics are independent, a horizon may overtake
+  a command), and the commands keep their own 5 s of history, which horizons would crowd out;
+- the coupling delay: before a run's first horizon the node holds the samples past its first
+  sample plus the delay, since the fusion's first commands take effect no sooner.
+
+A node that has had no horizon frame in this run is held only by that first-sample rule, once it
+knows the delay; one that never had one (fusion_node not running, or a scheme without coupling)
+is not held. A sample that comes after a gap in the stream (over :data:`GAP`) is not held: the
+fusion can move the horizon past the gap only with the samples after it (the offline pipeline
+applies the commands the fusion computes there late too), so the node goes on unheld until a
+horizon ahead of its samples comes (``gap_passes``). A sample waits at most ``wait`` s (wall
+time, the nodes' ``horizon_wait``) from its arrival: fusion_node may be gone or too slow. Then
+the node goes on without holding (``released``, counted and logged) until a horizon ahead of its
+samples comes again. The offline pipeline needs none of this: it feeds the coupling in stamp
+order, so its commands are always in time.
 """
 
 from __future__ import annotations
@@ -30,16 +38,27 @@ import math
 import time
 from collections import deque
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import Generic, TypeVar
 
 from .param_spec import Param
 
-HORIZON_CHANNEL = "coupling.delay"  # the one channel of a horizon frame: the coupling delay (s)
+# the channels of a horizon frame (s; the stamps as seconds before the horizon, -1: none yet)
+DELAY_CHANNEL = "coupling.delay"
+COVERS_CHANNELS = {"gating": "coupling.gating_before", "model": "coupling.model_before"}
+HORIZON_CHANNELS = (DELAY_CHANNEL, *COVERS_CHANNELS.values())
+# s: a sample this much after the node's last one comes after a gap (the EKF filters restart
+# after a gap over 50 ms too, actuator_ekf's max_gap): it is not held (module doc)
+GAP = 0.05
+# s: a horizon further than this ahead of a node's newest sample plus the delay is another run's
+# (the measurements' own bound for a stamp far ahead, actuator_sim.validated_intake.MAX_AHEAD)
+MAX_AHEAD = 1.0
 
 # 0.8 s: the longest start-up lag the fusion graph test logged was 0.2 s of delay + 0.39 s late, so
-# a shorter wait would give up on a living fusion_node; and under fusion_node's stale_after (1 s),
-# so that a node held for a gone fusion_node still reaches the others before they call it stale
+# a shorter wait would give up on a living fusion_node; and under fusion_node's stale_after (1 s):
+# a lagging fusion_node that holds a node back does not call it stale for that
 HORIZON_WAIT = 0.8
+GAP_NS = round(GAP * 1e9)
 HORIZON_WAIT_PARAM = Param(
     "horizon_wait", HORIZON_WAIT, "Seconds (wall time) a sample may wait for fusion_node's coupling horizon "
     "(its commands for that sample all sent) before the node goes on without it (0 = never wait)",
@@ -48,55 +67,121 @@ HORIZON_WAIT_PARAM = Param(
 F = TypeVar("F")  # a sample frame: (stamp_ns, names, values)
 
 
-def horizon_delay(names: Sequence[str], values: Sequence[float]) -> float | None:
-    """The coupling delay (s) of a horizon frame; None for a command frame."""
-    if len(names) != 1 or names[0] != HORIZON_CHANNEL:
-        return None
-    delay = float(values[0]) if len(values) == 1 else math.nan
-    if not (math.isfinite(delay) and delay >= 0.0):
-        raise ValueError(f"horizon frame with coupling delay {values!r}: needs one finite value >= 0 s")
-    return delay
+@dataclass(frozen=True)
+class HorizonFrame:
+    """One /fdi/coupling_horizon frame (module doc); stamps in ns, None: none yet."""
+
+    horizon_ns: int  # 0: nothing fed yet (the delay alone)
+    delay: float  # s
+    covers: dict[str, int | None]  # per command topic ("gating", "model"): the newest command sent
+
+    def encode(self) -> tuple[tuple[str, ...], tuple[float, ...]]:
+        def before(ns: int | None) -> float:
+            return -1.0 if ns is None else (self.horizon_ns - ns) * 1e-9
+
+        return HORIZON_CHANNELS, (self.delay, *(before(self.covers[k]) for k in COVERS_CHANNELS))
+
+    @staticmethod
+    def decode(stamp_ns: int, names: Sequence[str], values: Sequence[float]) -> HorizonFrame:
+        """Raises ValueError naming what is wrong (a missing channel, a value not finite or < 0)."""
+        got = dict(zip(names, values))
+        if len(names) != len(values) or any(c not in got for c in HORIZON_CHANNELS):
+            raise ValueError(f"horizon frame needs the channels {', '.join(HORIZON_CHANNELS)} with a value each, "
+                             f"got {list(names)}")
+        delay = float(got[DELAY_CHANNEL])
+        if not (math.isfinite(delay) and delay >= 0.0):
+            raise ValueError(f"horizon frame with coupling delay {delay}: needs a finite value >= 0 s")
+
+        def stamp(channel: str) -> int | None:
+            v = float(got[channel])
+            if v == -1.0:
+                return None
+            if not (math.isfinite(v) and v >= 0.0):
+                raise ValueError(f"horizon frame with {channel} = {v}: needs a finite value >= 0 s (or -1: none)")
+            return stamp_ns - round(v * 1e9)
+
+        return HorizonFrame(int(stamp_ns), delay, {k: stamp(c) for k, c in COVERS_CHANNELS.items()})
 
 
 class CouplingHorizon(Generic[F]):
     """A node's samples, held while they are past the fusion stage's horizon (module doc).
 
-    ``push`` each sample frame (``frame[0]``: its stamp in ns) as it is taken, ``receive`` each
-    horizon frame, and process what ``take`` returns, in order (call it after every batch too: a
-    horizon frame releases samples, and the wait runs out, between two samples)."""
+    ``topic``: the node's command topic (``gating`` or ``model``). ``push`` each sample frame
+    (``frame[0]``: its stamp in ns) as it is taken, tell ``command`` the stamp of each command,
+    ``receive`` each horizon frame, and process what ``take`` returns, in order (call it after
+    every batch too: a horizon releases samples, and a wait runs out, between two samples)."""
 
-    def __init__(self, wait: float = HORIZON_WAIT, clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(self, topic: str, wait: float = HORIZON_WAIT, clock: Callable[[], float] = time.monotonic) -> None:
+        if topic not in COVERS_CHANNELS:
+            raise ValueError(f"unknown command topic {topic!r}: one of {', '.join(COVERS_CHANNELS)}")
         if not (math.isfinite(wait) and wait >= 0.0):
             raise ValueError(f"horizon_wait must be finite and >= 0 s, got {wait}")
+        self.topic = topic
         self.wait = wait
         self.clock = clock
-        self.delay_ns: int | None = None  # the fusion's coupling delay, from its horizon frames
-        self.horizon_ns: int | None = None  # the newest horizon of this run
-        self.first_ns: int | None = None  # this run's first sample
-        self.last_ns: int | None = None  # the newest sample let through
         self.released = False  # gave up waiting: not held until a horizon ahead of the samples comes
         self.holds = 0  # waits: a sample past the horizon came to the head of the queue
         self.releases = 0  # waits given up after ``wait`` s
+        self.gap_passes = 0  # samples after a gap let through unheld
+        self.ignored = 0  # horizon frames of another run (far ahead of the samples)
         self.longest_hold = 0.0  # s (wall) of the longest wait that ended with the horizon
-        self._pending: deque[F] = deque()
+        self._pending: deque[tuple[F, float]] = deque()  # with their arrival (clock)
+        self._releases_told = 0
+        self._start_run()
+
+    def _start_run(self) -> None:
+        self.delay_ns: int | None = None  # the fusion's coupling delay, from its horizon frames
+        self.horizon_ns: int | None = None  # the newest horizon in use (its command has come)
+        self.first_ns: int | None = None  # this run's first sample
+        self.last_ns: int | None = None  # the newest sample let through
+        self.newest_ns: int | None = None  # the newest sample pushed
+        self.newest_command_ns: int | None = None  # the newest command stamp received
+        self._waiting: HorizonFrame | None = None  # a horizon whose command has not come yet
         self._held_since: float | None = None
 
-    def receive(self, horizon_ns: int, delay: float) -> bool:
-        """One horizon frame (stamp 0: the delay alone, no sample fed yet); returns True when it
-        ends a release (the node is held again)."""
-        self.delay_ns = round(delay * 1e9)
-        if horizon_ns > 0:
-            self.horizon_ns = horizon_ns
-        if self.released and self.horizon_ns is not None and (self.last_ns is None or self.horizon_ns > self.last_ns):
-            self.released = False
-            return True
-        return False
+    # -- inputs --------------------------------------------------------------------------
+    def receive(self, frame: HorizonFrame) -> bool:
+        """One horizon frame; returns True when it ends a release (the node is held again)."""
+        if self.delay_ns is None and self.last_ns is not None and self.first_ns is not None:
+            # the delay first comes with the node already past its run's first commands (fusion_node
+            # started after it): not held until a horizon ahead of its samples comes
+            self.released = self.last_ns > self.first_ns + round(frame.delay * 1e9)
+        self.delay_ns = round(frame.delay * 1e9)
+        if frame.horizon_ns <= 0:
+            return False
+        if self.newest_ns is not None and frame.horizon_ns > self.newest_ns + self.delay_ns + round(MAX_AHEAD * 1e9):
+            self.ignored += 1
+            return False
+        self._waiting = frame
+        return self._use_waiting()
+
+    def command(self, apply_ns: int) -> bool:
+        """A command of the node's topic arrived (stamped ``apply_ns``); True: a release ended."""
+        if self.newest_command_ns is None or apply_ns > self.newest_command_ns:
+            self.newest_command_ns = apply_ns
+        return self._use_waiting()
 
     def push(self, frame: F) -> None:
         if self.first_ns is None:
             self.first_ns = frame[0]
-        self._pending.append(frame)
+        self.newest_ns = frame[0]
+        self._pending.append((frame, self.clock()))
 
+    def _use_waiting(self) -> bool:
+        f = self._waiting
+        if f is None:
+            return False
+        covered = f.covers[self.topic]
+        if covered is not None and (self.newest_command_ns is None or self.newest_command_ns < covered):
+            return False  # its command is still on the way
+        self._waiting = None
+        self.horizon_ns = f.horizon_ns
+        if self.released and (self.last_ns is None or self.horizon_ns > self.last_ns):
+            self.released = False
+            return True
+        return False
+
+    # -- the hold --------------------------------------------------------------------------
     @property
     def limit_ns(self) -> int | None:
         """The newest stamp a sample may have to be processed now (None: not held)."""
@@ -109,35 +194,45 @@ class CouplingHorizon(Generic[F]):
         """The pending samples that may be processed now, in order."""
         out: list[F] = []
         while self._pending:
+            frame, arrived = self._pending[0]
+            stamp = frame[0]
             limit = self.limit_ns
-            stamp = self._pending[0][0]
-            if limit is not None and stamp > limit:
+            if limit is not None and stamp > limit and self.last_ns is not None and stamp - self.last_ns > GAP_NS:
+                self.released = True  # after a gap: unheld until a horizon ahead of the samples
+                self.gap_passes += 1
+            elif limit is not None and stamp > limit:
                 now = self.clock()
                 if self._held_since is None:
                     self._held_since = now
                     self.holds += 1
-                if now - self._held_since < self.wait:
+                if now - arrived < self.wait:
                     break
                 self.released = True
                 self.releases += 1
             elif self._held_since is not None:
                 self.longest_hold = max(self.longest_hold, self.clock() - self._held_since)
             self._held_since = None
-            out.append(self._pending.popleft())
+            self._pending.popleft()
+            out.append(frame)
             self.last_ns = stamp
         return out
 
     def restart(self) -> list[F]:
         """A new run of the source: returns the old run's pending samples (process them first,
-        unheld); the next pushed sample is the new run's first. The delay stays known."""
-        old = list(self._pending)
+        unheld); the next pushed sample is the new run's first. The delay comes again with the
+        new run's horizon frames (a fusion_node gone since holds nothing)."""
+        old = [f for f, _ in self._pending]
         self._pending.clear()
-        self.horizon_ns = self.first_ns = self.last_ns = self._held_since = None
+        self._start_run()
         self.released = False
         return old
 
-    def release_message(self) -> str:
-        """The log line of the last release (the nodes log it once per release)."""
+    # -- reports ---------------------------------------------------------------------------
+    def new_release(self) -> str | None:
+        """The log line of a release since the last call (None: none)."""
+        if self.releases == self._releases_told:
+            return None
+        self._releases_told = self.releases
         last = "none yet this run" if self.horizon_ns is None else f"the last at {self.horizon_ns * 1e-9:.3f} s"
         return (f"no coupling horizon from fusion_node past the samples for {self.wait:g} s ({last}): samples go on "
                 "without waiting for it until a horizon ahead of them comes")
@@ -150,7 +245,8 @@ class CouplingHorizon(Generic[F]):
     def summary(self) -> str:
         """For the node's stop line."""
         return (f"{self.holds} wait(s) for the coupling horizon (longest {self.longest_hold * 1e3:.0f} ms), "
-                f"{self.releases} given up")
+                f"{self.releases} given up, {self.gap_passes} gap(s) passed unheld, "
+                f"{self.pending} sample(s) held at the stop")
 
     @property
     def pending(self) -> int:
@@ -159,5 +255,6 @@ class CouplingHorizon(Generic[F]):
     def as_dict(self) -> dict[str, int | str]:
         """The counters for /diagnostics."""
         return {"held_samples": self.pending, "horizon_holds": self.holds, "horizon_releases": self.releases,
-                "longest_horizon_hold_ms": f"{self.longest_hold * 1e3:.1f}",
+                "horizon_gap_passes": self.gap_passes,
+                "longest_horizon_hold_ms": f"{self.longest_hold * 1e3:.1f}", "horizons_ignored": self.ignored,
                 "coupling_horizon": "none" if self.limit_ns is None else f"{self.limit_ns * 1e-9:.3f}"}

@@ -48,6 +48,11 @@ DEFAULT_EKF_JOIN = 0.05  # s of sample time an EKF frame waits for the residual 
 # frames back this long in sample time (60 ms at 50 Hz), while the frames of a burst may come up
 # to this many stamps apart across the three estimate topics
 ACTIVE_PERIODS = 3
+# s the coupling delay must exceed ekf_join by for the coupling horizon to run ahead of the nodes:
+# the fusion feeds an EKF stamp once a residual frame ekf_join after it came, and the nodes may
+# run only a delay past it; 0.1 s is the next EKF frame and the three periods a stopped filter
+# is waited for (ACTIVE_PERIODS), at ekf_node's 50 Hz. With less, fusion_node sends no horizon
+HORIZON_MARGIN = 0.1
 
 
 def time_of_stamp(stamp_ns: int) -> float:
@@ -120,10 +125,9 @@ class Coupling:
         # (tests/fdi_fusion/test_coupling.py, a fusion_node far behind at the start)
         self._newest_of: dict[str, int] = {}
         self.fed_ns: int | None = None  # stamp of the last residual frame fed to the core
-        # the coupling horizon: every output not returned yet takes effect after this sample (the
-        # newest EKF stamp fed, plus the delay). fusion_node sends it to the nodes, which hold
-        # their samples past it (actuator_sim.coupling_horizon); None before the first EKF frame
-        self.horizon_ns: int | None = None
+        self.ekf_fed_ns: int | None = None  # the newest EKF stamp whose outputs were computed
+        self.last_frame_late = False  # the last estimate frame was fed out of the stamp order
+        self.newest_sent: dict[str, int | None] = {"gating": None, "model": None}  # outputs' stamps
         self._outputs: list[Outputs] = []
 
     def ekf_frame(self, filter_name: str, stamp_ns: int, names: Sequence[str],
@@ -139,11 +143,14 @@ class Coupling:
                 self._period_ns = gap if self._period_ns is None else min(self._period_ns, gap)
             self._last_ekf_ns = stamp_ns
         self._newest_of[filter_name] = max(stamp_ns, self._newest_of.get(filter_name, stamp_ns))
-        if self._period_ns is not None:
+        late = not self._without_parity and self.fed_ns is not None and stamp_ns + self.join_ns < self.fed_ns
+        self.last_frame_late = late or self._without_parity  # fed out of the stamp order
+        # (not for a late frame: after a reorder timeout it would bring back the expectation the
+        # timeout gave up)
+        if self._period_ns is not None and not late:
             # the next stamp every filter that is still publishing owes
             recent = self._last_ekf_ns - ACTIVE_PERIODS * self._period_ns
             self._expected_ns = min(s for s in self._newest_of.values() if s >= recent) + self._period_ns
-        late = not self._without_parity and self.fed_ns is not None and stamp_ns + self.join_ns < self.fed_ns
         if self._without_parity or late:  # parity_node gone, or its place in the order passed: fed now
             self.late_ekf_frames += late
             self._feed_ekf_frame(stamp_ns, filter_name, names, values)
@@ -195,6 +202,22 @@ class Coupling:
         return out + self._take()
 
     @property
+    def horizon_works(self) -> bool:
+        """The delay leaves the nodes room to run ahead of the fusion (:data:`HORIZON_MARGIN`)."""
+        return self.delay_ns > self.join_ns + round(HORIZON_MARGIN * 1e9)
+
+    @property
+    def horizon_ns(self) -> int | None:
+        """Every output not returned yet takes effect after this sample (None: nothing fed yet):
+        the outputs to come are computed at EKF stamps after the newest fed and, unless late, not
+        before the newest residual stamp fed less ``ekf_join``; plus the delay. fusion_node sends
+        it to the nodes, which hold their samples past it (``actuator_sim.coupling_horizon``). A
+        late EKF frame's outputs may take effect before it: they are counted late."""
+        fed = [s for s in (self.ekf_fed_ns, None if self.fed_ns is None else self.fed_ns - self.join_ns)
+               if s is not None]
+        return max(fed) + self.delay_ns if fed else None
+
+    @property
     def waiting_frames(self) -> int:
         return len(self._res)
 
@@ -232,11 +255,12 @@ class Coupling:
 
     def _sample_outputs(self, stamp_ns: int) -> None:
         apply_ns = stamp_ns + self.delay_ns
-        # (a late EKF frame's outputs may take effect before the horizon already sent: they are
-        # counted late, late_ekf_frames)
-        self.horizon_ns = apply_ns if self.horizon_ns is None else max(self.horizon_ns, apply_ns)
+        self.ekf_fed_ns = stamp_ns if self.ekf_fed_ns is None else max(self.ekf_fed_ns, stamp_ns)
         gating = self.core.gating_update(self.time_of(apply_ns))
         model = self.core.parity_model(self.time_of(stamp_ns))
+        for topic, out in (("gating", gating), ("model", model)):
+            if out is not None:
+                self.newest_sent[topic] = max(apply_ns, self.newest_sent[topic] or apply_ns)
         if gating is not None or model is not None:
             self._outputs.append(Outputs(None if gating is None else Command.of(apply_ns, *gating),
                                          None if model is None else Command.of(apply_ns, *model)))

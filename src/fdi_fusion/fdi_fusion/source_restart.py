@@ -54,11 +54,12 @@ class SourceRestarts:
         """Residual frames reordered or repeated, or held and not followed."""
         return self.stamps.counters.refused
 
-    def ekf(self, frame: EkfFrame) -> bool:
-        """Note an estimate frame (fed to the current core as well): kept while it is far before
-        the residual stream's newest stamp (returns True), forgotten once an in-order one comes."""
+    def ekf(self, frame: EkfFrame, late: bool = True) -> bool:
+        """Note an estimate frame (fed to the current core as well, ``late``: out of the stamp
+        order): kept while it is far before the residual stream's newest stamp and late (returns
+        True), forgotten once an in-order one comes."""
         newest = self.newest_ns
-        if newest is not None and frame[1] < newest - self.back_ns:
+        if late and newest is not None and frame[1] < newest - self.back_ns:
             self._early.append(frame)
             return True
         self._early.clear()

@@ -18,8 +18,14 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from actuator_sim.channels import TOPIC_DIAGNOSTICS, TOPIC_EKF_GATING, TOPIC_MEASUREMENTS, ekf_topic
-from actuator_sim.coupling_horizon import CouplingHorizon, horizon_delay
+from actuator_sim.channels import (
+    TOPIC_COUPLING_HORIZON,
+    TOPIC_DIAGNOSTICS,
+    TOPIC_EKF_GATING,
+    TOPIC_MEASUREMENTS,
+    ekf_topic,
+)
+from actuator_sim.coupling_horizon import CouplingHorizon
 from actuator_sim.ros import main as ros_main
 from actuator_sim.ros import qos as ros_qos
 from actuator_sim.ros.intake_thread import IntakeThread
@@ -43,8 +49,7 @@ class EkfNode(Node):
         # every measurement frame checked once (actuator_sim.validated_intake), as offline
         self.input = FrameIntake(self.get_logger().warning, self.get_logger().info)
         # samples past fusion_node's coupling horizon wait for it (actuator_sim.coupling_horizon)
-        self.horizon = CouplingHorizon(v["horizon_wait"])
-        self._releases = 0
+        self.horizon = CouplingHorizon("gating", v["horizon_wait"])
         # the data flow (measurements and gating in, estimates out) on its own thread, in batches
         # at most every batch_period (actuator_sim.ros.intake_thread: why not the executor)
         self.flow = IntakeThread(self, v["batch_period"], on_batch=self._after_batch)
@@ -54,6 +59,8 @@ class EkfNode(Node):
         self.flow.subscribe(JointState, TOPIC_MEASUREMENTS, ros_qos.stream(), self._on_measurement,
                             raw=True, per_round=10)
         self.flow.subscribe(JointState, TOPIC_EKF_GATING, ros_qos.commands(), self._on_gating)
+        self.flow.subscribe(JointState, TOPIC_COUPLING_HORIZON, ros_qos.latched(),
+                            ros_main.horizon_callback(self, self.horizon))
         # transient local (5 s at 50 Hz, as the residuals): a fusion node whose match completes
         # after the first frames still gets them, in order, as the offline pipeline does
         self.pubs = {name: self.create_publisher(JointState, ekf_topic(name),
@@ -93,9 +100,8 @@ class EkfNode(Node):
     def _after_batch(self) -> None:
         """Samples a horizon frame let through (or whose wait ran out) since the last sample."""
         self._process(self.horizon.take())
-        if self.horizon.releases != self._releases:
-            self._releases = self.horizon.releases
-            self.get_logger().warning(f"{self.horizon.release_message()} (a gating frame may now come late)")
+        if (line := self.horizon.new_release()) is not None:
+            self.get_logger().warning(f"{line} (a gating frame may now come late)")
 
     def _process(self, frames: list) -> None:
         if not frames:
@@ -132,14 +138,11 @@ class EkfNode(Node):
             self.get_logger().warning(f"filters restarted{at}: {'; '.join(restarted)}", throttle_duration_sec=1.0)
 
     def _on_gating(self, msg: JointState) -> None:
-        """Applied at the sample it is stamped with (``actuator_ekf.gating_input``; stamp 0: at once);
-        a horizon frame lets the samples up to its stamp through (``actuator_sim.coupling_horizon``)."""
+        """Applied at the sample it is stamped with (``actuator_ekf.gating_input``; stamp 0: at once)."""
         stamp = ros_main.stamp_ns(msg)
+        if self.horizon.command(stamp):  # a horizon that waited for this frame
+            self.get_logger().info(self.horizon.engaged_message())
         try:
-            if (delay := horizon_delay(msg.name, msg.position)) is not None:
-                if self.horizon.receive(stamp, delay):
-                    self.get_logger().info(self.horizon.engaged_message())
-                return
             late = self.gating.receive(stamp, list(msg.name), list(msg.position))
         except ValueError as e:
             self.get_logger().warning(f"gating frame refused: {e}")

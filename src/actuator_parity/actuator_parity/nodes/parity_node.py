@@ -26,13 +26,14 @@ from std_srvs.srv import Trigger
 
 from actuator_sim.bag_io import FrameSerializer
 from actuator_sim.channels import (
+    TOPIC_COUPLING_HORIZON,
     TOPIC_DIAGNOSTICS,
     TOPIC_MEASUREMENTS,
     TOPIC_PARITY_MODEL,
     TOPIC_PARITY_STATISTICS,
     TOPIC_RESIDUALS,
 )
-from actuator_sim.coupling_horizon import CouplingHorizon, horizon_delay
+from actuator_sim.coupling_horizon import CouplingHorizon
 from actuator_sim.ros import main as ros_main
 from actuator_sim.ros import qos as ros_qos
 from actuator_sim.ros.intake_thread import IntakeThread
@@ -64,8 +65,7 @@ class ParityNode(Node):
         # every measurement frame checked once (actuator_sim.validated_intake), as offline
         self.input = FrameIntake(self.get_logger().warning, self.get_logger().info)
         # samples past fusion_node's coupling horizon wait for it (actuator_sim.coupling_horizon)
-        self.horizon = CouplingHorizon(v["horizon_wait"])
-        self._releases = 0
+        self.horizon = CouplingHorizon("model", v["horizon_wait"])
         # the data flow (measurements in, parity models in, residual frames out) on its own thread,
         # in batches at most every batch_period (actuator_sim.ros.intake_thread: why not the executor)
         self.flow = IntakeThread(self, v["batch_period"], on_batch=self._after_batch)
@@ -75,6 +75,8 @@ class ParityNode(Node):
         self.flow.subscribe(JointState, TOPIC_MEASUREMENTS, ros_qos.stream(), self._on_measurement,
                             raw=True, per_round=10)
         self.flow.subscribe(JointState, TOPIC_PARITY_MODEL, ros_qos.commands(), self._on_model)
+        self.flow.subscribe(JointState, TOPIC_COUPLING_HORIZON, ros_qos.latched(),
+                            ros_main.horizon_callback(self, self.horizon))
         # transient local like the measurements: a fusion node whose match completes late (Fast DDS
         # took 0.8 s in a demo run) still gets every frame from the first on (5 s of history)
         self.pub = self.create_publisher(JointState, TOPIC_RESIDUALS, ros_qos.stream())
@@ -128,9 +130,8 @@ class ParityNode(Node):
     def _after_batch(self) -> None:
         for frame in self.horizon.take():  # let through by a horizon frame (or the wait ran out)
             self._sample(*frame)
-        if self.horizon.releases != self._releases:
-            self._releases = self.horizon.releases
-            self.get_logger().warning(f"{self.horizon.release_message()} (a parity model may now come late)")
+        if (line := self.horizon.new_release()) is not None:
+            self.get_logger().warning(f"{line} (a parity model may now come late)")
         m = self.model_input
         if m.models and not self._first_model_logged:
             self._first_model_logged = True
@@ -175,14 +176,11 @@ class ParityNode(Node):
 
     # -- the parity model from /fdi/parity_model (applied at its stamp: model_input) ------------
     def _on_model(self, msg: JointState) -> None:
-        """Applied at the sample it is stamped with (``actuator_parity.model_input``); a horizon
-        frame lets the samples up to its stamp through (``actuator_sim.coupling_horizon``)."""
+        """Applied at the sample it is stamped with (``actuator_parity.model_input``)."""
         stamp = ros_main.stamp_ns(msg)
+        if self.horizon.command(stamp):  # a horizon that waited for this model
+            self.get_logger().info(self.horizon.engaged_message())
         try:
-            if (delay := horizon_delay(msg.name, msg.position)) is not None:
-                if self.horizon.receive(stamp, delay):
-                    self.get_logger().info(self.horizon.engaged_message())
-                return
             late = self.model_input.receive(stamp, list(msg.name), list(msg.position))
         except ValueError as e:
             self.refused_models += 1

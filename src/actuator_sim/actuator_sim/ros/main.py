@@ -201,6 +201,23 @@ def stamp_ns(msg) -> int:
     return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
 
+def horizon_callback(node, horizon):
+    """ekf_node's and parity_node's /fdi/coupling_horizon callback: each frame to ``horizon`` (a
+    :class:`~actuator_sim.coupling_horizon.CouplingHorizon`), a bad one refused with its reason."""
+    from ..coupling_horizon import HorizonFrame
+
+    def on_horizon(msg) -> None:
+        try:
+            frame = HorizonFrame.decode(stamp_ns(msg), list(msg.name), list(msg.position))
+        except ValueError as e:
+            node.get_logger().warning(f"coupling horizon refused: {e}", throttle_duration_sec=1.0)
+            return
+        if horizon.receive(frame):
+            node.get_logger().info(horizon.engaged_message())
+
+    return on_horizon
+
+
 def frame_message(stamp: int, names, values):
     """A named-channel frame (``sensor_msgs/JointState``) stamped ``stamp`` ns."""
     from sensor_msgs.msg import JointState

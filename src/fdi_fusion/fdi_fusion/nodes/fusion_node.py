@@ -32,6 +32,7 @@ from std_srvs.srv import Trigger
 from actuator_sim.channels import (
     EKF_FILTERS,
     RESTART_DDV_CHANNEL,
+    TOPIC_COUPLING_HORIZON,
     TOPIC_DECISIONS,
     TOPIC_DIAGNOSTICS,
     TOPIC_EKF_GATING,
@@ -39,7 +40,7 @@ from actuator_sim.channels import (
     TOPIC_RESIDUALS,
     ekf_topic,
 )
-from actuator_sim.coupling_horizon import HORIZON_CHANNEL
+from actuator_sim.coupling_horizon import HorizonFrame
 from actuator_sim.frame_codec import FrameDecoder
 from actuator_sim.ros import main as ros_main
 from actuator_sim.ros import qos as ros_qos
@@ -48,7 +49,7 @@ from actuator_sim.ros.params import config_defaults, declare
 
 from .. import decision_codec, settings
 from ..catalog import COMPONENTS
-from ..coupling import DecisionChanges, Outputs
+from ..coupling import HORIZON_MARGIN, DecisionChanges, Outputs
 from ..fusion import FusionCore
 from ..input_check import InputCheck
 from ..settings import CONFIG, NODE_NAME, PARAMS
@@ -72,9 +73,12 @@ class FusionNode(Node):
         # finds the estimate frame it may wait for already fed.
         self.flow = IntakeThread(self, v["batch_period"], on_batch=self._after_batch)
         self.ekf_decoders = {f: FrameDecoder() for f in FILTERS}
+        # One frame of each per round: a burst of stamps (ekf_node let through by the coupling
+        # horizon) then reaches the coupling stamp by stamp across the three topics, not all DDV
+        # frames before the cylinders' (coupling.ACTIVE_PERIODS)
         self.inputs = {ekf_topic(f): self.flow.subscribe(
             JointState, ekf_topic(f), ros_qos.latched(ros_qos.ESTIMATE_HISTORY),  # ekf_node's 5 s of history
-            lambda cdr, f=f: self._on_ekf(f, cdr), raw=True) for f in FILTERS}
+            lambda cdr, f=f: self._on_ekf(f, cdr), raw=True, per_round=1) for f in FILTERS}
         self.inputs[TOPIC_RESIDUALS] = self.flow.subscribe(JointState, TOPIC_RESIDUALS, ros_qos.stream(),
                                                            self._on_parity, raw=True)
         self.decoder = FrameDecoder()
@@ -84,6 +88,15 @@ class FusionNode(Node):
         commands = ros_qos.commands()  # every command reaches a lagging node (ros_qos.COMMAND_HISTORY)
         self.pub_model = self.create_publisher(JointState, TOPIC_PARITY_MODEL, commands)
         self.pub_gating = self.create_publisher(JointState, TOPIC_EKF_GATING, commands)
+        self.pub_horizon = self.create_publisher(JointState, TOPIC_COUPLING_HORIZON, ros_qos.latched())
+        # adaptive scheme only (the others send no command worth waiting for), and a delay that
+        # leaves the nodes room ahead of the fusion (coupling.HORIZON_MARGIN)
+        self.horizon_on = v["scheme"] == "adaptive" and self.coupling.horizon_works
+        if v["scheme"] == "adaptive" and not self.horizon_on:
+            self.get_logger().warning(
+                f"coupling_delay {v['coupling_delay']} s is not more than ekf_join + {HORIZON_MARGIN} s: no coupling "
+                "horizon is sent, and a fusion_node that falls behind by more than the delay gets its commands "
+                "to ekf_node and parity_node late")
         self._send_horizon(0)  # the delay, before any sample: the nodes hold past their first sample + it
         # /fdi/decisions appears once the coupling loop is wired (_announce): fusion.yaml, wired_timeout
         self.pub_decisions = None
@@ -114,15 +127,13 @@ class FusionNode(Node):
             self._log_refusal()
             return
         frame = (name, stamp_ns, list(names), values.tolist())
-        far_behind = self.sources.ekf(frame)
-        late = self.coupling.late_ekf_frames
         outputs = self.coupling.ekf_frame(*frame)
-        # the outputs of a frame far behind the residuals and late in the order are not sent
-        # (fdi_fusion.source_restart). Far behind alone is no reason: with parity_node at the
+        # the outputs of a frame far behind the residuals and fed out of the stamp order are not
+        # sent (fdi_fusion.source_restart). Far behind alone is no reason: with parity_node at the
         # coupling horizon, a busy fresh-clone run's replay_test had the EKF's frames, in order,
         # 0.1-0.2 s behind the residual stream; their gating frames went unsent, the cylinder
         # filters' parameters never updated, and the replayed leak went undecided (2026-12-25)
-        if not (far_behind and self.coupling.late_ekf_frames != late):
+        if not self.sources.ekf(frame, late=self.coupling.last_frame_late):
             self._send(outputs)
 
     def _new_core(self) -> None:
@@ -135,6 +146,7 @@ class FusionNode(Node):
         """A source restart: a new core, fed first the estimate frames of the new run that came
         before its residual frames; the cleared decisions go out."""
         self._new_core()
+        self._send_horizon(0)  # the delay for the new run (the nodes forget it at their restart)
         early = self.sources.early_ekf()
         for frame in early:
             self._send(self.coupling.ekf_frame(*frame))
@@ -159,15 +171,15 @@ class FusionNode(Node):
             self._send_horizon(self.coupling.horizon_ns)
 
     def _send_horizon(self, horizon_ns: int) -> None:
-        """A horizon frame on both coupling topics, after the commands it covers: ekf_node and
-        parity_node hold their samples past it (actuator_sim.coupling_horizon). Adaptive scheme
-        only: the others send no command worth waiting for."""
-        if self.core.options.scheme != "adaptive":
+        """The coupling horizon, after the commands it covers: ekf_node and parity_node hold their
+        samples past it (actuator_sim.coupling_horizon)."""
+        if not self.horizon_on:
             return
         self._horizon_sent = horizon_ns
-        msg = ros_main.frame_message(horizon_ns, [HORIZON_CHANNEL], [self.coupling.delay_ns * 1e-9])
-        self.pub_gating.publish(msg)
-        self.pub_model.publish(msg)
+        c = self.coupling
+        frame = HorizonFrame(horizon_ns, c.delay_ns * 1e-9,
+                             dict(c.newest_sent) if horizon_ns else {"gating": None, "model": None})
+        self.pub_horizon.publish(ros_main.frame_message(horizon_ns, *frame.encode()))
 
     def unmatched(self) -> list[str]:
         """The coupling loop's topics whose other end has not matched yet (estimates and residuals
