@@ -130,18 +130,28 @@ def test_a_sample_after_a_gap_goes_unheld_until_a_horizon_ahead_of_the_samples_c
     assert stamps(h.take())[-1] == 1100
 
 
-def test_a_source_restart_returns_the_held_samples_and_forgets_the_fusions_horizon():
-    h = held()
+def test_a_source_restart_returns_the_held_samples_and_holds_the_new_run_while_fusion_node_is_alive():
+    clock = Clock()
+    h = held(clock)
     h.receive(horizon(400))
     for f in frames(100, 500):
         h.push(f)
     assert stamps(h.take())[-1] == 400
+    clock.t = 2.0  # fusion_node's last frame 2 s ago (it repeats its newest every second)
     old = h.restart()
-    assert stamps(old) == list(range(401, 501)) and h.pending == 0 and h.delay_ns is None
-    for f in frames(0, 300):  # the new run, from 0: free until the fusion's frames of it come
+    assert stamps(old) == list(range(401, 501)) and h.pending == 0 and h.delay_ns == 200 * MS
+    for f in frames(0, 300):  # the new run, from 0: its first commands take effect at 0.2 s or later
+        h.push(f)
+    assert stamps(h.take())[-1] == 200
+    h.receive(horizon(400))  # fusion_node's first horizon of the new run
+    assert stamps(h.take())[-1] == 300
+    clock.t = 10.0  # then nothing for 8 s: fusion_node is gone
+    h.restart()
+    assert h.delay_ns is None
+    for f in frames(0, 300):  # free
         h.push(f)
     assert stamps(h.take())[-1] == 300
-    h.receive(horizon(0))  # the delay again (fusion_node's new run): the node is past first + 0.2 s
+    h.receive(horizon(0))  # a fusion_node comes, the node past its first sample + 0.2 s: released
     assert h.released
 
 

@@ -47,6 +47,9 @@ from .param_spec import Param
 DELAY_CHANNEL = "coupling.delay"
 COVERS_CHANNELS = {"gating": "coupling.gating_before", "model": "coupling.model_before"}
 HORIZON_CHANNELS = (DELAY_CHANNEL, *COVERS_CHANNELS.values())
+# s (wall): a node that had a horizon frame this recently keeps the delay across a source restart
+# (fusion_node repeats its newest frame every second: it is alive); one gone longer holds nothing
+ALIVE = 2.5
 # s: a sample this much after the node's last one comes after a gap (the EKF filters restart
 # after a gap over 50 ms too, actuator_ekf's max_gap): it is not held (module doc)
 GAP = 0.05
@@ -127,6 +130,7 @@ class CouplingHorizon(Generic[F]):
         self.longest_hold = 0.0  # s (wall) of the longest wait that ended with the horizon
         self._pending: deque[tuple[F, float]] = deque()  # with their arrival (clock)
         self._releases_told = 0
+        self._heard: float | None = None  # clock of the last horizon frame
         self._start_run()
 
     def _start_run(self) -> None:
@@ -142,6 +146,7 @@ class CouplingHorizon(Generic[F]):
     # -- inputs --------------------------------------------------------------------------
     def receive(self, frame: HorizonFrame) -> bool:
         """One horizon frame; returns True when it ends a release (the node is held again)."""
+        self._heard = self.clock()
         if self.delay_ns is None and self.last_ns is not None and self.first_ns is not None:
             # the delay first comes with the node already past its run's first commands (fusion_node
             # started after it): not held until a horizon ahead of its samples comes
@@ -219,11 +224,16 @@ class CouplingHorizon(Generic[F]):
 
     def restart(self) -> list[F]:
         """A new run of the source: returns the old run's pending samples (process them first,
-        unheld); the next pushed sample is the new run's first. The delay comes again with the
-        new run's horizon frames (a fusion_node gone since holds nothing)."""
+        unheld); the next pushed sample is the new run's first. The delay stays known while
+        fusion_node is alive (a horizon frame within :data:`ALIVE` s): the new run is held past
+        its first sample + the delay until the fusion's horizons of it come; a fusion_node gone
+        since holds nothing."""
         old = [f for f, _ in self._pending]
         self._pending.clear()
+        alive = self._heard is not None and self.clock() - self._heard <= ALIVE
+        delay = self.delay_ns if alive else None
         self._start_run()
+        self.delay_ns = delay
         self.released = False
         return old
 

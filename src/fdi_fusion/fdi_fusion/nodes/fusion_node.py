@@ -305,6 +305,8 @@ class FusionNode(Node):
 
     def _periodic(self) -> None:
         self._publish_decisions()
+        if self._horizon_sent is not None:  # the nodes keep the delay across a restart while this comes
+            self._send_horizon(self._horizon_sent)
         decisions = self.core.decisions
         stale = self.stale()
         if self.last_rx and stale != self._stale_logged:  # a source that stops (or comes back), once
