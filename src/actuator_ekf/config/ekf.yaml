@@ -9,8 +9,8 @@
     # its stamp (ekf_join), so a shorter period would buy nothing but wake-ups
     batch_period: 0.01  # The data flow takes its queued measurements at most every this many seconds
     # 0.8 s: the longest start-up lag of fusion_node the fusion graph test logged was the 0.2 s
-    # coupling delay + 0.39 s, and under fusion_node's stale_after (1 s): a node held for a gone
-    # fusion_node still reaches the others before they call it stale (actuator_sim.coupling_horizon)
+    # coupling delay + 0.39 s, and under fusion_node's stale_after (1 s): a lagging fusion_node
+    # that holds this node back does not call it stale for that (actuator_sim.coupling_horizon)
     horizon_wait: 0.8  # Seconds (wall time) a sample may wait for fusion_node's coupling horizon (its commands for that sample all sent) before the node goes on without it (0 = never wait)
     ddv.process_sd: [0.0002, 0.0002, 0.0002, 0.0002, 0.0002, 0.05, 1.0e-06]  # Process noise sd per dynamic state (per sqrt(s))
     ddv.parameter_sd: [0.05, 0.05, 0.05, 0.05, 0.2, 2.0, 0.002, 0.002, 0.002, 0.002, 5.0, 5.0, 5.0, 5.0]  # Random-walk sd per parameter (per sqrt(s)), eq. 7

@@ -10,8 +10,8 @@
     # p99 3.0 ms; 0.5 ms 0.21 core, p99 3.1 ms
     batch_period: 0.001  # The data flow takes its queued measurements at most every this many seconds
     # 0.8 s: the longest start-up lag of fusion_node the fusion graph test logged was the 0.2 s
-    # coupling delay + 0.39 s, and under fusion_node's stale_after (1 s): a node held for a gone
-    # fusion_node still reaches the others before they call it stale (actuator_sim.coupling_horizon)
+    # coupling delay + 0.39 s, and under fusion_node's stale_after (1 s): a lagging fusion_node
+    # that holds this node back does not call it stale for that (actuator_sim.coupling_horizon)
     horizon_wait: 0.8  # Seconds (wall time) a sample may wait for fusion_node's coupling horizon (its commands for that sample all sent) before the node goes on without it (0 = never wait)
     publish_every: 1  # Publish the residual frame of every N-th sample
     # /parity/statistics (raw residuals, means, variances; changeable at run time): 20 = 50 Hz,

@@ -11,8 +11,10 @@
     # sample they were computed at, in ekf_node and parity_node as in the offline pipeline. It must
     # exceed the graph's lag: ekf_join + the residual path (p99 3 ms) + one ekf_node batch
     # (10 ms), some 65 ms in all, + a margin. A late frame is applied at the next sample, logged
-    # and counted (late_gating, late_models in /diagnostics): in fusion_graph_test's runs (its
-    # log names each) a first frame came 9-288 ms late in 1-3 of a run's 13 cases (start-up). A
+    # and counted (late_gating, late_models in /diagnostics): in fusion_graph_test's runs a first
+    # frame came 9-288 ms late in 1-3 of a run's 13 cases (start-up), until the coupling horizon
+    # (/fdi/coupling_horizon: the nodes hold their samples past it), which needs the delay to
+    # exceed ekf_join + 0.1 s (else no horizon is sent: coupling.HORIZON_MARGIN). A
     # longer delay also delays the excitation gating of the parameter updates: with 0.5 or 1.0 s
     # an edge wear 0.5 s into a 4 s run was no longer decided within the run
     # (tests/fdi_fusion/test_event_driven.py; the CI suite's longer runs decide the same at 0.2

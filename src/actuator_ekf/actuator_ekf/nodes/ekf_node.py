@@ -2,7 +2,9 @@
 
 Subscribes ``/actuator/measurements`` and ``/fdi/ekf_gating`` (sensor validity, parameter-update
 enable and DDV restart from the fusion stage, applied at the sample each frame is stamped with:
-``actuator_ekf.gating_input``; without it all sensors are valid); publishes
+``actuator_ekf.gating_input``; without it all sensors are valid) and ``/fdi/coupling_horizon``
+(samples past fusion_node's horizon wait for it, at most ``horizon_wait``:
+``actuator_sim.coupling_horizon``); publishes
 ``/ekf/{ddv,cyl1,cyl2}/estimates`` at ``publish_rate`` (named-channel frames: estimates, their
 standard deviations, parameter support, NIS, excitation, counters) and its health on
 ``/diagnostics``; ``~/reset`` (std_srvs/Trigger) restarts the filters. It never subscribes to

@@ -3,7 +3,9 @@
 Subscribes ``/actuator/measurements`` and ``/fdi/parity_model`` (DDV parameter values from the
 fusion stage, applied at the sample the frame is stamped with, ``actuator_parity.model_input``:
 the coil voltages are corrected for the new coil resistances from that sample, and a re-design
-follows when they moved more than the generator's ``redesign_threshold``); publishes
+follows when they moved more than the generator's ``redesign_threshold``) and
+``/fdi/coupling_horizon`` (samples past fusion_node's horizon wait for it, at most
+``horizon_wait``: ``actuator_sim.coupling_horizon``); publishes
 ``/parity/residuals`` (one named-channel frame per sample with what the decision stage reads:
 alarm flags per residual of every family, the secondary fault levels, the LVDT lane offsets and
 fits), ``/parity/statistics`` (every ``statistics_every``-th sample the whole sample: raw

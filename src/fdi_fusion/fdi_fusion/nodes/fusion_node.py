@@ -7,7 +7,9 @@ transient local) whenever a decision changes and once a second, a summary on ``/
 and for the adaptive scheme the coupling topics ``/fdi/parity_model`` and ``/fdi/ekf_gating``
 (reliable, transient local), each frame stamped with the sample time it takes effect at (the
 sample it was computed at plus ``coupling_delay``; a gating change that takes a sensor out
-carries ``restart.ddv``: the EKF restarts on the valid sensors). The frames of both methods go
+carries ``restart.ddv``: the EKF restarts on the valid sensors) and ``/fdi/coupling_horizon``
+(how far the fusion has got: ekf_node and parity_node hold their samples past it,
+``actuator_sim.coupling_horizon``; after each batch and once a second). The frames of both methods go
 through :class:`fdi_fusion.coupling.Coupling`, as offline. ``~/reset`` clears the latched
 decisions. ``/fdi/decisions`` is created once the coupling loop is wired (every input with a
 publisher, every output with a subscriber; at the latest ``wired_timeout`` s after start): a
