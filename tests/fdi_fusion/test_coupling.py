@@ -375,6 +375,36 @@ def test_frames_in_any_arrival_order_reach_the_core_in_stamp_order():
     assert calls["sorted"][first - 1] == ("p", 0.069) and calls["sorted"][first + 3] == ("p", 0.07)
 
 
+def test_no_output_takes_effect_at_or_before_a_horizon_already_given():
+    """The coupling horizon's promise (what ekf_node and parity_node hold their samples by): every
+    output returned after a horizon takes effect after it, whatever the EKF's lag, an EKF frame
+    exactly ekf_join behind the residual stream included."""
+    core = FusionCore(FusionOptions())
+    core.update_parity = lambda t, n, v: None
+    core.update_ekf = lambda f, t, n, v: None
+    core.gating_update = lambda t: (["parameter_update.ddv"], [1.0])  # an output at every EKF stamp
+    core.parity_model = lambda t: None
+    rng = random.Random(3)
+    for lag_ms in (0, 50, 10, 35):
+        c = Coupling(core, delay=0.2, ekf_join=0.05, clock=lambda: 0.0)
+        given, outputs = [], 0
+        ekf = [k * MS for k in range(19, 2000, 20)]
+        for k in range(2000):
+            r = k * MS
+            while ekf and ekf[0] + (lag_ms + rng.randint(0, 3)) * MS <= r:  # the EKF lag_ms behind
+                for o in c.ekf_frame("ddv", ekf.pop(0), [], []):
+                    outputs += 1
+                    assert not given or o.gating.apply_ns > max(given), (lag_ms, o.gating.apply_ns, max(given))
+                if c.horizon_ns is not None:
+                    given.append(c.horizon_ns)
+            for o in c.residual_frame(r, [], []):
+                outputs += 1
+                assert not given or o.gating.apply_ns > max(given), (lag_ms, o.gating.apply_ns, max(given))
+            if c.horizon_ns is not None:
+                given.append(c.horizon_ns)
+        assert outputs > 90 and c.late_ekf_frames == 0
+
+
 def test_residual_frames_wait_for_a_due_ekf_frame_then_give_up_after_reorder_wait():
     now = [0.0]
     seen = []

@@ -210,12 +210,16 @@ class Coupling:
     def horizon_ns(self) -> int | None:
         """Every output not returned yet takes effect after this sample (None: nothing fed yet):
         the outputs to come are computed at EKF stamps after the newest fed and, unless late, not
-        before the newest residual stamp fed less ``ekf_join``; plus the delay. fusion_node sends
-        it to the nodes, which hold their samples past it (``actuator_sim.coupling_horizon``). A
-        late EKF frame's outputs may take effect before it: they are counted late."""
-        fed = [s for s in (self.ekf_fed_ns, None if self.fed_ns is None else self.fed_ns - self.join_ns)
-               if s is not None]
-        return max(fed) + self.delay_ns if fed else None
+        before the newest residual stamp fed less ``ekf_join`` (at it: in order, so 1 ns before);
+        plus the delay. fusion_node sends it to the nodes, which hold their samples past it
+        (``actuator_sim.coupling_horizon``). A late EKF frame's outputs may take effect before
+        it: they are counted late. Symptom of the bound without the 1 ns: a live run's parity
+        model stamped 1.279 s came 0.0 ms late (computed at the EKF frame of 1.079 s, in order
+        with the residual frame of 1.129 s fed)."""
+        bounds = [] if self.ekf_fed_ns is None else [self.ekf_fed_ns]
+        if self.fed_ns is not None:
+            bounds.append(self.fed_ns - self.join_ns - 1)
+        return max(bounds) + self.delay_ns if bounds else None
 
     @property
     def waiting_frames(self) -> int:
