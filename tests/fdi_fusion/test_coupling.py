@@ -24,7 +24,7 @@ from actuator_parity import settings as parity_settings
 from actuator_parity.frames import ParityFrames
 from actuator_parity.model_input import ModelInput
 from actuator_sim.channels import MEASUREMENT_CHANNELS, RESTART_DDV_CHANNEL
-from actuator_sim.coupling_horizon import CouplingHorizon, HorizonFrame
+from actuator_sim.coupling_horizon import CouplingHorizon, HorizonFrame, horizon_due
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
 from actuator_sim.stamped_commands import StampedQueue
@@ -143,9 +143,8 @@ class LiveGraph:
             getattr(self, f"_{node}")(message)
         if node == "fusion":  # after each batch, as fusion_node: the reorder wait, the horizon
             self._send(self.coupling.waiting())
-            h = self.coupling.horizon_ns
-            if self.horizon and h is not None and h != self.horizon_sent:
-                self._send_horizon(h)
+            if self.horizon and horizon_due(self.coupling.horizon_ns, self.horizon_sent):
+                self._send_horizon(self.coupling.horizon_ns)
         else:
             self._samples(node)
         if self.now < end:

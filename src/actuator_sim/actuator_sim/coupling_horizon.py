@@ -67,7 +67,20 @@ HORIZON_WAIT_PARAM = Param(
     "(its commands for that sample all sent) before the node goes on without it (0 = never wait)",
     0.0, 10.0, read_only=True)
 
+# s of sample time the horizon must have moved before fusion_node sends it again: it moves with
+# every residual frame fed (1 kHz), and a frame per fusion batch cost 0.05-0.06 core in each of
+# fusion_node and parity_node (graph_benchmark, 2026-12-25); the nodes may run the delay less
+# ekf_join (0.15 s) ahead of the fusion, so 10 ms of granularity holds nothing back
+HORIZON_STEP = 0.01
+
 F = TypeVar("F")  # a sample frame: (stamp_ns, names, values)
+
+
+def horizon_due(horizon_ns: int | None, sent_ns: int | None) -> bool:
+    """fusion_node sends ``horizon_ns`` now (``sent_ns``: the last it sent, None: none this run)."""
+    if horizon_ns is None:
+        return False
+    return sent_ns is None or horizon_ns < sent_ns or horizon_ns - sent_ns >= round(HORIZON_STEP * 1e9)
 
 
 @dataclass(frozen=True)

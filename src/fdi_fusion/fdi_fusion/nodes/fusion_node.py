@@ -42,7 +42,7 @@ from actuator_sim.channels import (
     TOPIC_RESIDUALS,
     ekf_topic,
 )
-from actuator_sim.coupling_horizon import HorizonFrame
+from actuator_sim.coupling_horizon import HorizonFrame, horizon_due
 from actuator_sim.frame_codec import FrameDecoder
 from actuator_sim.ros import main as ros_main
 from actuator_sim.ros import qos as ros_qos
@@ -169,7 +169,7 @@ class FusionNode(Node):
         if self.pub_decisions is None:
             self._announce()
         self._reorder_timeout()
-        if self.coupling.horizon_ns is not None and self.coupling.horizon_ns != self._horizon_sent:
+        if horizon_due(self.coupling.horizon_ns, self._horizon_sent):
             self._send_horizon(self.coupling.horizon_ns)
 
     def _send_horizon(self, horizon_ns: int) -> None:
@@ -307,8 +307,8 @@ class FusionNode(Node):
 
     def _periodic(self) -> None:
         self._publish_decisions()
-        if self._horizon_sent is not None:  # the nodes keep the delay across a restart while this comes
-            self._send_horizon(self._horizon_sent)
+        if self.coupling.horizon_ns is not None:  # the nodes keep the delay across a restart while this comes
+            self._send_horizon(self.coupling.horizon_ns)
         decisions = self.core.decisions
         stale = self.stale()
         if self.last_rx and stale != self._stale_logged:  # a source that stops (or comes back), once
