@@ -9,7 +9,7 @@ fusion_node can fall further behind the two nodes than that. Nothing told the no
 fusion had got.
 
 So fusion_node says it, on ``/fdi/coupling_horizon`` (:class:`HorizonFrame`, the latest frame
-latched), after the commands of each batch it has fed:
+latched), after the commands of a batch it has fed, once it moved :data:`HORIZON_STEP` or more:
 
 - the **horizon**, the frame's stamp: every command still to come takes effect after it (the
   fusion's newest EKF stamp fed, or its newest residual stamp fed less ``ekf_join``, whichever is

@@ -9,7 +9,7 @@ and for the adaptive scheme the coupling topics ``/fdi/parity_model`` and ``/fdi
 sample it was computed at plus ``coupling_delay``; a gating change that takes a sensor out
 carries ``restart.ddv``: the EKF restarts on the valid sensors) and ``/fdi/coupling_horizon``
 (how far the fusion has got: ekf_node and parity_node hold their samples past it,
-``actuator_sim.coupling_horizon``; after each batch and once a second). The frames of both methods go
+``actuator_sim.coupling_horizon``; when it moved 10 ms or more and once a second). The frames of both methods go
 through :class:`fdi_fusion.coupling.Coupling`, as offline. ``~/reset`` clears the latched
 decisions. ``/fdi/decisions`` is created once the coupling loop is wired (every input with a
 publisher, every output with a subscriber; at the latest ``wired_timeout`` s after start): a
