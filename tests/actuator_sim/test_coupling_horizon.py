@@ -21,6 +21,13 @@ def stamps(taken) -> list[int]:
     return [f[0] // MS for f in taken]
 
 
+def feed(h: CouplingHorizon, first_ms: int, last_ms: int) -> list[int]:
+    """Push the samples of ``first_ms``..``last_ms``; the stamps (ms) ``take`` then lets through."""
+    for f in frames(first_ms, last_ms):
+        h.push(f)
+    return stamps(h.take())
+
+
 def horizon(h_ms: int, gating_ms: int | None = None, delay: float = 0.2) -> HorizonFrame:
     return HorizonFrame(h_ms * MS, delay, {"gating": None if gating_ms is None else gating_ms * MS, "model": None})
 
@@ -40,9 +47,7 @@ def held(clock: Clock | None = None, wait: float = 0.8) -> CouplingHorizon:
 def test_a_node_without_a_horizon_frame_is_not_held():
     """ekf_node alone, or a fusion_node with a scheme that sends no command: nothing waits."""
     h = held()
-    for f in frames(0, 999):
-        h.push(f)
-    assert stamps(h.take()) == list(range(1000)) and h.holds == 0
+    assert feed(h, 0, 999) == list(range(1000)) and h.holds == 0
 
 
 def test_samples_wait_past_the_first_sample_plus_the_delay_then_follow_each_horizon():
@@ -68,9 +73,7 @@ def test_a_horizon_waits_for_the_command_it_covers():
     frame it covers is used only once that frame has come."""
     h = held()
     h.receive(horizon(0))
-    for f in frames(0, 400):
-        h.push(f)
-    assert stamps(h.take())[-1] == 200
+    assert feed(h, 0, 400)[-1] == 200
     h.receive(horizon(300, gating_ms=280))  # covers the gating frame stamped 280 ms
     assert h.take() == [] and h.horizon_ns is None
     h.command(250 * MS)  # an older one: not yet
@@ -85,9 +88,7 @@ def test_a_sample_waits_at_most_the_wait_from_its_arrival_then_the_node_goes_on_
     clock = Clock()
     h = held(clock)
     h.receive(horizon(300))
-    for f in frames(100, 600):
-        h.push(f)
-    assert stamps(h.take())[-1] == 300
+    assert feed(h, 100, 600)[-1] == 300
     clock.t = 0.5
     h.receive(horizon(310))  # a fusion_node that creeps on does not reset the samples' wait
     assert stamps(h.take())[-1] == 310
@@ -103,9 +104,7 @@ def test_a_sample_waits_at_most_the_wait_from_its_arrival_then_the_node_goes_on_
     assert not h.receive(horizon(800))  # behind the samples: still released
     assert h.receive(horizon(1100)) and not h.released  # ahead of them: held again
     assert "1.100 s" in h.engaged_message()
-    for f in frames(901, 1200):
-        h.push(f)
-    assert stamps(h.take())[-1] == 1100 and h.pending == 100
+    assert feed(h, 901, 1200)[-1] == 1100 and h.pending == 100
 
 
 def test_a_sample_after_a_gap_goes_unheld_until_a_horizon_ahead_of_the_samples_comes():
@@ -117,40 +116,31 @@ def test_a_sample_after_a_gap_goes_unheld_until_a_horizon_ahead_of_the_samples_c
         h.push(f)
     h.receive(horizon(400))
     assert stamps(h.take())[-1] == 250
-    for f in frames(260, 270):  # 9 ms without samples: no gap, the horizon holds nothing here
-        h.push(f)
-    assert stamps(h.take())[-1] == 270 and h.gap_passes == 0
-    for f in frames(900, 950):  # 630 ms without samples
-        h.push(f)
-    assert stamps(h.take()) == list(range(900, 951)) and h.gap_passes == 1 and h.released and h.releases == 0
+    # 9 ms without samples: no gap, the horizon holds nothing here
+    assert feed(h, 260, 270)[-1] == 270 and h.gap_passes == 0
+    # 630 ms without samples
+    assert feed(h, 900, 950) == list(range(900, 951)) and h.gap_passes == 1 and h.released and h.releases == 0
     assert h.new_release() is None  # not a wait given up: nothing to warn about
     assert h.receive(horizon(1100)) and not h.released  # the fusion is past the gap
-    for f in frames(951, 1200):
-        h.push(f)
-    assert stamps(h.take())[-1] == 1100
+    assert feed(h, 951, 1200)[-1] == 1100
 
 
 def test_a_source_restart_returns_the_held_samples_and_holds_the_new_run_while_fusion_node_is_alive():
     clock = Clock()
     h = held(clock)
     h.receive(horizon(400))
-    for f in frames(100, 500):
-        h.push(f)
-    assert stamps(h.take())[-1] == 400
+    assert feed(h, 100, 500)[-1] == 400
     clock.t = 2.0  # fusion_node's last frame 2 s ago (it repeats its newest every second)
     old = h.restart()
     assert stamps(old) == list(range(401, 501)) and h.pending == 0 and h.delay_ns == 200 * MS
-    for f in frames(0, 300):  # the new run, from 0: its first commands take effect at 0.2 s or later
-        h.push(f)
-    assert stamps(h.take())[-1] == 200
+    # the new run, from 0: its first commands take effect at 0.2 s or later
+    assert feed(h, 0, 300)[-1] == 200
     h.receive(horizon(400))  # fusion_node's first horizon of the new run
     assert stamps(h.take())[-1] == 300
     clock.t = 10.0  # then nothing for 8 s: fusion_node is gone
     h.restart()
     assert h.delay_ns is None
-    for f in frames(0, 300):  # free
-        h.push(f)
-    assert stamps(h.take())[-1] == 300
+    assert feed(h, 0, 300)[-1] == 300  # free
     h.receive(horizon(0))  # a fusion_node comes, the node past its first sample + 0.2 s: released
     assert h.released
 
