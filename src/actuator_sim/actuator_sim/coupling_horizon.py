@@ -42,6 +42,7 @@ from dataclasses import dataclass
 from typing import Generic, TypeVar
 
 from .param_spec import Param
+from .validated_intake import MAX_AHEAD
 
 # the channels of a horizon frame (s; the stamps as seconds before the horizon, -1: none yet)
 DELAY_CHANNEL = "coupling.delay"
@@ -53,15 +54,15 @@ ALIVE = 2.5
 # s: a sample this much after the node's last one comes after a gap (the EKF filters restart
 # after a gap over 50 ms too, actuator_ekf's max_gap): it is not held (module doc)
 GAP = 0.05
-# s: a horizon further than this ahead of a node's newest sample plus the delay is another run's
-# (the measurements' own bound for a stamp far ahead, actuator_sim.validated_intake.MAX_AHEAD)
-MAX_AHEAD = 1.0
+GAP_NS = round(GAP * 1e9)
+# a horizon further than the measurements' own bound for a stamp far ahead (validated_intake's
+# MAX_AHEAD, 1 s) past a node's newest sample plus the delay is another run's
+MAX_AHEAD_NS = round(MAX_AHEAD * 1e9)
 
 # 0.8 s: the longest start-up lag the fusion graph test logged was 0.2 s of delay + 0.39 s late, so
 # a shorter wait would give up on a living fusion_node; and under fusion_node's stale_after (1 s):
 # a lagging fusion_node that holds a node back does not call it stale for that
 HORIZON_WAIT = 0.8
-GAP_NS = round(GAP * 1e9)
 HORIZON_WAIT_PARAM = Param(
     "horizon_wait", HORIZON_WAIT, "Seconds (wall time) a sample may wait for fusion_node's coupling horizon "
     "(its commands for that sample all sent) before the node goes on without it (0 = never wait)",
@@ -167,7 +168,7 @@ class CouplingHorizon(Generic[F]):
         self.delay_ns = round(frame.delay * 1e9)
         if frame.horizon_ns <= 0:
             return False
-        if self.newest_ns is not None and frame.horizon_ns > self.newest_ns + self.delay_ns + round(MAX_AHEAD * 1e9):
+        if self.newest_ns is not None and frame.horizon_ns > self.newest_ns + self.delay_ns + MAX_AHEAD_NS:
             self.ignored += 1
             return False
         self._waiting = frame
