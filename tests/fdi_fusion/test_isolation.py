@@ -103,6 +103,9 @@ def test_stale_sources_are_reported():
 
 # a constant LVDT offset is both a bias (EKF: S_b) and an additive sensor fault f_yx (parity)
 OFFSET = ("sensor_bias", "spool_sensor_fault")
+# s from the onset to the decision on the component: issue 12's targets for the LVDT faults, which
+# the comparison of the four LVDTs names within a few samples; every other kind within 0.9 s
+ISOLATED_WITHIN = {"sensor_hard": 0.02, "sensor_bias": 0.1, "spool_sensor": 0.1}
 
 
 @pytest.mark.parametrize("kind,lane,magnitude,component,classes,value,rel", [
@@ -126,7 +129,7 @@ def test_faults_are_isolated_to_the_right_component_class_and_magnitude(kind, la
     d = run.decisions[component]
     assert d.fault_class in classes
     assert d.magnitude == pytest.approx(value, rel=rel, abs=0.05 if value == 0.0 else 0.0)
-    assert 2.0 <= d.detected_at < 2.6 and d.isolated_at < 2.9
+    assert 2.0 <= d.detected_at < 2.6 and d.isolated_at - 2.0 <= ISOLATED_WITHIN.get(kind, 0.9)
 
 
 def test_healthy_run_makes_no_decision():

@@ -28,6 +28,7 @@ from fdi_fusion.symptoms import (
     coil_fit,
     coil_open,
     cylinder,
+    lane_fit,
     lane_offset,
     lane_residual,
     lvdt_bias,
@@ -149,16 +150,29 @@ def test_delays_follow_the_evidence_each_candidate_rests_on():
     assert sensor.ekf_only
     assert isolation_delay(OPTIONS, ROWS, "spool_sensor1", sensor, True, False, {lvdt_scale(1)}) \
         == OPTIONS.ekf_isolation_delay
-    # a bias rests on lane 1's offset against the other LVDTs too: the parity evidence's delay
+    # a bias rests on lane 1's offset against the other LVDTs too: the hardware redundancy locates
+    # it, no pattern to let settle
     bias = row("spool_sensor1", "sensor_bias", ekf=True)
-    assert isolation_delay(OPTIONS, ROWS, "spool_sensor1", bias, True, False, {lvdt_bias(1), lane_offset(1)}) \
-        == OPTIONS.isolation_delay
+    assert isolation_delay(OPTIONS, ROWS, "spool_sensor1", bias, True, False, {lvdt_bias(1), lane_offset(1)}) == 0.0
     parity_coil = row("coil2", "coil_resistance", ekf=False)
     assert isolation_delay(OPTIONS, ROWS, "coil2", parity_coil, True, False, PARITY_F_R) \
         == OPTIONS.coil_isolation_delay
     leak = row("cylinder1", "inner_leakage", ekf=True)  # EKF only, but not the DDV filter's
     leaking = {cylinder(1, "inner_leakage", Condition.HIGH)}
     assert isolation_delay(OPTIONS, ROWS, "cylinder1", leak, True, True, leaking) == OPTIONS.isolation_delay
+
+
+def test_an_lvdt_located_by_the_other_three_is_decided_without_an_isolation_delay():
+    """Lane j's offset or line fit against the other LVDTs names sensor j alone (every LVDT reads
+    the same spool); a pattern of lane residuals without it still waits for the pattern to settle."""
+    lanes = {lane_residual(m) for m in (1, 2, 3)}
+    for r in (r for r in ROWS if r.component == "spool_sensor4" and not r.ekf_only):
+        assert r.required & {lane_offset(4), lane_fit(4, Condition.STUCK), lane_fit(4, Condition.FIT_SCALE)}
+        active = set(r.required) | lanes
+        assert isolation_delay(OPTIONS, ROWS, "spool_sensor4", r, True, False, active) == 0.0, r
+    # the same lanes' pattern, named by a coil row: the delay of a settling pattern
+    parity_coil = row("coil2", "coil_resistance", ekf=False)
+    assert isolation_delay(OPTIONS, ROWS, "coil2", parity_coil, True, False, PARITY_F_R) > 0.0
 
 
 def test_an_ekf_only_second_ddv_fault_waits_for_the_parity_space():
