@@ -12,7 +12,8 @@ by a SetParameters call to sim_node: t0 just before the request; t1 when the fir
 spool_sensor<j> status at level ERROR arrives on /fdi/decisions (subscribed here, reliable,
 transient local). Latency = t1 - t0. The stamps (sample times, wall clock at production) split
 it: "detect"/"isolate" = detected_at/isolated_at - t0 (sample time until the symptom / the
-decision's sample, incl. the parameter call and the 50 ms isolation delay), "pipe" = t1 -
+decision's sample, incl. the parameter call; an LVDT the other three locate waits no isolation
+delay since 2026-12-25, it waited 50 ms before), "pipe" = t1 -
 isolated_at (that sample through sim batching, parity_node, fusion_node and DDS to here);
 "response" = the SetParameters answer, "hard" = t0 to the class sensor_hard (the first decision
 may name another spool sensor class; waited for up to 1 s after it; nan: not within that).

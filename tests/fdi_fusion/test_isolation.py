@@ -103,9 +103,10 @@ def test_stale_sources_are_reported():
 
 # a constant LVDT offset is both a bias (EKF: S_b) and an additive sensor fault f_yx (parity)
 OFFSET = ("sensor_bias", "spool_sensor_fault")
-# s from the onset to the decision on the component: issue 12's targets for the LVDT faults, which
-# the comparison of the four LVDTs names within a few samples; every other kind within 0.9 s
-ISOLATED_WITHIN = {"sensor_hard": 0.02, "sensor_bias": 0.1, "spool_sensor": 0.1}
+# s from the onset to the decision on the component: the comparison of the four LVDTs names an
+# LVDT fault within a few samples (measured: 6-10 ms; issue 12's targets: 20 ms for a stuck LVDT,
+# 100 ms for an additive one); every other kind within 0.9 s
+ISOLATED_WITHIN = {"sensor_hard": 0.02, "sensor_bias": 0.03, "spool_sensor": 0.03}
 
 
 @pytest.mark.parametrize("kind,lane,magnitude,component,classes,value,rel", [
@@ -135,6 +136,22 @@ def test_faults_are_isolated_to_the_right_component_class_and_magnitude(kind, la
 def test_healthy_run_makes_no_decision():
     run = run_scenario({"duration": 20.0, "seed": 12, "profile": PILOT})
     assert run.decisions == {}, {c: d.fault_class for c, d in run.decisions.items()}
+
+
+def test_a_decision_is_never_stamped_before_the_symptoms_it_rests_on():
+    """An LVDT 2 bias at 5 s after an open coil 3: the core steps an EKF frame after the residual
+    frames up to its stamp plus ekf_join, so the LVDT row (no isolation wait) matched at an EKF
+    step stamped before the lane offset it requires was confirmed. It was decided at 4.999 s, before
+    the fault, and scored as a false decision and a missed bias (multi suite, seed 2); and its
+    detection time was the open coil's lane residuals' (2.2 s)."""
+    run = run_scenario({"duration": 6.0, "seed": 2, "profile": PILOT,
+                        "faults": [{"kind": "coil_break", "lane": 3, "onset": 2.0},
+                                   {"kind": "sensor_bias", "lane": 2, "magnitude": 0.5, "onset": 5.0}]})
+    assert set(run.decisions) == {"coil3", "spool_sensor2"}
+    d = run.decisions["spool_sensor2"]
+    assert 5.0 <= d.isolated_at <= 5.1
+    # detected by the bias's own symptoms, not by the open coil's lane residuals it also requires
+    assert 5.0 <= d.detected_at <= d.isolated_at
 
 
 def test_coil_break_is_decided_as_a_break_of_that_coil():

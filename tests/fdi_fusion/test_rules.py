@@ -12,7 +12,7 @@ import pytest
 
 from fdi_fusion.fusion import Decision, FusionOptions
 from fdi_fusion.rules import explained, fault_class, isolation_delay, pulls_ddv_filter, refines
-from fdi_fusion.signatures import Row, component_symptoms, signature_table
+from fdi_fusion.signatures import Row, component_symptoms, signature_table, without_parity
 from fdi_fusion.symptoms import (
     COIL_FIT,
     COIL_SHARE,
@@ -164,15 +164,22 @@ def test_delays_follow_the_evidence_each_candidate_rests_on():
 
 def test_an_lvdt_located_by_the_other_three_is_decided_without_an_isolation_delay():
     """Lane j's offset or line fit against the other LVDTs names sensor j alone (every LVDT reads
-    the same spool); a pattern of lane residuals without it still waits for the pattern to settle."""
+    the same spool): no wait for its first decision; a refinement of its class and the EKF-only
+    row still wait."""
     lanes = {lane_residual(m) for m in (1, 2, 3)}
     for r in (r for r in ROWS if r.component == "spool_sensor4" and not r.ekf_only):
         assert r.required & {lane_offset(4), lane_fit(4, Condition.STUCK), lane_fit(4, Condition.FIT_SCALE)}
         active = set(r.required) | lanes
         assert isolation_delay(OPTIONS, ROWS, "spool_sensor4", r, True, False, active) == 0.0, r
-    # the same lanes' pattern, named by a coil row: the delay of a settling pattern
-    parity_coil = row("coil2", "coil_resistance", ekf=False)
-    assert isolation_delay(OPTIONS, ROWS, "coil2", parity_coil, True, False, PARITY_F_R) > 0.0
+    # refining a decided sensor's class still waits: the comparison locates, it does not classify
+    for r in (r for r in ROWS if r.component == "spool_sensor4" and not r.ekf_only):
+        assert isolation_delay(OPTIONS, ROWS, "spool_sensor4", r, False, True, set(r.required) | lanes) \
+            == OPTIONS.isolation_delay
+    # while the parity space is out, the bias row rests on the EKF alone: the EKF's wait
+    (bias,) = [r for r in without_parity(ROWS) if r.component == "spool_sensor4" and r.fault_class == "sensor_bias"]
+    assert bias.ekf_only
+    assert isolation_delay(OPTIONS, ROWS, "spool_sensor4", bias, True, False, set(bias.required)) \
+        == OPTIONS.ekf_isolation_delay
 
 
 def test_an_ekf_only_second_ddv_fault_waits_for_the_parity_space():

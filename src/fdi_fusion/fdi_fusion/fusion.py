@@ -20,7 +20,8 @@ times of detection and isolation, and the methods that saw it.
 Event-driven decisions (``FusionOptions.event_driven``, the default): whether a decision step
 decides anything depends only on the filtered active symptom set (evidence, EKF warm-up, blackout,
 gated lanes, the derived ``E.R<j>`` symptoms), on the decisions and on the candidates' delays;
-evidence values (levels, estimates, symptom times) only fill in a decision when it is made. So the
+evidence values (levels, estimates) only fill in a decision when it is made, and the symptoms'
+confirmation times, which set when a candidate's wait ends, move only with that set. So the
 step runs in full only when that set changed, when the previous step changed a decision (the
 single-fault rule, latching and refinements see it) or when a waiting candidate's delay expired;
 every other frame only moves the magnitudes of the latched decisions (the estimates they follow,
@@ -79,8 +80,8 @@ class Decision:
     magnitude: float
     unit: str
     confidence: float
-    detected_at: float  # s, sample time of the first confirmed symptom of the row
-    isolated_at: float  # s, sample time the row matched
+    detected_at: float  # s, sample time of the first confirmed symptom of the row (not another decision's residue)
+    isolated_at: float  # s, sample time the row's wait ended: never before its newest required symptom
     methods: str  # "ekf", "parity" or "ekf+parity"
     agreement: str  # comparison: "agree", "ekf only", "parity only", "disagree: ..."
     evidence: tuple[str, ...]  # the labels of the symptoms used (fdi_fusion.symptoms), sorted
@@ -328,7 +329,7 @@ class FusionCore:
         if self._estimates_changed:
             self._refresh_active()
         # a candidate's delay is tested exactly as the step tests it (t - since < delay)
-        if self._changed or (self._waiting and any(not t - since < delay for since, delay in self._waiting)):
+        if self._changed or (self._waiting and any(not self.t - since < delay for since, delay in self._waiting)):
             self._decide(t, self._active)
             if self._filters_changed:  # the decision changed what is filtered (a current sensor's
                 # lane): the set of the next step, made now as the always-step core makes it then
@@ -460,12 +461,26 @@ class FusionCore:
                                     views.get(comp, views[None]), ddv_pulled)
             if delay is None:
                 continue  # the single-fault rule
-            since = self._candidates.setdefault(comp, (row, t))[1]
-            if t - since < delay:
+            syms = [self.evidence.symptoms[s] for s in row.required if s in self.evidence.symptoms]
+            # a candidate starts no earlier than its newest required symptom, and its wait counts
+            # from there: an EKF frame is stepped after the residual frames up to its stamp plus
+            # ekf_join, so the row may match, at the EKF frame's step, on residual evidence newer
+            # than that step's time. Its wait ends against the newest sample time the core has
+            # seen (self.t), and the decision is stamped when it ended. Before (2026-12-25), a row
+            # without a wait was stamped before its evidence (multi suite: an LVDT 2 bias at 5.0 s
+            # decided at 4.999 s, its lane offset confirmed at 5.008 s), and the wait of a row with
+            # one counted from the EKF frame's earlier stamp
+            start = max([t] + [s.since for s in syms if s.since is not None])
+            since = self._candidates.setdefault(comp, (row, start))[1]
+            if self.t - since < delay:
                 waiting.append((since, delay))
                 continue  # the symptom pattern is still settling (lanes confirm one by one)
-            syms = [self.evidence.symptoms[s] for s in row.required if s in self.evidence.symptoms]
-            detected = min((s.since for s in syms if s.since is not None), default=t)
+            at = max(t, min(self.t, since + delay))  # s: when the wait ended, this step's time at the earliest
+            # the first of the row's symptoms this fault raised: those another decision explains
+            # are its residue (an open coil's lane residuals under a later LVDT bias), not this one's
+            others = views.get(comp, views[None])
+            fresh = [s for s in syms if s.symptom not in others] or syms
+            detected = min((s.since for s in fresh if s.since is not None), default=at)
             used = row.required | (row.supporting & active)
             methods = "+".join(m.value for m in Method if any(u.method is m for u in used))
             if scheme != "none" and not per_method:
@@ -473,11 +488,11 @@ class FusionCore:
             agreement = self._agreement(comp, row, per_method) if per_method else ""
             magnitude = self._magnitude(row)
             named = fault_class(row, magnitude)
-            d = Decision(comp, named, magnitude, FAULT_CLASSES[named].unit, conf, detected, t,
+            d = Decision(comp, named, magnitude, FAULT_CLASSES[named].unit, conf, detected, at,
                          methods, agreement, tuple(sorted(map(str, used))), score, row=row)
-            d.classified_at = t
+            d.classified_at = at
             if old is not None:
-                d.detected_at, d.isolated_at, d.refined_at = min(old.detected_at, detected), old.isolated_at, t
+                d.detected_at, d.isolated_at, d.refined_at = min(old.detected_at, detected), old.isolated_at, at
                 if old.fault_class == named:
                     d.classified_at = old.classified_at
                 if not math.isfinite(d.magnitude) or (not _follows(row) and old.fault_class == named):

@@ -198,13 +198,15 @@ def isolation_delay(options: FusionOptions, rows: tuple[Row, ...], component: st
             if not specific and DDV_NIS in active:
                 return None
         return options.ekf_isolation_delay
-    if family == "spool_sensor" and row.required & _specific(component):
+    if family == "spool_sensor" and first and row.required & _specific(component):
         # the hardware redundancy of the four LVDTs locates it: lane j off the median of the other
         # three, or its line fit against them. Every LVDT reads the same spool, so no other
         # component's fault moves that comparison, and there is no pattern of several
-        # components' residuals to let settle: decided once the row's symptoms are confirmed, as
-        # an open coil's share is. With isolation_delay (0.05 s) a stuck LVDT was named 56 ms
-        # after its onset (general suite, median), the comparison confirmed after 6-10 ms
+        # components' residuals to let settle: the component is named once the row's symptoms are
+        # confirmed, as an open coil's share is. With isolation_delay (0.05 s) a stuck LVDT was
+        # named 56 ms after its onset (general suite, median), the comparison confirmed after
+        # 6-10 ms. A refinement of the class still waits: locating the sensor says nothing of how
+        # long a class's evidence must hold (a stuck sensor is an escalation, never taken back)
         return 0.0
     if family == "coil" and any(s.condition is Condition.OPEN for s in row.required):
         # an open coil's current share is one test of one lane, confirmed on its own: no pattern
