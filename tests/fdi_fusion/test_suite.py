@@ -8,7 +8,8 @@ import pytest
 import yaml
 
 from actuator_sim.scenario import from_mapping
-from fdi_fusion.suite import SuiteError, check_thresholds, expand, indices, run_suite
+from fdi_fusion.suite import SuiteError, check_thresholds, expand, indices, only_kinds, run_suite
+from fdi_fusion.tools import fdi_evaluate
 
 TINY = {"name": "tiny", "duration": 3.0, "onset": 1.5, "seeds": [9],
         "profiles": {"pilot": {"type": "pilot", "amplitude": 0.01}},
@@ -43,6 +44,32 @@ def test_multi_fault_entries_expand_to_one_run_per_profile_and_seed():
     assert [s.label for s in specs] == ["multi bias then short pilot seed 1", "multi bias then short pilot seed 2"]
     assert all(s.multi and not s.healthy and len(s.scenario["faults"]) == 2 for s in specs)
     assert specs[0].scenario["duration"] == 3.0 + 1.5  # the last onset and the suite's time after an onset
+
+
+def test_only_kinds_keeps_those_entries_the_multi_runs_made_of_them_and_the_healthy_runs():
+    suite = dict(TINY, faults=[{"kind": "coil_short", "lanes": [2], "magnitudes": [0.5]},
+                               {"kind": "sensor_bias", "lanes": [1, 3], "magnitudes": [0.5]}],
+                 multi_faults=MULTI + [{"name": "two biases", "faults": [
+                     {"kind": "sensor_bias", "lane": 1, "magnitude": 0.5, "onset": 1.5},
+                     {"kind": "sensor_bias", "lane": 2, "magnitude": 0.2, "onset": 3.0}]}])
+    whole = {s.label for s in expand(suite)}
+    sub = expand(only_kinds(suite, ["sensor_bias"]))
+    assert {s.label for s in sub} <= whole  # the whole suite's labels: comparable run by run
+    assert [s.label for s in sub] == ["sensor_bias lane 1 0.5 pilot seed 9", "sensor_bias lane 3 0.5 pilot seed 9",
+                                      "multi two biases pilot seed 9", "healthy pilot seed 9"]
+    assert suite["faults"][0]["kind"] == "coil_short"  # the suite itself is left as it was
+    with pytest.raises(SuiteError, match="unknown fault kind"):
+        only_kinds(suite, ["sensor_bias", "bogus"])
+    with pytest.raises(SuiteError, match=r"no fault entry of kind\(s\) \['damping'\]"):
+        only_kinds(suite, ["damping"])
+
+
+def test_fdi_evaluate_refuses_a_kind_the_suite_lacks_before_any_run(tmp_path, capsys):
+    path = tmp_path / "tiny.yaml"
+    path.write_text(yaml.safe_dump(TINY))
+    assert fdi_evaluate.main([str(path), "--jobs", "1", "--kinds", "damping", "--out", str(tmp_path / "o")]) == 2
+    assert "no fault entry of kind(s) ['damping']" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
 
 
 @pytest.mark.parametrize("multi,message", [

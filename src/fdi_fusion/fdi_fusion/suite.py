@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 import time
 from collections import defaultdict
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -113,6 +113,30 @@ def load(path: str) -> tuple[dict, list[RunSpec]]:
         raise SuiteError(f"{path}: no such suite file") from None
     except (yaml.YAMLError, SuiteError) as e:
         raise SuiteError(f"{path}: {e}") from None
+
+
+def only_kinds(suite: Mapping, kinds: Sequence[str]) -> dict:
+    """The suite with only its fault entries of ``kinds``, and the ``multi_faults`` entries all of
+    whose faults are of them; its healthy runs, profiles and thresholds as they are (the runs keep
+    their labels: ``compare_results`` compares them with the same subset of another code's). A
+    kind actuator_sim does not know, or one no entry of the suite has, is refused
+    (:class:`SuiteError` naming it)."""
+    wanted = list(dict.fromkeys(kinds))
+    unknown = [k for k in wanted if k not in FAULT_KINDS]
+    if unknown:
+        raise SuiteError(f"unknown fault kind(s) {unknown}; known: {', '.join(FAULT_KINDS)}")
+    faults = [e for e in suite.get("faults") or [] if isinstance(e, Mapping) and e.get("kind") in wanted]
+    multi = [e for e in suite.get("multi_faults") or []
+             if isinstance(e, Mapping) and e.get("faults") and all(f.get("kind") in wanted for f in e["faults"])]
+    present = {e["kind"] for e in faults} | {f["kind"] for e in multi for f in e["faults"]}
+    missing = [k for k in wanted if k not in present]
+    if missing:
+        raise SuiteError(f"no fault entry of kind(s) {missing} in the suite")
+    out = dict(suite)
+    out["faults"] = faults
+    if "multi_faults" in suite:
+        out["multi_faults"] = multi
+    return out
 
 
 def expand(suite: Mapping) -> list[RunSpec]:

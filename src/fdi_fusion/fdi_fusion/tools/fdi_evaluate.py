@@ -2,13 +2,16 @@
 DAMADICS-style indices per fault kind.
 
     fdi_evaluate <suite.yaml> [--jobs N | --scheduler ADDRESS] [--out DIR] [--tables] [--params-file FILE]
+                 [--kinds K1,K2]
 
 Each run simulates its scenario and passes it through the same cores as the four-node graph
 (fdi_fusion.pipeline), with the nodes' settings (their package configs and FILE, a ROS 2 parameter
 file); decisions are scored against the scenario's faults (fdi_fusion.scoring). Runs are tasks on
 Dask distributed (fdi_fusion.engine): a local cluster of N worker processes (default: one per
 core; --jobs 1 runs them one after the other in this process) or, with --scheduler, a running
-cluster (tcp://host:8786); the results are the same either way.
+cluster (tcp://host:8786); the results are the same either way. --kinds runs only the suite's
+fault entries of those kinds (its multi-fault entries made of them only, its healthy runs as they
+are), with the labels of the whole suite's runs.
 Prints and writes (DIR, default bags/evaluation_<suite name>): results.json (every run), and
 indices.md: per fault kind the detection rate, isolation accuracy (component), class accuracy,
 isolation delay (median, worst), magnitude error (median), abrupt/incipient class accuracy; false
@@ -32,7 +35,7 @@ from pathlib import Path
 
 from ..engine import EngineError
 from ..settings import graph_settings
-from ..suite import SuiteError, check_thresholds, indices, load, run_suite
+from ..suite import SuiteError, check_thresholds, expand, indices, load, only_kinds, run_suite
 from .suite_cli import add_suite_arguments, jobs_and_place
 
 
@@ -102,6 +105,9 @@ def main(argv: list[str] | None = None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     add_suite_arguments(ap)
     ap.add_argument("--tables", action="store_true", help="also regenerate the paper's Tables 1 and 2")
+    ap.add_argument("--kinds", default=None, metavar="K1,K2",
+                    help="only the suite's fault entries of these kinds (and its multi-fault entries made "
+                         "of them only); its healthy runs as they are")
     a = ap.parse_args(argv)
     try:
         graph_settings(a.params_file)  # refused here, with the reason, not in every worker
@@ -110,6 +116,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         suite, specs = load(a.suite)
+        if a.kinds is not None:
+            suite = only_kinds(suite, [k.strip() for k in a.kinds.split(",") if k.strip()])
+            specs = expand(suite)
     except SuiteError as e:
         print(f"fdi_evaluate: error: {e}", file=sys.stderr)
         return 2
