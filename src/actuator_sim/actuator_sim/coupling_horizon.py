@@ -73,6 +73,7 @@ HORIZON_WAIT_PARAM = Param(
 # fusion_node and parity_node (graph_benchmark, 2026-12-25); the nodes may run the delay less
 # ekf_join (0.15 s) ahead of the fusion, so 10 ms of granularity holds nothing back
 HORIZON_STEP = 0.01
+HORIZON_STEP_NS = round(HORIZON_STEP * 1e9)
 
 F = TypeVar("F")  # a sample frame: (stamp_ns, names, values)
 
@@ -81,7 +82,7 @@ def horizon_due(horizon_ns: int | None, sent_ns: int | None) -> bool:
     """fusion_node sends ``horizon_ns`` now (``sent_ns``: the last it sent, None: none this run)."""
     if horizon_ns is None:
         return False
-    return sent_ns is None or horizon_ns < sent_ns or horizon_ns - sent_ns >= round(HORIZON_STEP * 1e9)
+    return sent_ns is None or horizon_ns < sent_ns or horizon_ns - sent_ns >= HORIZON_STEP_NS
 
 
 @dataclass(frozen=True)

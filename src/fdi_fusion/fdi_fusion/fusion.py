@@ -328,7 +328,7 @@ class FusionCore:
             self._estimates_changed = True
         if self._estimates_changed:
             self._refresh_active()
-        # a candidate's delay is tested exactly as the step tests it (t - since < delay)
+        # a candidate's delay is tested exactly as _decide tests it (self.t - since < delay)
         if self._changed or (self._waiting and any(not self.t - since < delay for since, delay in self._waiting)):
             self._decide(t, self._active)
             if self._filters_changed:  # the decision changed what is filtered (a current sensor's
