@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 
 import rclpy
 import yaml
@@ -50,16 +51,30 @@ def from_value(pv: ParameterValue):
     return None if f is None else getattr(pv, f)
 
 
+# s before a request without an answer is sent again. Symptom: in a fresh clone's fusion graph
+# test (2026-12-25, the machine loaded by the unit tests and the evaluation suite beside it) a
+# describe_parameters call to sim_node found the service and got no answer in 20 s. Cause: a
+# service reply is dropped when the server has not yet matched the client's reply reader (DDS
+# discovery still running under load). Why resending is safe: describe, get, list and set of one
+# parameter to one value are idempotent, and a stale request's answer is discarded
+RESEND = 2.0
+
+
 def call(node, srv_type, name: str, request, timeout: float):
-    """The service ``name``'s answer to ``request``; TimeoutError (with the likely cause) when none comes."""
+    """The service ``name``'s answer to ``request`` (sent again every :data:`RESEND` s without
+    one); TimeoutError (with the likely cause) when none comes within ``timeout``."""
     client = node.create_client(srv_type, name)
     if not client.wait_for_service(timeout_sec=timeout):
         raise TimeoutError(f"service {name} not available (is the node running? same ROS_DOMAIN_ID?)")
-    future = client.call_async(request)
-    rclpy.spin_until_future_complete(node, future, timeout_sec=timeout)
-    if not future.done():
-        raise TimeoutError(f"no answer from {name} within {timeout:g} s")
-    return future.result()
+    deadline = time.monotonic() + timeout
+    while True:
+        future = client.call_async(request)
+        rclpy.spin_until_future_complete(node, future, timeout_sec=max(0.0, min(RESEND, deadline - time.monotonic())))
+        if future.done():
+            return future.result()
+        client.remove_pending_request(future)
+        if time.monotonic() >= deadline:
+            raise TimeoutError(f"no answer from {name} within {timeout:g} s")
 
 
 def main(argv: list[str] | None = None) -> int:
