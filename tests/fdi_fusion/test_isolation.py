@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import pytest
 
+from actuator_sim.channels import MEASUREMENT_CHANNELS, sensor_valid_channel
+from actuator_sim.scenario import from_mapping
+from actuator_sim.simulator import Simulator
 from fdi_fusion.catalog import COMPONENTS
 from fdi_fusion.fusion import FusionCore, FusionOptions
 from fdi_fusion.offline import run_scenario
+from fdi_fusion.pipeline import Pipeline
 from fdi_fusion.signatures import check_table, component_symptoms, isolate, signature_table
 from fdi_fusion.symptoms import (
     F_R,
@@ -131,6 +135,37 @@ def test_faults_are_isolated_to_the_right_component_class_and_magnitude(kind, la
     assert d.fault_class in classes
     assert d.magnitude == pytest.approx(value, rel=rel, abs=0.05 if value == 0.0 else 0.0)
     assert 2.0 <= d.detected_at < 2.6 and d.isolated_at - 2.0 <= ISOLATED_WITHIN.get(kind, 0.9)
+
+
+def test_an_lvdt_off_the_other_three_is_named_at_once_and_gated_only_once_its_class_is_resolved():
+    """A 10 % scale on LVDT 2 (full suite, seed 1): lane 2 leaves the median of the other LVDTs
+    67 ms after the onset, the set-of-models lanes and the line fit that name the scale 2 s
+    later. The sensor is named at the offset, its class unresolved (spool_sensor_unresolved), and
+    it stays in the DDV filter until the class is resolved: the coupling gates it out then, not
+    before (a gated sensor's estimates freeze, and the EKF's S_kf is evidence for the class). Before
+    the provisional class (2026-12-25) the first decision came at 4.08 s."""
+    sc = from_mapping({"duration": 6.0, "seed": 1, "profile": PILOT,
+                       "faults": [{"kind": "sensor_scale", "lane": 2, "magnitude": 0.1, "onset": 2.0}]})
+    sim, pipe = Simulator(sc), Pipeline()
+    valid = sensor_valid_channel("yS2")
+    seen, classes = [], []  # (class, yS2 valid in the gating) at each change of either
+    for k in range(sc.samples):
+        pipe.feed(round(k * 1e9 / sc.rate), MEASUREMENT_CHANNELS, sim.step())
+        d = pipe.core.decisions.get("spool_sensor2")
+        if d is not None:
+            names, values = pipe.core.ekf_gating()
+            state = (d.fault_class, values[names.index(valid)])
+            if not seen or seen[-1] != state:
+                seen.append(state)
+                classes.append(d)
+    assert set(pipe.core.decisions) == {"spool_sensor2"}
+    first, last = classes[0], pipe.core.decisions["spool_sensor2"]
+    assert seen[0] == ("spool_sensor_unresolved", 1.0) and first.isolated_at - 2.0 <= 0.1
+    assert last.fault_class == "sensor_scale" and last.isolated_at == first.isolated_at
+    assert last.classified_at - 2.0 > 1.0  # the class came with its own evidence, later
+    # gated out of the filter only with a resolved class
+    assert all(v == 1.0 for c, v in seen if c == "spool_sensor_unresolved")
+    assert seen[-1] == ("sensor_scale", 0.0)
 
 
 def test_healthy_run_makes_no_decision():

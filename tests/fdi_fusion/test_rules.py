@@ -10,9 +10,10 @@ import sys
 
 import pytest
 
+from fdi_fusion.catalog import FAULT_CLASSES
 from fdi_fusion.fusion import Decision, FusionOptions
 from fdi_fusion.rules import explained, fault_class, isolation_delay, pulls_ddv_filter, refines
-from fdi_fusion.signatures import Row, component_symptoms, signature_table, without_parity
+from fdi_fusion.signatures import Row, component_symptoms, isolate, signature_table, without_parity
 from fdi_fusion.symptoms import (
     COIL_FIT,
     COIL_SHARE,
@@ -180,6 +181,29 @@ def test_an_lvdt_located_by_the_other_three_is_decided_without_an_isolation_dela
     assert bias.ekf_only
     assert isolation_delay(OPTIONS, ROWS, "spool_sensor4", bias, True, False, set(bias.required)) \
         == OPTIONS.ekf_isolation_delay
+
+
+def test_an_lvdt_off_the_other_three_alone_is_located_with_its_class_unresolved():
+    """Lane 2's offset against the median of the other LVDTs names spool sensor 2 at once with a
+    provisional class; every other row of the sensor resolves it (as a first decision: no
+    wait for a row the comparison locates), and the provisional row never replaces a class."""
+    got = isolate(ROWS, {lane_offset(2)})
+    assert set(got) == {"spool_sensor2"}
+    provisional = got["spool_sensor2"][0]
+    assert provisional.fault_class == "spool_sensor_unresolved"
+    assert not FAULT_CLASSES[provisional.fault_class].resolved and not FAULT_CLASSES[provisional.fault_class].sim_kinds
+    assert isolation_delay(OPTIONS, ROWS, "spool_sensor2", provisional, True, False, {lane_offset(2)}) == 0.0
+    # a faulty LVDT 2 leaves lane 2's set-of-models residual quiet: with it alarming, no sensor 2 fault
+    assert "spool_sensor2" not in isolate(ROWS, {lane_offset(2), lane_residual(2)})
+    lanes = {lane_residual(m) for m in (1, 3, 4)}
+    old = decided(provisional, {lane_offset(2)})
+    for r in (r for r in ROWS if r.component == "spool_sensor2" and r is not provisional):
+        active = set(r.required) | ({lane_offset(2)} if not r.ekf_only else set())
+        assert r.matches(active), r
+        assert refines(old, r, r.score(active)[0], active | {DDV_NIS_FAST}), r  # even while the filter is pulled
+        assert not refines(decided(r, active), provisional, 99, active | {lane_offset(2)}), r
+    fyx = row("spool_sensor2", "spool_sensor_fault", ekf=False)
+    assert isolation_delay(OPTIONS, ROWS, "spool_sensor2", fyx, True, True, set(fyx.required) | lanes) == 0.0
 
 
 def test_an_ekf_only_second_ddv_fault_waits_for_the_parity_space():

@@ -8,6 +8,8 @@ import pytest
 import yaml
 
 from actuator_sim.scenario import from_mapping
+from fdi_fusion.fusion import Decision
+from fdi_fusion.scoring import TrueFault, score
 from fdi_fusion.suite import SuiteError, check_thresholds, expand, indices, only_kinds, run_suite
 from fdi_fusion.tools import fdi_evaluate
 
@@ -168,3 +170,23 @@ def test_every_suite_of_the_package_expands(path):
     assert specs and len({s.label for s in specs}) == len(specs)  # every run named once
     if path.name == "healthy_2h.yaml":
         assert all(s.healthy for s in specs) and sum(s.scenario["duration"] for s in specs) >= 2 * 3600
+
+
+def test_a_provisional_class_locates_the_fault_and_the_class_delay_is_reported_apart():
+    """The component's delay counts from the first decision on it, the class's from the first
+    naming of the final class; a decision left with its class unresolved is isolated, never
+    class-right."""
+    fault = TrueFault("sensor_scale", 2, 2.0, 0.1)
+
+    def decision(cls: str, isolated: float, classified: float) -> Decision:
+        return Decision("spool_sensor2", cls, 0.1, "1", 0.8, isolated, isolated, "parity", "", (), 3,
+                        classified_at=classified)
+
+    (r,), false = score([fault], {"spool_sensor2": decision("sensor_scale", 2.067, 4.08)}, {},
+                        [(2.067, "spool_sensor2", "spool_sensor_unresolved"), (4.08, "spool_sensor2", "sensor_scale")])
+    assert r.isolated and r.classified and not false
+    assert r.isolation_delay == pytest.approx(0.067) and r.classification_delay == pytest.approx(2.08)
+    (r,), _ = score([fault], {"spool_sensor2": decision("spool_sensor_unresolved", 2.067, 2.067)}, {},
+                    [(2.067, "spool_sensor2", "spool_sensor_unresolved")])
+    assert r.isolated and not r.classified and r.isolation_delay == pytest.approx(0.067)
+    assert r.classification_delay != r.classification_delay  # NaN: no right class named

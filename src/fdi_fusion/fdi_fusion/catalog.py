@@ -27,6 +27,10 @@ class FaultClass:
     unit: str  # unit of the magnitude the decision reports
     sim_kinds: tuple[str, ...]  # actuator_sim fault kinds that are this class
     doc: str
+    # False: a provisional class, the component located and its class not yet resolved. The
+    # coupling does not act on it (no sensor is gated out of the EKF: the filter's estimates are
+    # part of the evidence that resolves the class), and it is never the right class of a fault
+    resolved: bool = True
 
 
 FAULT_CLASSES: dict[str, FaultClass] = {c.name: c for c in (
@@ -37,6 +41,9 @@ FAULT_CLASSES: dict[str, FaultClass] = {c.name: c for c in (
     FaultClass("sensor_hard", "spool_sensor", "V", ("sensor_hard",), "spool sensor stuck at 0 V or +-10 V"),
     FaultClass("spool_sensor_fault", "spool_sensor", "V", ("spool_sensor", "sensor_bias"),
                "additive spool sensor fault f_yx"),
+    FaultClass("spool_sensor_unresolved", "spool_sensor", "V", (),
+               "spool sensor fault, class not yet resolved: its LVDT off the median of the other three",
+               resolved=False),
     FaultClass("coil_short", "coil", "ohm", ("coil_short",), "shorted turns: R_C down"),
     FaultClass("coil_break", "coil", "ohm", ("coil_break",), "open coil: R_C very high"),
     FaultClass("coil_resistance", "coil", "ohm", ("coil_resistance",), "resistance fault f_R (R_C up)"),

@@ -457,7 +457,9 @@ class FusionCore:
             old = self.decisions.get(comp)
             if old is not None and not refines(old, row, score, active):
                 continue  # latched until reset, unless the rules of refinement say otherwise
-            delay = isolation_delay(self.options, self.rows, comp, row, old is None, ddv_decided, active,
+            # a provisional decision (its class unresolved) is resolved as a first decision is
+            first = old is None or not FAULT_CLASSES[old.fault_class].resolved
+            delay = isolation_delay(self.options, self.rows, comp, row, first, ddv_decided, active,
                                     views.get(comp, views[None]), ddv_pulled)
             if delay is None:
                 continue  # the single-fault rule
@@ -584,7 +586,9 @@ class FusionCore:
         names, values = [], []
         adaptive = self.options.scheme == "adaptive"
         for family, channel in (("current_sensor", "i"), ("spool_sensor", "yS")):
-            flagged = {lane_of(c) for c in self.decisions if component_family(c) == family}
+            # a provisional class gates nothing: the sensor's data stay evidence for its class
+            flagged = {lane_of(c) for c, d in self.decisions.items()
+                       if component_family(c) == family and FAULT_CLASSES[d.fault_class].resolved}
             for j in range(1, COILS + 1):
                 names.append(sensor_valid_channel(f"{channel}{j}"))
                 values.append(0.0 if (j in flagged and adaptive) else 1.0)

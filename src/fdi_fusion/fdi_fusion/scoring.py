@@ -110,6 +110,8 @@ class FaultResult:
     decided_class: str = ""
     detection_delay: float = math.nan  # s from the onset to the first decision (any component)
     isolation_delay: float = math.nan  # s from the onset to the decision on the component
+    # s from the onset to the right class first named (a provisional class may come before it)
+    classification_delay: float = math.nan
     true_value: float = math.nan
     estimated_value: float = math.nan
     magnitude_error: float = math.nan  # relative (absolute where the true value is 0)
@@ -136,6 +138,8 @@ def score(faults: list[TrueFault], decisions: Mapping[str, Decision], truth: Map
             r.isolated, r.decided_class, r.methods = True, d.fault_class, d.methods
             r.classified = d.fault_class in f.classes
             r.isolation_delay = d.isolated_at - f.onset
+            if r.classified:
+                r.classification_delay = d.classified_at - f.onset
             r.true_value, r.estimated_value = true_magnitude(f, truth), d.magnitude
             if r.classified and math.isfinite(r.true_value) and math.isfinite(d.magnitude):
                 r.magnitude_error = (abs(d.magnitude - r.true_value) / abs(r.true_value) if r.true_value

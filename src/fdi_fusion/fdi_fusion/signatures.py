@@ -140,6 +140,16 @@ def signature_table() -> tuple[Row, ...]:
                 supporting=frozenset({U_INDEPENDENT, YI_INDEPENDENT}) | offset, magnitude_from=(stuck,), priority=1),
             Row(f"spool_sensor{j}", "sensor_scale", others | {fit_scale}, own | {stuck},
                 supporting=frozenset({U_INDEPENDENT, YI_INDEPENDENT}) | offset, magnitude_from=(fit_scale,)),
+            # the hardware redundancy alone locates it: lane j off the median of the other three
+            # LVDTs, which read the same spool (no other component's fault moves that
+            # comparison). The class needs more: an offset is what a bias, an f_yx, a stuck
+            # sensor and a scale fault with the spool away from null all show. A provisional
+            # decision (priority -1: every other row of the sensor resolves it), which gates
+            # nothing (full suite, 2026-12-25: a stuck LVDT 4 at 0 V, seed 3, named 19 ms after its
+            # onset, the lanes' pattern had taken 0.33 s; a 10 % scale on LVDT 2, seed 1, 67 ms
+            # against 2.08 s; no class, isolation or false decision changed in any suite)
+            Row(f"spool_sensor{j}", "spool_sensor_unresolved", offset, own,
+                magnitude_from=(SpoolOffset(j),), priority=-1),
             # the lane pattern locates it; the lane's offset against the other LVDTs confirms it
             Row(f"spool_sensor{j}", "spool_sensor_fault", others | offset, own | {bias, scale},
                 supporting=frozenset({U_INDEPENDENT, YI_INDEPENDENT}),

@@ -50,12 +50,13 @@ def render(name: str, ix: dict, wall: float, where: str, tables: str = "") -> st
              f"{ix['overall']['runs']} fault runs and {ix['healthy_hours'] * 3600:.0f} s of healthy runs "
              f"in {wall:.0f} s on {where}.", "",
              "| fault kind | runs | detected | isolated (component) | class right | delay median (s) | "
-             "delay worst (s) | magnitude error (median) | abrupt class | incipient class |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "delay worst (s) | class delay median (s) | magnitude error (median) | abrupt class | incipient class |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for kind, r in sorted(ix["per_kind"].items()):
         lines.append(f"| {kind} | {r['runs']} | {_f(r['detection_rate'], True)} | "
                      f"{_f(r['isolation_accuracy'], True)} | "
                      f"{_f(r['class_accuracy'], True)} | {_f(r['delay_median_s'])} | {_f(r['delay_worst_s'])} | "
+                     f"{_f(r.get('class_delay_median_s', math.nan))} | "
                      f"{_f(r['magnitude_error_median'], True)} | {_f(r['abrupt_class_accuracy'], True)} | "
                      f"{_f(r['incipient_class_accuracy'], True)} |")
     ov, ex = ix["overall"], ix["overall_excited"]
