@@ -64,6 +64,19 @@ def test_without_residual_frames_the_ekf_alone_decides_an_lvdt_bias(event_driven
     assert (d.isolated_at, d.magnitude) == (pytest.approx(3.539), pytest.approx(0.27137, rel=1e-4))  # both cores
 
 
+def test_an_lvdt_located_by_its_offset_is_classified_by_the_ekf_once_the_parity_space_is_out():
+    """A 10 % scale on LVDT 2: its offset names the sensor 51 ms after the onset, class unresolved
+    (the provisional class gates nothing); the residual frames stop 0.3 s after the onset, and the
+    DDV filter's S_kf resolves the class alone. With the sensor's own provisional decision counted
+    as a first fault pulling the filter (e3a816a), the EKF row was held back for good."""
+    pipe = _run({"kind": "sensor_scale", "lane": 2, "magnitude": 0.1, "onset": 3.0}, parity_until=3.3)
+    assert pipe.core.parity_out() and set(pipe.core.decisions) == {"spool_sensor2"}
+    d = pipe.core.decisions["spool_sensor2"]
+    assert d.fault_class == "sensor_scale" and d.methods == "ekf"
+    assert 3.0 < d.isolated_at < 3.3 < d.classified_at < 6.0  # located by the parity space, classified by the EKF
+    assert d.magnitude == pytest.approx(0.1, rel=0.25)  # the scale's own size, not the offset's volts
+
+
 def test_a_healthy_run_without_residual_frames_decides_nothing():
     pipe = _run({"kind": "sensor_bias", "lane": 2, "magnitude": 0.0, "onset": 3.0}, parity_until=2.0)
     assert pipe.coupling.parity_timeouts == 1 and pipe.core.parity_out()

@@ -12,7 +12,14 @@ import pytest
 
 from fdi_fusion.catalog import FAULT_CLASSES
 from fdi_fusion.fusion import Decision, FusionOptions
-from fdi_fusion.rules import explained, fault_class, isolation_delay, pulls_ddv_filter, refines
+from fdi_fusion.rules import (
+    explained,
+    fault_class,
+    isolation_delay,
+    pulls_ddv_filter,
+    refines,
+    single_fault_context,
+)
 from fdi_fusion.signatures import Row, component_symptoms, isolate, signature_table, without_parity
 from fdi_fusion.symptoms import (
     COIL_FIT,
@@ -204,6 +211,25 @@ def test_an_lvdt_off_the_other_three_alone_is_located_with_its_class_unresolved(
         assert not refines(decided(r, active), provisional, 99, active | {lane_offset(2)}), r
     fyx = row("spool_sensor2", "spool_sensor_fault", ekf=False)
     assert isolation_delay(OPTIONS, ROWS, "spool_sensor2", fyx, True, True, set(fyx.required) | lanes) == 0.0
+
+
+def test_the_single_fault_rule_counts_other_decisions_not_the_candidates_own():
+    """A provisional LVDT 2 decision is no first fault pulling the filter for LVDT 2's own EKF rows
+    (the scale's S_kf resolves it); for another DDV component's EKF-only candidate it is."""
+    never_removed = lambda c: False  # noqa: E731
+    assert single_fault_context({"spool_sensor2": None}, "spool_sensor2", never_removed, True) == (False, False)
+    assert single_fault_context({"spool_sensor2": None}, "valve", never_removed, True) == (True, True)
+    scale = row("spool_sensor2", "sensor_scale", ekf=True)
+    assert scale.ekf_only
+    decided_, pulled = single_fault_context({"spool_sensor2": None}, "spool_sensor2", never_removed, True)
+    assert isolation_delay(OPTIONS, ROWS, "spool_sensor2", scale, True, decided_, {lvdt_scale(2)},
+                           ddv_pulled=pulled) == OPTIONS.ekf_isolation_delay
+    # counted as the candidate's own first fault, it had held the row back
+    assert isolation_delay(OPTIONS, ROWS, "spool_sensor2", scale, True, True, {lvdt_scale(2)}, ddv_pulled=True) is None
+    friction = row("valve", "valve_friction", ekf=True)
+    decided_, pulled = single_fault_context({"spool_sensor2": None}, "valve", never_removed, True)
+    assert isolation_delay(OPTIONS, ROWS, "valve", friction, True, decided_, {valve("coulomb_friction")},
+                           ddv_pulled=pulled) is None
 
 
 def test_an_ekf_only_second_ddv_fault_waits_for_the_parity_space():

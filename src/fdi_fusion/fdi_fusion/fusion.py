@@ -43,15 +43,14 @@ from .catalog import COMPONENTS, FAULT_CLASSES, component_family, lane_of
 from .decision_config import default, option
 from .evidence import Evidence, EvidenceOptions
 from .rules import (
-    DDV_FAMILIES,
     F_R_LEVEL,
     R0,
     explained,
     fault_class,
     isolation_delay,
-    pulls_ddv_filter,
     refines,
     resistance_shift,
+    single_fault_context,
 )
 from .signatures import Row, component_symptoms, isolate, signature_table, without_parity
 from .symptoms import (
@@ -450,8 +449,6 @@ class FusionCore:
                                       _nominal(d.fault_class, d.component)))
                 self._follow(d)
         explains = DDV_NIS_FAST not in active  # rules.pulls_ddv_filter: the fast test, not the window
-        ddv_decided = any(component_family(c) in DDV_FAMILIES for c in self.decisions)
-        ddv_pulled = any(pulls_ddv_filter(c, self._sensor_removed(c, t), explains) for c in self.decisions)
         for comp, (row, conf) in joint.items():
             score = row.score(active)[0]
             old = self.decisions.get(comp)
@@ -459,6 +456,8 @@ class FusionCore:
                 continue  # latched until reset, unless the rules of refinement say otherwise
             # a provisional decision (its class unresolved) is resolved as a first decision is
             first = old is None or not FAULT_CLASSES[old.fault_class].resolved
+            ddv_decided, ddv_pulled = single_fault_context(self.decisions, comp,
+                                                           lambda c: self._sensor_removed(c, t), explains)
             delay = isolation_delay(self.options, self.rows, comp, row, first, ddv_decided, active,
                                     views.get(comp, views[None]), ddv_pulled)
             if delay is None:
@@ -497,7 +496,10 @@ class FusionCore:
                 d.detected_at, d.isolated_at, d.refined_at = min(old.detected_at, detected), old.isolated_at, at
                 if old.fault_class == named:
                     d.classified_at = old.classified_at
-                if not math.isfinite(d.magnitude) or (not _follows(row) and old.fault_class == named):
+                # the old size stands in for a missing one only in the same unit (a provisional
+                # LVDT decision's offset in V is no size of a scale fault)
+                same_unit = FAULT_CLASSES[old.fault_class].unit == FAULT_CLASSES[named].unit
+                if (not math.isfinite(d.magnitude) and same_unit) or (not _follows(row) and old.fault_class == named):
                     d.magnitude = old.magnitude
             self.decisions[comp] = d
             self._changed = True  # the next step sees it (single-fault rule, latching, refinements)

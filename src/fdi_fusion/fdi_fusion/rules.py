@@ -18,7 +18,7 @@ functions of a row, the active symptoms and what is decided, each testable on it
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Iterable, Mapping
 from collections.abc import Set as AbstractSet
 from typing import TYPE_CHECKING
 
@@ -98,6 +98,19 @@ def refines(old: Decision, row: Row, score: int, active: AbstractSet[Symptom]) -
 
 # sensor faults the DDV filter stops seeing once their sensor is gated and the filter restarted
 _REMOVED_BY_GATING = frozenset({"spool_sensor", "current_sensor"})
+
+
+def single_fault_context(decided: Iterable[str], component: str, sensor_removed: Callable[[str], bool],
+                         filter_explains: bool) -> tuple[bool, bool]:
+    """``(ddv_decided, ddv_pulled)`` of :func:`isolation_delay` for a candidate of ``component``:
+    another DDV component is decided, and one of those decisions still pulls the DDV filter
+    (:func:`pulls_ddv_filter`; ``sensor_removed(c)``: c's sensor gated out and the filter settled
+    without it). The component's own decision does not count: a provisional LVDT decision, never
+    gated, had held back its own EKF rows (the scale's S_kf, the bias's S_b while the parity space
+    is out) as a second fault pulled by the first (review of e3a816a, 2026-12-25)."""
+    others = [c for c in decided if c != component]
+    return (any(component_family(c) in DDV_FAMILIES for c in others),
+            any(pulls_ddv_filter(c, sensor_removed(c), filter_explains) for c in others))
 
 
 def pulls_ddv_filter(component: str, sensor_removed: bool, filter_explains: bool) -> bool:

@@ -110,7 +110,9 @@ class FaultResult:
     decided_class: str = ""
     detection_delay: float = math.nan  # s from the onset to the first decision (any component)
     isolation_delay: float = math.nan  # s from the onset to the decision on the component
-    # s from the onset to the right class first named (a provisional class may come before it)
+    # s from the onset to the decision's final class first named, when that class is right (a
+    # provisional class may come before it; a right class refined into another right one counts
+    # from the later)
     classification_delay: float = math.nan
     true_value: float = math.nan
     estimated_value: float = math.nan

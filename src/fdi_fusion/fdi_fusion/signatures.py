@@ -147,7 +147,8 @@ def signature_table() -> tuple[Row, ...]:
             # decision (priority -1: every other row of the sensor resolves it), which gates
             # nothing (full suite, 2026-12-25: a stuck LVDT 4 at 0 V, seed 3, named 19 ms after its
             # onset, the lanes' pattern had taken 0.33 s; a 10 % scale on LVDT 2, seed 1, 67 ms
-            # against 2.08 s; no class, isolation or false decision changed in any suite)
+            # against 2.08 s; no class or false decision changed in any suite, and one scale
+            # fault no decision had named was located, its class left unresolved)
             Row(f"spool_sensor{j}", "spool_sensor_unresolved", offset, own,
                 magnitude_from=(SpoolOffset(j),), priority=-1),
             # the lane pattern locates it; the lane's offset against the other LVDTs confirms it
