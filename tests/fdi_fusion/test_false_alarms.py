@@ -10,8 +10,10 @@ import numpy as np
 import pytest
 import scipy.signal
 
+from actuator_parity.kernels import NO_FIT
 from fdi_fusion.detectors import Confirmation, ParameterTest
-from fdi_fusion.false_alarm_probe import probe
+from fdi_fusion.evidence import Evidence
+from fdi_fusion.false_alarm_probe import coil_fit_margins, probe
 from fdi_fusion.false_alarms import (
     SymptomRate,
     block_max,
@@ -154,6 +156,26 @@ def test_the_union_bound_and_the_shortest_confirmation():
     assert b.counted_per_hour() == pytest.approx(2.0)
     assert shortest_confirmation(b, b.bound_per_hour(26) * 1.01, [11, 26]) == 26
     assert shortest_confirmation(b, 1e-30, [11, 26]) is None
+
+
+def test_a_coil_fit_without_enough_samples_is_no_evidence_in_the_design():
+    """A lane's coil fit holds nothing while it has too few samples (its sd NO_FIT, kernels.coil_fits):
+    its margins are -inf, as an EKF estimate's without support. Taken as (excess - z sd) / sd they
+    were -z to within 1e-6, the largest value the fit's margins ever took in healthy runs: the
+    tail fit extrapolated that ceiling to 0, and the coil-fit rows bounded the design at 0.67 h of
+    healthy_2h.yaml (2026-12-25). A fitted lane keeps its tests' margins."""
+    tests = Evidence().coil_fit_tests
+    slope = np.array([1.02, 1.0, 0.98, 1.0])
+    icpt = np.array([0.001, 0.0, -0.002, 0.0])
+    slope_sd = np.array([0.01, NO_FIT, 0.02, 0.5])
+    icpt_sd = np.array([0.001, NO_FIT, 0.001, 0.01])
+    m = coil_fit_margins(tests, slope, icpt, slope_sd, icpt_sd).reshape(4, 3)
+    assert np.all(np.isneginf(m[1]))  # lane 2: no fit
+    for j in (0, 2, 3):
+        want = [tests[0].margin(slope[j], slope_sd[j]), tests[1].margin(slope[j], slope_sd[j]),
+                tests[2].margin(icpt[j], icpt_sd[j])]
+        assert m[j] == pytest.approx(want) and np.all(np.isfinite(m[j]))
+    assert tests[0].margin(1.0, NO_FIT) == pytest.approx(-tests[0]._z, abs=1e-6)  # what the design had taken
 
 
 def test_the_probe_counts_what_the_evidence_confirms():

@@ -22,11 +22,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from actuator_parity.evaluation import alarm_ratio
+from actuator_parity.kernels import NO_FIT
 from actuator_sim.channels import MEASUREMENT_CHANNELS
 from actuator_sim.scenario import from_mapping
 from actuator_sim.simulator import Simulator
 
 from . import symptoms as sym
+from .detectors import ParameterTest
 from .false_alarms import (
     Tail,
     block_max,
@@ -90,6 +92,21 @@ class _Margins:
             self.n += 1
 
 
+def coil_fit_margins(tests: tuple[ParameterTest, ParameterTest, ParameterTest], slope: np.ndarray, icpt: np.ndarray,
+                     slope_sd: np.ndarray, icpt_sd: np.ndarray) -> np.ndarray:
+    """Per lane the margins of its coil fit's three tests (``tests``: HIGH and LOW on the slope,
+    OFFSET on the intercept; Evidence.coil_fit_tests), lane by lane. A fit with too few samples
+    (its sd ``NO_FIT``) holds nothing, as the evidence's raw tests say: -inf, no evidence. As
+    (excess - z sd) / sd it was -z to within 1e-6, the ceiling of the fits' margins in healthy
+    runs, which the exponential tail extrapolated to 0 (the coil-fit rows then bounded the design
+    at 0.67 h of healthy_2h.yaml, 2026-12-25)."""
+    out = []
+    for j in range(len(slope)):
+        for test, v, sd in zip(tests, (slope[j], slope[j], icpt[j]), (slope_sd[j], slope_sd[j], icpt_sd[j])):
+            out.append(-math.inf if sd >= NO_FIT else test.margin(v, sd))
+    return np.asarray(out)
+
+
 def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, settle: float = SETTLE) -> ProbeResult:
     """Run ``scenario`` (healthy: a decision in it is false) and measure every symptom's margin."""
     sc = from_mapping(scenario)
@@ -114,10 +131,7 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
         current = np.abs(s.coil_share * s.coil_others)
         opened = np.where(np.abs(s.coil_others) >= o.coil_share_min_current, 1.0 - current / o.coil_open_current,
                           -math.inf)
-        slope, icpt, slope_sd, icpt_sd = s.coil_fit
-        fits = [test.margin(v, sd) for j in range(4) for test, v, sd in zip(
-            holder["fit_tests"], (slope[j], slope[j], icpt[j]), (slope_sd[j], slope_sd[j], icpt_sd[j]))]
-        parity.add(t, np.concatenate([ratio, offsets, opened, fits]))
+        parity.add(t, np.concatenate([ratio, offsets, opened, coil_fit_margins(holder["fit_tests"], *s.coil_fit)]))
 
     ekf: dict[str, _Margins] = {}
     estimate_rate = 0.0
