@@ -41,11 +41,12 @@ scenario() {  # scenario FILE DURATION [fault mapping]
     if [ -n "${3:-}" ]; then echo "faults:"; echo "  - $3"; fi; } > "$1"
 }
 
+PARITY_ENV=()  # set for a case whose parity_node is to be killed (below)
 graph_start() {  # the three diagnosis nodes started, not waited for (graph_ready)
   local args=()
   [ -n "$PARAMS_FILE" ] && args=(--ros-args --params-file "$PARAMS_FILE")
   start ekf "$RUN" actuator_ekf ekf_node "${args[@]}"
-  start parity "$RUN" actuator_parity parity_node "${args[@]}"
+  start parity "${PARITY_ENV[@]}" "$RUN" actuator_parity parity_node "${args[@]}"
   start fusion "$RUN" fdi_fusion fusion_node "${args[@]}"
 }
 graph_ready() { wait_log ekf "running filters" 60 && wait_log parity "families" 60 && wait_log fusion "coupling scheme" 60; }
@@ -310,7 +311,14 @@ for n in sim ekf parity fusion; do cp "$IT_TMP/$n.log" "$IT_TMP/healthy.$n.log" 
 # reorder_wait), the fusion takes the parity space as out once stale and decides with the EKF
 # alone; an LVDT bias injected after the kill is decided from the DDV filter's S_b (methods ekf)
 scenario "$IT_TMP/parity_out.yaml" 40.0
+# the parity_node to be SIGKILLed on UDP, not shared memory: with one core kept busy (fde2568,
+# 2026-12-25; and the eleventh session's red .ci/run) the EKF frames stopped reaching fusion_node at
+# the kill and never came back, as in Fast DDS 2.14's open eProsima/Fast-DDS#5469 ("killing one
+# [subscriber] with kill -9 affects the other subscribers", shared memory). Suspected, not proven
+# the cause; the same workaround as the restarted ekf_node's below
+PARITY_ENV=(env FASTDDS_BUILTIN_TRANSPORTS=UDPv4)
 check "parity out: graph up" graph_up
+PARITY_ENV=()
 python3 "$IT_DIR/decision_watch.py" --component spool_sensor2 --classes sensor_bias --timeout 120 --settle 1 \
   > "$IT_TMP/parity_out.json" 2> "$IT_TMP/watch_parity.log" &
 watch=$!  # exits once spool_sensor2 is decided as a bias (and 1 s more), or after 120 s
