@@ -363,8 +363,8 @@ def indices(outcomes: list[RunOutcome]) -> dict:
             "delay_median_s": _median([r["isolation_delay"] for r in rs]),
             "delay_worst_s": _worst([r["isolation_delay"] for r in rs]),
             # the class's own delay (DAMADICS-style, apart from the component's): a provisional
-            # class names the component first; results of before 2026-12-25 lack it
-            "class_delay_median_s": _median([r.get("classification_delay", math.nan) for r in rs]),
+            # class names the component first
+            "class_delay_median_s": _median([r["classification_delay"] for r in rs]),
             "magnitude_error_median": _median([r["magnitude_error"] for r in rs]),
             "abrupt_class_accuracy": _rate([r for r in rs if r["ramp"] == 0.0]),
             "incipient_class_accuracy": _rate([r for r in rs if r["ramp"] > 0.0]),

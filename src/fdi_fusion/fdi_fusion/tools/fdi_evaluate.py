@@ -56,7 +56,7 @@ def render(name: str, ix: dict, wall: float, where: str, tables: str = "") -> st
         lines.append(f"| {kind} | {r['runs']} | {_f(r['detection_rate'], True)} | "
                      f"{_f(r['isolation_accuracy'], True)} | "
                      f"{_f(r['class_accuracy'], True)} | {_f(r['delay_median_s'])} | {_f(r['delay_worst_s'])} | "
-                     f"{_f(r.get('class_delay_median_s', math.nan))} | "
+                     f"{_f(r['class_delay_median_s'])} | "
                      f"{_f(r['magnitude_error_median'], True)} | {_f(r['abrupt_class_accuracy'], True)} | "
                      f"{_f(r['incipient_class_accuracy'], True)} |")
     ov, ex = ix["overall"], ix["overall_excited"]
