@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from actuator_sim.channels import MEASUREMENT_CHANNELS, sensor_valid_channel
@@ -195,3 +197,28 @@ def test_coil_break_is_decided_as_a_break_of_that_coil():
     assert {c for _, c, _ in run.timeline} == {"coil3"}
     d = run.decisions["coil3"]
     assert d.fault_class == "coil_break" and d.magnitude > 25.0 and d.isolated_at < 3.0  # beyond the 2.5 R0 band
+
+
+def test_a_spool_force_no_lane_names_is_located_on_the_valve_with_its_class_unresolved():
+    """A x4 damping on the pilot (full suite, seed 1): the U- and y_i-independent residuals rise
+    2.07 s after the onset, no lane's symptom with them, and the EKF's D_vis never confirms in
+    the run. The valve is named, its class unresolved, and its size unknown (the parity space
+    sees a force on the spool, not which). Before the provisional class (2026-12-25) nothing was
+    decided in the run."""
+    run = run_scenario({"duration": 6.0, "seed": 1, "profile": PILOT,
+                        "faults": [{"kind": "damping", "magnitude": 3.0, "onset": 2.0}]})
+    assert set(run.decisions) == {"valve"}
+    d = run.decisions["valve"]
+    assert d.fault_class == "valve_unresolved" and not math.isfinite(d.magnitude)
+    assert 4.0 <= d.isolated_at <= 4.3 and d.methods == "parity"
+
+
+def test_a_friction_the_parity_space_locates_first_is_classified_by_the_ekf():
+    """A x2.5 friction (full suite, seed 1): the spool force's residuals locate the valve 0.25 s
+    before the EKF's F_C names the class, which then resolves the decision in place."""
+    run = run_scenario({"duration": 5.0, "seed": 1, "profile": PILOT,
+                        "faults": [{"kind": "valve_friction", "magnitude": 2.5, "onset": 2.0}]})
+    assert set(run.decisions) == {"valve"}
+    d = run.decisions["valve"]
+    assert d.fault_class == "valve_friction" and d.magnitude == pytest.approx(2.5 * 5.0, rel=0.15)
+    assert d.isolated_at < d.classified_at and d.classified_at - d.isolated_at >= 0.1

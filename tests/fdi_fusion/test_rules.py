@@ -213,6 +213,30 @@ def test_an_lvdt_off_the_other_three_alone_is_located_with_its_class_unresolved(
     assert isolation_delay(OPTIONS, ROWS, "spool_sensor2", fyx, True, True, set(fyx.required) | lanes) == 0.0
 
 
+def test_a_spool_force_without_a_lane_is_a_valve_fault_with_its_class_unresolved():
+    """The U- and y_i-independent residuals with no symptom that names a lane locate the valve
+    (friction or damping: a force on the spool) with a provisional class; any lane's symptom, or
+    the y_x-independent residual of a coil or current-sensor fault, forbids it; the EKF's F_C or
+    D_vis resolves it, and it never replaces a class."""
+    force = {U_INDEPENDENT, YI_INDEPENDENT}
+    got = isolate(ROWS, force)
+    assert set(got) == {"valve"}
+    provisional = got["valve"][0]
+    assert provisional.fault_class == "valve_unresolved" and provisional.magnitude_from == ()
+    assert not FAULT_CLASSES["valve_unresolved"].resolved and not FAULT_CLASSES["valve_unresolved"].sim_kinds
+    assert isolation_delay(OPTIONS, ROWS, "valve", provisional, True, False, force) == OPTIONS.isolation_delay
+    for lane_named in (lane_residual(3), lane_offset(1), lane_fit(4, Condition.STUCK), coil_fit(2, Condition.OFFSET),
+                       coil_open(2), YX_INDEPENDENT, F_R):
+        assert "valve" not in isolate(ROWS, force | {lane_named}), lane_named
+    old = decided(provisional, force)
+    for cls, parameter in (("valve_friction", "coulomb_friction"), ("damping", "viscous_damping")):
+        r = row("valve", cls, ekf=True)
+        active = force | {valve(parameter)}
+        assert isolate(ROWS, active)["valve"][0] is r  # the EKF's row outscores the provisional one
+        assert refines(old, r, r.score(active)[0], active)
+        assert not refines(decided(r, active), provisional, 99, active)
+
+
 def test_the_single_fault_rule_counts_other_decisions_not_the_candidates_own():
     """A provisional LVDT 2 decision is no first fault pulling the filter for LVDT 2's own EKF rows
     (the scale's S_kf resolves it); for another DDV component's EKF-only candidate it is."""

@@ -51,6 +51,11 @@ FAULT_CLASSES: dict[str, FaultClass] = {c.name: c for c in (
     FaultClass("current_sensor_fault", "current_sensor", "A", ("current_sensor",), "coil current sensor fault f_yi"),
     FaultClass("valve_friction", "valve", "N", ("valve_friction",), "increased spool friction (F_C)"),
     FaultClass("damping", "valve", "N*s/m", ("damping",), "mechanical damping fault f_d (D_vis)"),
+    # no size: the structured residuals that locate it say a force acts on the spool, not how large
+    FaultClass("valve_unresolved", "valve", "-", (),
+               "valve (spool) mechanical fault, class not yet resolved: a spool force the U- and "
+               "y_i-independent residuals see, with no lane's symptom (friction or damping)",
+               resolved=False),
     FaultClass("edge_wear", "cylinder", "m", ("edge_wear",), "valve edge wear of one system's metering edges"),
     FaultClass("inner_leakage", "cylinder", "m^3/(s*Pa)", ("inner_leakage",), "internal cylinder leakage (K_Li)"),
 )}

@@ -62,15 +62,14 @@ def encode(component: str, d: Decision | None, stale: list[str]) -> DiagnosticSt
             return ros_main.diagnostic_status(name, component, DiagnosticStatus.STALE,
                                               f"inputs stale: {', '.join(stale)}", {"stale": ", ".join(stale)})
         return ros_main.diagnostic_status(name, component, DiagnosticStatus.OK, "no fault", {})
-    return ros_main.diagnostic_status(name, component, DiagnosticStatus.ERROR,
-                                      f"{d.fault_class} ({d.magnitude:.4g} {d.unit})", {
-                                          "fault_class": d.fault_class, "magnitude": f"{d.magnitude:.6g}",
-                                          "unit": d.unit, "confidence": f"{d.confidence:.2f}",
-                                          "detected_at": f"{d.detected_at:.4f}", "isolated_at": f"{d.isolated_at:.4f}",
-                                          "refined_at": "" if math.isnan(d.refined_at) else f"{d.refined_at:.4f}",
-                                          "classified_at": f"{d.classified_at:.4f}",
-                                          "methods": d.methods, "agreement": d.agreement,
-                                          "evidence": " ".join(d.evidence)})
+    # a provisional valve decision has no size (NaN)
+    message = f"{d.fault_class} ({d.magnitude:.4g} {d.unit})" if math.isfinite(d.magnitude) else d.fault_class
+    return ros_main.diagnostic_status(name, component, DiagnosticStatus.ERROR, message, {
+        "fault_class": d.fault_class, "magnitude": f"{d.magnitude:.6g}", "unit": d.unit,
+        "confidence": f"{d.confidence:.2f}", "detected_at": f"{d.detected_at:.4f}",
+        "isolated_at": f"{d.isolated_at:.4f}", "refined_at": "" if math.isnan(d.refined_at) else f"{d.refined_at:.4f}",
+        "classified_at": f"{d.classified_at:.4f}", "methods": d.methods, "agreement": d.agreement,
+        "evidence": " ".join(d.evidence)})
 
 
 def _number(kv: dict[str, str], key: str) -> float:

@@ -210,7 +210,24 @@ def signature_table() -> tuple[Row, ...]:
                 frozenset({U_INDEPENDENT, YX_INDEPENDENT, shift, fit_offset}) | own, frozenset({YI_INDEPENDENT}),
                 supporting=frozenset({F_YI}), magnitude_from=(SecondaryLevel("f_yi"),)),
         ]
+    # every parity symptom that names a lane (set-of-models residuals, LVDT offsets and line fits,
+    # coil fits and current shares) and the structured residuals of the coil and sensor faults
+    lane_named = _lanes(0) | {YX_INDEPENDENT, F_R} | frozenset(
+        s for j in range(1, COILS + 1)
+        for s in (lane_offset(j), lane_fit(j, Condition.STUCK), lane_fit(j, Condition.FIT_SCALE), coil_open(j),
+                  *(coil_fit(j, c) for c in COIL_FIT_CONDITIONS)))
+    spool_force = frozenset({U_INDEPENDENT, YI_INDEPENDENT})
     rows += [
+        # a force on the spool (more friction, more damping) raises the U- and y_i-independent
+        # residuals and no lane's symptom: the parity model's mechanics (docs/parity.md) see it,
+        # its lane residuals are robust to it by design. An LVDT fault raises the same two
+        # (f_yx's column) with its lane's offset against the other three, a coil or current
+        # sensor fault the y_x-independent residual and its lane's: each of those forbids the
+        # row. Which force (F_C or D_vis) the parity space does not say: a provisional class,
+        # resolved by the EKF's estimate (priority -1, as the LVDT's). Full suite, 2026-12-25: a
+        # x4 damping on the pilot (seed 1) raised both residuals 2.07 s after its onset and the
+        # EKF's D_vis never confirmed, so no decision named it in 14 s
+        Row("valve", "valve_unresolved", spool_force, lane_named, priority=-1),
         # friction and damping are what the set-of-models residuals are robust to: with one of
         # them alarming, an EKF friction symptom is the EKF pulled by a coil or sensor fault. And
         # the DDV filter must explain the data (its fast NIS test quiet), as for the coil short
@@ -218,10 +235,12 @@ def signature_table() -> tuple[Row, ...]:
         # ekf_node restarted under load, fed a thinned stream, came out of it diverged, NIS 13-1000
         # per update, its friction estimate 16-25 N with an sd of 0.1: a false valve friction
         # 1.2 s later, before ekf_node restarted the filter on its 500-update NIS; 2026-12-24)
+        # (the spool force's residuals support them: with those the EKF's row outscores the
+        # provisional one, which it resolves)
         Row("valve", "valve_friction", frozenset({friction := valve("coulomb_friction")}), _lanes(0) | {DDV_NIS_FAST},
-            magnitude_from=(friction,)),
+            supporting=spool_force, magnitude_from=(friction,)),
         Row("valve", "damping", frozenset({damping := valve("viscous_damping")}), _lanes(0) | {DDV_NIS_FAST},
-            magnitude_from=(damping,)),
+            supporting=spool_force, magnitude_from=(damping,)),
     ]
     for j in range(1, HYDRAULIC_SYSTEMS + 1):
         leak, wear = cylinder(j, "inner_leakage", Condition.HIGH), cylinder(j, OVERLAP_MEAN, Condition.LOW)
