@@ -86,6 +86,7 @@ class ParityNode(Node):
                                                      ros_qos.latched(ros_qos.STATISTICS_HISTORY))
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
+        self.silent = ros_main.SilentInput(self, TOPIC_MEASUREMENTS)  # says so if no frame ever comes
         self.create_timer(1.0, lambda: self.flow.post(self._diagnostics))  # counters between batches
         self.add_on_set_parameters_callback(self._on_set)
         self.publish_every = v["publish_every"]
@@ -203,6 +204,8 @@ class ParityNode(Node):
         return response
 
     def _diagnostics(self) -> None:
+        counters = self.input.intake.counters
+        self.silent.check(counters.accepted + counters.refused)
         c, m = self.gen.counters, self.model_input
         ok, refused, values = self.input.status()
         if c.accepted == 0:

@@ -196,6 +196,31 @@ def publish_diagnostics(node, publisher, statuses) -> None:
     publisher.publish(arr)
 
 
+class SilentInput:
+    """A node that has taken no measurement ``after`` s after it started says so, once, with the
+    publishers its graph shows on the topic. Seen in the fusion graph test (2026-12-25, a fresh
+    clone beside two more busy processes): an ekf_node restarted after a SIGKILL took no sample in
+    60 s, and nothing in its log told a DDS match without data (publishers seen) from a discovery
+    that never completed (none seen). The check only reads the graph: it changes nothing."""
+
+    def __init__(self, node, topic: str, after: float = 10.0) -> None:
+        self.node, self.topic, self.after = node, topic, after
+        self.started = time.monotonic()
+        self.warned = False
+
+    def check(self, taken: int) -> None:
+        """Call on the node's diagnostics timer with the samples taken so far."""
+        if self.warned or taken or time.monotonic() - self.started < self.after:
+            return
+        self.warned = True
+        publishers = self.node.count_publishers(self.topic)
+        self.node.get_logger().warning(
+            f"no measurement frame in {self.after:g} s since the start; the graph shows {publishers} "
+            f"publisher(s) of {self.topic}" + (" (matched without data: a node restarted after a kill "
+                                              "meets Fast DDS bugs, README 'A node killed mid-run')"
+                                              if publishers else " (none discovered)"))
+
+
 def stamp_ns(msg) -> int:
     """The header stamp of a stamped message, in integer ns (no float rounding)."""
     return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
