@@ -26,6 +26,7 @@ def test_a_decision_reads_back_as_written():
     assert (c.detected_at, c.isolated_at, c.classified_at) == (6.0061, 6.0572, 6.0572)
     assert math.isnan(c.refined_at)  # not refined: written empty, read NaN
     assert c.evidence == ("E.R2.low", "P.f_R")
+    assert c.resolved
     assert decode(encode("coil2", decision(refined_at=7.25), stale=[])).refined_at == 7.25
     assert line(c).split() == ["coil2", "ERROR", "coil_short", "5.00712", "ohm", "conf", "1.00", "detected",
                                "6.006", "s", "isolated", "6.057", "s", "ekf+parity", "agree"]
@@ -48,3 +49,16 @@ def test_another_publishers_unreadable_numbers_read_as_nan():
     assert c.decided and c.fault_class == "coil_break"
     assert math.isnan(c.magnitude) and math.isnan(c.detected_at) and math.isnan(c.isolated_at)
     assert "coil_break" in line(c) and "detected ?" in line(c)
+
+
+def test_a_provisional_class_reads_back_unresolved_and_without_a_size():
+    """The valve located by a spool force, friction or damping not yet told: ``resolved`` false,
+    no size (NaN), and the monitor's line says so without a number."""
+    c = decode(encode("valve", decision(component="valve", fault_class="valve_unresolved", magnitude=math.nan,
+                                        unit="-", evidence=("P.u", "P.yi")), stale=[]))
+    assert c.decided and c.fault_class == "valve_unresolved" and not c.resolved
+    assert math.isnan(c.magnitude) and c.message == "valve_unresolved"
+    assert line(c).split()[:4] == ["valve", "ERROR", "valve_unresolved", "-"]
+    # a status without the key (another publisher, an older fusion_node) reads as resolved
+    assert decode(DiagnosticStatus(level=DiagnosticStatus.ERROR, hardware_id="valve", message="?",
+                                   values=[KeyValue(key="fault_class", value="damping")])).resolved

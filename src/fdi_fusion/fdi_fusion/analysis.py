@@ -23,6 +23,7 @@ import numpy as np
 from actuator_sim.bag_io import BagError, BagSource, StorageDamaged, open_bag, read_frames
 from actuator_sim.channels import TOPIC_GROUND_TRUTH, TOPIC_MEASUREMENTS
 
+from .catalog import FAULT_CLASSES
 from .coupling import DecisionChanges
 from .fusion import Decision, FusionOptions
 from .offline import track_decisions
@@ -175,8 +176,8 @@ def summary(a: BagAnalysis) -> dict:
     def dec(d: Decision) -> dict:
         return {"component": d.component, "class": d.fault_class, "magnitude": d.magnitude, "unit": d.unit,
                 "confidence": d.confidence, "detected_at": d.detected_at, "isolated_at": d.isolated_at,
-                "classified_at": d.classified_at, "methods": d.methods, "agreement": d.agreement,
-                "evidence": list(d.evidence)}
+                "classified_at": d.classified_at, "resolved": FAULT_CLASSES[d.fault_class].resolved,
+                "methods": d.methods, "agreement": d.agreement, "evidence": list(d.evidence)}
     return {
         "bag": a.bag, "samples": a.samples, "span_s": a.span_s, "analysis_wall_s": a.wall_s,
         "speed_x_real_time": a.speed, "damage": a.damage, "rejected_frames": a.rejected_frames,

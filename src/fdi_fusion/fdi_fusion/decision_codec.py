@@ -5,8 +5,9 @@ monitored component (:data:`fdi_fusion.catalog.COMPONENTS`): ``hardware_id`` the
 ``level`` OK (no decision), ERROR (fault decided) or STALE (no decision, inputs missing), and for
 a decision the values ``fault_class``, ``magnitude`` and ``unit``, ``confidence``, the sample
 times (s) ``detected_at``, ``isolated_at``, ``refined_at`` (empty until the class is refined),
-``classified_at`` (the current class first named), ``methods``, ``agreement`` and ``evidence``
-(symptoms, space-separated). Any ROS tool shows it (rqt's runtime monitor, ``ros2 topic echo``);
+``classified_at`` (the current class first named), ``resolved`` (``true``, or ``false`` for a
+provisional class: the component located, its class not yet named), ``methods``, ``agreement``
+and ``evidence`` (symptoms, space-separated). Any ROS tool shows it (rqt's runtime monitor, ``ros2 topic echo``);
 :func:`encode` is what fusion_node writes, :func:`decode` what decision_monitor and the
 integration tests' watchers read.
 """
@@ -20,6 +21,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 
 from actuator_sim.ros import main as ros_main
 
+from .catalog import FAULT_CLASSES
 from .fusion import Decision
 
 LEVEL_NAMES = {DiagnosticStatus.OK: "OK", DiagnosticStatus.WARN: "WARN", DiagnosticStatus.ERROR: "ERROR",
@@ -41,6 +43,7 @@ class ComponentStatus:
     isolated_at: float = math.nan
     refined_at: float = math.nan
     classified_at: float = math.nan
+    resolved: bool = True  # False: a provisional class (catalog.FaultClass.resolved)
     methods: str = ""
     agreement: str = ""
     evidence: tuple[str, ...] = ()
@@ -68,7 +71,9 @@ def encode(component: str, d: Decision | None, stale: list[str]) -> DiagnosticSt
         "fault_class": d.fault_class, "magnitude": f"{d.magnitude:.6g}", "unit": d.unit,
         "confidence": f"{d.confidence:.2f}", "detected_at": f"{d.detected_at:.4f}",
         "isolated_at": f"{d.isolated_at:.4f}", "refined_at": "" if math.isnan(d.refined_at) else f"{d.refined_at:.4f}",
-        "classified_at": f"{d.classified_at:.4f}", "methods": d.methods, "agreement": d.agreement,
+        "classified_at": f"{d.classified_at:.4f}",
+        "resolved": "true" if FAULT_CLASSES[d.fault_class].resolved else "false",
+        "methods": d.methods, "agreement": d.agreement,
         "evidence": " ".join(d.evidence)})
 
 
@@ -87,5 +92,6 @@ def decode(st: DiagnosticStatus) -> ComponentStatus:
         fault_class=kv.get("fault_class"), magnitude=_number(kv, "magnitude"), unit=kv.get("unit", ""),
         confidence=_number(kv, "confidence"), detected_at=_number(kv, "detected_at"),
         isolated_at=_number(kv, "isolated_at"), refined_at=_number(kv, "refined_at"),
-        classified_at=_number(kv, "classified_at"), methods=kv.get("methods", ""),
+        classified_at=_number(kv, "classified_at"), resolved=kv.get("resolved", "true") != "false",
+        methods=kv.get("methods", ""),
         agreement=kv.get("agreement", ""), evidence=tuple(kv.get("evidence", "").split()))

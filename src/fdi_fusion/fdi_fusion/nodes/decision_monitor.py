@@ -37,7 +37,8 @@ def stamp(t: float) -> str:
 def line(c: ComponentStatus) -> str:
     if not c.decided:
         return f"{c.component:16s} {c.level_name:5s}  {c.message}"
-    return (f"{c.component:16s} {c.level_name:5s}  {c.fault_class or '?':20s} {c.magnitude:.6g} {c.unit}"
+    size = f"{c.magnitude:.6g} {c.unit}" if math.isfinite(c.magnitude) else "-"  # a provisional valve class: no size
+    return (f"{c.component:16s} {c.level_name:5s}  {c.fault_class or '?':20s} {size}"
             f"  conf {c.confidence:.2f}  detected {stamp(c.detected_at)}  isolated {stamp(c.isolated_at)}"
             f"  {c.methods}  {c.agreement}")
 
