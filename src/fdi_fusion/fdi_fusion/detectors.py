@@ -66,6 +66,18 @@ class ParameterTest:
             return (excess - self._z * sd) / sd
         return math.inf if excess > 0 else -math.inf  # an exact estimate: the band alone decides
 
+    def inside_margin(self, value: float, sd: float, support: float = 1.0) -> float:
+        """The mirror of :meth:`margin`: how far the estimate is *inside* its band by more than
+        ``z(P_fa)`` of its sd (above 0: the filter identifies the parameter as healthy, with the
+        confidence the fault test asks of a fault), in sd; -inf when it is no evidence."""
+        if not (math.isfinite(value) and math.isfinite(sd)) or support < self.min_support:
+            return -math.inf
+        inside = min(math.inf if self.high is None else self.high - value,
+                     math.inf if self.low is None else value - self.low)  # to the nearer bound (value units)
+        if sd > 0:
+            return (inside - self._z * sd) / sd
+        return math.inf if inside > 0 else -math.inf
+
 
 def cusum_limit(k: float, arl0: float) -> float:
     """Decision limit h of a one-sided CUSUM with reference k whose in-control average run length

@@ -112,6 +112,7 @@ def ekf_tests(o: EvidenceOptions) -> dict[str, list[tuple[Symptom, ParameterTest
     return out
 
 
+_VALVE_PARAMETERS = ("coulomb_friction", "viscous_damping")  # the valve's mechanics in the DDV filter
 _OVERLAP = tuple(f"overlap_{k}" for k in range(1, 5))
 _OVERLAP_SD = tuple(f"overlap_{k}.sd" for k in range(1, 5))
 _OVERLAP_SUPPORT = tuple(f"overlap_{k}.support" for k in range(1, 5))
@@ -185,6 +186,7 @@ class Evidence:
     def __post_init__(self) -> None:
         o = self.options
         self.tests = ekf_tests(o)
+        self._valve_tests = tuple(t for s, t in self.tests[sym.DDV_FILTER] if s.parameter in _VALVE_PARAMETERS)
         self.symptoms: dict[Symptom, SymptomState] = {}
 
         def add(s: Symptom, confirm: float, release: float = o.release) -> None:
@@ -304,6 +306,15 @@ class Evidence:
         # the median of an odd number of values is the middle one (np.median returns it exactly)
         fast = sorted(recent)[len(recent) // 2] if len(recent) == recent.maxlen else nan
         update(fast_sym, tested and bool(fast > self.nis_fast_limit[filter_name]), t, fast)
+
+    def valve_identified_margin(self, d: Mapping[str, float]) -> float:
+        """Of the DDV filter's estimates ``d``: the smaller of the friction's and the damping's
+        :meth:`~fdi_fusion.detectors.ParameterTest.inside_margin` (sd), above 0 while the filter
+        identifies both inside their healthy bands (``E.valve.identified``, derived by the fusion
+        core)."""
+        get = d.get
+        return min(test.inside_margin(get(test.parameter, math.nan), get(f"{test.parameter}.sd", math.nan),
+                                      get(f"{test.parameter}.support", 0.0)) for test in self._valve_tests)
 
     def overlap_mean(self, d: dict[str, float]) -> None:
         """The mean overlap of the edges the data supports (the pilot profile excites the four

@@ -11,7 +11,11 @@ which the fusion does not test (its warm-ups, docs/fusion.md).
 Beside the symptoms, every row of the signature table gets its row margin per block of the
 release time (:mod:`fdi_fusion.false_alarms`: above 0 in every block where all its required
 symptoms can become active at once). The derived lane shift ``E.R<j>.shift`` gets its margin here from the DDV
-estimates, as the fusion core derives it (without its "moved most" condition: larger).
+estimates, as the fusion core derives it (without its "moved most" condition: larger). So does
+``E.valve.identified`` (:meth:`Evidence.valve_identified_margin`), the one forbidden symptom the
+row margins count: a row it forbids cannot start in a block where it held on every estimate frame
+of that block and the one before (the frame before the block's first is the one in force at its
+start), so there the row margin is capped below 0.
 """
 
 from __future__ import annotations
@@ -44,6 +48,7 @@ from .signatures import Row
 from .symptoms import CYLINDER_FILTERS, DDV_FILTER, PARITY_RESIDUALS, Condition, Symptom
 
 _SHIFT = tuple(sym.coil(j, Condition.SHIFT) for j in range(1, len(R0) + 1))
+_DERIVED = frozenset({Condition.SHIFT, Condition.IDENTIFIED})  # no symptom of the evidence: only rows' conditions
 SETTLE = 10.0  # s left out at the start of a run: the filters' start-up and the fusion's warm-ups (3 s of excitation)
 # confirmation lengths tried, in frames: 1 kHz residual frames (1 ms .. 0.2 s), 50 Hz estimate frames (0.02 .. 4 s)
 PARITY_CANDIDATES = (1, 3, 6, 11, 21, 51, 101, 201)
@@ -142,7 +147,7 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
         ev = holder["pipe"].core.evidence
         tests = ev.tests[name]
         if name not in ekf:
-            derived = list(_SHIFT) if name == DDV_FILTER else []
+            derived = [*_SHIFT, sym.VALVE_IDENTIFIED] if name == DDV_FILTER else []
             ekf[name] = _Margins([s for s, _ in tests] + [sym.nis(name)] + derived,
                                  int(sc.duration * estimate_rate) + 2)
         if name in CYLINDER_FILTERS:
@@ -159,6 +164,7 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
             for j in range(1, len(_SHIFT) + 1):
                 v = resistance_shift(d, j) / shift_min - 1.0
                 row.append(v if math.isfinite(v) else -math.inf)
+            row.append(ev.valve_identified_margin(d))  # E.valve.identified, as the fusion core derives it
         ekf[name].add(t, np.array(row))
 
     pipe = Pipeline(graph=graph, on_estimates=on_estimates, on_residuals=on_residuals)
@@ -201,8 +207,8 @@ def probe(scenario: dict, label: str = "", graph: GraphSettings | None = None, s
     for m, rate, confirm_of, candidates in streams:
         data = m.data[:m.n]
         for j, s in enumerate(m.symptoms):
-            if s.condition is Condition.SHIFT:
-                continue  # derived: no symptom of the evidence, only a row's requirement
+            if s.condition in _DERIVED:
+                continue  # derived: no symptom of the evidence, only a row's condition
             k0 = confirmation_frames(confirm_of(s), rate)
             lab = s.label
             result.rate[lab] = rate
@@ -238,4 +244,18 @@ def _row_margins(result: ProbeResult, pipe: Pipeline, streams: list, start: floa
             result.row_margins[row_label(row)] = np.full(blocks, np.inf)
             continue
         pairs = [block_maxima(s) for s in known]
-        result.row_margins[row_label(row)] = row_margin([raw for raw, _ in pairs], [c for _, c in pairs])
+        margin = row_margin([raw for raw, _ in pairs], [c for _, c in pairs])
+        if sym.VALVE_IDENTIFIED in row.forbidden and sym.VALVE_IDENTIFIED in columns:
+            margin = np.minimum(margin, _forbidding_cap(columns[sym.VALVE_IDENTIFIED], start, width, blocks))
+        result.row_margins[row_label(row)] = margin
+
+
+def _forbidding_cap(column: tuple, start: float, width: float, blocks: int) -> np.ndarray:
+    """Per block, the largest of ``-margin`` of a forbidding derived symptom over the block and the
+    one before: below 0 exactly where it held on each of their frames (the row cannot start);
+    +inf where they have no frame (nothing known, no cap)."""
+    m, j, _, _ = column
+    worst = block_max(m.times[:m.n], -m.data[:m.n, j], start, width, blocks)
+    # the first block's start is held from a frame before the recorded ones: no cap there
+    worst = np.maximum(worst, np.concatenate(([np.inf], worst[:-1])))
+    return np.where(np.isfinite(worst) | (worst > 0), worst, np.inf)

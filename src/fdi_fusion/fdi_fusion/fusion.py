@@ -58,6 +58,7 @@ from .symptoms import (
     DDV_FILTER,
     DDV_NIS,
     DDV_NIS_FAST,
+    VALVE_IDENTIFIED,
     CoilSlope,
     Condition,
     Method,
@@ -274,10 +275,13 @@ class FusionCore:
     def _derived(self, active: AbstractSet[str]) -> AbstractSet[str]:
         """``E.R<j>.shift``: the lane whose coil resistance estimate moved most (> shift_min);
         ``E.R<j>.consistent``: R_j is out of its band and the DDV filter explains the data (fast
-        NIS healthy), i.e. the EKF sees a resistance fault, not the wandering R of an f_u."""
+        NIS healthy), i.e. the EKF sees a resistance fault, not the wandering R of an f_u;
+        ``E.valve.identified``: the filter identifies friction and damping inside their bands."""
         d = self.evidence.estimates.get(DDV_FILTER)
         if not d:
             return active
+        if self.evidence.valve_identified_margin(d) > 0:
+            active = active | {VALVE_IDENTIFIED}
         if DDV_NIS_FAST not in active:
             active = active | {c for low, high, c in _CONSISTENT if low in active or high in active}
         finite = []

@@ -35,6 +35,7 @@ from .symptoms import (
     F_YI,
     OVERLAP_MEAN,
     U_INDEPENDENT,
+    VALVE_IDENTIFIED,
     YI_INDEPENDENT,
     YX_INDEPENDENT,
     CoilSlope,
@@ -226,8 +227,12 @@ def signature_table() -> tuple[Row, ...]:
         # row. Which force (F_C or D_vis) the parity space does not say: a provisional class,
         # resolved by the EKF's estimate (priority -1, as the LVDT's). Full suite, 2026-12-25: a
         # x4 damping on the pilot (seed 1) raised both residuals 2.07 s after its onset and the
-        # EKF's D_vis never confirmed, so no decision named it in 14 s
-        Row("valve", "valve_unresolved", spool_force, lane_named, priority=-1),
+        # EKF's D_vis never confirmed, so no decision named it in 14 s. And not while the EKF,
+        # whose model has the friction nonlinearity the parity space's linear one lacks,
+        # identifies both inside their healthy bands: the two residuals also rise at the top of a
+        # healthy 10 Hz sweep, with D_vis at 20.3 +- 1.2 N*s/m (support 0.98) and F_C at 5.0 N
+        # (healthy_2h.yaml, every mixed run: one false valve decision each without this)
+        Row("valve", "valve_unresolved", spool_force, lane_named | {VALVE_IDENTIFIED}, priority=-1),
         # friction and damping are what the set-of-models residuals are robust to: with one of
         # them alarming, an EKF friction symptom is the EKF pulled by a coil or sensor fault. And
         # the DDV filter must explain the data (its fast NIS test quiet), as for the coil short

@@ -48,6 +48,7 @@ class Condition(enum.Enum):
     OPEN = "open"  # a coil's current share of the others' near 0: the coil carries no current
     SHIFT = "shift"  # derived: the lane whose coil resistance estimate moved most
     CONSISTENT = "consistent"  # derived: R out of band while the DDV filter explains the data
+    IDENTIFIED = "identified"  # derived: the valve's friction and damping identified inside their bands
 
 
 # the parameter (or derived estimate) each EKF test reads -> its short name in labels
@@ -108,6 +109,8 @@ def _label(s: Symptom) -> str:
         return f"P.{_LANE_TEST[s.condition]}{s.lane}"
     if s.condition in (Condition.NIS, Condition.NIS_FAST):
         return f"E.{s.source}.{s.condition.value}"
+    if s.condition is Condition.IDENTIFIED:
+        return "E.valve.identified"
     base = s.parameter.rstrip("0123456789").rstrip("_") if s.lane and s.source == DDV_FILTER else s.parameter
     name = f"{_SHORT[base]}{s.lane}" if s.source == DDV_FILTER and s.lane else _SHORT[base]
     prefix = "E." if s.source == DDV_FILTER else f"E.{s.source}."
@@ -146,6 +149,11 @@ def lvdt_scale(j: int) -> Symptom:
 def valve(parameter: str) -> Symptom:
     """A valve parameter estimate above its band (``coulomb_friction``, ``viscous_damping``)."""
     return _ekf(parameter, Condition.HIGH)
+
+
+# derived (fdi_fusion.fusion): the DDV filter identifies F_C and D_vis, each supported and inside its
+# healthy band by z(P_fa) of its sd (Evidence.valve_identified_margin): the valve is healthy
+VALVE_IDENTIFIED = Symptom(Method.EKF, Condition.IDENTIFIED, DDV_FILTER)
 
 
 def cylinder(j: int, parameter: str, condition: Condition) -> Symptom:
