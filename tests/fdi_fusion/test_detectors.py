@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -44,6 +46,19 @@ def test_parameter_test_false_alarm_probability_inside_the_band():
     assert not t.evaluate(float("nan"), 1.0)
     low = ParameterTest("R", 10.0, 7.5, None)
     assert low.evaluate(5.0, 0.1) and not low.evaluate(9.0, 0.1)
+
+
+def test_an_estimate_inside_its_band_by_z_sd_is_identified_healthy():
+    """inside_margin mirrors margin: above 0 when the band holds the estimate by more than z(P_fa)
+    of its sd (z = 3.09 at 1e-3), in sd; no support or no estimate is no evidence."""
+    t = ParameterTest("D_vis", 20.0, None, 40.0, false_alarm_probability=1e-3)
+    assert t.inside_margin(20.3, 1.2) == pytest.approx((40.0 - 20.3) / 1.2 - 3.0902, abs=1e-3)
+    assert t.inside_margin(34.0, 15.0) < 0  # a damping fault on its way up, weakly identified
+    assert t.inside_margin(20.0, 1.0, support=0.1) == -math.inf
+    assert t.inside_margin(math.nan, 1.0) == -math.inf
+    both = ParameterTest("S", 1.0, 0.9, 1.1, false_alarm_probability=1e-3)
+    assert both.inside_margin(1.08, 0.001) == pytest.approx(20.0 - 3.0902, abs=1e-3)  # the nearer bound
+    assert t.inside_margin(20.0, 1.0) > 0 and not t.evaluate(20.0, 1.0)
 
 
 def test_chi_square_limit_of_a_window_mean():

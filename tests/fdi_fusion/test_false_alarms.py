@@ -215,3 +215,21 @@ def test_the_tool_writes_its_report_and_fails_a_target_it_does_not_meet(tmp_path
     assert "Profile `pilot`" in text and "| P.lane1 |" in text
     assert "| coil1 coil_resistance [P.f_R P.lane1] |" in text
     assert fdi_false_alarms.main([str(tmp_path / "missing.yaml")]) == 2
+
+
+def test_a_forbidding_symptom_held_over_a_block_and_the_one_before_caps_the_row_margin():
+    """E.valve.identified forbids the valve's provisional row: in a block where it held on every
+    estimate frame of the block and the one before, no episode of the row can start (cap below 0);
+    a frame without it lifts the cap; a block without frames, and the first, are not capped."""
+    from fdi_fusion.false_alarm_probe import _forbidding_cap, _Margins
+    from fdi_fusion.symptoms import VALVE_IDENTIFIED
+
+    m = _Margins([VALVE_IDENTIFIED], 10)
+    for t, v in ((0.1, 2.0), (1.1, 3.0), (2.1, 1.5), (2.6, -0.5), (3.2, 4.0), (5.3, 2.0)):
+        m.add(t, np.array([v]))
+    cap = _forbidding_cap((m, 0, 50.0, None), 0.0, 1.0, 8)
+    assert cap[0] == np.inf  # the first block: held from before the record
+    assert cap[1] == -2.0  # held on 0.1 and 1.1: the row cannot start
+    assert cap[2] == 0.5 and cap[3] == 0.5  # 2.6 s without it: it can, in block 2 and (held) block 3
+    assert cap[4] == -4.0 and cap[5] == -2.0 and cap[6] == -2.0  # held from the frames before
+    assert cap[7] == np.inf  # no frame in the block nor the one before: nothing known

@@ -17,6 +17,7 @@ from fdi_fusion.signatures import check_table, component_symptoms, isolate, sign
 from fdi_fusion.symptoms import (
     F_R,
     U_INDEPENDENT,
+    VALVE_IDENTIFIED,
     YI_INDEPENDENT,
     YX_INDEPENDENT,
     Condition,
@@ -222,3 +223,28 @@ def test_a_friction_the_parity_space_locates_first_is_classified_by_the_ekf():
     d = run.decisions["valve"]
     assert d.fault_class == "valve_friction" and d.magnitude == pytest.approx(2.5 * 5.0, rel=0.15)
     assert d.isolated_at < d.classified_at and d.classified_at - d.isolated_at >= 0.1
+
+
+def test_a_healthy_fast_sweep_the_parity_model_misses_is_no_valve_fault():
+    """At 8-10 Hz the spool moves faster than the parity space's linear model follows: its U- and
+    y_i-independent residuals rise together with no lane's symptom, the valve's provisional
+    pattern. The DDV filter, whose model has the friction nonlinearity, identifies friction and
+    damping inside their bands then (E.valve.identified), which forbids the row: no decision.
+    Without that (healthy_2h.yaml, 2026-12-25), each mixed run decided a false valve_unresolved at
+    the top of its sweep."""
+    sc = from_mapping({"duration": 22.0, "seed": 1, "profile": [
+        {"type": "pilot", "duration": 12.0, "amplitude": 0.008, "bandwidth": 2.0, "mean_interval": 0.5},
+        {"type": "sweep", "duration": 10.0, "amplitude": 0.002, "f0": 8.0, "f1": 10.0}]})
+    sim, pipe = Simulator(sc), Pipeline()
+    force = {U_INDEPENDENT, YI_INDEPENDENT}
+    pattern_seen = []
+    for k in range(sc.samples):
+        pipe.feed(round(k * 1e9 / sc.rate), MEASUREMENT_CHANNELS, sim.step())
+        active = pipe.core._active
+        if force <= pipe.core.evidence.active() and not pattern_seen:
+            pattern_seen.append(frozenset(active))
+    assert pattern_seen, "the premise: the fast sweep raises both residuals"
+    (active,) = pattern_seen
+    assert VALVE_IDENTIFIED in active
+    assert isolate(ROWS, active - {VALVE_IDENTIFIED}).get("valve", (None,))[0].fault_class == "valve_unresolved"
+    assert pipe.core.decisions == {}

@@ -29,6 +29,7 @@ from fdi_fusion.symptoms import (
     F_R,
     F_U,
     U_INDEPENDENT,
+    VALVE_IDENTIFIED,
     YI_INDEPENDENT,
     YX_INDEPENDENT,
     Condition,
@@ -225,8 +226,9 @@ def test_a_spool_force_without_a_lane_is_a_valve_fault_with_its_class_unresolved
     assert provisional.fault_class == "valve_unresolved" and provisional.magnitude_from == ()
     assert not FAULT_CLASSES["valve_unresolved"].resolved and not FAULT_CLASSES["valve_unresolved"].sim_kinds
     assert isolation_delay(OPTIONS, ROWS, "valve", provisional, True, False, force) == OPTIONS.isolation_delay
+    # nor while the DDV filter identifies friction and damping inside their bands
     for lane_named in (lane_residual(3), lane_offset(1), lane_fit(4, Condition.STUCK), coil_fit(2, Condition.OFFSET),
-                       coil_open(2), YX_INDEPENDENT, F_R):
+                       coil_open(2), YX_INDEPENDENT, F_R, VALVE_IDENTIFIED):
         assert "valve" not in isolate(ROWS, force | {lane_named}), lane_named
     old = decided(provisional, force)
     for cls, parameter in (("valve_friction", "coulomb_friction"), ("damping", "viscous_damping")):
