@@ -27,7 +27,7 @@ def test_no_frame_after_the_wait_is_said_once_with_the_publishers_seen():
     silent.check(0)
     assert len(node.warnings) == 1
     assert "the graph shows 1 publisher(s) of /actuator/measurements" in node.warnings[0]
-    assert "matched without data" in node.warnings[0]
+    assert "discovered, no data" in node.warnings[0]
 
 
 def test_a_node_that_takes_frames_or_waits_says_nothing():

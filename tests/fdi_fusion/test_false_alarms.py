@@ -217,19 +217,41 @@ def test_the_tool_writes_its_report_and_fails_a_target_it_does_not_meet(tmp_path
     assert fdi_false_alarms.main([str(tmp_path / "missing.yaml")]) == 2
 
 
-def test_a_forbidding_symptom_held_over_a_block_and_the_one_before_caps_the_row_margin():
+def test_a_forbidding_symptom_held_throughout_a_block_caps_the_row_margin():
     """E.valve.identified forbids the valve's provisional row: in a block where it held on every
-    estimate frame of the block and the one before, no episode of the row can start (cap below 0);
-    a frame without it lifts the cap; a block without frames, and the first, are not capped."""
+    estimate frame in force (those in the block and the last one before it), no episode of the
+    row can start (cap below 0); a frame without it lifts the cap; no frame in force, as at the
+    first block, is no cap."""
     from fdi_fusion.false_alarm_probe import _forbidding_cap, _Margins
     from fdi_fusion.symptoms import VALVE_IDENTIFIED
 
-    m = _Margins([VALVE_IDENTIFIED], 10)
-    for t, v in ((0.1, 2.0), (1.1, 3.0), (2.1, 1.5), (2.6, -0.5), (3.2, 4.0), (5.3, 2.0)):
-        m.add(t, np.array([v]))
-    cap = _forbidding_cap((m, 0, 50.0, None), 0.0, 1.0, 8)
-    assert cap[0] == np.inf  # the first block: held from before the record
-    assert cap[1] == -2.0  # held on 0.1 and 1.1: the row cannot start
-    assert cap[2] == 0.5 and cap[3] == 0.5  # 2.6 s without it: it can, in block 2 and (held) block 3
-    assert cap[4] == -4.0 and cap[5] == -2.0 and cap[6] == -2.0  # held from the frames before
-    assert cap[7] == np.inf  # no frame in the block nor the one before: nothing known
+    def cap(frames, blocks):
+        m = _Margins([VALVE_IDENTIFIED], 10)
+        for t, v in frames:
+            m.add(t, np.array([v]))
+        return _forbidding_cap((m, 0, 50.0, None), 0.0, 1.0, blocks)
+
+    got = cap(((0.1, 2.0), (1.1, 3.0), (2.1, 1.5), (2.6, -0.5), (3.2, 4.0), (5.3, 2.0)), 8)
+    assert got[0] == np.inf  # nothing in force at its start
+    assert got[1] == -2.0  # the frames of 0.1 and 1.1: held, the row cannot start
+    assert got[2] == 0.5 and got[3] == 0.5  # from 2.6 s without it: it can
+    assert got[4] == -4.0 and got[5] == -2.0 and got[6] == -2.0 and got[7] == -2.0  # held from the frames before
+    # a block after an empty one: the frame in force at its start is the last before the gap
+    assert cap(((0.1, 2.0), (1.1, 2.0), (3.2, -1.0), (5.3, 2.0)), 6)[5] == 1.0
+
+
+def test_a_forbidding_symptom_that_drops_while_the_required_ones_hold_starts_an_episode():
+    """The row margin with a forbidding symptom: capped where it held throughout a block; where it
+    did not, an episode starts also without a confirmation in the block (the forbidding symptom
+    released while every required symptom is active), so the raw maxima alone count there."""
+    from fdi_fusion.false_alarms import forbidden_row_margin
+
+    raw = [np.array([0.5, 0.5, 0.5, -1.0, -1.0]), np.array([0.2, 0.3, 0.3, 0.3, 0.3])]  # both active in 0-2
+    confirmed = [np.array([0.5, -2.0, -2.0, -2.0, -2.0]), np.array([0.2, -2.0, -2.0, -2.0, -2.0])]  # in block 0 only
+    cap = np.array([-1.0, 1.0, -1.0, 1.0, 1.0])
+    got = forbidden_row_margin(raw, confirmed, cap)
+    assert got[0] == -1.0  # confirmed under the forbidding symptom: blocked
+    assert got[1] == 0.3  # released in block 1 with both still active: an episode, no confirmation needed
+    assert got[2] == -2.0  # held again (and nothing confirmed)
+    assert got[3] == 0.3  # released; the first symptom's raw test held in block 2, it may still be active
+    assert got[4] == -1.0  # its raw test held in neither block 3 nor 4: released, no episode

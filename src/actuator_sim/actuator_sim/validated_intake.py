@@ -221,6 +221,11 @@ class IntakeCounters:
     def refused(self) -> int:
         return sum(self.rejected.values())
 
+    @property
+    def seen(self) -> int:
+        """Frames given to the intake, accepted or refused."""
+        return self.accepted + self.refused
+
     def as_dict(self) -> dict[str, int]:
         return {"accepted": self.accepted, **{f"rejected_{k}": v for k, v in self.rejected.items()},
                 "source_restarts": self.restarts, "stamp_jumps": self.jumps}

@@ -311,8 +311,11 @@ class Evidence:
         """Of the DDV filter's estimates ``d``: the smaller of the friction's and the damping's
         :meth:`~fdi_fusion.detectors.ParameterTest.inside_margin` (sd), above 0 while the filter
         identifies both inside their healthy bands (``E.valve.identified``, derived by the fusion
-        core)."""
+        core); -inf while its parameter updates pause (estimates frozen without excitation vouch
+        for nothing)."""
         get = d.get
+        if get("parameter_updates", 1.0) < 0.5:
+            return -math.inf
         return min(test.inside_margin(get(test.parameter, math.nan), get(f"{test.parameter}.sd", math.nan),
                                       get(f"{test.parameter}.support", 0.0)) for test in self._valve_tests)
 

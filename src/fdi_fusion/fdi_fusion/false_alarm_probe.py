@@ -39,6 +39,7 @@ from .false_alarms import (
     confirmation_frames,
     confirmed_margin,
     fit_tail,
+    forbidden_row_margin,
     row_margin,
 )
 from .pipeline import Pipeline
@@ -244,18 +245,23 @@ def _row_margins(result: ProbeResult, pipe: Pipeline, streams: list, start: floa
             result.row_margins[row_label(row)] = np.full(blocks, np.inf)
             continue
         pairs = [block_maxima(s) for s in known]
-        margin = row_margin([raw for raw, _ in pairs], [c for _, c in pairs])
+        raw, confirmed = [r for r, _ in pairs], [c for _, c in pairs]
         if sym.VALVE_IDENTIFIED in row.forbidden and sym.VALVE_IDENTIFIED in columns:
-            margin = np.minimum(margin, _forbidding_cap(columns[sym.VALVE_IDENTIFIED], start, width, blocks))
-        result.row_margins[row_label(row)] = margin
+            cap = _forbidding_cap(columns[sym.VALVE_IDENTIFIED], start, width, blocks)
+            result.row_margins[row_label(row)] = forbidden_row_margin(raw, confirmed, cap)
+        else:
+            result.row_margins[row_label(row)] = row_margin(raw, confirmed)
 
 
 def _forbidding_cap(column: tuple, start: float, width: float, blocks: int) -> np.ndarray:
-    """Per block, the largest of ``-margin`` of a forbidding derived symptom over the block and the
-    one before: below 0 exactly where it held on each of their frames (the row cannot start);
-    +inf where they have no frame (nothing known, no cap)."""
+    """Per block, the largest ``-margin`` of a forbidding derived symptom over the frames in force
+    in the block (those in it and the last one before its start): below 0 exactly where it held
+    throughout the block (the row cannot start there); +inf where no frame is in force at the
+    block's start (nothing known, no cap)."""
     m, j, _, _ = column
-    worst = block_max(m.times[:m.n], -m.data[:m.n, j], start, width, blocks)
-    # the first block's start is held from a frame before the recorded ones: no cap there
-    worst = np.maximum(worst, np.concatenate(([np.inf], worst[:-1])))
-    return np.where(np.isfinite(worst) | (worst > 0), worst, np.inf)
+    times, neg = m.times[:m.n], -m.data[:m.n, j]
+    worst = block_max(times, neg, start, width, blocks)
+    starts = start + width * np.arange(blocks)
+    before = np.searchsorted(times, starts, side="left") - 1  # the frame in force at each block's start
+    in_force = np.where(before >= 0, neg[np.maximum(before, 0)], np.inf) if times.size else np.full(blocks, np.inf)
+    return np.maximum(worst, in_force)

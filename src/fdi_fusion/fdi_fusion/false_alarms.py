@@ -45,7 +45,9 @@ episode starts. The rate of such blocks, ``p / release``, bounds the row's false
 value per block also makes the tail fit sound: a debounced margin repeats one excursion for many
 frames, block maxima do not. The isolation delay, the forbidden symptoms and the best-match and
 single-fault rules are left out (each only removes decisions), as is a required symptom without
-a recorded margin (the lane fits): every omission makes the bound larger.
+a recorded margin (the lane fits): every omission makes the bound larger. One forbidden symptom is
+counted, the derived ``E.valve.identified``: it blocks the valve's provisional row in blocks where
+it held throughout, and its release can start an episode by itself (:func:`forbidden_row_margin`).
 """
 
 from __future__ import annotations
@@ -112,6 +114,18 @@ def row_margin(raw_maxima: Sequence[np.ndarray], confirmed_maxima: Sequence[np.n
         held = np.maximum(m, np.concatenate(([-np.inf], m[:-1]))) if m.size else m
         active = held if active is None else np.minimum(active, held)
     return np.minimum(active, np.max(np.vstack(confirmed_maxima), axis=0))
+
+
+def forbidden_row_margin(raw_maxima: Sequence[np.ndarray], confirmed_maxima: Sequence[np.ndarray],
+                         cap: np.ndarray) -> np.ndarray:
+    """:func:`row_margin` of a row that a forbidding symptom blocks, ``cap`` per block below 0
+    where that symptom held throughout the block. There no episode starts; elsewhere an episode
+    also starts when the forbidding symptom drops while every required one is still active (each
+    one's raw margin above 0 in the block or the one before), with none of them confirming in
+    the block: that block counts by the required symptoms' raw maxima alone (review, 2026-12-25:
+    the cap alone missed those episodes)."""
+    active = row_margin(raw_maxima, [np.full_like(raw_maxima[0], np.inf)] * len(raw_maxima))
+    return np.maximum(np.minimum(row_margin(raw_maxima, confirmed_maxima), cap), np.where(cap >= 0, active, -np.inf))
 
 
 @dataclass(frozen=True)

@@ -193,7 +193,11 @@ def isolation_delay(options: FusionOptions, rows: tuple[Row, ...], component: st
         # 2 short after the LVDT 1 bias, whose R_2 estimate now comes before the parity-named
         # coil_resistance it used to refine)
         parity = {s for s in active if s.method is Method.PARITY}
-        if ddv_decided and first and component not in isolate(rows, parity, others_explain & parity):
+        alone = isolate(rows, parity, others_explain & parity).get(component)
+        # a provisional row does not count: the valve's spool-force pattern locates no fault
+        # against a pulled filter (review, 2026-12-25: a friction estimate of a filter pulled by a
+        # decided coil fault would pass with the U- and y_i-independent residuals up)
+        if ddv_decided and first and (alone is None or alone[0].provisional):
             if ddv_pulled is None or ddv_pulled:
                 return None
             # the decided fault no longer pulls the filter (its sensor gated, the filter restarted

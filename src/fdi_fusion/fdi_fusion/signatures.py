@@ -96,6 +96,11 @@ class Row:
         return any(s.method is Method.EKF for s in self.required)
 
     @property
+    def provisional(self) -> bool:
+        """The row names a provisional class: the component located, its class not yet resolved."""
+        return not FAULT_CLASSES[self.fault_class].resolved
+
+    @property
     def ekf_only(self) -> bool:
         """No parity symptom is required: the EKF alone names the row."""
         return all(s.method is Method.EKF for s in self.required)
@@ -240,12 +245,10 @@ def signature_table() -> tuple[Row, ...]:
         # ekf_node restarted under load, fed a thinned stream, came out of it diverged, NIS 13-1000
         # per update, its friction estimate 16-25 N with an sd of 0.1: a false valve friction
         # 1.2 s later, before ekf_node restarted the filter on its 500-update NIS; 2026-12-24)
-        # (the spool force's residuals support them: with those the EKF's row outscores the
-        # provisional one, which it resolves)
         Row("valve", "valve_friction", frozenset({friction := valve("coulomb_friction")}), _lanes(0) | {DDV_NIS_FAST},
-            supporting=spool_force, magnitude_from=(friction,)),
+            magnitude_from=(friction,)),
         Row("valve", "damping", frozenset({damping := valve("viscous_damping")}), _lanes(0) | {DDV_NIS_FAST},
-            supporting=spool_force, magnitude_from=(damping,)),
+            magnitude_from=(damping,)),
     ]
     for j in range(1, HYDRAULIC_SYSTEMS + 1):
         leak, wear = cylinder(j, "inner_leakage", Condition.HIGH), cylinder(j, OVERLAP_MEAN, Condition.LOW)
@@ -273,11 +276,15 @@ def without_parity(rows: tuple[Row, ...]) -> tuple[Row, ...]:
 
 
 def component_symptoms(rows: tuple[Row, ...]) -> dict[str, frozenset[Symptom]]:
-    """Per component, every symptom one of its rows requires or is supported by: what a fault of
-    it can cause (:func:`fdi_fusion.rules.explained`)."""
+    """Per component, every symptom one of its resolved rows requires or is supported by: what a
+    fault of it can cause (:func:`fdi_fusion.rules.explained`). A provisional row's pattern is
+    left out: the valve's (the U- and y_i-independent residuals) would make a valve decision
+    explain the very residuals that tell a current-sensor offset from a coil fault on any lane,
+    so that a coil row could follow a current-sensor fault (review, 2026-12-25)."""
     out: dict[str, frozenset[Symptom]] = {}
     for r in rows:
-        out[r.component] = out.get(r.component, frozenset()) | r.required | r.supporting
+        if not r.provisional:
+            out[r.component] = out.get(r.component, frozenset()) | r.required | r.supporting
     return out
 
 
@@ -285,15 +292,15 @@ def isolate(rows: tuple[Row, ...], active: AbstractSet[Symptom],
             explained: AbstractSet[Symptom] = frozenset()) -> dict[str, tuple[Row, float]]:
     """Per component the best matching row and its confidence (0.5..1: the share of supporting
     symptoms present, plus agreement of the two methods). ``explained``: :meth:`Row.matches`."""
-    best: dict[str, tuple[Row, tuple[int, float]]] = {}
+    best: dict[str, tuple[Row, tuple[bool, int, float]]] = {}
     for r in rows:
         if not r.matches(active, explained):
             continue
-        s = r.score(active)
+        s = (not r.provisional, *r.score(active))  # a provisional row only where no resolved one matches
         if r.component not in best or s > best[r.component][1]:
             best[r.component] = (r, s)
     out = {}
-    for comp, (r, (_, frac)) in best.items():
+    for comp, (r, (_, _, frac)) in best.items():
         methods = {s.method for s in (r.required | (r.supporting & active))}
         both = len(methods) == 2
         out[comp] = (r, min(1.0, 0.5 + 0.3 * frac + (0.2 if both else 0.0)))

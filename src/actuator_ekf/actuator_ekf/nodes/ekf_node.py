@@ -72,7 +72,10 @@ class EkfNode(Node):
         self.create_service(Trigger, "~/reset", self._on_reset)
         for name in self.bank.filters:  # ~/reset_ddv, ~/reset_cyl1, ...: one filter only
             self.create_service(Trigger, f"~/reset_{name}", lambda req, resp, name=name: self._on_reset_one(name, resp))
-        self.silent = ros_main.SilentInput(self, TOPIC_MEASUREMENTS)  # says so if no frame ever comes
+        # says so if no frame ever comes: on the executor's thread, which owns the node's graph
+        # queries (rcl_count_publishers is not thread-safe), reading the intake's counters
+        self.silent = ros_main.SilentInput(self, TOPIC_MEASUREMENTS)
+        self.create_timer(1.0, lambda: self.silent.check(self.input.intake.counters.seen))
         self.create_timer(1.0, lambda: self.flow.post(self._diagnostics))  # the filters' health between batches
         self.processed = 0
         self.get_logger().info(f"running filters {', '.join(self.bank.filters)}")
@@ -182,8 +185,6 @@ class EkfNode(Node):
                 pub.publish(ros_main.frame_message(stamp, *self.bank.estimates(name)))
 
     def _diagnostics(self) -> None:
-        counters = self.input.intake.counters
-        self.silent.check(counters.accepted + counters.refused)
         ros_main.publish_diagnostics(self, self.pub_diag, self._statuses())
 
     def _statuses(self) -> list:

@@ -86,7 +86,10 @@ class ParityNode(Node):
                                                      ros_qos.latched(ros_qos.STATISTICS_HISTORY))
         self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
-        self.silent = ros_main.SilentInput(self, TOPIC_MEASUREMENTS)  # says so if no frame ever comes
+        # says so if no frame ever comes: on the executor's thread, which owns the node's graph
+        # queries (rcl_count_publishers is not thread-safe), reading the intake's counters
+        self.silent = ros_main.SilentInput(self, TOPIC_MEASUREMENTS)
+        self.create_timer(1.0, lambda: self.silent.check(self.input.intake.counters.seen))
         self.create_timer(1.0, lambda: self.flow.post(self._diagnostics))  # counters between batches
         self.add_on_set_parameters_callback(self._on_set)
         self.publish_every = v["publish_every"]
@@ -204,8 +207,6 @@ class ParityNode(Node):
         return response
 
     def _diagnostics(self) -> None:
-        counters = self.input.intake.counters
-        self.silent.check(counters.accepted + counters.refused)
         c, m = self.gen.counters, self.model_input
         ok, refused, values = self.input.status()
         if c.accepted == 0:

@@ -209,15 +209,15 @@ class SilentInput:
         self.warned = False
 
     def check(self, taken: int) -> None:
-        """Call on the node's diagnostics timer with the samples taken so far."""
+        """Call on a timer of the node's executor with the frames taken so far (accepted or refused)."""
         if self.warned or taken or time.monotonic() - self.started < self.after:
             return
         self.warned = True
         publishers = self.node.count_publishers(self.topic)
         self.node.get_logger().warning(
             f"no measurement frame in {self.after:g} s since the start; the graph shows {publishers} "
-            f"publisher(s) of {self.topic}" + (" (matched without data: a node restarted after a kill "
-                                              "meets Fast DDS bugs, README 'A node killed mid-run')"
+            f"publisher(s) of {self.topic}" + (" (discovered, no data: possibly the Fast DDS bugs a node "
+                                              "restarted after a kill meets, README 'A node killed mid-run')"
                                               if publishers else " (none discovered)"))
 
 
