@@ -309,8 +309,13 @@ for n in sim ekf parity fusion; do cp "$IT_TMP/$n.log" "$IT_TMP/healthy.$n.log" 
 
 # parity_node killed mid-run: the EKF frames flow without the residual stream (after
 # reorder_wait), the fusion takes the parity space as out once stale and decides with the EKF
-# alone; an LVDT bias injected after the kill is decided from the DDV filter's S_b (methods ekf)
-scenario "$IT_TMP/parity_out.yaml" 40.0
+# alone; an LVDT bias with its onset after the kill is decided from the DDV filter's S_b (methods
+# ekf). The bias is scripted (onset 20 s of sample time; the kill comes after 5 s of samples, some
+# 6-9 s): set at run time with sim_param after the kill, a new DDS participant, its call got no
+# answer from sim_node in 20 s of resends, with one core kept busy (2026-12-25, thirteenth
+# session; the eleventh session's red .ci/run had the same). A participant that joins after a
+# SIGKILL is what fails to match here (the watchers are matched before the kill for that reason)
+scenario "$IT_TMP/parity_out.yaml" 40.0 "{kind: sensor_bias, lane: 2, magnitude: 0.3, onset: 20.0}"
 # the parity_node to be SIGKILLed on UDP, not shared memory: with one core kept busy (fde2568,
 # 2026-12-25; and the eleventh session's red .ci/run) the EKF frames stopped reaching fusion_node at
 # the kill and never came back, as in Fast DDS 2.14's open eProsima/Fast-DDS#5469 ("killing one
@@ -335,17 +340,13 @@ from=$(log_lines diag)
 stop parity KILL
 check "parity killed: fusion reports its inputs stale" wait_log diag "message: inputs stale: parity" 15 "$from"
 check "parity killed: fusion says the EKF frames go on without it" wait_log fusion "EKF frames go on without the parity space" 15
-# 20 s, not sim_param's 5 s: with one core kept busy beside the unit tests, sim_node's parameter
-# service answered no call within 5 s once (fresh clone --busy at 9d8c5dd, 2026-12-24); the
-# checks after it wait in sample time, the call's wall time is not what the case tests
-check "parity out: inject an LVDT 2 bias of 0.3 V" "$RUN" actuator_sim sim_param --timeout 20 set /sim_node fault.sensor_bias.lane2 0.3
 wait "$watch"
 log "parity out: $(cat "$IT_TMP/parity_out.json")"
 # the size is the DDV filter's S_b when the decision gates LVDT 2 out of it (its estimate then
 # freezes, and the lane offset that sizes a bias otherwise is part of the parity space): 0.23 V
 # live and 0.27 V offline on 2026-12-23, short of the 10 % of issue 12 (docs/fusion.md)
 check "parity out: the EKF alone decides spool_sensor2 sensor_bias (0.3 V within 40 %), nothing else" \
-  json "$IT_TMP/parity_out.json" "list(d['decided']) == ['spool_sensor2'] and d['decided']['spool_sensor2']['class'] == 'sensor_bias' and d['decided']['spool_sensor2']['methods'] == 'ekf' and abs(d['decided']['spool_sensor2']['magnitude'] - 0.3) <= 0.12"
+  json "$IT_TMP/parity_out.json" "list(d['decided']) == ['spool_sensor2'] and d['decided']['spool_sensor2']['class'] == 'sensor_bias' and d['decided']['spool_sensor2']['methods'] == 'ekf' and abs(d['decided']['spool_sensor2']['magnitude'] - 0.3) <= 0.12 and d['decided']['spool_sensor2']['detected_at'] >= 20.0"
 stop diag INT
 check "parity out: the status follower exits 0 on SIGINT (code $IT_RC)" test "$IT_RC" -eq 0
 graph_down parity_out
