@@ -13,9 +13,9 @@ release time (:mod:`fdi_fusion.false_alarms`: above 0 in every block where all i
 symptoms can become active at once). The derived lane shift ``E.R<j>.shift`` gets its margin here from the DDV
 estimates, as the fusion core derives it (without its "moved most" condition: larger). So does
 ``E.valve.identified`` (:meth:`Evidence.valve_identified_margin`), the one forbidden symptom the
-row margins count: a row it forbids cannot start in a block where it held on every estimate frame
-of that block and the one before (the frame before the block's first is the one in force at its
-start), so there the row margin is capped below 0.
+row margins count (:func:`~fdi_fusion.false_alarms.forbidden_row_margin`): a row it forbids cannot
+start in a block where it held on every estimate frame in force in the block (those in it and the
+last one before its start), and elsewhere may start when it drops.
 """
 
 from __future__ import annotations

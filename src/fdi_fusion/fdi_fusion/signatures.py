@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 from actuator_sim.parameters import COILS, HYDRAULIC_SYSTEMS
 
@@ -95,7 +96,7 @@ class Row:
         """The row requires an EKF parameter test: its magnitude is an estimate of that parameter."""
         return any(s.method is Method.EKF for s in self.required)
 
-    @property
+    @cached_property  # read for every row at every isolation: looked up once
     def provisional(self) -> bool:
         """The row names a provisional class: the component located, its class not yet resolved."""
         return not FAULT_CLASSES[self.fault_class].resolved
